@@ -1,0 +1,118 @@
+"""Errors and diagnostics: every problem a user can cause carries its source location.
+
+A :class:`Diagnostic` is one problem found in a file (``FILE:LINE:COL: error[CODE]: message``).
+A :class:`ConfigError` carries *all* diagnostics found by a pass, so a user fixes every problem
+in one round instead of one per run.  Lower layers never print; the CLI renders.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+
+
+@dataclass(frozen=True)
+class Location:
+    """A position in a source file (1-based line and column)."""
+
+    file: str
+    line: int
+    column: int
+
+    def __str__(self) -> str:
+        return f"{self.file}:{self.line}:{self.column}"
+
+    def shifted(self, line: int, column: int) -> Location:
+        """The location ``line`` lines and ``column`` columns after this one.
+
+        Used to place positions found inside an embedded text (a DSL block in a YAML string)
+        back into the enclosing file.  ``line`` and ``column`` are 1-based within the text; the
+        column offset only applies on the text's first line.
+        """
+        if line == 1:
+            return Location(self.file, self.line, self.column + column - 1)
+        return Location(self.file, self.line + line - 1, column)
+
+
+UNKNOWN = Location("<unknown>", 0, 0)
+
+
+@dataclass(frozen=True)
+class Diagnostic:
+    """One problem in one place.
+
+    ``code`` is a stable identifier (``E101``, ``W301``...) documented in ``docs/``; tests and
+    CI annotations key on it.  ``context`` holds the offending source line and ``caret`` the
+    column span to underline, when known.
+    """
+
+    location: Location
+    code: str
+    message: str
+    severity: str = "error"
+    context: str | None = field(default=None, compare=False)
+
+    def render(self) -> str:
+        """The one-line form ``FILE:LINE:COL: error[CODE]: message`` (plus the caret, if any)."""
+        head = f"{self.location}: {self.severity}[{self.code}]: {self.message}"
+        if self.context is None:
+            return head
+        caret = " " * max(self.location.column - 1, 0) + "^"
+        return f"{head}\n    {self.context}\n    {caret}"
+
+    def render_github(self) -> str:
+        """A GitHub Actions workflow annotation (``::error file=...,line=...,col=...::``)."""
+        kind = "error" if self.severity == "error" else "warning"
+        message = self.message.replace("%", "%25").replace("\r", "%0D").replace("\n", "%0A")
+        loc = self.location
+        return f"::{kind} file={loc.file},line={loc.line},col={loc.column},title={self.code}::{message}"
+
+    def as_dict(self) -> dict[str, object]:
+        """The stable JSON shape documented in ``docs/``."""
+        loc = self.location
+        return {
+            "file": loc.file,
+            "line": loc.line,
+            "column": loc.column,
+            "severity": self.severity,
+            "code": self.code,
+            "message": self.message,
+        }
+
+
+def render_diagnostics(diagnostics: list[Diagnostic], fmt: str = "text") -> str:
+    """Render diagnostics as ``text`` (one per line), ``json`` (a list) or ``github``."""
+    if fmt == "json":
+        return json.dumps([d.as_dict() for d in diagnostics], indent=2)
+    if fmt == "github":
+        return "\n".join(d.render_github() for d in diagnostics)
+    return "\n".join(d.render() for d in diagnostics)
+
+
+class FuzzyEngineError(Exception):
+    """Base class of every error fuzzyengine raises on purpose."""
+
+
+class ConfigError(FuzzyEngineError, ValueError):
+    """A configuration (ruleset, world, DSL text) is invalid; carries every diagnostic found."""
+
+    def __init__(self, diagnostics: list[Diagnostic]) -> None:
+        self.diagnostics = list(diagnostics)
+        super().__init__(render_diagnostics(self.errors or self.diagnostics))
+
+    @property
+    def errors(self) -> list[Diagnostic]:
+        """The diagnostics of severity ``error`` (warnings do not make a config invalid)."""
+        return [d for d in self.diagnostics if d.severity == "error"]
+
+
+class InputError(FuzzyEngineError, ValueError):
+    """Inputs given to inference are unusable under the declared policy (NaN, out of range)."""
+
+
+class NoRuleFiredError(FuzzyEngineError, ArithmeticError):
+    """No rule fired for an output whose declared ``no_rule_fired`` policy is ``error``."""
+
+
+class CheckpointError(FuzzyEngineError, OSError):
+    """A checkpoint or learned-state file cannot be read or does not match its ruleset."""

@@ -1,0 +1,107 @@
+"""The YAML loader: positions, safe tags only, duplicate keys, includes and their merge."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from fuzzyengine.errors import ConfigError, Location
+from fuzzyengine.source import load_document, parse_yaml
+
+
+def test_every_value_and_key_keeps_its_line_and_column() -> None:
+    doc = parse_yaml("a: 1\nb:\n  - x\n  - {c: 2}\n", "f.yaml")
+    assert doc.data == {"a": 1, "b": ["x", {"c": 2}]}
+    assert doc.locate(("a",)) == Location("f.yaml", 1, 4)
+    assert doc.locate(("b", 1, "c")) == Location("f.yaml", 4, 9)
+    assert doc.locate(("b", 1, "c"), key=True) == Location("f.yaml", 4, 6)
+    assert doc.locate(("b", 7, "nowhere")) == Location("f.yaml", 3, 3)  # nearest ancestor: b
+
+
+def test_positions_inside_block_scalars_map_to_the_file() -> None:
+    doc = parse_yaml("rules: |\n  first line\n    indented\nplain: 'ab cd'\n", "f.yaml")
+    assert doc.text_location(("rules",), 1, 1) == Location("f.yaml", 2, 3)
+    assert doc.text_location(("rules",), 2, 3) == Location("f.yaml", 3, 5)
+    assert doc.text_location(("plain",), 1, 4) == Location("f.yaml", 4, 12)  # after the quote
+
+
+@pytest.mark.parametrize("text", [
+    "a: !!python/object/apply:os.system [echo hi]\n",
+    "a: !!python/name:os.system\n",
+    "a: !custom 3\n",
+])
+def test_non_core_tags_are_refused_before_anything_is_constructed(text: str) -> None:
+    with pytest.raises(ConfigError) as caught:
+        parse_yaml(text, "evil.yaml")
+    (problem,) = caught.value.diagnostics
+    assert problem.code == "E002"
+    assert problem.location == Location("evil.yaml", 1, 4)
+    assert "is not allowed" in problem.message
+
+
+def test_duplicate_keys_are_reported_not_overwritten() -> None:
+    with pytest.raises(ConfigError) as caught:
+        parse_yaml("a: 1\nb: 2\na: 3\n", "d.yaml")
+    assert caught.value.diagnostics[0].render() == \
+        "d.yaml:3:1: error[E004]: duplicate key 'a' (first given at line 1)"
+
+
+def test_yaml_syntax_errors_have_position_and_context() -> None:
+    with pytest.raises(ConfigError) as caught:
+        parse_yaml("a: [1, 2\nb: 3\n", "s.yaml")
+    (problem,) = caught.value.diagnostics
+    assert problem.code == "E001"
+    assert problem.location.file == "s.yaml" and problem.location.line == 2
+    assert problem.message.startswith("invalid YAML: ")
+
+
+def test_merge_keys_are_refused_with_a_pointer_to_include() -> None:
+    with pytest.raises(ConfigError, match="merge keys"):
+        parse_yaml("a: &x {p: 1}\nb: {<<: *x}\n", "m.yaml")
+
+
+def _write(folder: Path, name: str, text: str) -> Path:
+    path = folder / name
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(text, encoding="utf-8")
+    return path
+
+
+def test_include_deep_merges_and_the_includer_wins(tmp_path: Path) -> None:
+    _write(tmp_path, "base.yaml", "kind: ruleset\nname: base\nx: {a: 1, b: 2}\nlist: [1, 2]\n")
+    top = _write(tmp_path, "top.yaml", "include: [base.yaml]\nname: top\nx: {b: 3}\nlist: [9]\n")
+    doc = load_document(top)
+    assert doc.data == {"kind": "ruleset", "name": "top", "x": {"a": 1, "b": 3}, "list": [9]}
+    assert doc.locate(("x", "a")).file.endswith("base.yaml")
+    assert doc.locate(("x", "b")) == Location(str(top), 3, 8)
+    assert doc.locate(("list", 0)).file == str(top)
+
+
+def test_include_may_not_leave_the_directory_or_cycle(tmp_path: Path) -> None:
+    _write(tmp_path, "outside.yaml", "a: 1\n")
+    inner = tmp_path / "inner"
+    escape = _write(inner, "escape.yaml", "include: [../outside.yaml]\n")
+    with pytest.raises(ConfigError, match="leaves the directory"):
+        load_document(escape)
+    assert load_document(escape, allow_outside=True).data == {"a": 1}
+    _write(inner, "a.yaml", "include: [b.yaml]\n")
+    _write(inner, "b.yaml", "include: [a.yaml]\n")
+    with pytest.raises(ConfigError, match="include cycle"):
+        load_document(inner / "a.yaml")
+    missing = _write(inner, "missing.yaml", "include: [nope.yaml]\n")
+    with pytest.raises(ConfigError, match="'nope.yaml' not found"):
+        load_document(missing)
+
+
+def test_oversized_and_non_utf8_files_are_refused(tmp_path: Path, monkeypatch) -> None:
+    import fuzzyengine.source as source
+
+    big = _write(tmp_path, "big.yaml", "a: " + "x" * 100 + "\n")
+    monkeypatch.setattr(source, "MAX_FILE_BYTES", 50)
+    with pytest.raises(ConfigError, match="limited to 50 bytes"):
+        load_document(big)
+    binary = tmp_path / "bin.yaml"
+    binary.write_bytes(b"a: \xff\xfe\n")
+    with pytest.raises(ConfigError, match="not UTF-8"):
+        load_document(binary)
