@@ -1,0 +1,412 @@
+"""Compile the frozen model into read-only tables, and the Engine that infers with them.
+
+:func:`compile_behaviour` turns a :class:`~fuzzyengine.model.Behaviour` into
+:class:`~fuzzyengine.tables.BehaviourTables`; :func:`compile_ruleset` gives an :class:`Engine`
+holding the tables of every behaviour.  The compiler assumes a validated model; what it still
+cannot compile (a shape a defuzzifier cannot handle...) is a ``ConfigError`` at the source.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+from itertools import product
+from types import MappingProxyType
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from . import inference
+from .defuzzifiers import DEFUZZIFIERS, check_method, grid_points
+from .errors import ConfigError, Diagnostic, InputError, Location
+from .model import And, Atom, Behaviour, Consequent, Not, OutputVariable, Premise, Rule, Ruleset
+from .shapes import SHAPES, check_params, rule_set_params, support
+from .tables import (AND, NOT, NOT_SET, OR, PUSH, RULE_SET, BehaviourTables, OutputTables,
+                     ShapeGroup, frozen_array)
+
+__all__ = ["Engine", "compile_behaviour", "compile_ruleset", "rule_label"]
+
+Array = npt.NDArray[Any]
+
+MAX_COMBOS = 4096
+"""Above this many slot combinations per sample the single-sample fast path is not used."""
+MAX_LOOKUP = 1 << 22
+"""Grid rule bases with at most this many cells get a direct cell -> rule lookup table."""
+
+
+def _fail(loc: Location, code: str, message: str) -> ConfigError:
+    return ConfigError([Diagnostic(loc, code, message)])
+
+
+def _premise_text(p: Premise, parent: str = "") -> str:
+    if isinstance(p, Atom):
+        return " ".join((p.variable, "is", *p.hedges, p.term))
+    if isinstance(p, Not):
+        return f"not ({_premise_text(p.operand)})"
+    word = "and" if isinstance(p, And) else "or"
+    text = f" {word} ".join(_premise_text(q, word) for q in p.operands)
+    return f"({text})" if parent and parent != word else text
+
+
+def _consequent_text(c: Consequent) -> str:
+    what = "?" if c.learned else (f"{c.centre:g}" if c.term is None else " ".join((*c.hedges, c.term)))
+    return f"{c.variable} is {what}"
+
+
+def rule_label(rule: Rule) -> str:
+    """The rule in DSL form: ``if d1 is VN and d2 is NR then v is 0.1 [with 0.5]``."""
+    text = f"if {_premise_text(rule.premise)} then " + ", ".join(map(_consequent_text, rule.consequents))
+    return text if rule.weight == 1.0 else f"{text} with {rule.weight:g}"
+
+
+class _Columns:
+    """Membership column layout: base terms, then derived (hedged) atoms."""
+
+    def __init__(self, behaviour: Behaviour) -> None:
+        self.behaviour = behaviour
+        self.index = {v.name: i for i, v in enumerate(behaviour.inputs)}
+        offsets = np.cumsum([0] + [len(v.terms) for v in behaviour.inputs])
+        self.offsets = [int(o) for o in offsets]
+        self.derived: dict[tuple[int, tuple[str, ...]], int] = {}
+
+    def term(self, atom: Atom) -> tuple[int, int]:
+        """(input index, local term index) of an atom."""
+        variable = self.behaviour.input(atom.variable)
+        if variable is None or variable.term(atom.term) is None:
+            raise _fail(atom.loc, "E201", f"'{atom.variable} is {atom.term}' names no input term "
+                        f"of behaviour '{self.behaviour.name}'")
+        return self.index[atom.variable], [t.name for t in variable.terms].index(atom.term)
+
+    def column(self, atom: Atom) -> int:
+        """The membership column of an atom (a derived column if it carries hedges)."""
+        i, t = self.term(atom)
+        base = self.offsets[i] + t
+        if not atom.hedges:
+            return base
+        key = (base, atom.hedges)
+        return self.derived.setdefault(key, self.offsets[-1] + len(self.derived))
+
+
+def _conjuncts(p: Premise) -> list[Atom] | None:
+    """The atoms of a pure conjunction (nested ands flattened), or None."""
+    if isinstance(p, Atom):
+        return [p]
+    if isinstance(p, And):
+        parts = [_conjuncts(q) for q in p.operands]
+        return None if any(q is None for q in parts) else [a for q in parts for a in q or []]
+    return None
+
+
+def _emit(p: Premise, cols: _Columns, code: list[tuple[int, int]]) -> None:
+    if isinstance(p, Atom):
+        code.append((PUSH, cols.column(p)))
+    elif isinstance(p, Not):
+        _emit(p.operand, cols, code)
+        code.append((NOT, 0))
+    else:
+        for q in p.operands:
+            _emit(q, cols, code)
+        code.append((AND if isinstance(p, And) else OR, len(p.operands)))
+
+
+def _slots(behaviour: Behaviour) -> list[int]:
+    """Per input, the most terms that can be non-zero at one point (from their supports)."""
+    counts = []
+    for variable in behaviour.inputs:
+        lows, highs, closed_lo, closed_hi = [], [], [], []
+        for term in variable.terms:
+            p = np.asarray([term.params], dtype=float)
+            lo, hi = (float(v[0]) for v in support(term.shape, p))
+            lows.append(lo)
+            highs.append(hi)
+            vertical = term.shape == "triangle" or term.shape == "trapezoid"
+            closed_lo.append(term.shape in ("rectangle", "singleton") or (vertical and p[0, 0] == p[0, 1]))
+            closed_hi.append(term.shape in ("rectangle", "singleton") or (vertical and p[0, -1] == p[0, -2]))
+        ends = np.unique([v for v in lows + highs if math.isfinite(v)] or [0.0])
+        probes = np.concatenate([ends, (ends[:-1] + ends[1:]) / 2, [ends[0] - 1, ends[-1] + 1]])
+        lo_a, hi_a = np.array(lows)[:, None], np.array(highs)[:, None]
+        inside = ((probes > lo_a) | (np.array(closed_lo)[:, None] & (probes == lo_a))) & \
+                 ((probes < hi_a) | (np.array(closed_hi)[:, None] & (probes == hi_a)))
+        counts.append(max(int(inside.sum(axis=0).max()), 1))
+    return counts
+
+
+def _compile_rules(behaviour: Behaviour, cols: _Columns) -> dict[str, object]:
+    n_in = len(behaviour.inputs)
+    premise = np.full((len(behaviour.rules), n_in), -1, dtype=np.int64)
+    conjunctive = np.zeros(len(behaviour.rules), dtype=bool)
+    code: list[tuple[int, int]] = []
+    program_rules, starts = [], [0]
+    counts = [len(v.terms) for v in behaviour.inputs]
+    strides = [math.prod(counts[i + 1:]) for i in range(n_in)]
+    cells: dict[int, int] = {}
+    for r, rule in enumerate(behaviour.rules):
+        atoms = _conjuncts(rule.premise)
+        used = [cols.term(a)[0] for a in atoms] if atoms else []
+        if atoms and len(set(used)) == len(used):
+            conjunctive[r] = True
+            for a, i in zip(atoms, used):
+                premise[r, i] = cols.column(a)
+            if len(used) == n_in and not any(a.hedges for a in atoms) and strides[0] * counts[0] < 2**62:
+                key = sum(cols.term(a)[1] * strides[i] for a, i in zip(atoms, used))
+                cells.setdefault(key, r)
+            continue
+        _emit(rule.premise, cols, code)
+        program_rules.append(r)
+        starts.append(len(code))
+    in_cells = set(cells.values())
+    keys = sorted(cells)
+    return {
+        "premise": frozen_array(premise, np.int64), "conjunctive": frozen_array(conjunctive, bool),
+        "program": frozen_array(np.array(code, dtype=np.int64).reshape(-1, 2), np.int64),
+        "program_rules": frozen_array(program_rules, np.int64),
+        "program_starts": frozen_array(starts, np.int64),
+        "cell_keys": frozen_array(keys, np.int64),
+        "cell_lookup": frozen_array(_lookup(keys, [cells[k] for k in keys], math.prod(counts)), np.int64),
+        "cell_rules": frozen_array([cells[k] for k in keys], np.int64),
+        "strides": frozen_array(strides if strides[0] * counts[0] < 2**62 else [0] * n_in, np.int64),
+        "other_rules": frozen_array([r for r in range(len(behaviour.rules))
+                                     if conjunctive[r] and r not in in_cells], np.int64),
+    }
+
+
+def _lookup(keys: list[int], rules: list[int], size: int) -> Array:
+    """The rule of every cell key, -1 where none (empty if more than MAX_LOOKUP keys)."""
+    if size > MAX_LOOKUP or not keys:
+        return np.zeros(0, np.int64)
+    table = np.full(size, -1, dtype=np.int64)
+    table[keys] = rules
+    return table
+
+
+def _groups(behaviour: Behaviour, offsets: list[int]) -> tuple[ShapeGroup, ...]:
+    found: dict[str, list[tuple[int, int, tuple[float, ...], float]]] = {}
+    for i, variable in enumerate(behaviour.inputs):
+        for t, term in enumerate(variable.terms):
+            problem = check_params(term.shape, term.params)
+            if problem or SHAPES[term.shape].value:
+                raise _fail(term.loc, "E301", f"input term '{variable.name}.{term.name}': "
+                            f"{problem or 'Takagi-Sugeno values are for outputs only'}")
+            found.setdefault(term.shape, []).append((offsets[i] + t, i, term.params, term.height))
+    return tuple(ShapeGroup(shape, frozen_array([m[0] for m in members], np.int64),
+                            frozen_array([m[1] for m in members], np.int64),
+                            frozen_array([m[2] for m in members]),
+                            frozen_array([m[3] for m in members]))
+                 for shape, members in found.items())
+
+
+def _term_values(variable: OutputVariable, input_names: tuple[str, ...]) -> Array:
+    rows = []
+    for term in variable.terms:
+        coefficients = dict(term.coefficients)
+        rows.append([coefficients.get(n, 0.0) for n in input_names] + [term.params[0] if term.params else 0.0])
+    return np.array(rows, dtype=float).reshape(len(variable.terms), len(input_names) + 1)
+
+
+def _rule_terms(behaviour: Behaviour, o: int) -> tuple[Array, Array, tuple[tuple[int, tuple[str, ...]], ...]]:
+    variable = behaviour.outputs[o]
+    names = [t.name for t in variable.terms]
+    rule_term = np.full(len(behaviour.rules), NOT_SET, dtype=np.int64)
+    centres = np.full(len(behaviour.rules), np.nan)
+    hedges = []
+    for r, rule in enumerate(behaviour.rules):
+        for c in rule.consequents:
+            if c.variable != variable.name:
+                continue
+            if c.term is not None:
+                if c.term not in names:
+                    raise _fail(c.loc, "E202", f"output '{variable.name}' has no term '{c.term}'")
+                rule_term[r] = names.index(c.term)
+            else:
+                if variable.rule_sets is None and behaviour.kind != "takagi_sugeno":
+                    raise _fail(c.loc, "E203", f"'{_consequent_text(c)}' needs "
+                                f"'outputs.{variable.name}.rule_sets' to place per-rule sets")
+                rule_term[r] = RULE_SET
+                centres[r] = variable.rule_sets.initial_centre if c.learned and variable.rule_sets else \
+                    (c.centre if c.centre is not None else np.nan)
+            if c.hedges:
+                hedges.append((r, c.hedges))
+    return rule_term, centres, tuple(hedges)
+
+
+def _set_grid(variable: OutputVariable, grid: Array, rule_term: Array,
+              centres: Array) -> Array:
+    """Each rule's output set on ``grid`` (R, P); zero rows for rules not setting the output."""
+    rows = np.zeros((len(rule_term), len(grid)))
+    for t, term in enumerate(variable.terms):
+        mu = SHAPES[term.shape].kernel(grid[:, None], np.array([term.params], dtype=float),
+                                       np.array([term.height]))[:, 0]
+        rows[rule_term == t] = mu
+    own = rule_term == RULE_SET
+    if own.any() and variable.rule_sets is not None:
+        shape = variable.rule_sets.shape
+        params = rule_set_params(shape, centres[own], variable.rule_sets.half_width)
+        rows[own] = SHAPES[shape].kernel(grid[:, None], params, np.ones(len(params))).T
+    return rows
+
+
+def _windows(rows: Array, variable: OutputVariable, grid: Array) -> tuple[Array, Array]:
+    """Start (R,) and values (R, W) of each rule's support on the grid; W also covers any
+    placement of a per-rule set (so learned centres may move)."""
+    nonzero = rows > 0
+    any_nz = nonzero.any(axis=1)
+    first = np.where(any_nz, nonzero.argmax(axis=1), 0)
+    last = np.where(any_nz, len(grid) - 1 - nonzero[:, ::-1].argmax(axis=1), 0)
+    width = int((last - first + 1).max(initial=1))
+    sets = variable.rule_sets
+    if sets is not None and len(grid) > 1:
+        dx = grid[1] - grid[0]
+        span = len(grid) if sets.shape == "gaussian" else int(2 * sets.half_width / dx) + 3
+        width = max(width, min(span, len(grid)))
+    padded = np.concatenate([rows, np.zeros((len(rows), width))], axis=1)
+    index = first[:, None] + np.arange(width)
+    return first, np.take_along_axis(padded, index, axis=1)
+
+
+def _compile_output(behaviour: Behaviour, o: int, input_names: tuple[str, ...]) -> tuple[OutputTables, Array, Array]:
+    variable = behaviour.outputs[o]
+    d = variable.defuzzifier
+    shapes = tuple(t.shape for t in variable.terms) + ((variable.rule_sets.shape,) if variable.rule_sets else ())
+    problem = check_method(d.method, behaviour.operators.implication, behaviour.operators.aggregation, shapes)
+    if problem:
+        raise _fail(d.loc, "E302", f"output '{variable.name}': {problem}")
+    for term in variable.terms:
+        params = term.params if term.shape != "linear" else ()
+        message = check_params(term.shape, params) if term.shape != "linear" else None
+        if message:
+            raise _fail(term.loc, "E301", f"output term '{variable.name}.{term.name}': {message}")
+    low, high = variable.universe
+    kind = DEFUZZIFIERS[d.method].kind
+    grid = grid_points(d.method, low, high, d.points, d.resolution) if kind == "grid" else np.zeros(0)
+    rule_term, centres, hedges = _rule_terms(behaviour, o)
+    rows = _set_grid(variable, grid, rule_term, centres) if kind == "grid" else \
+        np.zeros((len(rule_term), 0))
+    start, window = _windows(rows, variable, grid) if kind == "grid" else \
+        (np.zeros(len(rule_term), np.int64), np.zeros((len(rule_term), 0)))
+    centre_of = [SHAPES[t.shape].centre for t in variable.terms]
+    policy = variable.no_rule_fired
+    table = OutputTables(
+        name=variable.name, universe=(float(low), float(high)), method=d.method,
+        grid=frozen_array(grid), term_names=tuple(t.name for t in variable.terms),
+        term_shapes=tuple(t.shape for t in variable.terms),
+        term_params=tuple(tuple(t.params) for t in variable.terms),
+        term_heights=frozen_array([t.height for t in variable.terms]),
+        term_values=frozen_array(_term_values(variable, input_names)),
+        term_centres=frozen_array([f(t.params) if f else np.nan for f, t in zip(centre_of, variable.terms)]),
+        rule_term=frozen_array(rule_term, np.int64), rule_hedges=hedges,
+        set_shape=variable.rule_sets.shape if variable.rule_sets else None,
+        half_width=float(variable.rule_sets.half_width) if variable.rule_sets else 0.0,
+        window_start=frozen_array(start, np.int64), window=frozen_array(window),
+        no_fire_action=policy.action,
+        no_fire_value=float(policy.value) if policy.value is not None else math.nan,
+        no_fire_warn=policy.warn)
+    return table, centres, rows
+
+
+def compile_behaviour(behaviour: Behaviour) -> BehaviourTables:
+    """The read-only tables of ``behaviour`` (see :class:`~fuzzyengine.tables.BehaviourTables`)."""
+    cols = _Columns(behaviour)
+    rules = _compile_rules(behaviour, cols)
+    input_names = tuple(v.name for v in behaviour.inputs)
+    compiled = [_compile_output(behaviour, o, input_names) for o in range(len(behaviour.outputs))]
+    grids = [c[2] for c in compiled]
+    ops = behaviour.operators
+    derived = sorted(cols.derived.items(), key=lambda item: item[1])
+    slots = _slots(behaviour)
+    combos = combo_select(np.array(slots)) if math.prod(slots) <= MAX_COMBOS else np.zeros((len(slots), 0))
+    return BehaviourTables(
+        name=behaviour.name, kind=behaviour.kind, input_names=input_names,
+        output_names=tuple(v.name for v in behaviour.outputs),
+        term_names=tuple(tuple(t.name for t in v.terms) for v in behaviour.inputs),
+        rule_labels=tuple(rule_label(r) for r in behaviour.rules),
+        universes=frozen_array([v.universe for v in behaviour.inputs]).reshape(-1, 2),
+        range_action=behaviour.out_of_range.action, range_warn=behaviour.out_of_range.warn,
+        groups=_groups(behaviour, cols.offsets), term_offsets=frozen_array(cols.offsets, np.int64),
+        derived_base=frozen_array([key[0] for key, _ in derived], np.int64),
+        derived_hedges=tuple(key[1] for key, _ in derived),
+        ones_column=cols.offsets[-1] + len(derived),
+        slots=frozen_array(slots, np.int64), combos=frozen_array(combos, np.int64),
+        slot_width=max(slots, default=1),
+        scalar_terms=_scalar_terms(behaviour, rules["strides"]),  # type: ignore[arg-type]
+        universe_list=tuple((float(v.universe[0]), float(v.universe[1])) for v in behaviour.inputs),
+        fast_single=_fast_single(behaviour, rules, len(combos[0]) if combos.size else 0),
+        weights=frozen_array([r.weight for r in behaviour.rules]),
+        unit_weights=all(r.weight == 1.0 for r in behaviour.rules),
+        threshold=float(ops.activation_threshold), conjunction=ops.conjunction,
+        disjunction=ops.disjunction, implication=ops.implication, aggregation=ops.aggregation,
+        centres=frozen_array(np.stack([c[1] for c in compiled], axis=1).reshape(len(behaviour.rules), -1)),
+        outputs=tuple(c[0] for c in compiled),
+        rule_grid=frozen_array(np.concatenate(grids, axis=1) if grids else np.zeros((len(behaviour.rules), 0))),
+        grid_offsets=frozen_array(np.cumsum([0] + [g.shape[1] for g in grids]), np.int64),
+        grids=frozen_array(np.concatenate([c[0].grid for c in compiled]) if compiled else []),
+        **rules)  # type: ignore[arg-type]
+
+
+def _scalar_terms(behaviour: Behaviour, strides: Array) -> tuple[tuple[tuple[
+        int, Callable[[float, Sequence[float], float], float], tuple[float, ...], float], ...], ...]:
+    """Per input, per term: (its part of a cell key, plain-Python membership, params, height)."""
+    out = []
+    for v, stride in zip(behaviour.inputs, strides.tolist()):
+        terms = []
+        for k, t in enumerate(v.terms):
+            scalar = SHAPES[t.shape].scalar
+            assert scalar is not None  # inputs never have Takagi-Sugeno value terms
+            terms.append((k * stride, scalar, tuple(t.params), t.height))
+        out.append(tuple(terms))
+    return tuple(out)
+
+
+def _fast_single(behaviour: Behaviour, rules: dict[str, object], n_combos: int) -> bool:
+    """Whether :func:`~fuzzyengine.inference.infer_one` may take its sparse path: Mamdani grid
+    outputs aggregated by max or sum, every rule in the cell table, few slot combinations."""
+    grid_only = all(DEFUZZIFIERS[v.defuzzifier.method].kind == "grid" for v in behaviour.outputs)
+    hedged = any(c.hedges for r in behaviour.rules for c in r.consequents)
+    n_cells = len(rules["cell_rules"])  # type: ignore[arg-type]
+    return (behaviour.kind == "mamdani" and grid_only and not hedged and n_combos > 0
+            and behaviour.operators.aggregation in ("max", "unbounded_sum")
+            and n_cells == len(behaviour.rules) and len(rules["cell_lookup"]) > 0)  # type: ignore[arg-type]
+
+
+def combo_select(slots: Array) -> Array:
+    """Flat indices (I, C) into an (I, max slot) array for every combination of slots."""
+    width = int(slots.max(initial=1))
+    combos = np.array(list(product(*(range(int(k)) for k in slots))), dtype=np.int64)
+    return combos.T + (np.arange(len(slots)) * width)[:, None]
+
+
+@dataclass(frozen=True)
+class Engine:
+    """The compiled ruleset: tables per behaviour (read-only mapping), and inference on them."""
+
+    tables: Mapping[str, BehaviourTables]
+
+    def behaviour(self, name: str | None = None) -> BehaviourTables:
+        """The tables of behaviour ``name`` (may be omitted when there is only one)."""
+        if name is None:
+            if len(self.tables) != 1:
+                raise InputError(f"this ruleset has {len(self.tables)} behaviours "
+                                 f"({', '.join(self.tables)}); say which with behaviour=...")
+            return next(iter(self.tables.values()))
+        if name not in self.tables:
+            raise InputError(f"no behaviour '{name}'; expected one of {', '.join(self.tables)}")
+        return self.tables[name]
+
+    def infer(self, inputs: Mapping[str, float] | Array, behaviour: str | None = None
+              ) -> dict[str, float] | Array:
+        """Crisp outputs for ``inputs``: a {name: value} dict gives a dict; an array (I,) gives
+        (O,), an array (N, I) gives (N, O)."""
+        tables = self.behaviour(behaviour)
+        if isinstance(inputs, Mapping):
+            values = inference.infer_one(tables, inference.inputs_from_mapping(tables, inputs))
+            return dict(zip(tables.output_names, (float(v) for v in values)))
+        array = np.asarray(inputs, dtype=float)
+        if array.ndim == 1:
+            return inference.infer_one(tables, array)
+        return inference.evaluate(tables, array).outputs
+
+
+def compile_ruleset(ruleset: Ruleset) -> Engine:
+    """An :class:`Engine` with the compiled tables of every behaviour of ``ruleset``."""
+    return Engine(MappingProxyType({b.name: compile_behaviour(b) for b in ruleset.behaviours}))

@@ -1,0 +1,159 @@
+"""T-norms, S-norms and hedges: registries of vectorised operators (fuzzylite's formulas).
+
+A :class:`Norm` has an elementwise ``binary(a, b)`` and a ``reduce(values, axis)`` along one
+axis.  Min, max, product and plain sum use numpy's own reductions; the others fold in order,
+``f(...f(f(v0, v1), v2)...)``, which is also what a rule's chain of ``and`` gives.  An S-norm
+used for aggregation folds from 0 (``S(...S(S(0, m1), m2)...)``); every S-norm here has 0 as its
+identity, so :func:`aggregate` simply folds the values.
+
+Hedges (``very``, ``somewhat``...) are unary modifiers of a membership degree.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+
+Array = npt.NDArray[Any]
+Binary = Callable[[Array, Array], Array]
+
+
+@dataclass(frozen=True)
+class Norm:
+    """A named binary fuzzy operator and its reduction along an axis."""
+
+    name: str
+    binary: Binary
+    numpy_reduce: Callable[..., Array] | None = None
+
+    def reduce(self, values: Array, axis: int = 0) -> Array:
+        """Combine ``values`` along ``axis`` (numpy's reduction where there is one, else a fold)."""
+        if self.numpy_reduce is not None:
+            return self.numpy_reduce(values, axis=axis)
+        moved = np.moveaxis(np.asarray(values, dtype=float), axis, 0)
+        result = moved[0]
+        for item in moved[1:]:
+            result = self.binary(result, item)
+        return np.asarray(result, dtype=float)
+
+
+def _bounded_difference(a: Array, b: Array) -> Array:
+    """max(0, a + b - 1) (Lukasiewicz T-norm)."""
+    return np.maximum(0.0, a + b - 1.0)
+
+
+def _drastic_product(a: Array, b: Array) -> Array:
+    """min(a, b) if max(a, b) = 1, else 0."""
+    return np.where(np.maximum(a, b) == 1.0, np.minimum(a, b), 0.0)
+
+
+def _einstein_product(a: Array, b: Array) -> Array:
+    """(a b) / (2 - (a + b - a b))."""
+    return (a * b) / (2.0 - (a + b - a * b))
+
+
+def _hamacher_product(a: Array, b: Array) -> Array:
+    """(a b) / (a + b - a b), and 0 when a + b = 0."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(a + b != 0.0, (a * b) / (a + b - a * b), 0.0)
+
+
+def _nilpotent_minimum(a: Array, b: Array) -> Array:
+    """min(a, b) if a + b > 1, else 0."""
+    return np.where(a + b > 1.0, np.minimum(a, b), 0.0)
+
+
+def _probabilistic_sum(a: Array, b: Array) -> Array:
+    """a + b - a b (algebraic sum)."""
+    return a + b - a * b
+
+
+def _bounded_sum(a: Array, b: Array) -> Array:
+    """min(1, a + b)."""
+    return np.minimum(1.0, a + b)
+
+
+def _drastic_sum(a: Array, b: Array) -> Array:
+    """max(a, b) if min(a, b) = 0, else 1."""
+    return np.where(np.minimum(a, b) == 0.0, np.maximum(a, b), 1.0)
+
+
+def _einstein_sum(a: Array, b: Array) -> Array:
+    """(a + b) / (1 + a b)."""
+    return (a + b) / (1.0 + a * b)
+
+
+def _hamacher_sum(a: Array, b: Array) -> Array:
+    """(a + b - 2 a b) / (1 - a b), and 1 when a b = 1."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(a * b != 1.0, (a + b - 2.0 * a * b) / (1.0 - a * b), 1.0)
+
+
+def _nilpotent_maximum(a: Array, b: Array) -> Array:
+    """max(a, b) if a + b < 1, else 1."""
+    return np.where(a + b < 1.0, np.maximum(a, b), 1.0)
+
+
+def _normalized_sum(a: Array, b: Array) -> Array:
+    """(a + b) / max(1, a + b)."""
+    out: Array = (a + b) / np.maximum(1.0, a + b)
+    return out
+
+
+TNORMS: dict[str, Norm] = {
+    "min": Norm("min", np.minimum, np.minimum.reduce),
+    "product": Norm("product", np.multiply, np.multiply.reduce),
+    "bounded_difference": Norm("bounded_difference", _bounded_difference),
+    "drastic_product": Norm("drastic_product", _drastic_product),
+    "einstein_product": Norm("einstein_product", _einstein_product),
+    "hamacher_product": Norm("hamacher_product", _hamacher_product),
+    "nilpotent_minimum": Norm("nilpotent_minimum", _nilpotent_minimum),
+}
+"""T-norms, for conjunction and implication."""
+
+SNORMS: dict[str, Norm] = {
+    "max": Norm("max", np.maximum, np.maximum.reduce),
+    "probabilistic_sum": Norm("probabilistic_sum", _probabilistic_sum),
+    "bounded_sum": Norm("bounded_sum", _bounded_sum),
+    "drastic_sum": Norm("drastic_sum", _drastic_sum),
+    "einstein_sum": Norm("einstein_sum", _einstein_sum),
+    "hamacher_sum": Norm("hamacher_sum", _hamacher_sum),
+    "nilpotent_maximum": Norm("nilpotent_maximum", _nilpotent_maximum),
+    "normalized_sum": Norm("normalized_sum", _normalized_sum),
+    "unbounded_sum": Norm("unbounded_sum", np.add, np.add.reduce),
+}
+"""S-norms, for disjunction and aggregation (``unbounded_sum`` is the plain sum)."""
+
+
+def _extremely(x: Array) -> Array:
+    """2x^2 for x <= 0.5, else 1 - 2(1 - x)^2 (fuzzylite's Extremely)."""
+    return np.where(x <= 0.5, 2.0 * x * x, 1.0 - 2.0 * (1.0 - x) * (1.0 - x))
+
+
+HEDGES: dict[str, Callable[[Array], Array]] = {
+    "not": lambda x: 1.0 - x,
+    "very": lambda x: x * x,
+    "somewhat": np.sqrt,
+    "extremely": _extremely,
+}
+"""Hedges: not = 1 - x, very = x^2, somewhat = sqrt(x), extremely (see :func:`_extremely`)."""
+
+
+def apply_hedges(hedges: tuple[str, ...], values: Array) -> Array:
+    """``values`` modified by ``hedges`` applied right to left (``very not x`` = very(not x))."""
+    for hedge in reversed(hedges):
+        values = HEDGES[hedge](values)
+    return values
+
+
+def aggregate(snorm: str, values: Array, axis: int = 0) -> Array:
+    """Aggregation folded from 0, ``S(...S(S(0, v0), v1)...)``, along ``axis`` (0 if empty)."""
+    values = np.asarray(values, dtype=float)
+    if values.shape[axis] == 0:
+        return np.zeros(np.delete(values.shape, axis))
+    return SNORMS[snorm].reduce(values, axis=axis)

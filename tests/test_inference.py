@@ -1,0 +1,254 @@
+"""Compiled inference: hand-computed outputs, aggregation, policies, batch == single, API."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from fuzzyengine.compiler import compile_behaviour, compile_ruleset
+from fuzzyengine.errors import ConfigError, InputError, Location, NoRuleFiredError
+from fuzzyengine.inference import defuzzify, evaluate, explain, infer_one
+from fuzzyengine.model import (And, Atom, Behaviour, Consequent, Defuzzifier, NoFirePolicy, Not,
+                               Operators, Or, OutputVariable, RangePolicy, Rule, RuleSetShape,
+                               Ruleset, Term, Variable)
+
+UP = Term("up", "right_shoulder", (0.0, 1.0))          # mu(x) = x on [0, 1]
+DOWN = Term("down", "left_shoulder", (0.0, 1.0))       # mu(x) = 1 - x on [0, 1]
+ERROR = NoFirePolicy("error")
+
+
+def unit(name: str, *terms: Term) -> Variable:
+    return Variable(name, (0.0, 1.0), terms or (UP, DOWN))
+
+
+def output(name="y", universe=(0.0, 4.0), terms=(), method="centroid", points=5,
+           resolution=None, no_fire=ERROR, rule_sets=None) -> OutputVariable:
+    return OutputVariable(name, universe, tuple(terms), defuzzifier=Defuzzifier(method, points, resolution),
+                          no_rule_fired=no_fire, rule_sets=rule_sets)
+
+
+def rule(premise, *then, weight=1.0) -> Rule:
+    return Rule(premise, tuple(Consequent(v, t) if isinstance(t, str) else Consequent(v, centre=t)
+                               for v, t in then), weight)
+
+
+def behaviour(inputs, outputs, rules, kind="mamdani", range_action="clamp", **ops) -> Behaviour:
+    return Behaviour("b", tuple(inputs), tuple(outputs), tuple(rules), Operators(**ops),
+                     RangePolicy(range_action), kind)
+
+
+# y on [0, 4] sampled at 0..4: A = 1 at 0 and 1, B = 1 at 3 and 4
+A = Term("A", "rectangle", (0.0, 1.0))
+B = Term("B", "rectangle", (3.0, 4.0))
+SAME_CONSEQUENT = [rule(Atom("x1", "up"), ("y", "A")), rule(Atom("x2", "up"), ("y", "A")),
+                   rule(Atom("x3", "up"), ("y", "B"))]
+
+
+def same_consequent(aggregation: str) -> Behaviour:
+    return behaviour([unit("x1"), unit("x2"), unit("x3")], [output(terms=(A, B))],
+                     SAME_CONSEQUENT, aggregation=aggregation)
+
+
+@pytest.mark.parametrize(("aggregation", "expected"), [
+    ("max", 4.1 / 2.2),                  # mu = .6 .6 0 .5 .5: (.6 + 1.5 + 2) / 2.2
+    ("unbounded_sum", 4.4 / 2.8),        # mu = .9 .9 0 .5 .5: (.9 + 3.5) / 2.8
+    ("probabilistic_sum", 4.22 / 2.44),  # .3 + .6 - .18 = .72: (.72 + 3.5) / 2.44
+])
+def test_rules_with_the_same_consequent_aggregate_and_never_overwrite(aggregation, expected):
+    # strengths .3 and .6 both imply A, .5 implies B; overwriting would give (.3 + 3.5) / 1.6
+    tables = compile_behaviour(same_consequent(aggregation))
+    x = np.array([0.3, 0.6, 0.5])
+    assert evaluate(tables, x).outputs[0, 0] == pytest.approx(expected, abs=1e-12)
+    assert infer_one(tables, x)[0] == pytest.approx(expected, abs=1e-12)
+    np.testing.assert_allclose(evaluate(tables, x).strengths, [[0.3, 0.6, 0.5]])
+
+
+def test_programs_hedges_and_weights():
+    rules = [rule(Atom("x1", "up", ("very",)), ("y", "A")),                      # .5^2 = .25
+             rule(Not(Atom("x1", "up")), ("y", "A")),                            # 1 - .5
+             rule(Or((Atom("x1", "up"), Atom("x2", "up"))), ("y", "A")),         # max(.5, .8)
+             rule(And((Atom("x1", "up"), Or((Atom("x2", "up"), Atom("x2", "down"))))),
+                  ("y", "B"), weight=0.5),                                       # .5 * min(.5, .8)
+             rule(And((Atom("x1", "up"), Atom("x2", "down", ("not",)))), ("y", "B"))]  # min(.5, .8)
+    tables = compile_behaviour(behaviour([unit("x1"), unit("x2")], [output(terms=(A, B))], rules))
+    assert list(tables.program_rules) == [1, 2, 3]
+    strengths = evaluate(tables, np.array([0.5, 0.8])).strengths
+    np.testing.assert_allclose(strengths, [[0.25, 0.5, 0.8, 0.25, 0.5]], atol=1e-15)
+
+
+def test_activation_threshold_drops_weak_rules():
+    tables = compile_behaviour(behaviour([unit("x1"), unit("x2"), unit("x3")], [output(terms=(A, B))],
+                                         SAME_CONSEQUENT, activation_threshold=0.55))
+    # only the .6 rule fires: mu = .6 .6 0 0 0 -> centroid .5
+    assert evaluate(tables, np.array([0.3, 0.6, 0.5])).outputs[0, 0] == pytest.approx(0.5)
+    np.testing.assert_allclose(evaluate(tables, np.array([0.3, 0.6, 0.5])).strengths, [[0, 0.6, 0]])
+
+
+def test_consequent_hedges_modify_the_degree():
+    rules = [Rule(Atom("x1", "up"), (Consequent("y", "A", hedges=("very",)),)),
+             Rule(Atom("x2", "up"), (Consequent("y", "B"),))]
+    tables = compile_behaviour(behaviour([unit("x1"), unit("x2")], [output(terms=(A, B))], rules))
+    # very .6 = .36: mu = .36 .36 0 .5 .5 -> (.36 + 3.5) / 1.72
+    assert evaluate(tables, np.array([0.6, 0.5])).outputs[0, 0] == pytest.approx(3.86 / 1.72)
+
+
+def takagi_sugeno(method: str, aggregation: str = "max") -> Behaviour:
+    terms = (Term("c", "constant", (2.0,)), Term("l", "linear", (1.0,), coefficients=(("x", 3.0),)))
+    rules = [rule(Atom("x", "down"), ("z", "c")), rule(Atom("x", "up"), ("z", "l"), weight=0.5),
+             rule(Atom("x", "down"), ("z", "c"), weight=0.5)]
+    return behaviour([unit("x")], [output("z", (0.0, 10.0), terms, method)], rules,
+                     kind="takagi_sugeno", aggregation=aggregation)
+
+
+def test_takagi_sugeno_weighted_average_and_sum():
+    # x = .25: w = .75 (c = 2) and .5 * .25 = .125 (l = 3 * .25 + 1 = 1.75); the third rule
+    # (.375, also c) merges into c by max, as fuzzylite 8 does
+    x = np.array([[0.25]])
+    average = evaluate(compile_behaviour(takagi_sugeno("weighted_average")), x).outputs[0, 0]
+    assert average == pytest.approx((0.75 * 2 + 0.125 * 1.75) / 0.875)
+    total = evaluate(compile_behaviour(takagi_sugeno("weighted_sum")), x).outputs[0, 0]
+    assert total == pytest.approx(0.75 * 2 + 0.125 * 1.75)
+    # with a sum the duplicate's .375 adds to c: (1.125 * 2 + .21875) / 1.25
+    summed = evaluate(compile_behaviour(takagi_sugeno("weighted_average", "unbounded_sum")), x)
+    assert summed.outputs[0, 0] == pytest.approx((1.125 * 2 + 0.21875) / 1.25)
+
+
+def per_rule(method="centroid", points=101, resolution=None, half_width=0.5, **ops) -> Behaviour:
+    sets = RuleSetShape("triangle", half_width, 1.0)
+    rules = [Rule(And((Atom("x1", a), Atom("x2", b))),
+                  (Consequent("y", centre=c) if c is not None else Consequent("y", learned=True),))
+             for (a, b), c in zip([("up", "up"), ("up", "down"), ("down", "up"), ("down", "down")],
+                                  [0.5, 2.0, None, 3.5])]
+    out = output(method=method, points=points, resolution=resolution, rule_sets=sets,
+                 no_fire=NoFirePolicy("default", -1.0))
+    return behaviour([unit("x1"), unit("x2")], [out], rules, **ops)
+
+
+def test_learned_consequents_start_at_the_initial_centre():
+    tables = compile_behaviour(per_rule())
+    np.testing.assert_array_equal(tables.centres[:, 0], [0.5, 2.0, 1.0, 3.5])
+    assert tables.fast_single
+
+
+def test_exact_centroid_equals_a_fine_midpoint_grid():
+    x = np.array([[0.3, 0.8], [0.9, 0.1], [0.5, 0.5]])
+    exact = evaluate(compile_behaviour(per_rule("centroid_exact")), x).outputs
+    fine = evaluate(compile_behaviour(per_rule("centroid_midpoint", None, 200_000)), x).outputs
+    np.testing.assert_allclose(exact, fine, atol=1e-6)
+
+
+def test_batch_equals_single_bit_for_bit():
+    rng = np.random.default_rng(3)
+    x = np.concatenate([rng.uniform(0, 1, (300, 2)), [[0, 0], [1, 1], [0.5, 0.5], [0, 1]]])
+    three = np.c_[x, x[:, :1]] * 0.9 + 0.05  # something always fires
+    for system, inputs in ((per_rule(), x), (per_rule(implication="product", aggregation="unbounded_sum"), x),
+                           (per_rule(conjunction="product", method="bisector"), x),
+                           (same_consequent("max"), three)):
+        tables = compile_behaviour(system)
+        single = np.array([infer_one(tables, row) for row in inputs])
+        np.testing.assert_array_equal(evaluate(tables, inputs).outputs, single)
+
+
+def test_a_learner_moves_per_rule_centres_without_recompiling():
+    moved = np.array([[0.2], [2.5], [1.5], [3.0]])
+    rules = [Rule(r.premise, (Consequent("y", centre=float(c)),)) for r, c in zip(per_rule().rules, moved[:, 0])]
+    recompiled = compile_behaviour(Behaviour("b", per_rule().inputs, per_rule().outputs, tuple(rules)))
+    tables = compile_behaviour(per_rule())
+    x = np.random.default_rng(5).uniform(0, 1, (50, 2))
+    expected = evaluate(recompiled, x).outputs
+    np.testing.assert_array_equal(evaluate(tables, x, centres=moved).outputs, expected)
+    np.testing.assert_array_equal(defuzzify(tables, evaluate(tables, x).strengths, moved), expected)
+    np.testing.assert_array_equal(np.array([infer_one(tables, r, moved) for r in x]), expected)
+
+
+def test_out_of_range_policies():
+    x = np.array([[1.5, 0.5]])
+    clamp = compile_behaviour(per_rule())
+    np.testing.assert_array_equal(evaluate(clamp, x).outputs, evaluate(clamp, [[1.0, 0.5]]).outputs)
+    strict = compile_behaviour(Behaviour("b", per_rule().inputs, per_rule().outputs, per_rule().rules,
+                                         out_of_range=RangePolicy("error")))
+    with pytest.raises(InputError, match=r"^behaviour 'b': input 'x1' = 1.5 is outside its universe "
+                                         r"\[0, 1\] \(row 0; out_of_range: error\)$"):
+        evaluate(strict, x)
+    warned = compile_behaviour(Behaviour("b", per_rule().inputs, per_rule().outputs, per_rule().rules,
+                                         out_of_range=RangePolicy("clamp", warn=True)))
+    with pytest.warns(UserWarning, match="input 'x1' = 1.5 is outside its universe"):
+        infer_one(warned, x[0])
+    with pytest.raises(InputError, match="input 'x2' is NaN .*only allowed with out_of_range: evaluate"):
+        evaluate(clamp, [[0.5, math.nan]])
+
+
+def test_evaluate_policy_extrapolates_and_propagates_nan():
+    raw = compile_behaviour(Behaviour("b", per_rule().inputs, per_rule().outputs, per_rule().rules,
+                                      out_of_range=RangePolicy("evaluate")))
+    # x1 = 1.5: up is still 1 and down 0 (shoulders), like the clamped 1.0
+    np.testing.assert_array_equal(evaluate(raw, [[1.5, 0.3]]).outputs, evaluate(raw, [[1.0, 0.3]]).outputs)
+    # a NaN input gives NaN, then the no_rule_fired default (-1) applies, as fuzzylite
+    assert evaluate(raw, [[math.nan, 0.3]]).outputs[0, 0] == -1.0
+
+
+def no_fire(policy: NoFirePolicy) -> Behaviour:
+    rules = [rule(Atom("x1", "up"), ("y", "A"))]
+    return behaviour([unit("x1")], [output(terms=(A, B), no_fire=policy)], rules)
+
+
+def test_no_rule_fired_policies():
+    with pytest.raises(NoRuleFiredError, match=r"^behaviour 'b': no rule fired for output 'y' at "
+                                               r"inputs x1=0 \(1 of 1 evaluation\(s\); no_rule_fired: error\)$"):
+        infer_one(compile_behaviour(no_fire(ERROR)), np.array([0.0]))
+    warned = compile_behaviour(no_fire(NoFirePolicy("default", 7.0, warn=True)))
+    with pytest.warns(UserWarning, match="using its declared default 7"):
+        assert evaluate(warned, [[0.0], [0.5]]).outputs[:, 0].tolist() == [7.0, 0.5]
+    silent_nan = compile_behaviour(no_fire(NoFirePolicy("default", math.nan)))
+    assert math.isnan(infer_one(silent_nan, np.array([0.0]))[0])
+
+
+def test_engine_api():
+    other = Behaviour("other", per_rule().inputs, per_rule().outputs, per_rule().rules)
+    engine = compile_ruleset(Ruleset("r", (per_rule(), other)))
+    single = compile_ruleset(Ruleset("r", (per_rule(),)))
+    result = single.infer({"x1": 0.3, "x2": 0.8})
+    assert set(result) == {"y"}
+    assert result["y"] == single.infer(np.array([0.3, 0.8]))[0]
+    assert engine.infer(np.array([[0.3, 0.8], [0.1, 0.1]]), behaviour="other").shape == (2, 1)
+    with pytest.raises(InputError, match=r"has 2 behaviours \(b, other\); say which with behaviour="):
+        engine.infer({"x1": 0.3, "x2": 0.8})
+    with pytest.raises(InputError, match="takes inputs x1, x2; missing x2; unknown speed"):
+        single.infer({"x1": 0.3, "speed": 1.0})
+    with pytest.raises(InputError, match=r"takes arrays of shape \(N, 2\) \(x1, x2\); found shape \(3,\)"):
+        single.infer(np.zeros(3))
+
+
+def test_explain_lists_fired_rules_and_aggregated_sets():
+    tables = compile_behaviour(same_consequent("max"))
+    report = explain(tables, np.array([0.3, 0.6, 0.5]))
+    assert [(f.index, f.strength) for f in report.fired] == [(1, 0.6), (2, 0.5), (0, 0.3)]
+    assert report.fired[0].label == "if x2 is up then y is A"
+    assert report.memberships["x1"] == {"up": 0.3, "down": pytest.approx(0.7)}
+    y = report.outputs[0]
+    assert (y.height, y.support, y.rules_fired) == (0.6, (0.0, 4.0), 3)
+    np.testing.assert_allclose(y.membership, [0.6, 0.6, 0, 0.5, 0.5])
+    assert y.value == pytest.approx(4.1 / 2.2)
+
+
+def test_tables_are_read_only():
+    tables = compile_behaviour(per_rule())
+    with pytest.raises(ValueError, match="read-only"):
+        tables.centres[0, 0] = 1.0
+    with pytest.raises(ValueError, match="read-only"):
+        tables.outputs[0].window[0, 0] = 1.0
+
+
+def test_compile_errors_name_the_place():
+    where = Location("r.yaml", 12, 7)
+    bad = behaviour([unit("x1")], [output(terms=(A,))], [rule(Atom("x1", "sideways", loc=where), ("y", "A"))])
+    with pytest.raises(ConfigError, match=r"r.yaml:12:7: error\[E201\]: 'x1 is sideways' names no input "
+                                          r"term of behaviour 'b'"):
+        compile_behaviour(bad)
+    gaussian_exact = behaviour([unit("x1")], [output(terms=(Term("g", "gaussian", (1, 1)),),
+                                                     method="centroid_exact")],
+                               [rule(Atom("x1", "up"), ("y", "g"))])
+    with pytest.raises(ConfigError, match="output 'y': centroid_exact needs piecewise-linear output sets"):
+        compile_behaviour(gaussian_exact)

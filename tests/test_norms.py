@@ -1,0 +1,93 @@
+"""T-norms, S-norms and hedges against hand-computed values; reductions equal folds."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from fuzzyengine.model import HEDGES as DECLARED_HEDGES
+from fuzzyengine.norms import HEDGES, SNORMS, TNORMS, aggregate, apply_hedges
+
+A, B = 0.6, 0.7
+# (name, expected norm(0.6, 0.7)) -- arithmetic in the comments
+T_CASES = [
+    ("min", 0.6),
+    ("product", 0.42),                               # 0.6 * 0.7
+    ("bounded_difference", 0.3),                     # max(0, 0.6 + 0.7 - 1)
+    ("drastic_product", 0.0),                        # max(a, b) != 1
+    ("einstein_product", 0.42 / 1.12),               # 0.42 / (2 - (1.3 - 0.42))
+    ("hamacher_product", 0.42 / 0.88),               # 0.42 / (1.3 - 0.42)
+    ("nilpotent_minimum", 0.6),                      # a + b > 1 -> min
+]
+S_CASES = [
+    ("max", 0.7),
+    ("probabilistic_sum", 0.88),                     # 1.3 - 0.42
+    ("bounded_sum", 1.0),                            # min(1, 1.3)
+    ("drastic_sum", 1.0),                            # min(a, b) != 0
+    ("einstein_sum", 1.3 / 1.42),                    # 1.3 / (1 + 0.42)
+    ("hamacher_sum", (1.3 - 0.84) / 0.58),           # (1.3 - 2*0.42) / (1 - 0.42)
+    ("nilpotent_maximum", 1.0),                      # a + b >= 1 -> 1
+    ("normalized_sum", 1.0),                         # 1.3 / max(1, 1.3)
+    ("unbounded_sum", 1.3),
+]
+
+
+@pytest.mark.parametrize(("name", "expected"), T_CASES)
+def test_tnorm_values(name, expected):
+    assert TNORMS[name].binary(np.float64(A), np.float64(B)) == pytest.approx(expected, abs=1e-15)
+
+
+@pytest.mark.parametrize(("name", "expected"), S_CASES)
+def test_snorm_values(name, expected):
+    assert SNORMS[name].binary(np.float64(A), np.float64(B)) == pytest.approx(expected, abs=1e-15)
+
+
+def test_edge_cases_of_the_piecewise_norms():
+    assert TNORMS["drastic_product"].binary(np.float64(1.0), np.float64(0.3)) == 0.3
+    assert TNORMS["hamacher_product"].binary(np.float64(0.0), np.float64(0.0)) == 0.0
+    assert TNORMS["nilpotent_minimum"].binary(np.float64(0.3), np.float64(0.4)) == 0.0  # 0.7 <= 1
+    assert SNORMS["drastic_sum"].binary(np.float64(0.0), np.float64(0.4)) == 0.4
+    assert SNORMS["hamacher_sum"].binary(np.float64(1.0), np.float64(1.0)) == 1.0
+    assert SNORMS["nilpotent_maximum"].binary(np.float64(0.2), np.float64(0.3)) == 0.3   # 0.5 < 1
+    assert SNORMS["normalized_sum"].binary(np.float64(0.2), np.float64(0.3)) == 0.5
+
+
+@pytest.mark.parametrize("norm", list(TNORMS.values()) + list(SNORMS.values()), ids=lambda n: n.name)
+def test_reduce_equals_left_fold(norm):
+    values = np.random.default_rng(7).uniform(0, 1, size=(4, 5))
+    fold = values[0]
+    for row in values[1:]:
+        fold = norm.binary(fold, row)
+    np.testing.assert_allclose(norm.reduce(values, axis=0), fold, rtol=1e-15, atol=1e-15)
+    np.testing.assert_allclose(norm.reduce(values.T, axis=1), fold, rtol=1e-15, atol=1e-15)
+
+
+@pytest.mark.parametrize("name", list(TNORMS))
+def test_one_is_the_tnorm_identity_and_zero_absorbs(name):
+    x = np.linspace(0, 1, 11)
+    np.testing.assert_allclose(TNORMS[name].binary(x, np.ones_like(x)), x, atol=1e-15)
+    np.testing.assert_array_equal(TNORMS[name].binary(np.zeros_like(x), x), 0.0)
+
+
+@pytest.mark.parametrize("name", list(SNORMS))
+def test_zero_is_the_snorm_identity(name):
+    x = np.linspace(0, 1, 11)
+    np.testing.assert_allclose(SNORMS[name].binary(np.zeros_like(x), x), x, atol=1e-15)
+
+
+def test_aggregate_folds_and_handles_no_values():
+    # probabilistic sum of 0.5, 0.5, 0.5: 0.75 then 0.75 + 0.5 - 0.375 = 0.875
+    assert aggregate("probabilistic_sum", np.array([0.5, 0.5, 0.5])) == pytest.approx(0.875)
+    np.testing.assert_array_equal(aggregate("max", np.zeros((0, 3))), [0.0, 0.0, 0.0])
+
+
+def test_hedges_apply_right_to_left():
+    x = np.array([0.2, 0.8])
+    np.testing.assert_allclose(HEDGES["very"](x), [0.04, 0.64])
+    np.testing.assert_allclose(HEDGES["somewhat"](x), np.sqrt(x))
+    # extremely: 2 * 0.2^2 = 0.08; 1 - 2 * 0.2^2 = 0.92
+    np.testing.assert_allclose(HEDGES["extremely"](x), [0.08, 0.92])
+    # very not 0.2 = (1 - 0.2)^2 = 0.64; not very 0.2 = 1 - 0.04 = 0.96
+    np.testing.assert_allclose(apply_hedges(("very", "not"), x[:1]), [0.64])
+    np.testing.assert_allclose(apply_hedges(("not", "very"), x[:1]), [0.96])
+    assert set(HEDGES) == set(DECLARED_HEDGES)
