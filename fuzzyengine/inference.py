@@ -29,9 +29,9 @@ from .norms import SNORMS, TNORMS, apply_hedges
 from .shapes import SHAPES, rule_set_params, support
 from .tables import AND, NOT, PUSH, RULE_SET, BehaviourTables
 
-__all__ = ["Evaluation", "Explanation", "FiredRule", "Firing", "OutputExplanation",
-           "apply_no_fire_policy", "apply_range_policy", "defuzzify", "evaluate", "explain",
-           "firing", "infer_one", "inputs_from_mapping", "memberships"]
+__all__ = ["Evaluation", "Firing", "aggregate_grid", "apply_no_fire_policy",
+           "apply_range_policy", "as_batch", "defuzzify", "evaluate", "fired_entries", "firing",
+           "infer_one", "inputs_from_mapping", "memberships"]
 
 Array = npt.NDArray[Any]
 ROW_BUDGET = 1 << 21
@@ -81,7 +81,8 @@ def inputs_from_mapping(tables: BehaviourTables, values: Mapping[str, float]) ->
     return np.array([float(values[n]) for n in tables.input_names])
 
 
-def _as_batch(tables: BehaviourTables, inputs: Array) -> Array:
+def as_batch(tables: BehaviourTables, inputs: Array) -> Array:
+    """Inputs as a float batch (N, I); a single vector (I,) becomes one row."""
     x = np.asarray(inputs, dtype=float)
     if x.ndim == 1:
         x = x[None, :]
@@ -262,7 +263,7 @@ def _rule_rows(tables: BehaviourTables, o: int, rules: Array, centres: Array | N
     return rows
 
 
-def _entries(tables: BehaviourTables, o: int, f: Firing) -> tuple[Array, Array, Array]:
+def fired_entries(tables: BehaviourTables, o: int, f: Firing) -> tuple[Array, Array, Array]:
     """The firings of rules that set output ``o``, consequent hedges applied to the degree."""
     out = tables.outputs[o]
     mine = out.rule_term[f.rules] >= RULE_SET
@@ -273,9 +274,9 @@ def _entries(tables: BehaviourTables, o: int, f: Firing) -> tuple[Array, Array, 
     return rows, rules, degrees
 
 
-def _aggregate_grid(tables: BehaviourTables, o: int, f: Firing, centres: Array | None) -> Array:
+def aggregate_grid(tables: BehaviourTables, o: int, f: Firing, centres: Array | None) -> Array:
     """The aggregated set of output ``o`` on its grid, (N, P): S-fold of T(degree, set)."""
-    rows, rules, degrees = _entries(tables, o, f)
+    rows, rules, degrees = fired_entries(tables, o, f)
     implication = TNORMS[tables.implication].binary
     grid = tables.outputs[o].grid
     if tables.aggregation in ("max", "unbounded_sum"):
@@ -299,7 +300,7 @@ def _weighted(tables: BehaviourTables, o: int, f: Firing, centres: Array, x: Arr
     """Weighted average/sum of output ``o``: firings of the same named term merge by the
     aggregation S-norm (fuzzylite 8); per-rule sets count one by one at their centres."""
     out = tables.outputs[o]
-    rows, rules, degrees = _entries(tables, o, f)
+    rows, rules, degrees = fired_entries(tables, o, f)
     term = out.rule_term[rules]
     named = term >= 0
     merged = np.zeros((f.n_rows, len(out.term_names)))
@@ -327,7 +328,7 @@ def _weighted(tables: BehaviourTables, o: int, f: Firing, centres: Array, x: Arr
 def _exact(tables: BehaviourTables, o: int, f: Firing, centres: Array) -> Array:
     """``centroid_exact`` of output ``o``, row by row."""
     out = tables.outputs[o]
-    rows, rules, degrees = _entries(tables, o, f)
+    rows, rules, degrees = fired_entries(tables, o, f)
     result = np.full(f.n_rows, np.nan)
     low, high = out.universe
     for row in np.unique(rows):
@@ -354,7 +355,7 @@ def _defuzzify(tables: BehaviourTables, f: Firing, centres: Array | None, x: Arr
         if kind == "grid":
             kernel = DEFUZZIFIERS[out.method].kernel
             assert kernel is not None
-            result[:, o] = kernel(out.grid, _aggregate_grid(tables, o, f, centres))
+            result[:, o] = kernel(out.grid, aggregate_grid(tables, o, f, centres))
         elif kind == "weighted":
             if x is None and tables.kind == "takagi_sugeno":
                 raise InputError(f"behaviour '{tables.name}': Takagi-Sugeno outputs need the inputs")
@@ -399,7 +400,7 @@ def defuzzify(tables: BehaviourTables, strengths: Array, centres: Array | None =
     s = np.atleast_2d(np.asarray(strengths, dtype=float))
     rows, rules = np.nonzero(s > 0)
     f = Firing(rows, rules, s[rows, rules], len(s), tables.n_rules)
-    x = None if inputs is None else _as_batch(tables, inputs)
+    x = None if inputs is None else as_batch(tables, inputs)
     raw = _defuzzify(tables, f, centres, x)
     return apply_no_fire_policy(tables, raw, x if x is not None else np.full((len(s), 0), np.nan))
 
@@ -429,7 +430,7 @@ def evaluate(tables: BehaviourTables, inputs: Array, centres: Array | None = Non
     with a NaN input (only under ``evaluate``) gives NaN outputs before that policy, as
     fuzzylite.  ``centres`` (R, O) as in :func:`defuzzify`.
     """
-    x = apply_range_policy(tables, _as_batch(tables, inputs))
+    x = apply_range_policy(tables, as_batch(tables, inputs))
     step = _chunk_rows(tables)
     parts = [_evaluate_raw(tables, x[i:i + step], centres) for i in range(0, len(x), step)] or \
         [_evaluate_raw(tables, x, centres)]
@@ -513,7 +514,7 @@ def infer_one(tables: BehaviourTables, x: Array, centres: Array | None = None) -
     Finds the few non-zero terms of each input, touches only rules whose premises are all
     active, and aggregates only their sets.  Equals ``evaluate(tables, x[None]).outputs[0]``.
     """
-    row = _as_batch(tables, x)
+    row = as_batch(tables, x)
     values = _single_range(tables, row[0]) if tables.fast_single else None
     fired = _single_firing(tables, values) if values is not None else None
     if fired is None:
@@ -521,69 +522,3 @@ def infer_one(tables: BehaviourTables, x: Array, centres: Array | None = None) -
         return out
     raw = _single_outputs(tables, fired[0], fired[1], centres)
     return raw if not np.isnan(raw).any() else apply_no_fire_policy(tables, raw[None, :], row)[0]
-
-
-@dataclass(frozen=True)
-class FiredRule:
-    """One rule that fired: its index, its text and its strength."""
-
-    index: int
-    label: str
-    strength: float
-
-
-@dataclass(frozen=True, eq=False)
-class OutputExplanation:
-    """An output's value and a summary of its aggregated set (grid methods: the set itself)."""
-
-    name: str
-    value: float
-    method: str
-    rules_fired: int
-    grid: Array
-    membership: Array
-    height: float
-    support: tuple[float, float] | None
-
-
-@dataclass(frozen=True, eq=False)
-class Explanation:
-    """Why a behaviour gave its outputs for one input: memberships, firings, aggregated sets."""
-
-    behaviour: str
-    inputs: dict[str, float]
-    memberships: dict[str, dict[str, float]]
-    fired: tuple[FiredRule, ...]
-    outputs: tuple[OutputExplanation, ...]
-
-
-def _explain_output(tables: BehaviourTables, o: int, f: Firing, value: float) -> OutputExplanation:
-    out = tables.outputs[o]
-    count = len(_entries(tables, o, f)[0])
-    if DEFUZZIFIERS[out.method].kind != "grid":
-        return OutputExplanation(out.name, value, out.method, count, np.zeros(0), np.zeros(0),
-                                 0.0, None)
-    mu = _aggregate_grid(tables, o, f, None)[0]
-    nonzero = np.flatnonzero(mu > 0)
-    span = (float(out.grid[nonzero[0]]), float(out.grid[nonzero[-1]])) if len(nonzero) else None
-    return OutputExplanation(out.name, value, out.method, count, out.grid, mu,
-                             float(mu.max(initial=0.0)), span)
-
-
-def explain(tables: BehaviourTables, x: Array) -> Explanation:
-    """What happened for one input vector (I,): memberships, rules fired (strongest first),
-    each output's aggregated set and value (for ``fuzzyengine explain``)."""
-    values = apply_range_policy(tables, _as_batch(tables, x))
-    evaluation = evaluate(tables, values)
-    f = evaluation.firing
-    m = memberships(tables, values)[0]
-    offsets = tables.term_offsets
-    member = {name: dict(zip(terms, m[offsets[i]:offsets[i + 1]].tolist()))
-              for i, (name, terms) in enumerate(zip(tables.input_names, tables.term_names))}
-    order = np.argsort(-f.degrees, kind="stable")
-    fired = tuple(FiredRule(int(f.rules[k]), tables.rule_labels[f.rules[k]], float(f.degrees[k]))
-                  for k in order)
-    outputs = tuple(_explain_output(tables, o, f, float(evaluation.outputs[0, o]))
-                    for o in range(len(tables.outputs)))
-    return Explanation(tables.name, dict(zip(tables.input_names, values[0].tolist())), member,
-                       fired, outputs)

@@ -7,20 +7,36 @@ was found instead.
 
 from __future__ import annotations
 
+import difflib
+from collections.abc import Iterable
+from functools import cache
 from typing import Any
 
 import jsonschema
 from jsonschema.exceptions import ValidationError
+from referencing import Registry
+from referencing.jsonschema import DRAFT202012
 
 from .errors import Diagnostic
-from .resources import load_schema
+from .resources import load_schema, schema_dir
 from .source import Document
+
+
+@cache
+def schema_registry() -> Registry:
+    """Every shipped schema by its ``$id``, so one schema can ``$ref`` another by file name
+    (``{"$ref": "learning.schema.json"}`` next to ``ruleset.schema.json``), offline."""
+    names = sorted(p.name.removesuffix(".schema.json") for p in schema_dir().glob("*.schema.json"))
+    schemas = [load_schema(name) for name in names]
+    return Registry().with_resources((s["$id"], DRAFT202012.create_resource(s))
+                                     for s in schemas if "$id" in s)
 
 
 def check_schema(document: Document, kind: str) -> list[Diagnostic]:
     """Every schema violation of ``document`` against the ``kind`` schema, in file order."""
-    validator = jsonschema.Draft202012Validator(load_schema(kind))
-    diagnostics = [_diagnostic(document, error) for error in validator.iter_errors(document.data)]
+    validator = jsonschema.Draft202012Validator(load_schema(kind), registry=schema_registry())
+    diagnostics = [d for error in validator.iter_errors(document.data)
+                   for d in _diagnostics(document, error)]
     return sorted(set(diagnostics), key=lambda d: (d.location.file, d.location.line,
                                                    d.location.column, d.message))
 
@@ -43,7 +59,7 @@ def _found(value: Any) -> str:
         return f"string {value!r}"
     if isinstance(value, list):
         return f"a list of {len(value)} item{'s' if len(value) != 1 else ''}"
-    return "a mapping"
+    return "a mapping" if value else "an empty mapping"
 
 
 _TYPE_WORDS = {"object": "a mapping", "array": "a list", "string": "a string",
@@ -55,7 +71,7 @@ def _expected(error: ValidationError) -> str:
     kind, value = error.validator, error.validator_value
     if kind == "type":
         types = value if isinstance(value, list) else [value]
-        return " or ".join(_TYPE_WORDS.get(t, t) for t in types)
+        return " or ".join(_TYPE_WORDS.get(t, str(t)) for t in types)
     if kind == "enum":
         return "one of " + ", ".join(repr(v) for v in value)
     if kind == "const":
@@ -65,43 +81,71 @@ def _expected(error: ValidationError) -> str:
                  "exclusiveMaximum": "<"}
         return f"a number {words[kind]} {value}"
     if kind == "minItems":
-        return f"at least {value} item{'s' if value != 1 else ''}"
+        return f"a list of at least {value} item{'s' if value != 1 else ''}"
     if kind == "maxItems":
-        return f"at most {value} item{'s' if value != 1 else ''}"
+        return f"a list of at most {value} item{'s' if value != 1 else ''}"
     if kind == "minLength":
         return "a non-empty string" if value == 1 else f"a string of at least {value} characters"
     if kind == "pattern":
         return f"a string matching {value}"
     if kind == "minProperties":
-        return f"at least {value} entr{'ies' if value != 1 else 'y'}"
-    return error.message
+        return f"a mapping with at least {value} entr{'ies' if value != 1 else 'y'}"
+    return str(error.message)
 
 
-def _diagnostic(document: Document, error: ValidationError) -> Diagnostic:
-    """Translate one jsonschema error into our message shape, at the right position."""
+_NO_FOUND = ("required", "anyOf", "oneOf", "not")
+"""Checks whose failure is not about the value's type or size: "found ..." would not help."""
+
+
+def _suggestion(word: str, choices: Iterable[str]) -> str:
+    """``; did you mean 'x'?`` for a near miss among ``choices``, else nothing."""
+    close = difflib.get_close_matches(word, [str(c) for c in choices], n=1)
+    return f"; did you mean '{close[0]}'?" if close else ""
+
+
+def _diagnostics(document: Document, error: ValidationError) -> list[Diagnostic]:
+    """Translate one jsonschema error into our message shape, at the right position.
+
+    A schema may word its own expectation with the ``errorMessage`` keyword (the extension
+    VS Code and yaml-language-server display too): ``{"maxItems": 3, "errorMessage": "must
+    have 3 numbers [a, b, c] for a triangle"}`` renders as ``'…params' must have 3 numbers
+    [a, b, c] for a triangle; found a list of 4 items``.
+    """
     path = tuple(error.absolute_path)
     kind = error.validator
+    custom = error.schema.get("errorMessage") if isinstance(error.schema, dict) else None
+    if "propertyNames" in error.schema_path:  # a bad key: jsonschema reports the key itself
+        reason = f"a name {custom}" if custom else error.message
+        return [document.diagnostic((*path, error.instance), "E013",
+                                    f"invalid name '{error.instance}' in {_where(path)}: "
+                                    f"{reason}", key=True)]
+    if custom:
+        found = "" if kind in _NO_FOUND and not isinstance(error.instance, str) \
+            else f"; found {_found(error.instance)}"
+        forbidden_key = kind == "not" and not isinstance(error.instance, dict)
+        return [document.diagnostic(path, "E010" if kind == "required" else "E012",
+                                    f"{_where(path)} {custom}{found}", key=forbidden_key)]
     if kind == "required":
         missing = [name for name in error.validator_value if name not in error.instance]
-        return document.diagnostic(path, "E010",
-                                   f"{_where(path)} is missing the required key '{missing[0]}'")
+        keys = " and ".join(f"'{name}'" for name in missing)
+        return [document.diagnostic(path, "E010", f"{_where(path)} is missing the required "
+                                    f"key{'s' * (len(missing) > 1)} {keys}")]
     if kind == "additionalProperties" and isinstance(error.instance, dict):
-        allowed = set(error.schema.get("properties", {}))
-        extra = sorted(k for k in error.instance if k not in allowed)
-        name = extra[0] if extra else "?"
-        hint = f"; expected one of {', '.join(sorted(allowed))}" if allowed else ""
-        return document.diagnostic((*path, name), "E011",
-                                   f"unknown key '{name}' in {_where(path)}{hint}", key=True)
+        allowed = sorted(error.schema.get("properties", {}))
+        extra = [k for k in error.instance if k not in allowed]
+        return [document.diagnostic(
+            (*path, name), "E011", f"unknown key '{name}' in {_where(path)}"
+            + (_suggestion(name, allowed) or f"; expected one of {', '.join(allowed)}"),
+            key=True) for name in extra]
     if kind in ("oneOf", "anyOf") and error.context:
         best = jsonschema.exceptions.best_match(error.context)
         best_path = (*path, *best.relative_path)
-        return document.diagnostic(best_path, "E012",
-                                   f"{_where(best_path)} must be {_expected(best)}; "
-                                   f"found {_found(best.instance)}")
-    if kind == "propertyNames":
-        return document.diagnostic(path, "E013", f"invalid name in {_where(path)}: {error.message}")
+        return [document.diagnostic(best_path, "E012",
+                                    f"{_where(best_path)} must be {_expected(best)}; "
+                                    f"found {_found(best.instance)}")]
     if kind == "uniqueItems":
-        return document.diagnostic(path, "E014", f"{_where(path)} must not repeat items")
-    return document.diagnostic(path, "E012",
-                               f"{_where(path)} must be {_expected(error)}; "
-                               f"found {_found(error.instance)}")
+        return [document.diagnostic(path, "E014", f"{_where(path)} must not repeat items")]
+    hint = _suggestion(error.instance, error.validator_value) \
+        if kind == "enum" and isinstance(error.instance, str) else ""
+    return [document.diagnostic(path, "E012", f"{_where(path)} must be {_expected(error)}; "
+                                f"found {_found(error.instance)}{hint}")]

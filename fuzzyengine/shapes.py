@@ -70,7 +70,7 @@ def _finish(x: Array, y: Array, heights: Array) -> Array:
 def _triangle(x: Array, params: Array, heights: Array) -> Array:
     r"""Triangle(a, b, c): 0 outside [a, c]; h at x = b; h(x-a)/(b-a) below b; h(c-x)/(c-b) above."""
     a, b, c = _cols(params)
-    with np.errstate(divide="ignore", invalid="ignore"):
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         side = np.where(x < b, (x - a) / (b - a), (c - x) / (c - b))
     y = np.where((x < a) | (x > c), 0.0, np.where(x == b, 1.0, side))
     return _finish(x, y, heights)
@@ -91,7 +91,7 @@ def _trapezoid(x: Array, params: Array, heights: Array) -> Array:
     r"""Trapezoid(a, b, c, d): 0 outside [a, d]; h on [b, c]; linear sides (a = b = -inf or
     c = d = inf give an open shoulder)."""
     a, b, c, d = _cols(params)
-    with np.errstate(divide="ignore", invalid="ignore"):
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         side = np.where(x < b, (x - a) / (b - a), (d - x) / (d - c))
     y = np.where((x < a) | (x > d), 0.0, np.where((b <= x) & (x <= c), 1.0, side))
     return _finish(x, y, heights)

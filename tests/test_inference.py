@@ -9,7 +9,8 @@ import pytest
 
 from fuzzyengine.compiler import compile_behaviour, compile_ruleset
 from fuzzyengine.errors import ConfigError, InputError, Location, NoRuleFiredError
-from fuzzyengine.inference import defuzzify, evaluate, explain, infer_one
+from fuzzyengine.explain import explain
+from fuzzyengine.inference import defuzzify, evaluate, infer_one
 from fuzzyengine.model import (And, Atom, Behaviour, Consequent, Defuzzifier, NoFirePolicy, Not,
                                Operators, Or, OutputVariable, RangePolicy, Rule, RuleSetShape,
                                Ruleset, Term, Variable)

@@ -16,8 +16,8 @@ behaviours:
       food:
         universe: [0, 10]
         terms:
-          rancid:    {shape: left_shoulder, params: [1, 3]}
-          delicious: {shape: right_shoulder, params: [7, 9]}
+          rancid:    {shape: left_shoulder, params: [1, 6]}
+          delicious: {shape: right_shoulder, params: [4, 9]}
     outputs:
       tip:
         universe: [0, 30]

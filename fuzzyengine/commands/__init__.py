@@ -1,0 +1,9 @@
+"""Sub-commands of the CLI; each module has ``register(subparsers)`` setting ``handler``."""
+
+from __future__ import annotations
+
+from types import ModuleType
+
+from . import inference_cmds, validate_cmd
+
+COMMANDS: tuple[ModuleType, ...] = (validate_cmd, inference_cmds)

@@ -1,0 +1,36 @@
+"""Helpers shared by sub-commands: locating rulesets and parsing ``NAME=VALUE`` inputs."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+RULESET_ENTRY = "ruleset.yaml"
+"""The file a ruleset folder is loaded from (``fuzzyengine infer rulesets/navigator``)."""
+
+
+def ruleset_file(path: str) -> Path:
+    """``path`` itself, or the folder's ``ruleset.yaml``; OSError if neither exists."""
+    candidate = Path(path)
+    if candidate.is_dir():
+        candidate = candidate / RULESET_ENTRY
+    if not candidate.is_file():
+        raise FileNotFoundError(f"no ruleset at '{path}' (expected a YAML file or a folder "
+                                f"with {RULESET_ENTRY})")
+    return candidate
+
+
+def parse_assignments(items: list[str] | None, option: str) -> dict[str, float]:
+    """``["x=1.5", "y=2"]`` → ``{"x": 1.5, "y": 2.0}``; argparse-style errors otherwise."""
+    values: dict[str, float] = {}
+    for item in items or []:
+        name, sep, text = item.partition("=")
+        if not sep or not name:
+            raise argparse.ArgumentTypeError(
+                f"{option} must look like NAME=VALUE; found '{item}'")
+        try:
+            values[name.strip()] = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(
+                f"{option} {name}: expected a number, found '{text}'") from None
+    return values

@@ -1,0 +1,135 @@
+"""``fuzzyengine infer`` and ``fuzzyengine explain``: run a compiled ruleset on given inputs."""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import sys
+from typing import TextIO
+
+import numpy as np
+
+from ._common import parse_assignments, ruleset_file
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    """Add the ``infer`` and ``explain`` sub-commands."""
+    infer = subparsers.add_parser(
+        "infer", help="evaluate a ruleset for given inputs (or a CSV batch)",
+        description="Evaluate one behaviour of a ruleset on NAME=VALUE inputs or a CSV batch.")
+    _common_arguments(infer)
+    infer.add_argument("--json", action="store_true", help='print {"outputs": {...}}')
+    infer.add_argument("--batch", metavar="FILE.csv",
+                       help="CSV with a header of input names; output columns are appended")
+    infer.add_argument("-o", "--output", metavar="OUT.csv", help="where --batch writes (default stdout)")
+    infer.set_defaults(handler=run_infer)
+    explain = subparsers.add_parser(
+        "explain", help="show which rules fired, by how much, and how each output was formed")
+    _common_arguments(explain)
+    explain.add_argument("--json", action="store_true", help="print the explanation as JSON")
+    explain.set_defaults(handler=run_explain)
+
+
+def _common_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("ruleset", metavar="RULESET", help="a ruleset YAML file or folder")
+    parser.add_argument("--behaviour", metavar="NAME",
+                        help="which behaviour (needed when the ruleset has several)")
+    parser.add_argument("--input", action="append", metavar="NAME=VALUE", dest="inputs",
+                        help="an input value; repeat for each input")
+
+
+def _engine_and_behaviour(args: argparse.Namespace):  # type: ignore[no-untyped-def]
+    from ..compiler import compile_ruleset
+    from ..validate import load
+
+    engine = compile_ruleset(load(ruleset_file(args.ruleset)))
+    return engine, engine.behaviour(args.behaviour)
+
+
+def _input_vector(tables, args: argparse.Namespace) -> np.ndarray:  # type: ignore[no-untyped-def]
+    try:
+        given = parse_assignments(args.inputs, "--input")
+    except argparse.ArgumentTypeError as exc:
+        raise SystemExit(f"fuzzyengine {args.command}: error: {exc}") from None
+    names = list(tables.input_names)
+    unknown = sorted(set(given) - set(names))
+    missing = [n for n in names if n not in given]
+    if unknown or missing:
+        problems = []
+        if missing:
+            problems.append(f"missing --input for {', '.join(missing)}")
+        if unknown:
+            problems.append(f"no input called {', '.join(unknown)}")
+        raise SystemExit(f"fuzzyengine {args.command}: error: {'; '.join(problems)} "
+                         f"(behaviour '{tables.name}' takes {', '.join(names)})")
+    return np.array([given[n] for n in names], dtype=float)
+
+
+def run_infer(args: argparse.Namespace) -> int:
+    """Print the outputs for one input vector, or append outputs to every row of a CSV."""
+    from ..inference import evaluate, infer_one
+
+    engine, tables = _engine_and_behaviour(args)
+    if args.batch:
+        with open(args.batch, newline="", encoding="utf-8") as source:
+            header, rows, matrix = _read_batch(source, tables.input_names, args.batch)
+        outputs = evaluate(tables, matrix).outputs
+        if args.output:
+            with open(args.output, "w", newline="", encoding="utf-8") as sink:
+                _write_batch(sink, header, rows, tables.output_names, outputs)
+        else:
+            _write_batch(sys.stdout, header, rows, tables.output_names, outputs)
+        return 0
+    values = infer_one(tables, _input_vector(tables, args))
+    result = {name: float(v) for name, v in zip(tables.output_names, values)}
+    if args.json:
+        print(json.dumps({"outputs": result}))
+    else:
+        for name, value in result.items():
+            print(f"{name} = {value:.6g}")
+    return 0
+
+
+def _read_batch(source: TextIO, input_names: tuple[str, ...], file: str
+                ) -> tuple[list[str], list[list[str]], np.ndarray]:
+    reader = csv.reader(source)
+    header = next(reader, None)
+    if header is None:
+        raise SystemExit(f"fuzzyengine infer: error: {file} is empty (expected a header row)")
+    header = [h.strip() for h in header]
+    missing = [n for n in input_names if n not in header]
+    if missing:
+        raise SystemExit(f"fuzzyengine infer: error: {file}: header lacks input column(s) "
+                         f"{', '.join(missing)}; found {', '.join(header)}")
+    columns = [header.index(n) for n in input_names]
+    rows = [row for row in reader if row]
+    matrix = np.empty((len(rows), len(columns)))
+    for number, row in enumerate(rows, start=2):
+        try:
+            matrix[number - 2] = [float(row[c]) for c in columns]
+        except (ValueError, IndexError):
+            raise SystemExit(f"fuzzyengine infer: error: {file}:{number}: expected "
+                             f"{len(header)} numeric columns, found {row}") from None
+    return header, rows, matrix
+
+
+def _write_batch(sink: TextIO, header: list[str], rows: list[list[str]],
+                 output_names: tuple[str, ...], outputs: np.ndarray) -> None:
+    writer = csv.writer(sink, lineterminator="\n")
+    writer.writerow([*header, *output_names])
+    for row, values in zip(rows, outputs):
+        writer.writerow([*row, *(repr(float(v)) for v in values)])
+
+
+def run_explain(args: argparse.Namespace) -> int:
+    """Print the rules that fired, their degrees, and each output's formation."""
+    from ..explain import explain
+
+    engine, tables = _engine_and_behaviour(args)
+    explanation = explain(tables, _input_vector(tables, args))
+    if args.json:
+        print(json.dumps(explanation.as_dict(), indent=2))
+    else:
+        print(explanation.render())
+    return 0

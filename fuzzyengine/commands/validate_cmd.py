@@ -1,0 +1,41 @@
+"""``fuzzyengine validate PATH...``: both passes over files and folders, for people and CI."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from ..errors import render_diagnostics
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    """Add the ``validate`` sub-command."""
+    parser = subparsers.add_parser(
+        "validate", help="check rulesets and worlds (folders are walked)",
+        description="Check configs; exit 0 if valid, 1 if any error, 2 if a path is unusable.")
+    parser.add_argument("paths", nargs="+", metavar="PATH")
+    parser.add_argument("--format", choices=("text", "json", "github"), default="text",
+                        help="text for people, json (stable shape, see docs), github annotations")
+    parser.set_defaults(handler=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Validate every path; print all diagnostics; the exit code says if any error was found."""
+    from ..validate import validate
+
+    missing = [p for p in args.paths if not Path(p).exists()]
+    if missing:
+        print(f"fuzzyengine validate: error: no such file or folder: {', '.join(missing)}",
+              file=sys.stderr)
+        return 2
+    diagnostics = validate(*args.paths)
+    errors = sum(d.severity == "error" for d in diagnostics)
+    warnings = len(diagnostics) - errors
+    if diagnostics or args.format == "json":
+        print(render_diagnostics(diagnostics, args.format))
+    if args.format == "text":
+        status = "invalid" if errors else "valid"
+        print(f"{status}: {errors} error{'s' * (errors != 1)}, "
+              f"{warnings} warning{'s' * (warnings != 1)}", file=sys.stderr)
+    return 1 if errors else 0
