@@ -1,0 +1,122 @@
+"""The command line as a user runs it: exit codes, output formats, batch files."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from fuzzyengine.cli import main
+
+TIPPER = "rulesets/examples/tipper.yaml"
+BROKEN = "tests/fixtures/invalid/names_unknown_terms.yaml"
+
+
+def run(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, str, str]:
+    code = main(list(argv))
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def test_validate_exit_codes_say_valid_invalid_or_unusable(capsys) -> None:
+    assert run(capsys, "validate", TIPPER)[0] == 0
+    code, out, err = run(capsys, "validate", BROKEN, TIPPER)
+    assert code == 1
+    assert f"{BROKEN}:" in out and "error[E2" in out
+    assert err.startswith("invalid: ")
+    code, _, err = run(capsys, "validate", "no/such/file.yaml")
+    assert code == 2 and "no such file or folder: no/such/file.yaml" in err
+
+
+def test_validate_walks_folders_and_every_shipped_config_is_valid(capsys) -> None:
+    code, out, err = run(capsys, "validate", "rulesets", "worlds")
+    assert (code, out) == (0, ""), out
+    assert err.startswith("valid: 0 errors")
+
+
+def test_validate_json_has_the_documented_shape(capsys) -> None:
+    code, out, _ = run(capsys, "validate", "--format", "json", BROKEN)
+    assert code == 1
+    problems = json.loads(out)
+    assert problems and set(problems[0]) == {"file", "line", "column", "severity", "code",
+                                             "message"}
+    assert all(p["file"] == BROKEN and p["line"] > 0 for p in problems)
+
+
+def test_validate_github_format_emits_workflow_annotations(capsys) -> None:
+    _, out, _ = run(capsys, "validate", "--format", "github", BROKEN)
+    first = out.splitlines()[0]
+    assert first.startswith(f"::error file={BROKEN},line=") and ",title=E" in first
+
+
+def test_infer_prints_outputs_as_json(capsys) -> None:
+    code, out, _ = run(capsys, "infer", TIPPER, "--input", "service=3", "--input", "food=8",
+                       "--json")
+    assert code == 0
+    outputs = json.loads(out)["outputs"]
+    assert set(outputs) == {"tip"} and 0.0 < outputs["tip"] < 30.0
+
+
+def test_infer_refuses_missing_and_unknown_inputs_by_name(capsys) -> None:
+    with pytest.raises(SystemExit, match="missing --input for food.*takes service, food"):
+        main(["infer", TIPPER, "--input", "service=3"])
+    with pytest.raises(SystemExit, match="no input called speed"):
+        main(["infer", TIPPER, "--input", "service=3", "--input", "food=1", "--input", "speed=2"])
+    with pytest.raises(SystemExit, match="expected a number, found 'lots'"):
+        main(["infer", TIPPER, "--input", "service=lots", "--input", "food=1"])
+
+
+def test_infer_needs_a_behaviour_name_when_there_are_several(capsys) -> None:
+    code, _, err = run(capsys, "infer", "rulesets/navigator", "--input", "psi=0", "--input", "z=1")
+    assert code == 1 and "avoidance" in err and "goal_seeking" in err
+    code, out, _ = run(capsys, "infer", "rulesets/navigator", "--behaviour", "goal_seeking",
+                       "--input", "psi=0", "--input", "z=1", "--json")
+    assert code == 0 and set(json.loads(out)["outputs"]) == {"v", "dtheta"}
+
+
+def test_batch_appends_output_columns_and_matches_single_evaluations(capsys, tmp_path) -> None:
+    batch = tmp_path / "in.csv"
+    batch.write_text("food,service,note\n8,3,a\n1,9,b\n5,5,c\n", encoding="utf-8")
+    out_file = tmp_path / "out.csv"
+    assert run(capsys, "infer", TIPPER, "--batch", str(batch), "-o", str(out_file))[0] == 0
+    lines = out_file.read_text(encoding="utf-8").splitlines()
+    assert lines[0] == "food,service,note,tip"
+    for line in lines[1:]:
+        food, service, _, tip = line.split(",")
+        _, single, _ = run(capsys, "infer", TIPPER, "--input", f"service={service}",
+                           "--input", f"food={food}", "--json")
+        assert float(tip) == json.loads(single)["outputs"]["tip"]
+    code, stdout, _ = run(capsys, "infer", TIPPER, "--batch", str(batch))
+    assert code == 0 and stdout.splitlines() == lines
+
+
+def test_batch_errors_name_the_file_and_row(tmp_path: Path) -> None:
+    bad = tmp_path / "bad.csv"
+    bad.write_text("service,food\n1,2\n3,x\n", encoding="utf-8")
+    with pytest.raises(SystemExit, match=r"bad.csv:3: expected 2 numeric columns"):
+        main(["infer", TIPPER, "--batch", str(bad)])
+    headless = tmp_path / "headless.csv"
+    headless.write_text("service\n1\n", encoding="utf-8")
+    with pytest.raises(SystemExit, match="header lacks input column\\(s\\) food"):
+        main(["infer", TIPPER, "--batch", str(headless)])
+
+
+def test_explain_lists_the_rules_that_fired(capsys) -> None:
+    code, out, _ = run(capsys, "explain", "rulesets/navigator", "--behaviour", "avoidance",
+                       "--input", "d1=0.5", "--input", "d2=1.2", "--input", "d3=0.4",
+                       "--input", "d4=1.5", "--input", "d5=1.8")
+    assert code == 0
+    assert "rules fired: 2" in out
+    assert "0.5000  #35: if d1 is VN and d2 is NR and d3 is VN" in out
+    code, out, _ = run(capsys, "explain", TIPPER, "--input", "service=3", "--input", "food=8",
+                       "--json")
+    report = json.loads(out)
+    assert report["behaviour"] == "tipping" and report["fired"]
+    assert report["fired"] == sorted(report["fired"], key=lambda r: -r["strength"])
+
+
+def test_a_broken_ruleset_gives_diagnostics_not_a_traceback(capsys) -> None:
+    code, out, err = run(capsys, "infer", BROKEN, "--input", "x=1")
+    assert code == 1 and "Traceback" not in err
+    assert f"{BROKEN}:" in err and "error[" in err

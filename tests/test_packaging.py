@@ -1,0 +1,45 @@
+"""The project as shipped: the wheel carries its grammars and schemas; README and CI agree."""
+
+from __future__ import annotations
+
+import re
+import subprocess
+import sys
+import zipfile
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def test_ci_runs_exactly_the_readme_test_command() -> None:
+    readme = (ROOT / "README.md").read_text(encoding="utf-8").splitlines()
+    commands = [line for line in readme[:6] if line.startswith("python3 -m venv")]
+    assert len(commands) == 2, "the README starts with exactly two set-up commands"
+    test_command = commands[1].split(" && ", 2)[2]   # after creating and activating the venv
+    assert test_command.endswith("python -m pytest")
+    assert test_command in (ROOT / ".ci" / "run").read_text(encoding="utf-8")
+
+
+def test_every_shipped_yaml_names_its_schema_for_editors() -> None:
+    shipped = sorted((ROOT / "rulesets").rglob("*.yaml")) + sorted((ROOT / "worlds").rglob("*.yaml"))
+    assert shipped
+    for path in shipped:
+        first = path.read_text(encoding="utf-8").splitlines()[0]
+        match = re.fullmatch(r"# yaml-language-server: \$schema=(\S+)", first)
+        assert match, f"{path} lacks the yaml-language-server modeline"
+        assert (path.parent / match.group(1)).resolve().is_file(), f"{path}: schema not found"
+
+
+def test_the_wheel_carries_grammars_and_schemas(tmp_path: Path) -> None:
+    pytest.importorskip("hatchling")
+    subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation",
+                    "-q", "-w", str(tmp_path), str(ROOT)], check=True, capture_output=True)
+    (wheel,) = tmp_path.glob("fuzzyengine-*.whl")
+    names = set(zipfile.ZipFile(wheel).namelist())
+    schemas = {p.name for p in (ROOT / "schemas").glob("*.json")}
+    grammars = {p.name for p in (ROOT / "fuzzyengine" / "grammars").glob("*.lark")}
+    assert schemas and grammars
+    assert {f"fuzzyengine/schemas/{name}" for name in schemas} <= names
+    assert {f"fuzzyengine/grammars/{name}" for name in grammars} <= names
