@@ -1,0 +1,146 @@
+"""FuzzyLite term classes → our term mappings (``{shape: triangle, params: [...]}``).
+
+Each fuzzylite class maps to the shape with the same membership function (docs/design.md,
+"Shapes"); a trailing extra number is the term's height.  ``Discrete`` point lists (and FCL's
+``(x, y)`` points, read as Discrete) are imported when they are exactly a triangle, trapezoid
+or shoulder; other curves fuzzylite has and we do not are reported by name, never guessed.
+"""
+
+from __future__ import annotations
+
+import math
+from itertools import pairwise
+from typing import Any
+
+from ..errors import Location
+from ..shapes import check_params
+from .records import INVALID, UNSUPPORTED, EngineDef, TermDef, parse_number
+
+# fuzzylite class -> (our shape, parameter names); the height may follow.
+_SHAPES = {
+    "Triangle": ("triangle", "a b c"), "Trapezoid": ("trapezoid", "a b c d"),
+    "Gaussian": ("gaussian", "mean sigma"), "Bell": ("bell", "centre width slope"),
+    "Sigmoid": ("sigmoid", "inflection slope"), "Ramp": ("ramp", "start end"),
+    "Rectangle": ("rectangle", "start end"),
+}
+VALUE_CLASSES = ("Constant", "Linear")
+"""Takagi-Sugeno consequents: values rather than membership functions."""
+NOT_YET = ("Arc", "Binary", "Concave", "Cosine", "Function", "GaussianProduct", "PiShape",
+           "SemiEllipse", "SigmoidDifference", "SigmoidProduct", "Spike", "SShape", "ZShape")
+"""fuzzylite terms we have no shape for (yet)."""
+
+Mapping = dict[str, Any]
+
+
+def convert_term(engine: EngineDef, term: TermDef, inputs: list[str]) -> Mapping | None:
+    """Our mapping for ``term``, or None after reporting why it cannot be imported.
+
+    ``inputs`` are the engine's input names in declaration order (a Linear term has one
+    coefficient for each, then an optional constant).
+    """
+    values = _numbers(engine, term)
+    if values is None:
+        return None
+    if term.kind in _SHAPES:
+        shape, names = _SHAPES[term.kind]
+        return _shaped(engine, term, shape, names.split(), values)
+    if term.kind == "Constant":
+        if len(values) != 1:
+            return _bad(engine, term.loc, f"Constant takes 1 value; found {len(values)}")
+        return {"shape": "constant", "params": values}
+    if term.kind == "Linear":
+        return _linear(engine, term, values, inputs)
+    if term.kind == "Discrete":
+        return _discrete(engine, term, values)
+    if term.kind in NOT_YET:
+        engine.report(term.loc, UNSUPPORTED, f"fuzzylite term '{term.kind}' is not supported yet")
+    else:
+        engine.report(term.loc, INVALID, f"unknown term class '{term.kind}'")
+    return None
+
+
+def _numbers(engine: EngineDef, term: TermDef) -> list[float] | None:
+    """The term's parameters as numbers (None after reporting one that is not)."""
+    if term.kind in NOT_YET:
+        return []  # reported by name by the caller; its parameters may not even be numbers
+    values = []
+    for word, where in term.args:
+        number = parse_number(word)
+        if number is None:
+            engine.report(where, INVALID, f"term parameter '{word}' is not a number")
+            return None
+        values.append(number)
+    return values
+
+
+def _bad(engine: EngineDef, where: Location, message: str) -> Mapping | None:
+    """Report an invalid term; its mapping is None."""
+    engine.report(where, INVALID, message)
+    return None
+
+
+def _shaped(engine: EngineDef, term: TermDef, shape: str, names: list[str],
+            values: list[float]) -> Mapping | None:
+    if len(values) not in (len(names), len(names) + 1):
+        return _bad(engine, term.loc, f"{term.kind} takes {len(names)} parameters "
+                    f"({' '.join(names)}) and an optional height; found {len(values)}")
+    params, height = values[:len(names)], values[len(names)] if len(values) > len(names) else 1.0
+    if shape == "rectangle" and params[0] > params[1]:
+        params.reverse()  # fuzzylite's Rectangle is 1 between min(s, e) and max(s, e)
+    return _mapping(engine, term.loc, shape, params, height)
+
+
+def _mapping(engine: EngineDef, where: Location, shape: str, params: list[float],
+             height: float) -> Mapping | None:
+    """``{shape, params[, height]}`` once both are checked."""
+    problem = check_params(shape, params)
+    if problem is not None:
+        return _bad(engine, where, problem)
+    if not 0.0 < height <= 1.0:
+        engine.report(where, UNSUPPORTED,
+                      f"term heights outside (0, 1] are not supported; found {height:g}")
+        return None
+    mapping: Mapping = {"shape": shape, "params": params}
+    if height != 1.0:
+        mapping["height"] = height
+    return mapping
+
+
+def _linear(engine: EngineDef, term: TermDef, values: list[float],
+            inputs: list[str]) -> Mapping | None:
+    """``Linear c1 ... cn [k]``: one coefficient per engine input, in declaration order."""
+    if len(values) not in (len(inputs), len(inputs) + 1):
+        return _bad(engine, term.loc,
+                    f"Linear takes one coefficient for each of the {len(inputs)} inputs "
+                    f"({', '.join(inputs)}) and an optional constant; found {len(values)} numbers")
+    if not all(math.isfinite(v) for v in values):
+        return _bad(engine, term.loc, "Linear coefficients must be finite")
+    constant = values[len(inputs)] if len(values) > len(inputs) else 0.0
+    return {"shape": "linear", "coefficients": dict(zip(inputs, values)), "constant": constant}
+
+
+def _discrete(engine: EngineDef, term: TermDef, values: list[float]) -> Mapping | None:
+    """Points ``x1 y1 ... xn yn [h]``, linear between and constant beyond the ends (as
+    ``numpy.interp``), imported when they are a triangle, trapezoid or shoulder."""
+    height = values.pop() if len(values) % 2 else 1.0
+    points = _trimmed(list(zip(values[0::2], values[1::2])))
+    xs, ys = [x for x, _ in points], [y for _, y in points]
+    top = max(ys, default=0.0)
+    pattern = tuple(round(y / top) if top > 0 and y in (0.0, top) else -1 for y in ys)
+    shape = {(0, 1, 0): "triangle", (0, 1, 1, 0): "trapezoid", (1, 0): "left_shoulder",
+             (0, 1): "right_shoulder"}.get(pattern)
+    if shape is None or any(a >= b for a, b in pairwise(xs)):
+        engine.report(term.loc, UNSUPPORTED,
+                      "fuzzylite term 'Discrete' (a piecewise-linear curve) is not supported "
+                      "yet, except points forming a triangle, trapezoid or shoulder")
+        return None
+    return _mapping(engine, term.loc, shape, xs, height * top)
+
+
+def _trimmed(points: list[tuple[float, float]]) -> list[tuple[float, float]]:
+    """Points without the flat runs at either end that the constant extension makes redundant."""
+    while len(points) > 1 and points[0][1] == points[1][1]:
+        points = points[1:]
+    while len(points) > 1 and points[-1][1] == points[-2][1]:
+        points = points[:-1]
+    return points
