@@ -263,7 +263,8 @@ class Ruleset:
     behaviours: tuple[Behaviour, ...]
     constants: tuple[tuple[str, float], ...] = ()
     description: str = ""
-    path: str = ""
+    path: str = field(default="", compare=False)
+    """The file it was loaded from (not part of equality: the same content is the same ruleset)."""
     extras: tuple[tuple[str, object], ...] = field(default=(), compare=False, repr=False)
     """Validated top-level sections the core does not interpret (``learning``, ``selector``...),
     as plain data for the layers that do."""

@@ -138,13 +138,8 @@ def _check_rules(behaviour: Behaviour) -> list[Diagnostic]:
 def _consequent_problem(behaviour: Behaviour, consequent: Consequent) -> tuple[str, str] | None:
     output = behaviour.output(consequent.variable)
     assert output is not None  # the build resolved every consequent
-    curving = [h for h in consequent.hedges if h != "not"]
-    if consequent.hedges and behaviour.kind == "takagi_sugeno":
-        return "E306", (f"hedges ('{' '.join(consequent.hedges)}') cannot modify the "
-                        f"Takagi-Sugeno output '{output.name}'")
-    if curving and output.defuzzifier.method == "centroid_exact":
-        return "E305", (f"centroid_exact needs piecewise-linear output sets, and "
-                        f"'{curving[0]}' curves the set of '{output.name}'")
+    # Consequent hedges modify the rule's degree, not the set (fuzzylite's convention), so
+    # they suit Takagi-Sugeno outputs and keep output sets piecewise linear.
     if consequent.centre is not None and not (
             output.universe[0] <= consequent.centre <= output.universe[1]):
         return "E307", _outside("the centre", consequent.centre, output)
@@ -315,8 +310,15 @@ def _no_fire(behaviour: Behaviour, literals: Literals,
         subject = (f"no rule of behaviour '{behaviour.name}'" if len(groups) == 1 else
                    f"no rule for {' or '.join(repr(o) for o in outputs)} of behaviour "
                    f"'{behaviour.name}'")
-        found = [Diagnostic(behaviour.loc, "E420", f"{subject} can fire "
-                            + _region_text(region, names, partitions)) for region in regions]
+        # Declared defaults make such regions legitimate (fuzzylite engines rely on them):
+        # still worth a warning, but not an error.
+        defaulted = all(behaviour.output(o).no_rule_fired.action == "default"  # type: ignore[union-attr]
+                        for o in outputs)
+        code, severity, note = (("W420", "warning", "; the declared no_rule_fired default applies")
+                                if defaulted else ("E420", "error", ""))
+        found = [Diagnostic(behaviour.loc, code, f"{subject} can fire "
+                            + _region_text(region, names, partitions) + note, severity)
+                 for region in regions]
         problems += _capped(found, f"input regions where {subject} can fire")
         if not search.complete:
             problems.append(Diagnostic(behaviour.loc, "W425", f"the search for input regions "
