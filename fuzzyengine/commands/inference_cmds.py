@@ -10,6 +10,7 @@ from typing import TextIO
 
 import numpy as np
 
+from ..tables import BehaviourTables
 from ._common import parse_assignments, ruleset_file
 
 
@@ -39,15 +40,14 @@ def _common_arguments(parser: argparse.ArgumentParser) -> None:
                         help="an input value; repeat for each input")
 
 
-def _engine_and_behaviour(args: argparse.Namespace):  # type: ignore[no-untyped-def]
+def _behaviour_tables(args: argparse.Namespace) -> BehaviourTables:
     from ..compiler import compile_ruleset
     from ..validate import load
 
-    engine = compile_ruleset(load(ruleset_file(args.ruleset)))
-    return engine, engine.behaviour(args.behaviour)
+    return compile_ruleset(load(ruleset_file(args.ruleset))).behaviour(args.behaviour)
 
 
-def _input_vector(tables, args: argparse.Namespace) -> np.ndarray:  # type: ignore[no-untyped-def]
+def _input_vector(tables: BehaviourTables, args: argparse.Namespace) -> np.ndarray:
     try:
         given = parse_assignments(args.inputs, "--input")
     except argparse.ArgumentTypeError as exc:
@@ -70,7 +70,7 @@ def run_infer(args: argparse.Namespace) -> int:
     """Print the outputs for one input vector, or append outputs to every row of a CSV."""
     from ..inference import evaluate, infer_one
 
-    engine, tables = _engine_and_behaviour(args)
+    tables = _behaviour_tables(args)
     if args.batch:
         with open(args.batch, newline="", encoding="utf-8") as source:
             header, rows, matrix = _read_batch(source, tables.input_names, args.batch)
@@ -126,7 +126,7 @@ def run_explain(args: argparse.Namespace) -> int:
     """Print the rules that fired, their degrees, and each output's formation."""
     from ..explain import explain
 
-    engine, tables = _engine_and_behaviour(args)
+    tables = _behaviour_tables(args)
     explanation = explain(tables, _input_vector(tables, args))
     if args.json:
         print(json.dumps(explanation.as_dict(), indent=2))
