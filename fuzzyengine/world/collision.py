@@ -1,0 +1,71 @@
+"""Collision between steps: the first contact of a robot's swept disc with any primitive.
+
+A step moves the robot's centre along a straight segment p(τ) = p0 + τ m, τ ∈ [0, 1]; the disc
+of radius R sweeps a capsule.  Its first contact time is the smallest of:
+
+- for every segment's interior, the τ at which the centre's distance to the segment's line
+  falls to R, if the centre is then abreast of the segment (its foot on the line lies between
+  the ends) and the robot is approaching the line;
+- for every segment end, and every circle of radius r, the smallest root of
+  |a − τ m|² = (r + R)² (a: the point relative to p0; r = 0 for segment ends), if the robot
+  is approaching the point (a·m > 0).
+
+A robot already touching (a root below 0, from round-off) and moving closer gets τ = 0.
+Results are NaN or inf where there is no contact (the callers reduce with ``fmin``); the
+functions expect floating-point warnings to be silenced by the caller.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+Array = NDArray[np.float64]
+
+
+def _disc_contact(ax: Array, ay: Array, mx: Array, my: Array, mm: Array,
+                  reach2: Array | float) -> Array:
+    """First τ at which the centre comes within √reach2 of the points (ax, ay) (relative to
+    its start); shapes broadcast over (..., N)."""
+    b = ax * mx + ay * my
+    root = np.sqrt(b * b - mm * (ax * ax + ay * ay - reach2))
+    tau = (b - root) / mm
+    result: Array = np.maximum(tau, 0.0) / ((b > 0.0) & (tau <= 1.0))
+    return result
+
+
+def _line_contact(segments: Array, a: Array, m: Array, radius: float) -> Array:
+    """First τ at which the disc touches each segment's interior: (K, N).  ``a`` (2, K, N):
+    each segment's start A relative to the robot; ``m`` (2, 1, N): the move."""
+    axes = segments[4:8].reshape(2, 2, *segments.shape[1:])  # n, then u, each (x, y)
+    products = axes * a
+    start = np.add(products[:, 0], products[:, 1])  # A - p0 along n, along u
+    products = axes * m
+    move = np.add(products[:, 0], products[:, 1])  # m along n, along u
+    approach = np.copysign(1.0, start[0]) * move[0]
+    tau = np.maximum((np.abs(start[0]) - radius) / approach, 0.0)
+    foot = tau * move[1] - start[1]
+    result: Array = tau / ((approach > 0.0) & (tau <= 1.0) & (foot >= 0.0)
+                           & (foot <= segments[8]))
+    return result
+
+
+def first_contact(segments: Array, circles: Array | None, x: Array, y: Array, mx: Array,
+                  my: Array, radius: float) -> Array:
+    """The first contact time τ ∈ [0, 1] of each robot's swept disc (N,), inf if none.
+
+    ``segments`` (fields, K, N) and ``circles`` (fields, C, N) are the gathered primitive
+    columns (:data:`fuzzyengine.world.geometry.SEGMENT_FIELDS`, ``CIRCLE_FIELDS``).
+    """
+    mm = mx * mx + my * my
+    ax, ay = segments[0:2] - x, segments[2:4] - y
+    ends = _disc_contact(ax, ay, mx, my, mm, radius * radius)
+    lines = _line_contact(segments, np.concatenate((ax[:1], ay[:1])),
+                          np.concatenate((mx, my)).reshape(2, 1, -1), radius)
+    tau = np.fmin(np.fmin.reduce(ends.reshape(-1, x.shape[0]), axis=0),
+                  np.fmin.reduce(lines, axis=0))
+    if circles is not None:
+        discs = _disc_contact(circles[0] - x, circles[1] - y, mx, my, mm, circles[3])
+        tau = np.fmin(tau, np.fmin.reduce(discs, axis=0))
+    result: Array = np.fmin(tau, np.inf)  # NaN (no candidate at all) becomes inf
+    return result

@@ -1,0 +1,315 @@
+"""The batched robot simulator: explicit state in, state and observations out.
+
+N robots, in the same world or in different worlds (sharing one robot and sensor
+declaration), step together as arrays.  Each step, per robot:
+
+1. the action (v, Δθ) is clipped to the robot's limits (reported in ``clipped``);
+2. the move is a straight segment: along θ + Δθ for ``turn_then_move`` (the paper's
+   incremental steering angle), along the arc's chord θ + Δθ/2 for ``unicycle``;
+3. the swept disc (a capsule) is tested against every nearby primitive for the first contact
+   (:mod:`fuzzyengine.world.collision`); the robot stops there (less 1 nm), so it never
+   passes through a thin wall, however fast it goes.  The state's ``clearance`` is the exact
+   broad phase: a robot whose rim is farther from every obstacle than its step is long cannot
+   touch one, and when that holds for the whole batch the test is skipped;
+4. the heading becomes θ + Δθ, wrapped into (−π, π];
+5. the sensors read at the new pose (:mod:`fuzzyengine.world.sensors`), and the observations
+   are formed: each sensor group R + min δ (eq. 2), the goal distance ``z`` = ‖X_g − X‖, the
+   heading error ``psi`` = the goal's bearing minus the heading in (−π, π] (positive: the goal
+   is to the left, where a positive Δθ turns), and the raw ``readings`` (N, sensors).
+
+Randomness (sensor noise) only comes from the generator passed in; one generator serves the
+whole batch.  Nothing here needs gymnasium (see :mod:`fuzzyengine.world.env`).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ..errors import InputError
+from .collision import first_contact
+from .geometry import Scene, compile_scene, obstacle_clearances
+from .model import Robot, Sensors, World
+from .sensors import beam_matrix, sense_circles, sense_segments
+
+Array = NDArray[np.float64]
+Observation = dict[str, Array]
+
+ACTIONS = ("v", "dtheta")
+"""The action columns: speed (m/s) and incremental steering angle (rad, positive = left)."""
+
+BACK_OFF = 1e-9
+"""How far (m) before first contact a colliding robot stops, so it never overlaps."""
+
+
+def wrap_angle(angle: Array) -> Array:
+    """``angle`` wrapped into (−π, π]."""
+    result: Array = math.pi - np.remainder(math.pi - angle, 2 * math.pi)
+    return result
+
+
+def _per_robot(value: ArrayLike, shape: tuple[int, ...], name: str,
+               dtype: type[np.generic]) -> NDArray[Any]:
+    """``value`` broadcast to ``shape`` (a fresh array); InputError if it does not fit."""
+    try:
+        return np.broadcast_to(np.asarray(value, dtype), shape).copy()
+    except ValueError:
+        raise InputError(f"{name} must broadcast to shape {shape}; found shape "
+                         f"{np.shape(value)}") from None
+
+
+@dataclass(frozen=True)
+class SimState:
+    """The state of N robots, (N,) each: pose, world index, goal (NaN when none), steps taken,
+    and the rim's clearance (distance to the nearest obstacle point, saturated at the sensors'
+    max_range; the collision test's broad phase).  Made by :meth:`Simulator.initial_state` and
+    :meth:`Simulator.step` only; treat as immutable."""
+
+    x: Array
+    y: Array
+    theta: Array
+    world: NDArray[np.intp]
+    goal_x: Array
+    goal_y: Array
+    goal_tolerance: Array
+    steps: NDArray[np.int64]
+    clearance: Array
+
+    @property
+    def size(self) -> int:
+        """N, the number of robots."""
+        return int(self.x.shape[0])
+
+    def poses(self) -> Array:
+        """The poses as an (N, 3) array of x, y, θ."""
+        return np.stack([self.x, self.y, self.theta], axis=1)
+
+
+@dataclass(frozen=True)
+class Step:
+    """What one step gives: the new state, its observations, and per robot whether it
+    collided (and stopped), reached its goal, had its action clipped, and its clearance (the
+    rim's distance to the nearest obstacle point in any direction, saturated at max_range)."""
+
+    state: SimState
+    observation: Observation
+    collided: NDArray[np.bool_]
+    reached: NDArray[np.bool_]
+    clipped: NDArray[np.bool_]
+    clearance: Array
+
+    @property
+    def info(self) -> dict[str, NDArray[Any]]:
+        """The per-robot flags and clearance by name (``collided``, ``reached``, ``clipped``,
+        ``clearance``), each (N,)."""
+        return {"collided": self.collided, "reached": self.reached, "clipped": self.clipped,
+                "clearance": self.clearance}
+
+
+class Simulator:
+    """A compiled batch of worlds; every method is a pure function of its arguments."""
+
+    def __init__(self, worlds: World | Sequence[World]) -> None:
+        self.worlds: tuple[World, ...] = (worlds,) if isinstance(worlds, World) else tuple(worlds)
+        if not self.worlds:
+            raise ValueError("a Simulator needs at least one world")
+        first = self.worlds[0]
+        for world in self.worlds[1:]:
+            if (world.robot, world.sensors, world.groups) != (first.robot, first.sensors,
+                                                               first.groups):
+                raise ValueError(f"world '{world.name}' declares another robot, sensors or "
+                                 f"sensor groups than '{first.name}': worlds stepped together "
+                                 "must share them")
+        self.robot: Robot = first.robot
+        self.sensors: Sensors = first.sensors
+        self.scene: Scene = compile_scene(self.worlds)
+        self._beams = beam_matrix(self.sensors)
+        self._per_cell = 1.0 / self.scene.cell_size
+        # one world: its grid row as plain numbers, saving a gather per step
+        self._grid = ([float(v) for v in self.scene.grid[:2, 0]]
+                      + [int(v) for v in self.scene.grid[2:, 0]]) if len(self.worlds) == 1 else None
+        self._action_low = np.array([self.robot.min_speed, -self.robot.max_turn])
+        self._action_high = np.array([self.robot.top_speed, self.robot.max_turn])
+        members = np.full((len(first.groups), self.sensors.count, 1), np.inf)
+        for g, group in enumerate(first.groups):
+            members[g, [j - 1 for j in group.sensors]] = self.robot.radius
+        self._group_offsets = members  # group g: min over j of (δ_j + this) = R + min δ_j
+        self.group_names = tuple(g.name for g in first.groups)
+
+    @property
+    def default_seed(self) -> int:
+        """The seed to use when the caller gives none: the sensors' declared noise seed, or 0
+        for ideal sensors."""
+        return self.sensors.noise.seed if self.sensors.noise is not None else 0
+
+    def rng(self, seed: int | None = None) -> np.random.Generator:
+        """The one generator for a run: ``numpy.random.default_rng(seed)``, with
+        :attr:`default_seed` when ``seed`` is None (never the clock)."""
+        return np.random.default_rng(self.default_seed if seed is None else seed)
+
+    @property
+    def observation_names(self) -> tuple[str, ...]:
+        """The observation names: sensor groups, then ``z``, ``psi``, ``readings``."""
+        return self.worlds[0].observation_names
+
+    def initial_state(self, poses: ArrayLike, *, world: ArrayLike = 0,
+                      goals: ArrayLike | None = None,
+                      tolerance: ArrayLike | None = None) -> SimState:
+        """N robots at ``poses`` (N, 3: x, y, θ in radians) in worlds ``world`` (an index or
+        (N,)), heading for ``goals`` (N, 2; None: no goal) reached within ``tolerance``.
+
+        Raises InputError if a robot's disc leaves the bounds or overlaps an obstacle.
+        """
+        pose = np.array(poses, float)
+        pose = pose[None] if pose.ndim == 1 else pose
+        if pose.ndim != 2 or pose.shape[1] != 3:
+            raise InputError(f"poses must be an (N, 3) array of x, y, theta; found shape "
+                             f"{np.shape(poses)}")
+        count = pose.shape[0]
+        index = _per_robot(world, (count,), "world", np.intp)
+        if index.min(initial=0) < 0 or index.max(initial=0) >= len(self.worlds):
+            raise InputError(f"world indices must be in 0..{len(self.worlds) - 1}")
+        clearance = self._check_poses(pose, index)
+        if goals is None:
+            target, tol = np.full((count, 2), np.nan), np.full(count, np.nan)
+        elif tolerance is None:
+            raise InputError("goals need a tolerance (the distance at which one is reached)")
+        else:
+            target = _per_robot(goals, (count, 2), "goals", np.float64)
+            tol = _per_robot(tolerance, (count,), "tolerance", np.float64)
+        return SimState(pose[:, 0].copy(), pose[:, 1].copy(), wrap_angle(pose[:, 2]), index,
+                        target[:, 0], target[:, 1], tol, np.zeros(count, np.int64), clearance)
+
+    def start_state(self, starts: str | Sequence[str], *, goal: str | None = None,
+                    world: int = 0) -> SimState:
+        """Robots at the named start poses of world ``world``, heading for its goal ``goal``."""
+        chosen = self.worlds[world]
+        names = [starts] if isinstance(starts, str) else list(starts)
+        poses = []
+        for name in names:
+            pose = chosen.start(name)
+            if pose is None:
+                known = ", ".join(p.name for p in chosen.starts) or "none"
+                raise InputError(f"world '{chosen.name}' has no start pose '{name}' "
+                                 f"(it has: {known})")
+            poses.append((pose.x, pose.y, pose.heading))
+        if goal is None:
+            return self.initial_state(poses, world=world)
+        target = chosen.goal(goal)
+        if target is None:
+            known = ", ".join(g.name for g in chosen.goals) or "none"
+            raise InputError(f"world '{chosen.name}' has no goal '{goal}' (it has: {known})")
+        return self.initial_state(poses, world=world, goals=(target.x, target.y),
+                                  tolerance=target.tolerance)
+
+    def _check_poses(self, pose: Array, index: NDArray[np.intp]) -> Array:
+        """The rim clearance of each pose (N,); InputError if a disc does not fit."""
+        radius = self.robot.radius
+        clearance = np.full(pose.shape[0], -np.inf)
+        for w, world in enumerate(self.worlds):
+            rows = np.flatnonzero(index == w)
+            if rows.size:
+                clearance[rows] = obstacle_clearances(world, pose[rows, :2]).min(axis=1) - radius
+        bad = np.flatnonzero(~(clearance >= 0.0))
+        if bad.size:
+            listed = ", ".join(map(str, bad[:10])) + (", ..." if bad.size > 10 else "")
+            raise InputError(f"robots {listed}: the robot's disc (radius {radius:g} m) must lie "
+                             "inside the bounds and clear of every obstacle (finite poses)")
+        return np.minimum(clearance, self.sensors.max_range)
+
+    def observe(self, state: SimState, rng: np.random.Generator | None = None) -> Observation:
+        """The observations at ``state`` (noise drawn from ``rng`` if the sensors declare it)."""
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return self._sense(*self._gather(state), state.x, state.y, state.theta, state,
+                               rng)[0]
+
+    def step(self, state: SimState, action: ArrayLike | Mapping[str, ArrayLike],
+             rng: np.random.Generator | None = None) -> Step:
+        """Advance every robot one time step under ``action`` ((N, 2): v, Δθ; or a mapping
+        with keys ``v`` and ``dtheta``); noise is drawn from ``rng`` if the sensors declare it."""
+        v, turn, clipped = self._clip(action, state.size)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return self._advance(state, v, turn, clipped, rng)
+
+    def _advance(self, state: SimState, v: Array, turn: Array, clipped: NDArray[np.bool_],
+                 rng: np.random.Generator | None) -> Step:
+        robot = self.robot
+        if robot.kinematics == "unicycle":
+            direction = state.theta + 0.5 * turn
+            length = v * robot.time_step * np.sinc(turn / (2 * math.pi))
+        else:
+            direction = state.theta + turn
+            length = v * robot.time_step
+        mx, my = length * np.cos(direction), length * np.sin(direction)
+        segments, circles = self._gather(state)
+        travel = np.abs(length)
+        if (state.clearance > travel).all():
+            collided = np.zeros(state.size, bool)
+            x, y = state.x + mx, state.y + my
+        else:
+            tau = first_contact(segments, circles, state.x, state.y, mx, my, robot.radius)
+            collided = tau <= 1.0
+            fraction = np.where(collided, np.maximum(tau - BACK_OFF / travel, 0.0), 1.0)
+            x, y = state.x + fraction * mx, state.y + fraction * my
+        theta = wrap_angle(state.theta + turn)
+        observation, clearance = self._sense(segments, circles, x, y, theta, state, rng)
+        moved = SimState(x, y, theta, state.world, state.goal_x, state.goal_y,
+                         state.goal_tolerance, state.steps + 1, clearance)
+        reached = observation["z"] <= moved.goal_tolerance
+        return Step(moved, observation, collided, reached, clipped, clearance)
+
+    def _clip(self, action: ArrayLike | Mapping[str, ArrayLike],
+              count: int) -> tuple[Array, Array, NDArray[np.bool_]]:
+        if isinstance(action, Mapping):
+            raw = np.stack([np.broadcast_to(np.asarray(action[name], float), (count,))
+                            for name in ACTIONS], axis=1)
+        else:
+            raw = np.asarray(action, float)
+        if raw.shape != (count, 2) or not np.isfinite(raw).all():
+            raise InputError(f"action must be a finite ({count}, 2) array of (v, dtheta); "
+                             f"found shape {raw.shape}")
+        clipped = np.minimum(np.maximum(raw, self._action_low), self._action_high)
+        return clipped[:, 0], clipped[:, 1], (clipped != raw).any(axis=1)
+
+    def _gather(self, state: SimState) -> tuple[Array, Array | None]:
+        """The segment (fields, K_s, N) and circle (fields, K_c, N; None if no circle is
+        near any robot) columns listed in each robot's grid cell."""
+        scene = self.scene
+        grid = self._grid if self._grid is not None else scene.grid[:, state.world]
+        ix = ((state.x - grid[0]) * self._per_cell).astype(np.intp)
+        iy = ((state.y - grid[1]) * self._per_cell).astype(np.intp)
+        cell = (ix * grid[2] + (iy + grid[4])).astype(np.intp, copy=False)
+        segments = np.take(scene.cell_segments, cell, axis=2, mode="clip")
+        if not np.take(scene.cell_has_circles, cell, mode="clip").any():
+            return segments, None
+        return segments, np.take(scene.cell_circles, cell, axis=2, mode="clip")
+
+    def _sense(self, segments: Array, circles: Array | None, x: Array, y: Array, theta: Array,
+               goals: SimState, rng: np.random.Generator | None) -> tuple[Observation, Array]:
+        """Observations and rim clearance at pose (x, y, θ) from the gathered primitives
+        (the goals from ``goals``)."""
+        sensors, radius = self.sensors, self.robot.radius
+        beams, nearest = sense_segments(self._beams, segments, x, y, theta)
+        centre, nearest = np.sqrt(beams), np.sqrt(nearest)
+        if circles is not None:
+            beams, closest = sense_circles(self._beams, circles, x, y, theta)
+            centre, nearest = np.minimum(centre, beams), np.minimum(nearest, closest)
+        readings = centre - radius
+        if sensors.noise is not None:
+            if rng is None:
+                raise InputError("the sensors declare noise: pass rng (a numpy Generator, e.g. "
+                                 "numpy.random.default_rng(seed))")
+            readings = readings + sensors.noise.sigma * rng.standard_normal(readings.shape)
+        readings = np.minimum(np.maximum(readings, sensors.min_range), sensors.max_range)
+        groups = (readings + self._group_offsets).min(axis=1)
+        dx, dy = goals.goal_x - x, goals.goal_y - y
+        observation: Observation = dict(zip(self.group_names, groups))
+        observation["z"] = np.hypot(dx, dy)
+        observation["psi"] = wrap_angle(np.arctan2(dy, dx) - theta)
+        observation["readings"] = readings.T
+        return observation, np.minimum(nearest - radius, sensors.max_range)

@@ -1,0 +1,34 @@
+"""Helpers shared by the world tests (no tests here): small worlds written as YAML text."""
+
+from __future__ import annotations
+
+import textwrap
+from pathlib import Path
+
+from fuzzyengine.world import World, load_world
+
+REPO = Path(__file__).resolve().parent.parent
+WORLDS = REPO / "worlds"
+
+ROBOT = ("robot: {radius: 0.2, top_speed: %(speed)s, max_turn_degrees: 90, time_step: %(dt)s, "
+         "kinematics: %(kinematics)s}")
+
+
+def make_world(folder: Path, obstacles: str = "[]", *, sensors: str | None = None,
+               speed: float = 0.35, dt: float = 0.25, kinematics: str = "turn_then_move",
+               extra: str = "", bounds: str = "{x: [0, 5], y: [0, 5]}") -> World:
+    """A world in ``folder`` from YAML snippets: by default one 10-degree beam straight ahead,
+    δ in [0.01, 3.0], and two groups."""
+    sensors = sensors or ("{count: 1, angles_degrees: [0], beam_width_degrees: 10, "
+                          "min_range: 0.01, max_range: 3.0}")
+    text = textwrap.dedent(f"""\
+        kind: world
+        name: test
+        bounds: {bounds}
+        {ROBOT % {"speed": speed, "dt": dt, "kinematics": kinematics}}
+        sensors: {sensors}
+        obstacles: {obstacles}
+        """) + textwrap.dedent(extra)
+    path = folder / "world.yaml"
+    path.write_text(text, encoding="utf-8")
+    return load_world(path)
