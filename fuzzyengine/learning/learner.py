@@ -1,0 +1,110 @@
+"""One learning step, composed from the equations in the order documented in :mod:`.updates`.
+
+:func:`strengths` gives μ(t) from the inputs (the engine's inference); :func:`critique` runs
+steps 2-4 (prediction, TD error, critic and actor updates); :func:`act` runs step 6 (rule
+traces, the action, eligibilities).  Between them the caller decides which agents' trials end
+(:func:`~.state.reset_trials` starts their next trial).  All are pure: state in, state out.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..inference import apply_range_policy, defuzzify, firing
+from ..tables import BehaviourTables
+from .state import Array, LearnerState
+from .tables import LearningTables
+from .updates import (
+    actor_step,
+    critic_step,
+    eligibility_step,
+    predictions,
+    rule_centres,
+    rule_traces,
+    snap_to_zero,
+    td_errors,
+    terminal_predictions,
+    threshold_signal,
+    weighted_sums,
+)
+
+
+def strengths(behaviour: BehaviourTables, inputs: Array) -> Array:
+    """Firing strengths μ ``(N, R)`` of inputs ``(N, I)``, under the behaviour's declared
+    ``out_of_range`` policy (the outputs are defuzzified later, with the learned centres)."""
+    return firing(behaviour, apply_range_policy(behaviour, inputs)).dense()
+
+
+def critique(tables: LearningTables, state: LearnerState, mu: Array, reinforcement: Array,
+             failed: NDArray[Any]) -> tuple[LearnerState, Array]:
+    """Eqs. 22, 21, 23, 24 at time t: the new state and the TD errors r̂(t), ``(N, M)``.
+
+    ``mu`` μ(t) ``(N, R)``; ``reinforcement`` r(t) ``(N, M)``; ``failed`` ``(N,)`` marks
+    agents whose state x(t) is a failure (p(t) = 0 there if declared ``zero``).
+    """
+    prediction = predictions(state.critic, mu, tables.prediction, tables.xi)
+    if tables.failure_prediction == "zero":
+        prediction = terminal_predictions(prediction, failed)
+    td = td_errors(reinforcement, prediction, state.previous, tables.gamma, state.first)
+    critic = critic_step(state.critic, td, state.trace, tables.beta)
+    actor = actor_step(state.actor, td, state.eligibility, tables.alpha, tables.learnable)
+    if tables.previous_prediction == "recomputed":
+        prediction = predictions(critic, mu, tables.prediction, tables.xi)
+    return LearnerState(critic, actor, state.eligibility, state.trace, prediction,
+                        state.first), td
+
+
+def act(tables: LearningTables, behaviour: BehaviourTables, state: LearnerState, mu: Array,
+        noise: Array) -> tuple[Array, LearnerState]:
+    """Eqs. 14, 26 (or Barto's threshold unit), 25 at time t: the actions u(t) ``(N, M)`` and
+    the new state.  ``noise`` is ``(N, M)`` standard normals, scaled by each action's σ."""
+    if tables.mapping == "threshold":
+        activation = snap_to_zero(weighted_sums(state.actor, mu), tables.zero_tolerance)
+        signal = threshold_signal(activation, tables.noise_sigma * noise)
+        action = tables.action_offset + tables.scale * signal
+    else:
+        crisp = outputs(tables, behaviour, state, mu)[:, tables.action_outputs]
+        action = snap_to_zero(crisp, tables.zero_tolerance) + tables.noise_sigma * noise
+        signal = action
+    trace = rule_traces(state.trace, mu, tables.lam)
+    eligibility = eligibility_step(state.eligibility, signal, mu, tables.rho)
+    return action, LearnerState(state.critic, state.actor, eligibility, trace, state.previous,
+                                np.zeros_like(state.first))
+
+
+def outputs(tables: LearningTables, behaviour: BehaviourTables, state: LearnerState,
+            mu: Array) -> Array:
+    """The behaviour's noise-free outputs ``(N, O)`` under each agent's learned centres.
+
+    :func:`~fuzzyengine.inference.defuzzify` takes one set of centres ``(R, O)``, so agents
+    are defuzzified one by one.
+    """
+    if not len(mu):
+        return np.zeros((0, len(behaviour.output_names)))
+    centres = learned_centres(tables, state.actor)
+    return np.concatenate([defuzzify(behaviour, mu[k:k + 1], centres[k])
+                           for k in range(len(mu))])
+
+
+def learned_centres(tables: LearningTables, actor: Array) -> Array:
+    """Every rule's output-set centres ``(N, R, O)`` under actor weights ``actor``.
+
+    Learned columns: eq. 26 (``centres``), or g + F·sign(ω) with sign(0) = +1 and the zero
+    tolerance applied (``threshold``:
+    the set each rule's vote selects; with crisp premises, where one rule fires at a time, a
+    weighted average of these centres is the threshold unit's noise-free action).  The other
+    columns are the compiled centres.
+    """
+    if tables.mapping == "threshold":
+        sign = np.where(snap_to_zero(actor, tables.zero_tolerance) >= 0.0, 1.0, -1.0)
+        learned = np.where(np.isnan(tables.offset), np.nan,
+                           tables.action_offset[None, :, None]
+                           + tables.scale[None, :, None] * sign)
+    else:
+        learned = rule_centres(actor, tables.scale, tables.sharpness, tables.offset)
+    centres = np.repeat(tables.base_centres[None, :, :], actor.shape[0], axis=0)
+    centres[:, :, tables.action_outputs] = learned.transpose(0, 2, 1)
+    return centres

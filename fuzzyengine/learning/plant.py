@@ -1,0 +1,91 @@
+"""What a training loop needs from a world: a batched plant with explicit state, and a protocol.
+
+A plant simulates N independent copies of a system.  Its state is a mapping of named arrays
+(batch axis first) passed in and out, like gymnasium's functional environments, so it can be
+checkpointed with the learner and reset one agent at a time.  The cart-pole implements it; the
+robot simulator can implement the same five methods to train behaviours with the same loop.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Protocol
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..errors import ConfigError
+from ..source import Document, load_document
+from ..validate import validate
+
+Array = NDArray[np.float64]
+PlantState = dict[str, NDArray[Any]]
+
+
+class Plant(Protocol):
+    """A batched simulator.  ``signals`` are the names :meth:`observe` gives (the behaviour's
+    inputs are looked up among them); ``actions`` the names :meth:`step` accepts."""
+
+    @property
+    def signals(self) -> tuple[str, ...]:
+        """Names of the observed signals."""
+
+    @property
+    def actions(self) -> tuple[str, ...]:
+        """Names of the actions the plant takes."""
+
+    def start(self, agents: int, rngs: list[np.random.Generator]) -> PlantState:
+        """The state of ``agents`` fresh copies (``rngs[k]``: agent k's own generator)."""
+
+    def reset(self, state: PlantState, ended: NDArray[np.bool_],
+              rngs: list[np.random.Generator]) -> PlantState:
+        """``state`` with the agents in ``ended`` put back at a trial's start."""
+
+    def observe(self, state: PlantState) -> Mapping[str, Array]:
+        """The signals of every agent, each ``(N,)``."""
+
+    def step(self, state: PlantState, actions: Mapping[str, Array]) -> PlantState:
+        """The state one time step later under ``actions`` (each ``(N,)``)."""
+
+    def failed(self, state: PlantState) -> NDArray[np.bool_]:
+        """Which agents are in a state that ends the trial as a failure (e.g. a collision)."""
+
+
+@dataclass(frozen=True)
+class World:
+    """A plant plus the trial protocol declared with it in the world document.
+
+    ``max_steps``: a trial that lasts this many steps without failure is cut off (a truncation,
+    not a failure: the TD error bootstraps as usual).  ``stop_at_max_steps``: such a trial also
+    ends the agent's run (the task counts as solved, as in Sutton & Anderson's pole.c).
+    """
+
+    name: str
+    plant: Plant
+    max_steps: int | None
+    stop_at_max_steps: bool
+
+
+WORLDS: dict[str, Callable[[Document], World]] = {}
+"""World builders by document ``kind`` (a plant module registers its kind on import)."""
+
+
+def register_world(kind: str, builder: Callable[[Document], World]) -> None:
+    """Let documents of ``kind`` be loaded as worlds by :func:`load_world`."""
+    WORLDS[kind] = builder
+
+
+def load_world(path: str | Path) -> World:
+    """The world at ``path``, checked like any config (ConfigError with every diagnostic)."""
+    diagnostics = validate(path)  # also imports the module of a kind not registered yet
+    if any(d.severity == "error" for d in diagnostics):
+        raise ConfigError(diagnostics)
+    document = load_document(path)
+    kind = document.data["kind"]
+    if kind not in WORLDS:
+        raise ConfigError([document.diagnostic(("kind",), "E603", (
+            f"a '{kind}' document is not a world a training loop can run; expected one of "
+            + ", ".join(f"'{k}'" for k in sorted(WORLDS))))])
+    return WORLDS[kind](document)

@@ -1,0 +1,138 @@
+"""A training session: the constants of a run (:class:`Context`) and the state of its agents.
+
+:class:`Context` is built once from a ruleset, a world and a seed: the compiled tables, the
+plant, the declared signals.  :class:`Session` is everything that changes, for N agents: the
+learner's and the plant's state, the previous inputs (for ``prev()``), the random streams and
+the trial counters.  A session can be split (:meth:`Session.take`) and merged back
+(:meth:`Session.put`), so the loop steps only the agents still running, and flattened to
+arrays and JSON (:meth:`Session.arrays`, :meth:`Session.metadata`) for checkpoints.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..model import Behaviour, Ruleset
+from ..source import Document
+from ..tables import BehaviourTables
+from .plant import PlantState, World
+from .spec import BehaviourLearning
+from .state import LearnerState, initial_state
+from .streams import PLANT, NoiseStreams, generator, restore_generator
+from .tables import LearningTables
+
+Rows = NDArray[np.int64]
+COUNTERS = ("steps", "trials", "total_steps", "solved")
+"""Per-agent counters: steps into the current trial, trials ended, steps in all, and whether a
+trial reached the world's ``max_steps`` (with ``stop_at_max_steps``: the run is over)."""
+
+
+@dataclass(frozen=True)
+class TrialRecord:
+    """One ended trial: its agent, number (from 1), length in steps, whether it failed (and
+    by which condition: the first declared failure that holds, else ``world`` for the plant's
+    own), and the agent's steps so far."""
+
+    agent: int
+    trial: int
+    steps: int
+    failed: bool
+    cause: str
+    total_steps: int
+
+
+@dataclass(frozen=True)
+class Context:
+    """Constants of a training run: what was loaded and compiled, and the seed."""
+
+    document: Document
+    ruleset: Ruleset
+    behaviour: Behaviour
+    spec: BehaviourLearning
+    tables: BehaviourTables
+    learning: LearningTables
+    world: World
+    seed: int
+    constants: dict[str, float] = field(default_factory=dict)
+    prev_names: tuple[str, ...] = ()
+    """Inputs read through ``prev()`` by some signal."""
+    passthrough: tuple[tuple[str, int], ...] = ()
+    """Plant actions that are not learned: (name, index of the behaviour output giving it)."""
+
+
+@dataclass
+class Session:
+    """The changing state of N agents (agent numbers ``agents``); see the module docstring."""
+
+    agents: Rows
+    learner: LearnerState
+    plant: PlantState
+    previous: dict[str, NDArray[Any]]
+    noise: NoiseStreams
+    plant_rngs: list[np.random.Generator]
+    counters: dict[str, NDArray[Any]]
+
+    @classmethod
+    def start(cls, context: Context, agents: Sequence[int]) -> Session:
+        """Fresh agents numbered ``agents``, at their first trial's start."""
+        numbers = list(agents)
+        rngs = [generator(context.seed, agent, PLANT) for agent in numbers]
+        plant = context.world.plant.start(len(numbers), rngs)
+        observed = context.world.plant.observe(plant)
+        return cls(np.array(numbers, dtype=np.int64),
+                   initial_state(context.learning, context.seed, numbers), plant,
+                   {name: np.array(observed[name]) for name in context.prev_names},
+                   NoiseStreams.start(context.seed, numbers), rngs,
+                   {name: np.zeros(len(numbers), dtype=np.int64) for name in COUNTERS})
+
+    def take(self, rows: Rows) -> Session:
+        """The agents at ``rows`` (a copy, to step on its own)."""
+        return Session(self.agents[rows], self.learner.take(rows),
+                       {k: v[rows] for k, v in self.plant.items()},
+                       {k: v[rows] for k, v in self.previous.items()}, self.noise.take(rows),
+                       [self.plant_rngs[r] for r in rows],
+                       {k: v[rows] for k, v in self.counters.items()})
+
+    def put(self, rows: Rows, part: Session) -> None:
+        """Write ``part`` (taken at ``rows`` and stepped) back."""
+        self.learner = self.learner.put(rows, part.learner)
+        for table, values in ((self.plant, part.plant), (self.previous, part.previous),
+                              (self.counters, part.counters)):
+            for name, array in values.items():
+                merged = table[name].copy()
+                merged[rows] = array
+                table[name] = merged
+        self.noise.put(rows, part.noise)
+        for row, rng in zip(rows, part.plant_rngs, strict=True):
+            self.plant_rngs[row] = rng
+
+    def arrays(self) -> dict[str, NDArray[Any]]:
+        """Every array, by a dotted name (for a checkpoint)."""
+        arrays = {"agents": self.agents, "noise.block": self.noise.block,
+                  "noise.position": self.noise.position}
+        for prefix, table in (("learner", self.learner.arrays()), ("plant", self.plant),
+                              ("previous", self.previous), ("counters", self.counters)):
+            arrays.update({f"{prefix}.{name}": value for name, value in table.items()})
+        return arrays
+
+    def metadata(self) -> dict[str, Any]:
+        """The generators' states (JSON-ready)."""
+        return {"noise_generators": self.noise.generator_states(),
+                "plant_generators": [dict(g.bit_generator.state) for g in self.plant_rngs]}
+
+    @classmethod
+    def restore(cls, arrays: dict[str, NDArray[Any]], metadata: dict[str, Any]) -> Session:
+        """The session saved by :meth:`arrays` and :meth:`metadata` (KeyError if incomplete)."""
+        def group(prefix: str) -> dict[str, NDArray[Any]]:
+            return {k[len(prefix) + 1:]: v for k, v in arrays.items() if k.startswith(prefix + ".")}
+        noise = NoiseStreams([restore_generator(s) for s in metadata["noise_generators"]],
+                             arrays["noise.block"], arrays["noise.position"])
+        return cls(arrays["agents"], LearnerState.from_arrays(group("learner")), group("plant"),
+                   group("previous"), noise,
+                   [restore_generator(s) for s in metadata["plant_generators"]],
+                   {name: group("counters")[name] for name in COUNTERS})

@@ -1,0 +1,131 @@
+"""Checkpoints: atomic, pickle-free, bit-for-bit, and a resumed run equals an uninterrupted one."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import fuzzyengine.cartpole  # noqa: F401  (registers kind: cartpole)
+from fuzzyengine.errors import CheckpointError
+from fuzzyengine.learning.checkpoint import fingerprint, load_checkpoint, save_checkpoint
+from fuzzyengine.learning.loop import prepare, run
+from fuzzyengine.learning.plant import World, load_world
+from fuzzyengine.learning.session import Session
+from fuzzyengine.learning.train import restore_session, save_session, train
+
+ROOT = Path(__file__).resolve().parent.parent
+RULESET = ROOT / "rulesets" / "cartpole" / "cartpole.yaml"
+
+
+@pytest.fixture(scope="module")
+def world() -> World:
+    """The cart-pole with trials cut at 300 steps, so runs are short."""
+    return replace(load_world(ROOT / "worlds" / "cartpole.yaml"), max_steps=300,
+                   stop_at_max_steps=False)
+
+
+def same_arrays(a: dict[str, np.ndarray], b: dict[str, np.ndarray]) -> bool:
+    """Same names, dtypes, shapes and bytes."""
+    return a.keys() == b.keys() and all(
+        a[k].dtype == b[k].dtype and a[k].shape == b[k].shape and a[k].tobytes() == b[k].tobytes()
+        for k in a)
+
+
+def test_save_and_load_are_bit_for_bit(tmp_path: Path) -> None:
+    arrays = {"w": np.array([0.1, -1e-300, np.nan, 1 / 3]), "n": np.arange(3, dtype=np.int64)}
+    save_checkpoint(tmp_path / "c.npz", arrays, {"ruleset": "r", "big": 2 ** 127 + 1})
+    loaded, metadata = load_checkpoint(tmp_path / "c.npz")
+    assert same_arrays(loaded, arrays)
+    assert metadata["big"] == 2 ** 127 + 1 and metadata["ruleset"] == "r"
+    assert [p.name for p in tmp_path.iterdir()] == ["c.npz"]  # no temporary file left
+
+
+def test_a_failed_save_keeps_the_old_checkpoint(tmp_path: Path) -> None:
+    path = tmp_path / "c.npz"
+    save_checkpoint(path, {"w": np.ones(2)}, {})
+    with pytest.raises(ValueError, match="must be numeric"):
+        save_checkpoint(path, {"w": np.array([object()])}, {})
+    assert load_checkpoint(path)[0]["w"].tolist() == [1.0, 1.0]
+    assert [p.name for p in tmp_path.iterdir()] == ["c.npz"]
+
+
+def test_unreadable_checkpoints(tmp_path: Path) -> None:
+    (tmp_path / "junk.npz").write_bytes(b"not a zip")
+    with pytest.raises(CheckpointError, match="cannot read checkpoint"):
+        load_checkpoint(tmp_path / "junk.npz")
+    np.savez(tmp_path / "plain.npz", w=np.ones(1))
+    with pytest.raises(CheckpointError, match="is not a fuzzyengine checkpoint"):
+        load_checkpoint(tmp_path / "plain.npz")
+
+
+def test_session_round_trip_continues_identically(tmp_path: Path, world: World) -> None:
+    context = prepare(RULESET, world, seed=5)
+    session = Session.start(context, range(3))
+    records = run(context, session, trials=4)
+    save_session(tmp_path / "c.npz", context, session, records)
+    restored, restored_records = restore_session(tmp_path / "c.npz", context, 3)
+    assert restored_records == sorted(records, key=lambda r: (r.agent, r.trial))
+    assert same_arrays(restored.arrays(), session.arrays())
+    assert restored.metadata() == session.metadata()
+    more, more_restored = run(context, session, 7), run(context, restored, 7)
+    assert more == more_restored
+    assert same_arrays(restored.arrays(), session.arrays())
+
+
+def test_resumed_training_equals_uninterrupted(tmp_path: Path, world: World) -> None:
+    train(RULESET, world, 4, 3, tmp_path / "a", agents=2)
+    resumed = train(RULESET, world, 9, 3, tmp_path / "a", agents=2)
+    train(RULESET, world, 9, 3, tmp_path / "b", agents=2, checkpoint_every=37)
+    assert [r.trial for r in resumed.records if r.agent == 0] == list(range(1, 10))
+    a, meta_a = load_checkpoint(tmp_path / "a" / "checkpoint.npz")
+    b, meta_b = load_checkpoint(tmp_path / "b" / "checkpoint.npz")
+    assert same_arrays(a, b) and meta_a == meta_b
+    for name in ("metrics.csv", "learned-agent0.yaml", "learned-agent1.yaml"):
+        assert (tmp_path / "a" / name).read_text() == (tmp_path / "b" / name).read_text()
+
+
+def test_two_runs_with_one_seed_learn_the_same_weights(tmp_path: Path, world: World) -> None:
+    one = train(RULESET, world, 5, 11, tmp_path / "one")
+    two = train(RULESET, world, 5, 11, tmp_path / "two")
+    other = train(RULESET, world, 5, 12, tmp_path / "other")
+    assert one.session.learner.actor.tobytes() == two.session.learner.actor.tobytes()
+    assert one.session.learner.critic.tobytes() == two.session.learner.critic.tobytes()
+    assert one.session.learner.actor.tobytes() != other.session.learner.actor.tobytes()
+
+
+def test_a_checkpoint_of_another_run_is_refused(tmp_path: Path, world: World) -> None:
+    train(RULESET, world, 2, 3, tmp_path)
+    with pytest.raises(CheckpointError, match="seed is 3 in the checkpoint but 4 here"):
+        train(RULESET, world, 2, 4, tmp_path)
+    changed = tmp_path / "changed.yaml"
+    changed.write_text(RULESET.read_text().replace("alpha: 1000", "alpha: 900"))
+    with pytest.raises(CheckpointError, match="tables_sha256 is '[0-9a-f]{64}' in the checkpoint "
+                                              "but '[0-9a-f]{64}' here"):
+        train(changed, world, 2, 3, tmp_path)
+    with pytest.raises(CheckpointError, match=r"agents is \[0\] in the checkpoint but \[0, 1\]"):
+        train(RULESET, world, 2, 3, tmp_path, agents=2)
+
+
+def test_fingerprint_ignores_source_locations_but_not_numbers(world: World) -> None:
+    context = prepare(RULESET, world, seed=0)
+    assert fingerprint(context.tables) == fingerprint(prepare(RULESET, world, seed=1).tables)
+    assert fingerprint(world) != fingerprint(replace(world, max_steps=301))
+
+
+def test_fingerprint_is_the_same_in_every_process() -> None:
+    code = ("from fuzzyengine.build import build_ruleset\n"
+            "from fuzzyengine.compiler import compile_behaviour\n"
+            "from fuzzyengine.learning.checkpoint import fingerprint\n"
+            "from fuzzyengine.source import load_document\n"
+            f"ruleset = build_ruleset(load_document({str(RULESET)!r}))[0]\n"
+            "print(fingerprint(compile_behaviour(ruleset.behaviours[0])))\n")
+    found = {subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                            check=True, env={**os.environ, "PYTHONHASHSEED": seed}).stdout
+             for seed in ("1", "2")}
+    assert len(found) == 1 and len(found.pop().strip()) == 64
