@@ -2,10 +2,14 @@
 
 from __future__ import annotations
 
+import math
 import textwrap
 from pathlib import Path
 
+import numpy as np
+
 from fuzzyengine.world import World, load_world
+from fuzzyengine.world.geometry import obstacle_clearances
 
 REPO = Path(__file__).resolve().parent.parent
 WORLDS = REPO / "worlds"
@@ -32,3 +36,16 @@ def make_world(folder: Path, obstacles: str = "[]", *, sensors: str | None = Non
     path = folder / "world.yaml"
     path.write_text(text, encoding="utf-8")
     return load_world(path)
+
+
+def random_poses(world: World, count: int, rng: np.random.Generator,
+                 margin: float = 0.05) -> np.ndarray:
+    """``count`` poses (x, y, heading) whose robot disc clears every obstacle and the bounds by
+    ``margin``."""
+    (x0, x1), (y0, y1) = world.bounds.x, world.bounds.y
+    poses: list[tuple[float, float, float]] = []
+    while len(poses) < count:
+        x, y = rng.uniform(x0, x1), rng.uniform(y0, y1)
+        if obstacle_clearances(world, np.array([[x, y]])).min() > world.robot.radius + margin:
+            poses.append((x, y, rng.uniform(-math.pi, math.pi)))
+    return np.array(poses)

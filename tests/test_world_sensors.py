@@ -43,6 +43,23 @@ def test_wall_seen_end_on_reads_its_near_end(tmp_path):
     assert reading(world, 1.0, 2.5, heading_degrees=180)[0] == pytest.approx(1.0 - R)  # bound x = 0
 
 
+@pytest.mark.parametrize(("pose", "expected"), [
+    ((3.0, 4.0), [0.3, 1.8, 0.8, 2.8]),  # above the vertical wall's line: only -90 deg sees it
+    ((2.5, 1.0), [0.8, 0.3, 3.0, 0.3]),  # east of the horizontal wall, on its line
+])
+@pytest.mark.parametrize("robots", [1, 2])
+def test_a_wall_whose_line_passes_through_the_centre_is_seen_only_along_it(tmp_path, pose,
+                                                                          expected, robots):
+    # h = 0: the beams that face away from the wall must not see it (they once read it, or NaN)
+    sensors = ("{count: 4, angles_degrees: [-90, 0, 90, 180], beam_width_degrees: 10, "
+               "min_range: 0.01, max_range: 3.0}")
+    walls = ("[{shape: wall, points: [[3, 0.5], [3, 3.5]]},"
+             " {shape: wall, points: [[0.5, 1], [2, 1]]}]")
+    simulator = Simulator(make_world(tmp_path, walls, sensors=sensors))
+    state = simulator.initial_state([[*pose, 0.0]] * robots)
+    assert simulator.observe(state)["readings"][0] == pytest.approx(expected)
+
+
 def circle_at(bearing_degrees, distance=2.0, radius=0.1, centre=(1.0, 2.5)):
     b = math.radians(bearing_degrees)
     x, y = centre[0] + distance * math.cos(b), centre[1] + distance * math.sin(b)

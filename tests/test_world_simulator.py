@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 import pytest
-from test_world_helpers import WORLDS, make_world
+from test_world_helpers import WORLDS, make_world, random_poses
 
 from fuzzyengine.errors import InputError
 from fuzzyengine.world import Simulator, load_world, wrap_angle
@@ -83,15 +83,6 @@ def test_a_robot_driving_into_a_circle_stops_at_first_contact(tmp_path):
     result = one_step(world, (1.0, 2.5, 0.0), (8.0, 0.0))
     assert result.collided[0]
     assert result.state.x[0] == pytest.approx(3.0 - 0.5 - R, abs=1e-8)
-
-
-def random_poses(world, count, rng):
-    poses = []
-    while len(poses) < count:
-        x, y = rng.uniform(0.3, 9.7, 2)
-        if obstacle_clearances(world, np.array([[x, y]])).min() > R + 0.05:
-            poses.append((x, y, rng.uniform(-math.pi, math.pi)))
-    return np.array(poses)
 
 
 def test_no_step_of_a_random_walk_ever_overlaps_an_obstacle():

@@ -12,10 +12,14 @@ of radius R sweeps a capsule.  Its first contact time is the smallest of:
 
 A robot already touching (a root below 0, from round-off) and moving closer gets τ = 0.
 Results are NaN or inf where there is no contact (the callers reduce with ``fmin``); the
-functions expect floating-point warnings to be silenced by the caller.
+functions expect floating-point warnings to be silenced by the caller.  :func:`first_contact_one`
+is the twin for one robot on Python floats (see :mod:`fuzzyengine.world.sensors`).
 """
 
 from __future__ import annotations
+
+import math
+from collections.abc import Sequence
 
 import numpy as np
 from numpy.typing import NDArray
@@ -69,3 +73,45 @@ def first_contact(segments: Array, circles: Array | None, x: Array, y: Array, mx
         tau = np.fmin(tau, np.fmin.reduce(discs, axis=0))
     result: Array = np.fmin(tau, np.inf)  # NaN (no candidate at all) becomes inf
     return result
+
+
+def first_contact_one(segments: Sequence[Sequence[float]], circles: Sequence[Sequence[float]],
+                      x: float, y: float, mx: float, my: float, radius: float) -> float:
+    """:func:`first_contact` of one robot on Python floats, from the segment and circle rows
+    (fields as in ``SEGMENT_FIELDS``, ``CIRCLE_FIELDS``): the same operations in the same order,
+    so the same τ; inf if none.  A candidate that the arrays' path makes NaN or masks out is
+    skipped."""
+    mm = mx * mx + my * my
+    reach2 = radius * radius
+    tau = math.inf
+    for ax, bx, ay, by, nx, ny, ux, uy, length, _ in segments:
+        rx, ry = ax - x, ay - y
+        tau = _disc_contact_one(rx, ry, mx, my, mm, reach2, tau)
+        tau = _disc_contact_one(bx - x, by - y, mx, my, mm, reach2, tau)
+        start_n = nx * rx + ny * ry
+        approach = math.copysign(1.0, start_n) * (nx * mx + ny * my)
+        if approach > 0.0:
+            when = (abs(start_n) - radius) / approach
+            when = when if when > 0.0 else 0.0
+            foot = when * (ux * mx + uy * my) - (ux * rx + uy * ry)
+            if when <= 1.0 and 0.0 <= foot <= length and when < tau:
+                tau = when
+    for cx, cy, _, contact2 in circles:
+        tau = _disc_contact_one(cx - x, cy - y, mx, my, mm, contact2, tau)
+    return tau
+
+
+def _disc_contact_one(ax: float, ay: float, mx: float, my: float, mm: float, reach2: float,
+                      tau: float) -> float:
+    """``tau`` lowered to :func:`_disc_contact`'s τ for one point, if that is a contact."""
+    b = ax * mx + ay * my
+    if b <= 0.0 or mm == 0.0:
+        return tau
+    term = b * b - mm * (ax * ax + ay * ay - reach2)
+    if not term >= 0.0:
+        return tau
+    when = (b - math.sqrt(term)) / mm
+    if when > 1.0:
+        return tau
+    when = when if when > 0.0 else 0.0
+    return when if when < tau else tau

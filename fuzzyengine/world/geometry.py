@@ -235,3 +235,22 @@ def compile_scene(worlds: Sequence[World]) -> Scene:
         cell_circles=_read_only(np.ascontiguousarray(circles[:, circle_cells])),
         cell_has_circles=_read_only((circle_cells != circle_base).any(axis=0)),
         grid=_read_only(np.array(grid, float).T.copy()), cell_size=cell)
+
+
+Rows = tuple[tuple[float, ...], ...]
+
+
+def cell_rows(scene: Scene, *, padded: bool) -> tuple[tuple[Rows, ...], tuple[Rows, ...]]:
+    """Per grid cell, the rows (fields as in :data:`SEGMENT_FIELDS`, :data:`CIRCLE_FIELDS`) of
+    the segment and circle columns it lists, as tuples of Python floats for the single-robot
+    step; the padding dummies only if ``padded``.  A cell that lists no real circle gets no
+    circle row (the arrays' path then skips circles too)."""
+    segment_rows = [tuple(row) for row in scene.segments.T.tolist()]
+    circle_rows = [tuple(row) for row in scene.circles.T.tolist()]
+    real_segments, real_circles = len(segment_rows) - 1, len(circle_rows) - 1  # then the dummy
+    return (tuple(tuple(segment_rows[k] for k in column if padded or k < real_segments)
+                  for column in scene.segment_cells.T.tolist()),
+            tuple(tuple(circle_rows[k] for k in column if padded or k < real_circles)
+                  if has else () for column, has in zip(scene.circle_cells.T.tolist(),
+                                                       scene.cell_has_circles.tolist(),
+                                                       strict=True)))

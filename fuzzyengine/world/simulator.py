@@ -19,6 +19,10 @@ declaration), step together as arrays.  Each step, per robot:
 
 Randomness (sensor noise) only comes from the generator passed in; one generator serves the
 whole batch.  Nothing here needs gymnasium (see :mod:`fuzzyengine.world.env`).
+
+One robot (what a training loop or ``fuzzyengine run`` steps) takes a twin path on Python
+floats, as numpy's cost per call dwarfs the arithmetic at N = 1: the same floating-point
+operations in the same order, so the same values bit for bit (tests/test_world_single.py).
 """
 
 from __future__ import annotations
@@ -26,16 +30,17 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from operator import itemgetter
 from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..errors import InputError
-from .collision import first_contact
-from .geometry import Scene, compile_scene, obstacle_clearances
+from .collision import first_contact, first_contact_one
+from .geometry import Scene, cell_rows, compile_scene, obstacle_clearances
 from .model import Robot, Sensors, World
-from .sensors import beam_matrix, sense_circles, sense_segments
+from .sensors import beam_matrix, beam_rows, sense_circles, sense_one, sense_segments
 
 Array = NDArray[np.float64]
 Observation = dict[str, Array]
@@ -51,6 +56,18 @@ def wrap_angle(angle: Array) -> Array:
     """``angle`` wrapped into (−π, π]."""
     result: Array = math.pi - np.remainder(math.pi - angle, 2 * math.pi)
     return result
+
+
+def _wrap(angle: float) -> float:
+    """:func:`wrap_angle` of one float (Python's % is numpy's remainder: fmod, then the same
+    sign fix)."""
+    return math.pi - (math.pi - angle) % (2 * math.pi)
+
+
+def _action_error(shape: tuple[int, ...], count: int) -> InputError:
+    """The error for an action that is not a finite (count, 2) array."""
+    return InputError(f"action must be a finite ({count}, 2) array of (v, dtheta); found shape "
+                      f"{shape}")
 
 
 def _per_robot(value: ArrayLike, shape: tuple[int, ...], name: str,
@@ -129,10 +146,8 @@ class Simulator:
         self.sensors: Sensors = first.sensors
         self.scene: Scene = compile_scene(self.worlds)
         self._beams = beam_matrix(self.sensors)
+        self._beam_rows = beam_rows(self.sensors, self._beams)
         self._per_cell = 1.0 / self.scene.cell_size
-        # one world: its grid row as plain numbers, saving a gather per step
-        self._grid = ([float(v) for v in self.scene.grid[:2, 0]]
-                      + [int(v) for v in self.scene.grid[2:, 0]]) if len(self.worlds) == 1 else None
         self._action_low = np.array([self.robot.min_speed, -self.robot.max_turn])
         self._action_high = np.array([self.robot.top_speed, self.robot.max_turn])
         members = np.full((len(first.groups), self.sensors.count, 1), np.inf)
@@ -140,6 +155,18 @@ class Simulator:
             members[g, [j - 1 for j in group.sensors]] = self.robot.radius
         self._group_offsets = members  # group g: min over j of (δ_j + this) = R + min δ_j
         self.group_names = tuple(g.name for g in first.groups)
+        # each world's grid origin, cells along y and first cell, as plain numbers (a gather
+        # less per step); for one robot's step, each cell's rows (without noise, the far-away
+        # padding cannot change a reading), each suit's readings as a tuple (a sensor named
+        # twice, so that a one-sensor suit gives a tuple too) and the observations' order
+        self._grids = [(x, y, int(ny), int(base))
+                       for x, y, ny, _, base in self.scene.grid.T.tolist()]
+        self._cell_segments, self._cell_circles = cell_rows(
+            self.scene, padded=self.sensors.noise is not None)
+        self._last_cell = self.scene.segment_cells.shape[1] - 1
+        self._suits = [itemgetter(*(j - 1 for j in g.sensors), g.sensors[0] - 1)
+                       for g in first.groups]
+        self._names = tuple(enumerate((*self.group_names, "z", "psi")))
 
     @property
     def default_seed(self) -> int:
@@ -224,6 +251,10 @@ class Simulator:
 
     def observe(self, state: SimState, rng: np.random.Generator | None = None) -> Observation:
         """The observations at ``state`` (noise drawn from ``rng`` if the sensors declare it)."""
+        if state.size == 1:
+            x, y = state.x.item(), state.y.item()
+            return self._sense_one(self._cell(x, y, state.world.item()), x, y,
+                                   state.theta.item(), state, rng)[0]
         with np.errstate(divide="ignore", invalid="ignore"):
             return self._sense(*self._gather(state), state.x, state.y, state.theta, state,
                                rng)[0]
@@ -232,6 +263,8 @@ class Simulator:
              rng: np.random.Generator | None = None) -> Step:
         """Advance every robot one time step under ``action`` ((N, 2): v, Δθ; or a mapping
         with keys ``v`` and ``dtheta``); noise is drawn from ``rng`` if the sensors declare it."""
+        if state.size == 1:
+            return self._step_one(state, action, rng)
         v, turn, clipped = self._clip(action, state.size)
         with np.errstate(divide="ignore", invalid="ignore"):
             return self._advance(state, v, turn, clipped, rng)
@@ -263,16 +296,62 @@ class Simulator:
         reached = observation["z"] <= moved.goal_tolerance
         return Step(moved, observation, collided, reached, clipped, clearance)
 
-    def _clip(self, action: ArrayLike | Mapping[str, ArrayLike],
-              count: int) -> tuple[Array, Array, NDArray[np.bool_]]:
+    def _step_one(self, state: SimState, action: ArrayLike | Mapping[str, ArrayLike],
+                  rng: np.random.Generator | None) -> Step:
+        """:meth:`step` for one robot, on Python floats where numpy's cost per call would
+        dominate: the same operations in the same order as :meth:`_advance`, so the same
+        values (numpy for the transcendental functions, whose results may differ from
+        :mod:`math`'s)."""
+        raw = self._actions(action, 1)
+        clipped = np.minimum(np.maximum(raw, self._action_low), self._action_high)
+        (v, turn), given = clipped.tolist()[0], raw.tolist()[0]
+        if not (math.isfinite(given[0]) and math.isfinite(given[1])):
+            raise _action_error(raw.shape, 1)
+        robot = self.robot
+        x0, y0, theta0 = state.x.item(), state.y.item(), state.theta.item()
+        if robot.kinematics == "unicycle":
+            direction = theta0 + 0.5 * turn
+            length = v * robot.time_step * float(np.sinc(turn / (2 * math.pi)))
+        else:
+            direction, length = theta0 + turn, v * robot.time_step
+        mx, my = length * float(np.cos(direction)), length * float(np.sin(direction))
+        cell = self._cell(x0, y0, state.world.item())
+        travel = abs(length)
+        collided = False
+        if state.clearance.item() > travel:
+            x, y = x0 + mx, y0 + my
+        else:
+            tau = first_contact_one(self._cell_segments[cell], self._cell_circles[cell], x0, y0,
+                                    mx, my, robot.radius)
+            collided = tau <= 1.0
+            fraction = max(tau - BACK_OFF / travel, 0.0) if collided else 1.0
+            x, y = x0 + fraction * mx, y0 + fraction * my
+        theta = _wrap(theta0 + turn)
+        observation, clearance = self._sense_one(cell, x, y, theta, state, rng)
+        moved = SimState(np.array([x]), np.array([y]), np.array([theta]), state.world,
+                         state.goal_x, state.goal_y, state.goal_tolerance,
+                         np.array([state.steps.item() + 1], np.int64), np.array([clearance]))
+        return Step(moved, observation, np.array([collided]),
+                    observation["z"] <= moved.goal_tolerance,
+                    np.array([v != given[0] or turn != given[1]]), moved.clearance)
+
+    def _actions(self, action: ArrayLike | Mapping[str, ArrayLike], count: int) -> Array:
+        """``action`` as a (count, 2) array; InputError if it has another shape."""
+        raw: Array
         if isinstance(action, Mapping):
             raw = np.stack([np.broadcast_to(np.asarray(action[name], float), (count,))
                             for name in ACTIONS], axis=1)
         else:
             raw = np.asarray(action, float)
-        if raw.shape != (count, 2) or not np.isfinite(raw).all():
-            raise InputError(f"action must be a finite ({count}, 2) array of (v, dtheta); "
-                             f"found shape {raw.shape}")
+        if raw.shape != (count, 2):
+            raise _action_error(raw.shape, count)
+        return raw
+
+    def _clip(self, action: ArrayLike | Mapping[str, ArrayLike],
+              count: int) -> tuple[Array, Array, NDArray[np.bool_]]:
+        raw = self._actions(action, count)
+        if not np.isfinite(raw).all():
+            raise _action_error(raw.shape, count)
         clipped = np.minimum(np.maximum(raw, self._action_low), self._action_high)
         return clipped[:, 0], clipped[:, 1], (clipped != raw).any(axis=1)
 
@@ -280,14 +359,46 @@ class Simulator:
         """The segment (fields, K_s, N) and circle (fields, K_c, N; None if no circle is
         near any robot) columns listed in each robot's grid cell."""
         scene = self.scene
-        grid = self._grid if self._grid is not None else scene.grid[:, state.world]
+        grid = self._grids[0] if len(self.worlds) == 1 else scene.grid[[0, 1, 2, 4]][:, state.world]
         ix = ((state.x - grid[0]) * self._per_cell).astype(np.intp)
         iy = ((state.y - grid[1]) * self._per_cell).astype(np.intp)
-        cell = (ix * grid[2] + (iy + grid[4])).astype(np.intp, copy=False)
+        cell = (ix * grid[2] + (iy + grid[3])).astype(np.intp, copy=False)
         segments = np.take(scene.cell_segments, cell, axis=2, mode="clip")
         if not np.take(scene.cell_has_circles, cell, mode="clip").any():
             return segments, None
         return segments, np.take(scene.cell_circles, cell, axis=2, mode="clip")
+
+    def _cell(self, x: float, y: float, world: int) -> int:
+        """The grid cell of one robot at (x, y) in world ``world`` (as :meth:`_gather`)."""
+        x0, y0, ny, first = self._grids[world]
+        ix, iy = int((x - x0) * self._per_cell), int((y - y0) * self._per_cell)
+        return min(max(ix * ny + (iy + first), 0), self._last_cell)
+
+    def _sense_one(self, cell: int, x: float, y: float, theta: float, goals: SimState,
+                   rng: np.random.Generator | None) -> tuple[Observation, float]:
+        """:meth:`_sense` for one robot, from the rows of grid cell ``cell``."""
+        sensors, radius = self.sensors, self.robot.radius
+        noise = sensors.noise
+        centre, nearest = sense_one(self._cell_segments[cell], self._cell_circles[cell],
+                                    self._beam_rows, x, y, theta, radius,
+                                    sensors.max_range if noise is None else math.inf)
+        low, high = sensors.min_range, sensors.max_range
+        if noise is None:
+            readings = [low if (r := value - radius) < low else (high if r > high else r)
+                        for value in centre]
+        else:
+            draws = (noise.sigma * self._draw(rng, (sensors.count,))).tolist()
+            readings = [low if (r := value - radius + draw) < low else (high if r > high else r)
+                        for value, draw in zip(centre, draws, strict=True)]
+        # min over a suit of (reading + R) is (min of its readings) + R: rounding is monotone
+        groups = [min(pick(readings)) + radius for pick in self._suits]
+        dx, dy = goals.goal_x.item() - x, goals.goal_y.item() - y
+        values = np.array([*groups, float(np.hypot(dx, dy)),
+                           _wrap(float(np.arctan2(dy, dx)) - theta), *readings])
+        observation: Observation = {name: values[k:k + 1] for k, name in self._names}
+        observation["readings"] = values[None, len(self._names):]
+        nearest -= radius
+        return observation, nearest if nearest < high else high
 
     def _sense(self, segments: Array, circles: Array | None, x: Array, y: Array, theta: Array,
                goals: SimState, rng: np.random.Generator | None) -> tuple[Observation, Array]:
@@ -301,10 +412,7 @@ class Simulator:
             centre, nearest = np.minimum(centre, beams), np.minimum(nearest, closest)
         readings = centre - radius
         if sensors.noise is not None:
-            if rng is None:
-                raise InputError("the sensors declare noise: pass rng (a numpy Generator, e.g. "
-                                 "numpy.random.default_rng(seed))")
-            readings = readings + sensors.noise.sigma * rng.standard_normal(readings.shape)
+            readings = readings + sensors.noise.sigma * self._draw(rng, readings.shape)
         readings = np.minimum(np.maximum(readings, sensors.min_range), sensors.max_range)
         groups = (readings + self._group_offsets).min(axis=1)
         dx, dy = goals.goal_x - x, goals.goal_y - y
@@ -313,3 +421,11 @@ class Simulator:
         observation["psi"] = wrap_angle(np.arctan2(dy, dx) - theta)
         observation["readings"] = readings.T
         return observation, np.minimum(nearest - radius, sensors.max_range)
+
+    @staticmethod
+    def _draw(rng: np.random.Generator | None, shape: tuple[int, ...]) -> Array:
+        """Standard normal noise of ``shape`` from ``rng``; InputError if there is none."""
+        if rng is None:
+            raise InputError("the sensors declare noise: pass rng (a numpy Generator, e.g. "
+                             "numpy.random.default_rng(seed))")
+        return rng.standard_normal(shape)
