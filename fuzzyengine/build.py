@@ -25,12 +25,12 @@ from functools import partial
 from pathlib import Path
 from typing import Any
 
-from .dsl import parse_rules
+from .dsl import MAX_RULES, parse_rules
 from .errors import ConfigError, Diagnostic, Location
 from .model import (And, Atom, Behaviour, Consequent, Defuzzifier, Grid, NoFirePolicy, Not,
                     Operators, OutputVariable, Premise, RangePolicy, Rule, RuleSetShape,
                     Ruleset, Statement, Term, Variable)
-from .source import Document, JsonPath, read_text
+from .source import Document, JsonPath, read_text, resolved
 
 CellKey = frozenset[tuple[str, str]]
 
@@ -195,11 +195,16 @@ class _Builder:
         here = Path(self.document.locate(where).file).parent
         target = Path(os.path.normpath(here / name))
         root = Path(self.document.path).resolve().parent
-        if not target.resolve().is_relative_to(root):
+        real = resolved(target)
+        if real is None:
+            self.report((*where, "file"), "E106", f"rules file '{name}' is a symlink loop")
+        elif not real.is_relative_to(root):
             self.report((*where, "file"), "E105",
                         f"rules file '{name}' leaves the ruleset's folder")
-        elif not target.is_file():
+        elif not target.exists():
             self.report((*where, "file"), "E106", f"rules file '{name}' not found")
+        elif target.is_dir():
+            self.report((*where, "file"), "E106", f"rules file '{name}' is a folder")
         else:
             try:
                 return self._parse(read_text(target), target, tag)
@@ -252,20 +257,26 @@ class _Scope:
         for statement in statements:
             problems = len(self.builder.diagnostics)
             if isinstance(statement, Grid):
-                for rule, key in self._grid(statement):
+                for rule, key in self._grid(statement, len(rules)):
                     cells.setdefault(key, len(rules))
                     from_grids.add(len(rules))
                     rules.append(rule)
-            else:
-                self._premise(statement.premise)
-                self._consequents(statement.consequents)
-                if len(self.builder.diagnostics) == problems:
-                    rules.append(statement)
+                continue
+            self._premise(statement.premise)
+            self._consequents(statement.consequents)
+            if len(self.builder.diagnostics) > problems:
+                continue
+            if len(rules) == MAX_RULES:
+                self.builder.report(statement.loc, "E427", f"behaviour '{self.behaviour}' has "
+                                    f"more than {MAX_RULES:,} rules, the most it may have")
+                break
+            rules.append(statement)
         return tuple(_merge_cells(rules, cells, from_grids))
 
-    def _grid(self, grid: Grid) -> list[tuple[Rule, CellKey]]:
+    def _grid(self, grid: Grid, before: int) -> list[tuple[Rule, CellKey]]:
         """One conjunctive rule per combination of the axes' terms (first axis slowest), each
-        with its cell's key."""
+        with its cell's key; nothing (E427) if with the ``before`` rules of the behaviour so
+        far that would be more than MAX_RULES, counted from the axes before expanding."""
         problems = len(self.builder.diagnostics)
         axes: list[list[Atom]] = []
         seen: set[str] = set()
@@ -284,6 +295,14 @@ class _Scope:
                          if self._term(variable, t, axis.loc, "input")])
         self._consequents(grid.consequents)
         if len(self.builder.diagnostics) > problems:
+            return []
+        size = math.prod(len(atoms) for atoms in axes)
+        if before + size > MAX_RULES:
+            shape = " x ".join(str(len(atoms)) for atoms in axes)
+            total = f", {before + size:,} with the rules before it" if before else ""
+            self.builder.report(grid.loc, "E427", f"this grid expands to {size:,} rules "
+                                f"({shape} terms){total}; a behaviour may have at most "
+                                f"{MAX_RULES:,} rules")
             return []
         return [(Rule(atoms[0] if len(atoms) == 1 else And(atoms, loc=grid.loc),
                       grid.consequents, grid.weight, "grid", loc=grid.loc),

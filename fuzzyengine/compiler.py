@@ -34,6 +34,9 @@ MAX_COMBOS = 4096
 """Above this many slot combinations per sample the single-sample fast path is not used."""
 MAX_LOOKUP = 1 << 22
 """Grid rule bases with at most this many cells get a direct cell -> rule lookup table."""
+MAX_TABLE_ENTRIES = 25_000_000
+"""The most entries ``rules x grid points`` (summed over a behaviour's grid outputs) the
+compiled set tables may hold, about 200 MB each (the semantic pass refuses more)."""
 
 
 def _fail(loc: Location, code: str, message: str) -> ConfigError:

@@ -39,14 +39,38 @@ class Defuzzifier:
     kernel: Callable[..., Array] | None
 
 
+MAX_POINTS = 1_000_000
+"""The most points a grid method may sample (the semantic pass refuses more)."""
+
+
+def _midpoints(method: str, points: int | None, resolution: int | None) -> bool:
+    return method == "centroid_midpoint" or (resolution is not None and points is None)
+
+
+def grid_size(method: str, points: int | None, resolution: int | None) -> int:
+    """How many points :func:`grid_points` samples (known before any is made)."""
+    if _midpoints(method, points, resolution):
+        return int(resolution if resolution is not None else 1000)
+    return int(points if points is not None else 101)
+
+
 def grid_points(method: str, low: float, high: float, points: int | None,
                 resolution: int | None) -> Array:
     """Sample points of a grid method: ``linspace(low, high, points)`` (``points`` given) or
-    fuzzylite's midpoints ``low + (i + 0.5)(high - low)/resolution``, i = 0..resolution-1."""
-    if method == "centroid_midpoint" or (resolution is not None and points is None):
-        n = int(resolution if resolution is not None else 1000)
-        return np.asarray(low + (np.arange(n) + 0.5) * ((high - low) / n), dtype=float)
-    return np.linspace(low, high, int(points if points is not None else 101))
+    fuzzylite's midpoints ``low + (i + 0.5)(high - low)/resolution``, i = 0..resolution-1.
+
+    Each point is computed as the weighted mean ``((n - t) low + t high) / n`` of the ends, so
+    a universe symmetric about 0 gets a grid exactly symmetric about 0 (``low + t step`` is
+    not: ``linspace(-1, 1, 11)`` has -0.19999999999999996 but 0.20000000000000018), and
+    mirror-symmetric rule bases give mirror-symmetric outputs.
+    """
+    n = grid_size(method, points, resolution)
+    if _midpoints(method, points, resolution):
+        t, total = np.arange(n) + 0.5, float(n)
+    else:
+        t, total = np.arange(n, dtype=float), float(max(n - 1, 1))
+    grid: Array = ((total - t) * low + t * high) / total
+    return grid
 
 
 def centroid(grid: Array, mu: Array) -> Array:
@@ -59,13 +83,16 @@ def centroid(grid: Array, mu: Array) -> Array:
 
 def bisector(grid: Array, mu: Array) -> Array:
     """The x splitting the area in two halves: fuzzylite's rule, the mean of the grid points
-    where |cumsum(mu)/sum(mu) - 1/2| is smallest (NaN if sum mu = 0)."""
+    where |cumsum(mu)/sum(mu) - 1/2| is smallest (NaN if sum mu = 0).  When the whole area is
+    on one point (a spike: that gap is 1/2 at every point), it is that point, not the mean of
+    the whole grid that the rule would give."""
     with np.errstate(divide="ignore", invalid="ignore"):
         area = np.nancumsum(mu, axis=-1)
         gap = np.abs(area / area[..., -1:] - 0.5)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)
-        closest = gap == np.nanmin(gap, axis=-1, keepdims=True)
+        smallest = np.nanmin(gap, axis=-1, keepdims=True)
+        closest = (gap == smallest) & ((smallest < 0.5) | (mu > 0))
         out: Array = np.nanmean(np.where(closest, grid, np.nan), axis=-1)
     return out
 
@@ -164,30 +191,27 @@ def _lines(segments: Segments, owner: Array, cuts: Array, n_sets: int) -> tuple[
     icept = np.zeros_like(slope)
     first = np.searchsorted(cuts, x0)
     last = np.searchsorted(cuts, x1)
-    m = (y1 - y0) / (x1 - x0)
-    q = y0 - m * x0
+    with np.errstate(divide="ignore", invalid="ignore"):  # pieces of width 0 (a split at a
+        m = (y1 - y0) / (x1 - x0)  # crossing that rounds onto an end) cover no interval
+        q = y0 - m * x0
     for s in range(len(x0)):
         slope[owner[s], first[s]:last[s]] = m[s]
         icept[owner[s], first[s]:last[s]] = q[s]
     return slope, icept
 
 
-def _envelope(m: Array, q: Array, u: float, v: float, depth: int = 0) -> tuple[float, float]:
-    """(area, moment) of max_i (m_i x + q_i) on [u, v]: exact when one line is highest at both
-    ends (linear functions: then on the whole interval); otherwise split where the two leading
-    lines cross, and repeat.  One of the lines is the zero line, so the max is never negative."""
-    fu, fv = m * u + q, m * v + q
-    i, j = int(np.argmax(fu)), int(np.argmax(fv))
-    top = i if fv[i] >= fv[j] else (j if fu[j] >= fu[i] else -1)
-    if top >= 0 or depth > 2 * len(m):
-        top = i if top < 0 else top
-        return _moments(np.array([u]), np.array([v]), fu[top:top + 1], fv[top:top + 1])
-    x = (q[j] - q[i]) / (m[i] - m[j])
-    if not u < x < v:
-        x = (u + v) / 2.0
-    left = _envelope(m, q, u, x, depth + 1)
-    right = _envelope(m, q, x, v, depth + 1)
-    return left[0] + right[0], left[1] + right[1]
+def _envelope(m: Array, q: Array, u: float, v: float) -> tuple[float, float]:
+    """(area, moment) of max_i (m_i x + q_i) on [u, v], exactly: between consecutive points
+    where two of the lines cross, one line is the highest throughout, so each such piece is
+    integrated as the line highest at its midpoint.  (Deciding at the piece's ends instead
+    fails where lines tie there.)  One of the lines is the zero line, so the max is never
+    negative."""
+    with np.errstate(divide="ignore", invalid="ignore"):  # parallel lines never cross
+        cross = (q[None, :] - q[:, None]) / (m[:, None] - m[None, :])
+    points = np.unique(np.concatenate(([u, v], cross[(cross > u) & (cross < v)])))
+    x0, x1 = points[:-1], points[1:]
+    top = np.argmax(np.outer(m, (x0 + x1) / 2.0) + q[:, None], axis=0)
+    return _moments(x0, x1, m[top] * x0 + q[top], m[top] * x1 + q[top])
 
 
 def centroid_exact(segments: Segments, owner: Array, n_sets: int, aggregation: str) -> float:

@@ -30,13 +30,22 @@ from .errors import ConfigError, Diagnostic, Location
 from .model import HEDGES, And, Atom, Consequent, Grid, GridAxis, Not, Or, Premise, Rule, Statement
 from .resources import grammar_path
 
-__all__ = ["KEYWORDS", "format_rule", "format_statement", "parse_rules"]
+__all__ = ["KEYWORDS", "MAX_NESTING", "MAX_RULES", "format_rule", "format_statement",
+           "parse_rules", "tree_depth"]
 
 Locate = Callable[[int, int], Location]
 
 KEYWORDS = ("if", "then", "and", "or", "not", "is", "with", "grid", "in",
             "very", "somewhat", "extremely")
 """Reserved words: the DSL's keywords and hedges; never a variable or term name."""
+
+MAX_RULES = 100_000
+"""The most rules a behaviour may have (each rule of an expanded grid counted); a text with
+more statements is refused while it is lexed, a grid with more cells before it is expanded."""
+MAX_NESTING = 64
+"""The deepest a premise may nest ``not`` and parentheses (an atom is depth 1); also the
+deepest an expression (:mod:`fuzzyengine.expressions`) may nest.  Every later stage walks
+premises recursively, so deeper ones are refused at the parser."""
 
 _STARTS = {"IF", "GRID"}
 _NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
@@ -62,7 +71,8 @@ def parse_rules(text: str, locate: Locate | None = None, tag: str = "") -> list[
 
     ``locate(line, column)`` maps 1-based positions inside ``text`` to file Locations (default:
     ``Location("<rules>", line, column)``).  Every Rule gets ``tag``.  Raises ConfigError with
-    a Diagnostic per problem found (E401 syntax; E402 invalid number or weight), each with
+    a Diagnostic per problem found (E401 syntax; E402 invalid number or weight; E403 premise
+    nested deeper than MAX_NESTING; E427 more than MAX_RULES statements), each with
     ``context`` = the offending source line, so the caret renders under the column.
     """
     source = _Source(text, locate or (lambda line, column: Location("<rules>", line, column)))
@@ -80,6 +90,8 @@ def parse_rules(text: str, locate: Locate | None = None, tag: str = "") -> list[
                                            else [], source)
         if swallowed:  # the next `if`/`grid` was a misused name, part of this statement
             skipped.add(k + 1)
+        if tree is not None and _too_deep(tree, source):
+            continue
         try:  # our own errors, not lark's VisitError wrapper
             statements.extend(transformer.transform(tree) if tree is not None else [])
         except VisitError as err:
@@ -119,19 +131,56 @@ def _lex(source: _Source) -> tuple[list[Token], list[int]]:
 
     Each such character is reported and skipped (as lark's own ``on_error`` resumes), so every
     one of them is found in one pass.
+
+    Lexing stops, reported (E427), at the statement after the first MAX_RULES: the tokens of
+    a huge text are never all held.
     """
     thread = LexerThread.from_text(_parser().parser.lexer, source.text)  # the parser's own
     tokens: list[Token] = []
     bad: list[int] = []
+    statements = 0
     while True:
         try:
-            tokens.extend(thread.lex(None))  # type: ignore[no-untyped-call]
+            for tok in thread.lex(None):  # type: ignore[no-untyped-call]
+                statements += tok.type in _STARTS
+                if statements > MAX_RULES:
+                    source.report(tok.line or 1, tok.column or 1, "E427",
+                                  f"more than {MAX_RULES:,} rule statements; a behaviour may "
+                                  f"have at most {MAX_RULES:,} rules")
+                    return tokens, bad
+                tokens.append(tok)
             return tokens, bad
         except UnexpectedCharacters as err:
             char = err.char if err.char.isprintable() else repr(err.char)
             source.report(err.line, err.column, "E401", f"unexpected character '{char}'")
             bad.append(err.pos_in_stream or 0)
             thread.state.line_ctr.feed(err.char)  # type: ignore[union-attr]
+
+
+def tree_depth(tree: Tree[Token]) -> int:
+    """The number of levels of a parse tree (tokens not counted), found without recursion:
+    deep trees are what it guards against."""
+    depth, stack = 0, [(tree, 1)]
+    while stack:
+        node, level = stack.pop()
+        depth = max(depth, level)
+        stack.extend((child, level + 1) for child in node.children if isinstance(child, Tree))
+    return depth
+
+
+def _too_deep(tree: Tree[Token], source: _Source) -> bool:
+    """Report (E403) a rule whose premise nests deeper than MAX_NESTING; whether it did."""
+    statement = tree.children[0]
+    if not isinstance(statement, Tree) or statement.data != "rule":
+        return False
+    keyword, premise = statement.children[:2]
+    if not isinstance(premise, Tree) or tree_depth(premise) <= MAX_NESTING:
+        return False
+    assert isinstance(keyword, Token)
+    source.report(keyword.line or 1, keyword.column or 1, "E403",
+                  f"this rule's premise nests 'not' and parentheses more than {MAX_NESTING} "
+                  "levels deep")
+    return True
 
 
 def _split(tokens: list[Token]) -> list[list[Token]]:

@@ -29,7 +29,8 @@ The language:
 Static checks, all reported at parse time as diagnostics with the position and the source
 line: syntax (E480), unknown function (E481), number of arguments
 (E482), kinds (E483: number vs condition, e.g. ``A + (x < 1)`` or ``x < 1 and y``), misuse of
-``prev``/``where`` (E484), reductions that read no vector (E486).  Unknown names (E485) need the
+``prev``/``where`` (E484), reductions that read no vector (E486), nesting deeper than
+:data:`~fuzzyengine.dsl.MAX_NESTING` (E487).  Unknown names (E485) need the
 ruleset's names: :func:`check_names`.  Shapes and numerics: :mod:`fuzzyengine.expressions_eval`.
 """
 
@@ -47,6 +48,7 @@ import numpy.typing as npt
 from lark import Lark, Token, Transformer, v_args
 from lark.exceptions import UnexpectedCharacters, UnexpectedInput, UnexpectedToken
 
+from .dsl import MAX_NESTING, tree_depth
 from .errors import ConfigError, Diagnostic, InputError, Location
 from .expressions_eval import (BINARY, BOOLEAN, FUNCTIONS, NUMBER, PREV, REDUCTIONS, UNARY,
                                Binary, Call, Env, Evaluator, Name, Node, Number, Unary, When,
@@ -156,6 +158,10 @@ def parse_expression(text: str, locate: Locate | None = None, *,
         pos, message = _syntax_message(text, exc)
         raise ConfigError([_diagnostic(text, locate, _line_column(text, pos), "E480",
                                        message)]) from None
+    if tree_depth(tree) > MAX_NESTING:  # checking, compiling and evaluating all recurse
+        raise ConfigError([_diagnostic(text, locate, (1, 1), "E487", (
+            f"the expression nests operators, calls and parentheses more than {MAX_NESTING} "
+            "levels deep"))])
     root: Node = _ToNodes().transform(tree)
     vector_names = frozenset(vectors)
     checker = _Checker(vector_names)

@@ -153,8 +153,18 @@ def _dense_degrees(tables: BehaviourTables, m: Array, rules: Array) -> Array:
     return TNORMS[tables.conjunction].reduce(m[:, cols], axis=2)
 
 
-def _use_cells(tables: BehaviourTables) -> bool:
+DENSE_ITEMS = 8192
+"""Below this many (row, rule) pairs, reading the premise matrix densely costs fewer numpy calls
+than enumerating active cells (a learner stepping a few agents); the results are identical."""
+
+
+def _cells_apply(tables: BehaviourTables) -> bool:
+    """Whether the rules have a cell table worth enumerating (few combinations per rule)."""
     return len(tables.cell_rules) > 0 and math.prod(tables.slots) <= 4 * len(tables.cell_rules)
+
+
+def _use_cells(tables: BehaviourTables, rows: int) -> bool:
+    return rows * tables.n_rules > DENSE_ITEMS and _cells_apply(tables)
 
 
 def _active_terms(block: Array) -> tuple[Array, Array] | None:
@@ -208,7 +218,7 @@ def firing(tables: BehaviourTables, x: Array) -> Firing:
     m = memberships(tables, x)
     parts = []
     dense = tables.other_rules
-    if _use_cells(tables):
+    if _use_cells(tables, len(x)):
         parts.append(_cell_firing(tables, m))
     else:
         dense = np.flatnonzero(tables.conjunctive)
@@ -407,7 +417,7 @@ def defuzzify(tables: BehaviourTables, strengths: Array, centres: Array | None =
 
 def _chunk_rows(tables: BehaviourTables) -> int:
     """Rows per chunk, so that combinations, dense degrees and windows stay within budget."""
-    cells = _use_cells(tables)
+    cells = _cells_apply(tables)
     combos = math.prod(tables.slots) if cells else 0
     dense = len(tables.other_rules) if cells else int(tables.conjunctive.sum())
     window = max((out.window.shape[1] for out in tables.outputs), default=1)

@@ -103,6 +103,40 @@ def _suggestion(word: str, choices: Iterable[str]) -> str:
     return f"; did you mean '{close[0]}'?" if close else ""
 
 
+def _discriminator(alternatives: list[Any]) -> str | None:
+    """A property every alternative fixes with ``const`` (``mapping: centres`` | ``mapping:
+    threshold``), which says which alternative a value means; None if there is none."""
+    first = alternatives[0].get("properties", {}) if isinstance(alternatives[0], dict) else {}
+    for key in first:
+        if all(isinstance(a, dict) and "const" in a.get("properties", {}).get(key, {})
+               for a in alternatives):
+            return str(key)
+    return None
+
+
+def _alternatives(document: Document, error: ValidationError) -> list[Diagnostic]:
+    """A value that matches none of a ``oneOf``/``anyOf``'s alternatives.  If they are told
+    apart by a constant property: that property's choices when it names none, else the
+    problems of the alternative it names; otherwise the closest alternative's problem."""
+    path = tuple(error.absolute_path)
+    key = _discriminator(error.validator_value)
+    candidates = list(error.context)
+    if key is not None and isinstance(error.instance, dict):
+        choices = [a["properties"][key]["const"] for a in error.validator_value]
+        if key not in error.instance:
+            return [document.diagnostic(path, "E010", f"{_where(path)} is missing the "
+                                        f"required key '{key}'")]
+        value = error.instance[key]
+        if value not in choices:
+            listed = ", ".join(repr(c) for c in choices)
+            hint = _suggestion(value, choices) if isinstance(value, str) else ""
+            return [document.diagnostic((*path, key), "E012", f"{_where((*path, key))} must "
+                                        f"be one of {listed}; found {_found(value)}{hint}")]
+        chosen = choices.index(value)
+        candidates = [e for e in candidates if e.relative_schema_path[0] == chosen] or candidates
+    return _diagnostics(document, jsonschema.exceptions.best_match(candidates))
+
+
 def _diagnostics(document: Document, error: ValidationError) -> list[Diagnostic]:
     """Translate one jsonschema error into our message shape, at the right position.
 
@@ -138,11 +172,7 @@ def _diagnostics(document: Document, error: ValidationError) -> list[Diagnostic]
             + (_suggestion(name, allowed) or f"; expected one of {', '.join(allowed)}"),
             key=True) for name in extra]
     if kind in ("oneOf", "anyOf") and error.context:
-        best = jsonschema.exceptions.best_match(error.context)
-        best_path = (*path, *best.relative_path)
-        return [document.diagnostic(best_path, "E012",
-                                    f"{_where(best_path)} must be {_expected(best)}; "
-                                    f"found {_found(best.instance)}")]
+        return _alternatives(document, error)
     if kind == "uniqueItems":
         return [document.diagnostic(path, "E014", f"{_where(path)} must not repeat items")]
     hint = _suggestion(error.instance, error.validator_value) \

@@ -15,13 +15,16 @@ import math
 from collections.abc import Iterator
 from dataclasses import replace
 
+import numpy as np
+
 from .build import cell_key
 from .coverage import Clause, Literals, NoFireSearch, Partition, Region, support_and_core
-from .defuzzifiers import DEFUZZIFIERS, check_method
+from .compiler import MAX_TABLE_ENTRIES
+from .defuzzifiers import DEFUZZIFIERS, MAX_POINTS, check_method, grid_points, grid_size
 from .errors import Diagnostic, Location
 from .model import (Atom, Behaviour, Consequent, Not, OutputVariable, Premise, Rule, Ruleset,
                     Variable)
-from .shapes import SHAPES, check_params, check_rule_sets
+from .shapes import MAX_MAGNITUDE, SHAPES, check_params, check_rule_sets, membership, too_large
 
 MAX_LISTED = 10
 """At most this many diagnostics of one kind per behaviour, then one "and N more"."""
@@ -34,10 +37,11 @@ def check_ruleset(ruleset: Ruleset) -> list[Diagnostic]:
 
 def _check_behaviour(behaviour: Behaviour) -> list[Diagnostic]:
     diagnostics = [d for v in (*behaviour.inputs, *behaviour.outputs) for d in _check_variable(v)]
-    sound = not diagnostics  # coverage needs valid universes and shapes
+    sound = not diagnostics  # coverage and sampling need valid universes and shapes
     for output in behaviour.outputs:
         diagnostics += _check_output(behaviour, output)
-    diagnostics += _check_rules(behaviour)
+        diagnostics += _check_sampling(output) if sound else []
+    diagnostics += _check_rules(behaviour) + _check_tables(behaviour)
     diagnostics += _unused(behaviour)
     diagnostics += _duplicates(behaviour)
     diagnostics += _incomplete_grids(behaviour)
@@ -52,6 +56,9 @@ def _check_variable(variable: Variable) -> list[Diagnostic]:
     if not (math.isfinite(low) and math.isfinite(high) and low < high):
         return [Diagnostic(variable.loc, "E301", f"the universe of '{variable.name}' must be "
                            f"[low, high] with finite low < high; found [{low:g}, {high:g}]")]
+    if too_large([low, high]):
+        return [Diagnostic(variable.loc, "E301", f"the universe of '{variable.name}' must lie "
+                           f"within +-{MAX_MAGNITUDE:g}; found [{low:g}, {high:g}]")]
     problems = []
     for term in variable.terms:
         problem = check_params(term.shape, term.params)
@@ -61,9 +68,10 @@ def _check_variable(variable: Variable) -> list[Diagnostic]:
         elif not 0.0 < term.height <= 1.0:
             problems.append(Diagnostic(term.loc, "E308", f"the height of {where} must be in "
                                        f"(0, 1]; found {term.height:g}"))
-        elif not all(math.isfinite(c) for _, c in term.coefficients):
-            problems.append(Diagnostic(term.loc, "E308",
-                                       f"the coefficients of {where} must be finite numbers"))
+        elif not all(math.isfinite(c) for _, c in term.coefficients) \
+                or too_large([c for _, c in term.coefficients]):
+            problems.append(Diagnostic(term.loc, "E308", f"the coefficients of {where} must "
+                                       f"be finite numbers within +-{MAX_MAGNITUDE:g}"))
     return problems
 
 
@@ -98,6 +106,59 @@ def _check_output(behaviour: Behaviour, output: OutputVariable) -> list[Diagnost
     return problems + _check_defuzzifier(behaviour, output)
 
 
+def _check_sampling(output: OutputVariable) -> list[Diagnostic]:
+    """Whether the defuzzifier can see every set of the output (E311): a set between two grid
+    points is 0 wherever a grid method samples it, and a zero-width set has no area for
+    ``centroid_exact``; either way its rules would seem never to fire.  Also a grid's size."""
+    d = output.defuzzifier
+    kind = DEFUZZIFIERS[d.method].kind
+    partition = Partition.of(output)  # terms 0 on the whole universe are E303 instead
+    seen = [(t, interval) for t in output.terms if t.shape != "singleton"
+            and not SHAPES[t.shape].value
+            and partition.mask(interval := support_and_core(t)[0]) and interval is not None]
+    if kind == "exact":
+        return [Diagnostic(t.loc, "E311", f"term '{t.name}' of '{output.name}' has zero width, "
+                           "so no area for centroid_exact: widen it or sample it on points")
+                for t, interval in seen if interval[0] == interval[1]]
+    if kind != "grid":
+        return []
+    size = grid_size(d.method, d.points, d.resolution)
+    if size > MAX_POINTS:
+        return [Diagnostic(d.loc, "E310", f"output '{output.name}': {d.method} would sample "
+                           f"{size:,} points; at most {MAX_POINTS:,} are allowed")]
+    grid = grid_points(d.method, *output.universe, d.points, d.resolution)
+    spacing = float(np.diff(grid).max(initial=0.0))
+    where = f"on the {size} points {d.method} samples (spacing {spacing:g})"
+    problems = [Diagnostic(t.loc, "E311", f"term '{t.name}' of '{output.name}' is 0 {where}: "
+                           "widen it or sample more points")
+                for t, _ in seen if not membership(t.shape, grid, np.array([t.params]),
+                                                   np.array([t.height])).any()]
+    sets = output.rule_sets
+    if sets is not None and sets.shape in ("triangle", "rectangle") and (
+            2 * sets.half_width < spacing or (sets.shape == "triangle"
+                                              and 2 * sets.half_width == spacing)):
+        problems.append(Diagnostic(sets.loc, "E311", f"output '{output.name}': per-rule "
+                                   f"{sets.shape}s of half width {sets.half_width:g} can fall "
+                                   f"between the points {where}: widen them or sample more "
+                                   "points"))
+    return problems
+
+
+def _check_tables(behaviour: Behaviour) -> list[Diagnostic]:
+    """The compiled set tables (every rule's set on every grid point) must stay within
+    MAX_TABLE_ENTRIES."""
+    points = sum(grid_size(o.defuzzifier.method, o.defuzzifier.points, o.defuzzifier.resolution)
+                 for o in behaviour.outputs
+                 if DEFUZZIFIERS[o.defuzzifier.method].kind == "grid")
+    entries = len(behaviour.rules) * points
+    if entries <= MAX_TABLE_ENTRIES:
+        return []
+    return [Diagnostic(behaviour.loc, "E310", f"behaviour '{behaviour.name}' has "
+                       f"{len(behaviour.rules):,} rules and samples {points:,} output points: "
+                       f"its compiled sets would hold {entries:,} values, more than "
+                       f"{MAX_TABLE_ENTRIES:,}; use fewer rules or points")]
+
+
 def _check_defuzzifier(behaviour: Behaviour, output: OutputVariable) -> list[Diagnostic]:
     method = output.defuzzifier.method
     fuzzy = [t for t in output.terms if t.shape != "singleton" and not SHAPES[t.shape].value]
@@ -128,6 +189,10 @@ def _check_rules(behaviour: Behaviour) -> list[Diagnostic]:
         if not 0.0 <= rule.weight <= 1.0:
             problems.append(Diagnostic(rule.loc, "E426", "a rule weight must be between 0 and "
                                        f"1; found {rule.weight:g}"))
+        elif 0.0 < rule.weight < threshold:  # its degree is at most its weight
+            problems.append(Diagnostic(rule.loc, "W424", "this rule can never fire: its weight "
+                                       f"{rule.weight:g} is below the activation threshold "
+                                       f"{threshold:g}", "warning"))
         for consequent in rule.consequents:
             problem = _consequent_problem(behaviour, consequent)
             if problem:
@@ -162,7 +227,8 @@ def _atoms(premise: Premise) -> Iterator[Atom]:
 
 
 def _unused(behaviour: Behaviour) -> list[Diagnostic]:
-    """Inputs no premise reads, outputs no rule gives (warnings)."""
+    """Inputs no premise reads, outputs no rule gives (warnings; an error for an output whose
+    no_rule_fired is ``error``: every evaluation would raise)."""
     read = {a.variable for rule in behaviour.rules for a in _atoms(rule.premise)}
     given = {c.variable for rule in behaviour.rules for c in rule.consequents}
     where = f"behaviour '{behaviour.name}'"
@@ -170,6 +236,9 @@ def _unused(behaviour: Behaviour) -> list[Diagnostic]:
                        "warning") for v in behaviour.inputs if v.name not in read] + [
         Diagnostic(v.loc, "W202", f"no rule of {where} gives output '{v.name}': it always "
                    "takes its no_rule_fired value", "warning")
+        if v.no_rule_fired.action == "default" else
+        Diagnostic(v.loc, "E420", f"no rule of {where} gives output '{v.name}', whose "
+                   "no_rule_fired is error: every evaluation would fail")
         for v in behaviour.outputs if v.name not in given]
 
 
@@ -283,11 +352,13 @@ def _coverage(behaviour: Behaviour) -> list[Diagnostic]:
             problems += [Diagnostic(variable.loc, "W304", f"no term of '{variable.name}' covers "
                                     + _span(partition, first, last, "the point "), "warning")
                          for first, last in partition.runs(partition.full & ~covered)]
-    clauses = [literals.clauses(r.premise) if r.weight > 0 else [] for r in behaviour.rules]
+    threshold = behaviour.operators.activation_threshold
+    clauses = [literals.clauses(r.premise) if r.weight > 0 and r.weight >= threshold else []
+               for r in behaviour.rules]
     problems += [Diagnostic(rule.loc, "W424", "this rule can never fire: no input values make "
                             "its premise greater than 0", "warning")
                  for rule, live in zip(behaviour.rules, clauses, strict=True)
-                 if not live and rule.weight > 0]
+                 if not live and rule.weight > 0 and rule.weight >= threshold]
     return problems + _no_fire(behaviour, literals, clauses)
 
 

@@ -9,6 +9,9 @@ allowed), so results match it to rounding.
 
 NaN policy: a NaN input gives a NaN membership, for every shape (fuzzylite's behaviour; only
 reachable with ``out_of_range: evaluate``).  Every membership is multiplied by the term's height.
+Infinite inputs give the limits of the formulas (0 or the height: also ``evaluate`` only).  The
+kernels run with numpy's floating-point warnings off (:func:`_quiet`): ``np.where`` computes
+every branch everywhere, and the branch not taken may divide by zero or overflow.
 
 ``constant`` and ``linear`` are Takagi-Sugeno *values*, not memberships: their kernels take the
 whole input matrix (N, I) and ``params`` (k, I + 1) = coefficients then constant term.
@@ -18,6 +21,7 @@ from __future__ import annotations
 
 from typing import Any
 
+import functools
 import itertools
 import math
 from collections.abc import Callable, Sequence
@@ -58,6 +62,15 @@ class Shape:
     value: bool = False
 
 
+def _quiet(kernel: Kernel) -> Kernel:
+    """``kernel`` without numpy's floating-point warnings (see the module docstring)."""
+    @functools.wraps(kernel)
+    def quiet(x: Array, params: Array, heights: Array) -> Array:
+        with np.errstate(all="ignore"):
+            return kernel(x, params, heights)
+    return quiet
+
+
 def _cols(params: Array) -> list[Array]:
     return [params[:, j] for j in range(params.shape[1])]
 
@@ -67,11 +80,11 @@ def _finish(x: Array, y: Array, heights: Array) -> Array:
     return out
 
 
+@_quiet
 def _triangle(x: Array, params: Array, heights: Array) -> Array:
     r"""Triangle(a, b, c): 0 outside [a, c]; h at x = b; h(x-a)/(b-a) below b; h(c-x)/(c-b) above."""
     a, b, c = _cols(params)
-    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        side = np.where(x < b, (x - a) / (b - a), (c - x) / (c - b))
+    side = np.where(x < b, (x - a) / (b - a), (c - x) / (c - b))
     y = np.where((x < a) | (x > c), 0.0, np.where(x == b, 1.0, side))
     return _finish(x, y, heights)
 
@@ -87,12 +100,12 @@ def _triangle_s(x: float, p: Sequence[float], h: float) -> float:
     return h * ((x - a) / (b - a) if x < b else (c - x) / (c - b))
 
 
+@_quiet
 def _trapezoid(x: Array, params: Array, heights: Array) -> Array:
     r"""Trapezoid(a, b, c, d): 0 outside [a, d]; h on [b, c]; linear sides (a = b = -inf or
     c = d = inf give an open shoulder)."""
     a, b, c, d = _cols(params)
-    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        side = np.where(x < b, (x - a) / (b - a), (d - x) / (d - c))
+    side = np.where(x < b, (x - a) / (b - a), (d - x) / (d - c))
     y = np.where((x < a) | (x > d), 0.0, np.where((b <= x) & (x <= c), 1.0, side))
     return _finish(x, y, heights)
 
@@ -108,6 +121,7 @@ def _trapezoid_s(x: float, p: Sequence[float], h: float) -> float:
     return h * ((x - a) / (b - a) if x < b else (d - x) / (d - c))
 
 
+@_quiet
 def _left_shoulder(x: Array, params: Array, heights: Array) -> Array:
     r"""LeftShoulder(c, d): h for x <= c, h(d-x)/(d-c) on (c, d), 0 for x >= d."""
     c, d = _cols(params)
@@ -124,6 +138,7 @@ def _left_shoulder_s(x: float, p: Sequence[float], h: float) -> float:
     return 0.0 if x >= d else h * ((d - x) / (d - c))
 
 
+@_quiet
 def _right_shoulder(x: Array, params: Array, heights: Array) -> Array:
     r"""RightShoulder(a, b): 0 for x <= a, h(x-a)/(b-a) on (a, b), h for x >= b."""
     a, b = _cols(params)
@@ -140,22 +155,26 @@ def _right_shoulder_s(x: float, p: Sequence[float], h: float) -> float:
     return h if x >= b else h * ((x - a) / (b - a))
 
 
+@_quiet
 def _gaussian(x: Array, params: Array, heights: Array) -> Array:
-    r"""Gaussian(m, s) = h exp(-(x-m)^2 / (2 s^2))."""
+    r"""Gaussian(m, s) = h exp(-(x-m)^2 / (2 s^2)), computed as h exp(-z^2 / 2), z = (x-m)/s:
+    neither a tiny sigma nor a far x can give 0/0 (z overflows to inf, and exp(-inf) = 0)."""
     m, s = _cols(params)
-    return _finish(x, np.exp(-np.square(x - m) / (2.0 * (s * s))), heights)
+    z = (x - m) / s
+    return _finish(x, np.exp(-0.5 * (z * z)), heights)
 
 
 def _gaussian_s(x: float, p: Sequence[float], h: float) -> float:
     m, s = p
-    return h * math.exp(-((x - m) * (x - m)) / (2.0 * (s * s))) if not math.isnan(x) else math.nan
+    z = (x - m) / s
+    return h * math.exp(-0.5 * (z * z)) if not math.isnan(x) else math.nan
 
 
+@_quiet
 def _bell(x: Array, params: Array, heights: Array) -> Array:
     r"""Bell(c, w, s) = h / (1 + |(x-c)/w|^(2s))."""
     c, w, s = _cols(params)
-    with np.errstate(over="ignore"):
-        y = 1.0 / (1.0 + np.power(np.abs((x - c) / w), 2.0 * s))
+    y = 1.0 / (1.0 + np.power(np.abs((x - c) / w), 2.0 * s))  # 0^(negative) = inf: 0
     return _finish(x, y, heights)
 
 
@@ -163,17 +182,20 @@ def _bell_s(x: float, p: Sequence[float], h: float) -> float:
     c, w, s = p
     if math.isnan(x):
         return math.nan
+    u = abs((x - c) / w)
+    if u == 0.0 and s < 0.0:
+        return 0.0
     try:
-        return h * (1.0 / (1.0 + float(abs((x - c) / w) ** (2.0 * s))))
+        return h * (1.0 / (1.0 + float(u ** (2.0 * s))))
     except OverflowError:
         return 0.0
 
 
+@_quiet
 def _sigmoid(x: Array, params: Array, heights: Array) -> Array:
-    r"""Sigmoid(i, s) = h / (1 + exp(-s (x - i)))."""
+    r"""Sigmoid(i, s) = h / (1 + exp(-s (x - i))); slope 0 is h/2 everywhere, infinite x too."""
     i, s = _cols(params)
-    with np.errstate(over="ignore"):
-        y = 1.0 / (1.0 + np.exp(-s * (x - i)))
+    y = 1.0 / (1.0 + np.exp(np.where(s == 0.0, 0.0, -s * (x - i))))
     return _finish(x, y, heights)
 
 
@@ -181,16 +203,16 @@ def _sigmoid_s(x: float, p: Sequence[float], h: float) -> float:
     i, s = p
     if math.isnan(x):
         return math.nan
-    z = -s * (x - i)
+    z = -s * (x - i) if s != 0.0 else 0.0
     return 0.0 if z > 709.0 else h * (1.0 / (1.0 + math.exp(z)))
 
 
+@_quiet
 def _ramp(x: Array, params: Array, heights: Array) -> Array:
     r"""Ramp(s, e): 0 before s, h from e on, h(x-s)/(e-s) between; mirrored when s > e."""
     s, e = _cols(params)
     up = s < e
-    with np.errstate(divide="ignore", invalid="ignore"):
-        between = (x - s) / (e - s)
+    between = (x - s) / (e - s)
     reached = np.where(up, x >= e, x <= e)
     started = np.where(up, x > s, x < s)
     y = np.where(reached, 1.0, np.where(started, between, 0.0))
@@ -208,6 +230,7 @@ def _ramp_s(x: float, p: Sequence[float], h: float) -> float:
     return 0.0
 
 
+@_quiet
 def _rectangle(x: Array, params: Array, heights: Array) -> Array:
     r"""Rectangle(s, e): h on the closed interval [s, e], else 0."""
     s, e = _cols(params)
@@ -219,6 +242,7 @@ def _rectangle_s(x: float, p: Sequence[float], h: float) -> float:
     return math.nan if math.isnan(x) else (h if s <= x <= e else 0.0)
 
 
+@_quiet
 def _singleton(x: Array, params: Array, heights: Array) -> Array:
     r"""Singleton(v): h at x = v, else 0."""
     return _finish(x, (x == params[:, 0]).astype(float), heights)
@@ -228,6 +252,7 @@ def _singleton_s(x: float, p: Sequence[float], h: float) -> float:
     return math.nan if math.isnan(x) else (h if x == p[0] else 0.0)
 
 
+@_quiet
 def _linear(inputs: Array, params: Array, heights: Array) -> Array:
     r"""Linear(c_1..c_I, k) = sum_j c_j x_j + k (Takagi-Sugeno; height ignored, as fuzzylite)."""
     out: Array = inputs @ params[:, :-1].T + params[:, -1]
@@ -292,6 +317,18 @@ def _order_problem(shape: str, p: Sequence[float]) -> str | None:
     return None if ok else f"{shape} needs {relation.join(names)}; found {_listed(p)}"
 
 
+MAX_MAGNITUDE = 1e150
+"""The largest magnitude of a finite number in a ruleset's universes, parameters,
+coefficients and per-rule set widths: the product of two such numbers (a coefficient times an
+input) and sums of many (a centroid's moments) stay finite, so no step of inference
+overflows."""
+
+
+def too_large(values: Sequence[float]) -> bool:
+    """Whether a finite one of ``values`` exceeds :data:`MAX_MAGNITUDE` in magnitude."""
+    return any(math.isfinite(v) and abs(v) > MAX_MAGNITUDE for v in values)
+
+
 def _listed(p: Sequence[float]) -> str:
     return "[" + ", ".join(f"{v:g}" for v in p) + "]"
 
@@ -300,8 +337,9 @@ def check_params(shape: str, params: Sequence[float]) -> str | None:
     """Why ``params`` do not suit ``shape`` (a message for a diagnostic), or None if they do.
 
     Counts, ordering (``a <= b <= c``...), finiteness (only a trapezoid's outer shoulders may be
-    infinite: ``a = b = -inf`` or ``c = d = inf``) and positivity of ``sigma``.  ``linear``
-    terms carry their constant in ``params`` and their coefficients apart.
+    infinite: ``a = b = -inf`` or ``c = d = inf``), magnitude (:data:`MAX_MAGNITUDE`) and
+    positivity of ``sigma``.  ``linear`` terms carry their constant in ``params`` and their
+    coefficients apart.
     """
     if shape not in SHAPES:
         return f"unknown shape '{shape}'; expected one of {', '.join(SHAPES)}"
@@ -319,6 +357,9 @@ def check_params(shape: str, params: Sequence[float]) -> str | None:
             return f"trapezoid may only be open as a = b = -inf or c = d = inf; found {_listed(params)}"
     elif any(infinite):
         return f"{shape} parameters must be finite; found {_listed(params)}"
+    if too_large(params):
+        return (f"{shape} parameters must lie within +-{MAX_MAGNITUDE:g}; found "
+                f"{_listed(params)}")
     return _order_problem(shape, params)
 
 
@@ -329,6 +370,8 @@ def check_rule_sets(shape: str, half_width: float) -> str | None:
                 f"found '{shape}'")
     if not (half_width > 0 and math.isfinite(half_width)) and shape != "singleton":
         return f"rule_sets.half_width must be a positive number; found {half_width:g}"
+    if too_large([half_width]):
+        return f"rule_sets.half_width must be at most {MAX_MAGNITUDE:g}; found {half_width:g}"
     return None
 
 

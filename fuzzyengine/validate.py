@@ -32,7 +32,7 @@ from .errors import ConfigError, Diagnostic
 from .model import Ruleset
 from .schema import check_schema
 from .semantics import check_ruleset
-from .source import Document, load_document, parse_yaml, read_text
+from .source import Document, load_document, parse_yaml, read_text, resolved
 
 Checker = Callable[[Document], list[Diagnostic]]
 CONFIG_SUFFIXES = (".yaml", ".yml")
@@ -58,12 +58,34 @@ def register_kind(name: str, check: Checker, schema: str | None = None) -> None:
 
 
 def _ruleset_passes(document: Document) -> tuple[Ruleset, list[Diagnostic]]:
-    """Build, then (if the build found no error) the semantic pass; the schema pass is done."""
+    """Build, then (if the build found no error) the semantic pass and the checks of the
+    sections in :data:`SECTION_CHECKS`; the schema pass is done."""
     ruleset, diagnostics = build_ruleset(document)
     if not _errors(diagnostics):
-        diagnostics += check_ruleset(ruleset)
+        diagnostics += check_ruleset(ruleset) + _check_sections(document, ruleset)
     return ruleset, sorted(diagnostics, key=lambda d: (d.location.file, d.location.line,
                                                        d.location.column))
+
+
+SECTION_CHECKS: dict[str, tuple[str, str]] = {
+    "learning": ("learning", "check_learning"),
+    "controllers": ("controllers", "check_controllers"),
+    "selector": ("selector_spec", "check_selector"),
+}
+"""Top-level ruleset sections whose checks need the built ruleset (names, expressions...):
+section -> (module of this package, function(document, ruleset) -> diagnostics).  A module is
+imported only when a ruleset has its section: these are layers above this one."""
+
+
+def _check_sections(document: Document, ruleset: Ruleset) -> list[Diagnostic]:
+    """The problems of the ruleset's sections in :data:`SECTION_CHECKS` (e.g. the
+    ``learning`` section's behaviour and output names, seed tags, signal expressions)."""
+    problems: list[Diagnostic] = []
+    for section, (module, function) in SECTION_CHECKS.items():
+        if section in document.data:
+            check = getattr(importlib.import_module(f"{__package__}.{module}"), function)
+            problems += check(document, ruleset)
+    return problems
 
 
 register_kind("ruleset", lambda document: _ruleset_passes(document)[1])
@@ -177,7 +199,8 @@ def _includes(file: Path) -> list[Path]:
     names = data.get("include") if isinstance(data, dict) else None
     if not isinstance(names, list):
         return []
-    return [(file.parent / name).resolve() for name in names if isinstance(name, str)]
+    targets = (resolved(file.parent / name) for name in names if isinstance(name, str))
+    return [target for target in targets if target is not None]
 
 
 def _with_context(diagnostics: list[Diagnostic], document: Document | None) -> list[Diagnostic]:

@@ -38,7 +38,8 @@ def test_schema_is_a_valid_draft_2020_12_schema_with_our_id() -> None:
     assert SCHEMA["$id"] == "https://fuzzyengine.dev/schemas/ruleset.schema.json"
     assert SCHEMA["additionalProperties"] is False
     assert set(SCHEMA["properties"]) == {"kind", "name", "description", "include", "constants",
-                                         "behaviours", "learning"}
+                                         "behaviours", "learning", "controllers", "selector",
+                                         "training"}
 
 
 def _properties(node: Any, where: str = "") -> Iterator[tuple[str, dict[str, Any]]]:

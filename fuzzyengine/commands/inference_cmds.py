@@ -5,13 +5,22 @@ from __future__ import annotations
 import argparse
 import csv
 import json
+import os
+import stat
 import sys
-from typing import TextIO
+from typing import TYPE_CHECKING, TextIO
 
 import numpy as np
 
 from ..tables import BehaviourTables
 from ._common import parse_assignments, ruleset_file
+
+if TYPE_CHECKING:
+    import _csv
+
+MAX_BATCH_BYTES = 64 * 1024 * 1024
+"""Refuse larger ``--batch`` files before reading them: every row is held in memory (about
+twenty times its size in Python objects); split bigger batches."""
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
@@ -72,6 +81,7 @@ def run_infer(args: argparse.Namespace) -> int:
 
     tables = _behaviour_tables(args)
     if args.batch:
+        _check_batch_file(args.batch)
         with open(args.batch, newline="", encoding="utf-8") as source:
             header, rows, matrix = _read_batch(source, tables.input_names, args.batch)
         outputs = evaluate(tables, matrix).outputs
@@ -91,9 +101,31 @@ def run_infer(args: argparse.Namespace) -> int:
     return 0
 
 
+def _check_batch_file(file: str) -> None:
+    """Refuse a batch that is not a plain file or is over MAX_BATCH_BYTES, before reading."""
+    status = os.stat(file)  # OSError (missing, unreadable): exit code 2 from cli.main
+    if not stat.S_ISREG(status.st_mode):
+        raise SystemExit(f"fuzzyengine infer: error: {file} is not a regular file")
+    if status.st_size > MAX_BATCH_BYTES:
+        raise SystemExit(f"fuzzyengine infer: error: {file} is {status.st_size} bytes; batches "
+                         f"are limited to {MAX_BATCH_BYTES} bytes (split the file)")
+
+
 def _read_batch(source: TextIO, input_names: tuple[str, ...], file: str
                 ) -> tuple[list[str], list[list[str]], np.ndarray]:
     reader = csv.reader(source)
+    try:
+        return _parse_batch(reader, input_names, file)
+    except UnicodeDecodeError:
+        raise SystemExit(f"fuzzyengine infer: error: {file} is not UTF-8 text (near line "
+                         f"{reader.line_num + 1})") from None
+    except csv.Error as exc:
+        raise SystemExit(f"fuzzyengine infer: error: {file}:{reader.line_num}: not valid CSV "
+                         f"({exc})") from None
+
+
+def _parse_batch(reader: _csv.Reader, input_names: tuple[str, ...], file: str
+                 ) -> tuple[list[str], list[list[str]], np.ndarray]:
     header = next(reader, None)
     if header is None:
         raise SystemExit(f"fuzzyengine infer: error: {file} is empty (expected a header row)")
@@ -103,11 +135,15 @@ def _read_batch(source: TextIO, input_names: tuple[str, ...], file: str
         raise SystemExit(f"fuzzyengine infer: error: {file}: header lacks input column(s) "
                          f"{', '.join(missing)}; found {', '.join(header)}")
     columns = [header.index(n) for n in input_names]
-    rows = [row for row in reader if row]
+    rows, lines = [], []  # the rows (blank lines skipped) and the line each one ends on
+    for row in reader:
+        if row:
+            rows.append(row)
+            lines.append(reader.line_num)
     matrix = np.empty((len(rows), len(columns)))
-    for number, row in enumerate(rows, start=2):
+    for k, (row, number) in enumerate(zip(rows, lines)):
         try:
-            matrix[number - 2] = [float(row[c]) for c in columns]
+            matrix[k] = [float(row[c]) for c in columns]
         except (ValueError, IndexError):
             raise SystemExit(f"fuzzyengine infer: error: {file}:{number}: expected "
                              f"{len(header)} numeric columns, found {row}") from None

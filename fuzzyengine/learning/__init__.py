@@ -6,7 +6,10 @@
 - :mod:`.updates`: the equations (paper eqs. 14, 21-26), their order per step documented there;
   :mod:`.learner`: one step composed from them;
 - :mod:`.plant`: what a world provides (the cart-pole and the robot simulator);
-  :mod:`.loop`: the batched training loop; :mod:`.train`: ``fuzzyengine train``;
+  :mod:`.loop`: the batched training loop; :mod:`.train`: training in one world, resumable;
+- :mod:`.protocol`: the ``training:`` section (continuing and episodic trial protocols), run
+  by the robot plant (:mod:`fuzzyengine.world.plant`); :mod:`.declared`: ``fuzzyengine train``
+  for a ruleset that declares its training, behaviour after behaviour;
 - :mod:`.checkpoint`, :mod:`.export`, :mod:`.streams`: files and randomness.
 
 Only the spec is imported here, so that the validation pass can use :func:`check_learning`

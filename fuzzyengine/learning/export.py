@@ -1,10 +1,11 @@
-"""Export a learned behaviour as a plain ruleset: learned centres written into its rules.
+"""Export learned behaviours as a plain ruleset: learned centres written into their rules.
 
 The result is the ruleset's own document (includes already merged) without its ``learning``
-section, every behaviour's rules rewritten as DSL text with one rule per line, and the learned
-behaviour's rules saying ``then v is 0.2137...`` where they said ``then v is ?``.  Centres are
-written with ``repr``, so loading the file gives back the same floats: the exported ruleset runs
-under ``infer`` with no learning machinery and gives the learner's noise-free actions.
+and ``training`` sections, every behaviour's rules rewritten as DSL text with one rule per
+line, and the learned behaviours' rules saying ``then v is 0.2137...`` where they said ``then v
+is ?``.  Centres are written with ``repr``, so loading the file gives back the same floats: the
+exported ruleset runs under ``infer`` with no learning machinery and gives the learner's
+noise-free actions.
 """
 
 from __future__ import annotations
@@ -12,6 +13,7 @@ from __future__ import annotations
 import copy
 import os
 import tempfile
+from collections.abc import Mapping
 from dataclasses import replace
 from pathlib import Path
 from typing import Any
@@ -41,17 +43,17 @@ def learned_rules(behaviour: Behaviour, centres: NDArray[np.float64], outputs: t
                  for n, rule in enumerate(behaviour.rules))
 
 
-def export_ruleset(document: Document, ruleset: Ruleset, behaviour: str, rules: tuple[Rule, ...],
+def export_ruleset(document: Document, ruleset: Ruleset, learned: Mapping[str, tuple[Rule, ...]],
                    note: str) -> str:
-    """The YAML text of ``ruleset`` with ``behaviour``'s rules replaced by ``rules``.
+    """The YAML text of ``ruleset`` with each behaviour named in ``learned`` given those rules.
 
     ``note`` (e.g. how the rules were learned) goes into a header comment and the description.
     """
     data: dict[str, Any] = copy.deepcopy(document.data)
-    data.pop("learning", None)
-    data.pop("include", None)
+    for section in ("learning", "training", "include"):
+        data.pop(section, None)
     for model in ruleset.behaviours:
-        own = rules if model.name == behaviour else model.rules
+        own = learned.get(model.name, model.rules)
         data["behaviours"][model.name]["rules"] = "".join(f"{format_rule(r)}\n" for r in own)
     described = data.get("description", "").rstrip()
     data["description"] = f"{described}\n{note}".strip()

@@ -13,12 +13,13 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ..inference import apply_range_policy, defuzzify, firing
+from ..inference import apply_range_policy, defuzzify, firing, infer_one
 from ..tables import BehaviourTables
 from .state import Array, LearnerState
 from .tables import LearningTables
 from .updates import (
     actor_step,
+    clip_centres,
     critic_step,
     eligibility_step,
     predictions,
@@ -58,15 +59,16 @@ def critique(tables: LearningTables, state: LearnerState, mu: Array, reinforceme
 
 
 def act(tables: LearningTables, behaviour: BehaviourTables, state: LearnerState, mu: Array,
-        noise: Array) -> tuple[Array, LearnerState]:
+        noise: Array, inputs: Array | None = None) -> tuple[Array, LearnerState]:
     """Eqs. 14, 26 (or Barto's threshold unit), 25 at time t: the actions u(t) ``(N, M)`` and
-    the new state.  ``noise`` is ``(N, M)`` standard normals, scaled by each action's σ."""
+    the new state.  ``noise`` is ``(N, M)`` standard normals, scaled by each action's σ;
+    ``inputs`` ``(N, I)``, if given, lets :func:`outputs` take inference's fast path."""
     if tables.mapping == "threshold":
         activation = snap_to_zero(weighted_sums(state.actor, mu), tables.zero_tolerance)
         signal = threshold_signal(activation, tables.noise_sigma * noise)
         action = tables.action_offset + tables.scale * signal
     else:
-        crisp = outputs(tables, behaviour, state, mu)[:, tables.action_outputs]
+        crisp = outputs(tables, behaviour, state, mu, inputs)[:, tables.action_outputs]
         action = snap_to_zero(crisp, tables.zero_tolerance) + tables.noise_sigma * noise
         signal = action
     trace = rule_traces(state.trace, mu, tables.lam)
@@ -76,15 +78,19 @@ def act(tables: LearningTables, behaviour: BehaviourTables, state: LearnerState,
 
 
 def outputs(tables: LearningTables, behaviour: BehaviourTables, state: LearnerState,
-            mu: Array) -> Array:
+            mu: Array, inputs: Array | None = None) -> Array:
     """The behaviour's noise-free outputs ``(N, O)`` under each agent's learned centres.
 
-    :func:`~fuzzyengine.inference.defuzzify` takes one set of centres ``(R, O)``, so agents
-    are defuzzified one by one.
+    Inference takes one set of centres ``(R, O)``, so agents are done one by one: from the
+    strengths ``mu`` (:func:`~fuzzyengine.inference.defuzzify`), or, given the ``inputs`` they
+    came from, by the single-sample fast path (:func:`~fuzzyengine.inference.infer_one`, the
+    same numbers several times faster).
     """
     if not len(mu):
         return np.zeros((0, len(behaviour.output_names)))
     centres = learned_centres(tables, state.actor)
+    if inputs is not None:
+        return np.stack([infer_one(behaviour, inputs[k], centres[k]) for k in range(len(mu))])
     return np.concatenate([defuzzify(behaviour, mu[k:k + 1], centres[k])
                            for k in range(len(mu))])
 
@@ -92,8 +98,9 @@ def outputs(tables: LearningTables, behaviour: BehaviourTables, state: LearnerSt
 def learned_centres(tables: LearningTables, actor: Array) -> Array:
     """Every rule's output-set centres ``(N, R, O)`` under actor weights ``actor``.
 
-    Learned columns: eq. 26 (``centres``), or g + F·sign(ω) with sign(0) = +1 and the zero
-    tolerance applied (``threshold``:
+    Learned columns: eq. 26 (``centres``; clipped into the output's universe, which only a
+    seed's offset can leave: eq. 26 moves it by up to F/(K + 1) about the expert's value), or
+    g + F·sign(ω) with sign(0) = +1 and the zero tolerance applied (``threshold``:
     the set each rule's vote selects; with crisp premises, where one rule fires at a time, a
     weighted average of these centres is the threshold unit's noise-free action).  The other
     columns are the compiled centres.
@@ -104,7 +111,8 @@ def learned_centres(tables: LearningTables, actor: Array) -> Array:
                            tables.action_offset[None, :, None]
                            + tables.scale[None, :, None] * sign)
     else:
-        learned = rule_centres(actor, tables.scale, tables.sharpness, tables.offset)
+        learned = clip_centres(rule_centres(actor, tables.scale, tables.sharpness,
+                                            tables.offset), tables.universe)
     centres = np.repeat(tables.base_centres[None, :, :], actor.shape[0], axis=0)
     centres[:, :, tables.action_outputs] = learned.transpose(0, 2, 1)
     return centres

@@ -3,10 +3,12 @@
 Each batched step runs, for every agent still in its run: observe x(t); the declared
 reinforcement r(t) and failure conditions (plus the plant's own failure); inference μ(t);
 :func:`~.learner.critique`; :func:`~.learner.act` and the plant's step to x(t+1).  Where the
-trial ends at x(t) (a failure, or the world's ``max_steps``), that agent alone is then reset
-and its action discarded.  ``prev(x)`` on a trial's first step is x itself.  An agent's run
-ends after ``trials`` trials, or when a trial reaches ``max_steps`` and the world says that
-solves the task; the loop then steps only the others.
+trial ends at x(t) (a failure, an :class:`~.plant.EndingPlant`'s own end such as a goal
+reached, or the world's ``max_steps``), that agent alone is then reset from x(t) (the plant
+may restart it from where it ended) and its action discarded.  ``prev(x)`` on a trial's first
+step is x itself.  An agent's run ends after ``trials`` trials, after ``steps`` steps in all
+(a step budget, for continuing tasks), or when a trial reaches ``max_steps`` and the world
+says that solves the task; the loop then steps only the others.
 
 Because every agent draws from its own random streams (:mod:`.streams`), an agent's run does
 not depend on which agents step beside it, nor on how the loop is cut into calls of
@@ -17,7 +19,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 from numpy.typing import NDArray
@@ -28,8 +30,8 @@ from ..model import Behaviour
 from ..source import Document, load_document
 from ..validate import load
 from .learner import act, critique, outputs, strengths
-from .plant import World, load_world
-from .session import Context, Rows, Session, TrialRecord
+from .plant import EndingPlant, PlantState, World, load_world
+from .session import Context, Rows, Session, TrialRecord, assign_rows
 from .spec import BehaviourLearning, LearningSpec, build_learning
 from .state import reset_trials
 from .tables import compile_learning
@@ -54,9 +56,10 @@ def prepare(ruleset_path: str | Path, world: str | Path | World, seed: int,
     learned = {a.output for a in chosen.actions}
     passthrough = tuple((name, tables.output_names.index(name)) for name in world.plant.actions
                         if name not in learned)
+    endings = world.plant.endings if isinstance(world.plant, EndingPlant) else ()
     return Context(document, ruleset, model, chosen, tables,
                    compile_learning(chosen, model, tables), world, seed,
-                   dict(ruleset.constants), tuple(prev), passthrough)
+                   dict(ruleset.constants), tuple(prev), passthrough, endings)
 
 
 def _choose(document: Document, spec: LearningSpec, behaviour: str | None
@@ -92,51 +95,55 @@ def _check_plant(model: Behaviour, world: World) -> None:
         raise ConfigError(problems)
 
 
-def running(session: Session, trials: int) -> Rows:
-    """Rows of the agents whose run is not over."""
+def running(session: Session, trials: int, steps: int | None = None) -> Rows:
+    """Rows of the agents whose run is not over (``steps``: the step budget, if any)."""
     counters = session.counters
     over = (counters["trials"] >= trials) | (counters["solved"] > 0)
+    if steps is not None:
+        over |= counters["total_steps"] >= steps
     return np.flatnonzero(~over)
 
 
 def run(context: Context, session: Session, trials: int, progress: Progress | None = None,
-        budget: int | None = None) -> list[TrialRecord]:
+        budget: int | None = None, steps: int | None = None) -> list[TrialRecord]:
     """Step the running agents until every run is over (or ``budget`` batched steps)."""
     records: list[TrialRecord] = []
     spent = 0
     while budget is None or spent < budget:
-        rows = running(session, trials)
+        rows = running(session, trials, steps)
         if not rows.size:
             break
         part = session.take(rows)
-        spent += _advance(context, part, trials, records, progress,
+        spent += _advance(context, part, (trials, steps), records, progress,
                           None if budget is None else budget - spent)
         session.put(rows, part)
     return records
 
 
-def _advance(context: Context, part: Session, trials: int, records: list[TrialRecord],
-             progress: Progress | None, budget: int | None) -> int:
+def _advance(context: Context, part: Session, limits: tuple[int, int | None],
+             records: list[TrialRecord], progress: Progress | None, budget: int | None) -> int:
     """Step every agent of ``part`` until one's run is over or ``budget`` is spent."""
     count = 0
+    trials, steps = limits
     while budget is None or count < budget:
         ended = _step(context, part)
         count += 1
-        if ended:
-            records.extend(ended)
-            for record in ended:
-                if progress is not None:
-                    progress(record)
-            if running(part, trials).size < len(part.agents):
-                break
+        for record in ended:
+            records.append(record)
+            if progress is not None:
+                progress(record)
+        spent = steps is not None and bool((part.counters["total_steps"] >= steps).any())
+        if (ended or spent) and running(part, trials, steps).size < len(part.agents):
+            break
     return count
 
 
 def _step(context: Context, s: Session) -> list[TrialRecord]:
     """One batched step of every agent in ``s`` (module docstring); the trials it ended.
 
-    An agent whose trial ends at this step is stepped like the others and then reset: its
-    action is discarded, and the noise it drew is spent, so every agent draws once per step.
+    An agent whose trial ends at this step is stepped like the others and then reset from the
+    state before the step: its action is discarded, and the noise it drew is spent, so every
+    agent draws once per step.
     """
     plant, spec, learning = context.world.plant, context.spec, context.learning
     observed = plant.observe(s.plant)
@@ -147,17 +154,23 @@ def _step(context: Context, s: Session) -> list[TrialRecord]:
     failed = causes[0]
     for cause in causes[1:]:
         failed = failed | cause
-    mu = strengths(context.tables, np.array([observed[n] for n in context.tables.input_names]).T)
+    inputs = np.array([observed[n] for n in context.tables.input_names]).T
+    mu = strengths(context.tables, inputs)
     learner, _ = critique(learning, s.learner, mu, reinforcement, failed)
     steps = s.counters["steps"]
+    ending = _endings(context, s, failed)
     limit = context.world.max_steps
-    ended = failed | (steps >= limit) if limit is not None else failed
-    action, learner = act(learning, context.tables, learner, mu, s.noise.draw(learning.actions))
+    ended = failed | (ending > 0)
+    if limit is not None:
+        ended = ended | (steps >= limit)
+    action, learner = act(learning, context.tables, learner, mu, s.noise.draw(learning.actions),
+                          inputs)
     actions = {name: action[:, m] for m, name in enumerate(learning.action_names)}
     if context.passthrough:
-        given = outputs(learning, context.tables, learner, mu)
+        given = outputs(learning, context.tables, learner, mu, inputs)
         actions.update({name: given[:, o] for name, o in context.passthrough})
-    s.plant = plant.step(s.plant, actions)
+    before = s.plant
+    s.plant = plant.step(before, actions)
     s.previous = {n: observed[n] for n in context.prev_names}
     s.learner = reset_trials(learner, ended)
     if not ended.any():
@@ -166,23 +179,45 @@ def _step(context: Context, s: Session) -> list[TrialRecord]:
         return []
     steps += ~ended
     s.counters["total_steps"] += ~ended
-    s.plant = plant.reset(s.plant, ended, s.plant_rngs)
-    return _end_trials(context, s, ended, ended & ~failed, causes)
+    s.plant = _restarted(s.plant, plant.reset(before, ended, s.plant_rngs), ended)
+    return _end_trials(context, s, ended, (failed, ending), causes)
 
 
-def _end_trials(context: Context, s: Session, ended: NDArray[Any], truncated: NDArray[Any],
-                causes: list[NDArray[Any]]) -> list[TrialRecord]:
-    """Count and record the trials that ended at this step."""
+def _endings(context: Context, s: Session, failed: NDArray[np.bool_]) -> NDArray[np.int64]:
+    """The plant's own trial ends (0: none; k: ``context.endings[k - 1]``), where not failed."""
+    if not context.endings:
+        return np.zeros(len(failed), dtype=np.int64)
+    plant = cast(EndingPlant, context.world.plant)
+    return np.where(failed, 0, plant.ends(s.plant))
+
+
+def _restarted(stepped: PlantState, restarted: PlantState, ended: NDArray[np.bool_]
+               ) -> PlantState:
+    """``stepped`` with the rows in ``ended`` taken from ``restarted``."""
+    return {name: assign_rows(values, ended, restarted[name][ended])
+            for name, values in stepped.items()}
+
+
+def _end_trials(context: Context, s: Session, ended: NDArray[Any],
+                how: tuple[NDArray[np.bool_], NDArray[np.int64]], causes: list[NDArray[Any]]
+                ) -> list[TrialRecord]:
+    """Count and record the trials that ended at this step (``how``: which failed, which
+    ended by the plant's endings).  A failure's cause is its first declared condition that
+    holds (else ``world``); an ending's its name; a cut-off trial's (``max_steps``) is empty."""
     names = [*(f.name for f in context.spec.failures), "world"]
+    failed, ending = how
     counters = s.counters
     records = []
     for row in np.flatnonzero(ended):
-        cause = next((n for n, c in zip(names, causes, strict=True) if c[row]), "")
+        if failed[row]:
+            cause = next(n for n, c in zip(names, causes, strict=True) if c[row])
+        else:
+            cause = context.endings[ending[row] - 1] if ending[row] else ""
         counters["trials"][row] += 1
         records.append(TrialRecord(int(s.agents[row]), int(counters["trials"][row]),
-                                   int(counters["steps"][row]), not truncated[row], cause,
+                                   int(counters["steps"][row]), bool(failed[row]), cause,
                                    int(counters["total_steps"][row])))
     counters["steps"][ended] = 0
     if context.world.stop_at_max_steps:
-        counters["solved"][truncated] = 1
+        counters["solved"][ended & ~failed & (ending == 0)] = 1
     return records

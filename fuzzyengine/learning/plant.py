@@ -2,8 +2,9 @@
 
 A plant simulates N independent copies of a system.  Its state is a mapping of named arrays
 (batch axis first) passed in and out, like gymnasium's functional environments, so it can be
-checkpointed with the learner and reset one agent at a time.  The cart-pole implements it; the
-robot simulator can implement the same five methods to train behaviours with the same loop.
+checkpointed with the learner and reset one agent at a time.  The cart-pole implements it; so
+does the robot simulator (:mod:`fuzzyengine.world.plant`), which also implements
+:class:`EndingPlant`: its trials can end without a failure (a goal reached, a robot trapped).
 """
 
 from __future__ import annotations
@@ -11,7 +12,7 @@ from __future__ import annotations
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Protocol
+from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 from numpy.typing import NDArray
@@ -41,7 +42,11 @@ class Plant(Protocol):
 
     def reset(self, state: PlantState, ended: NDArray[np.bool_],
               rngs: list[np.random.Generator]) -> PlantState:
-        """``state`` with the agents in ``ended`` put back at a trial's start."""
+        """``state`` with the agents in ``ended`` put back at a trial's start.
+
+        The training loop passes the state at which the trials ended (x(t), before the step
+        whose action it discards), so a restart may depend on where and how a trial ended.
+        """
 
     def observe(self, state: PlantState) -> Mapping[str, Array]:
         """The signals of every agent, each ``(N,)``."""
@@ -51,6 +56,20 @@ class Plant(Protocol):
 
     def failed(self, state: PlantState) -> NDArray[np.bool_]:
         """Which agents are in a state that ends the trial as a failure (e.g. a collision)."""
+
+
+@runtime_checkable
+class EndingPlant(Plant, Protocol):
+    """A plant whose trials can also end without failing (e.g. a goal reached)."""
+
+    @property
+    def endings(self) -> tuple[str, ...]:
+        """The names of the ways a trial can end without failing."""
+
+    def ends(self, state: PlantState) -> NDArray[np.int64]:
+        """Per agent: 0 if its trial goes on at ``state``, else k (1-based) for
+        ``endings[k - 1]``.  Such an end is a truncation, not a failure: the TD error
+        bootstraps as usual."""
 
 
 @dataclass(frozen=True)

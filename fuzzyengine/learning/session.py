@@ -32,6 +32,27 @@ COUNTERS = ("steps", "trials", "total_steps", "solved")
 trial reached the world's ``max_steps`` (with ``stop_at_max_steps``: the run is over)."""
 
 
+def assign_rows(target: NDArray[Any], rows: NDArray[Any], values: NDArray[Any]
+                ) -> NDArray[Any]:
+    """A copy of ``target`` with ``values`` written at ``rows`` (indices or a mask).
+
+    A plant's array may grow along its other axes as a run goes on (e.g. statistics per window
+    of steps): the narrower of the two is zero-padded to the wider first.
+    """
+    shape = tuple(max(a, b) for a, b in zip(target.shape[1:], values.shape[1:], strict=True))
+    merged = _padded(target, shape)
+    merged[rows] = _padded(values, shape) if values.shape[1:] != shape else values
+    return merged
+
+
+def _padded(array: NDArray[Any], shape: tuple[int, ...]) -> NDArray[Any]:
+    """A copy of ``array`` zero-padded at the end of its trailing axes to ``shape``."""
+    if array.shape[1:] == shape:
+        return array.copy()
+    return np.pad(array, [(0, 0), *((0, w - n) for w, n in zip(shape, array.shape[1:],
+                                                                 strict=True))])
+
+
 @dataclass(frozen=True)
 class TrialRecord:
     """One ended trial: its agent, number (from 1), length in steps, whether it failed (and
@@ -63,6 +84,8 @@ class Context:
     """Inputs read through ``prev()`` by some signal."""
     passthrough: tuple[tuple[str, int], ...] = ()
     """Plant actions that are not learned: (name, index of the behaviour output giving it)."""
+    endings: tuple[str, ...] = ()
+    """The plant's ways of ending a trial without failing (:class:`~.plant.EndingPlant`)."""
 
 
 @dataclass
@@ -104,9 +127,7 @@ class Session:
         for table, values in ((self.plant, part.plant), (self.previous, part.previous),
                               (self.counters, part.counters)):
             for name, array in values.items():
-                merged = table[name].copy()
-                merged[rows] = array
-                table[name] = merged
+                table[name] = assign_rows(table[name], rows, array)
         self.noise.put(rows, part.noise)
         for row, rng in zip(rows, part.plant_rngs, strict=True):
             self.plant_rngs[row] = rng

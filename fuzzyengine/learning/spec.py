@@ -16,6 +16,7 @@ from ..errors import UNKNOWN, ConfigError, Diagnostic, Location
 from ..expressions import Expression, check_names, parse_expression
 from ..model import Behaviour, Ruleset
 from ..source import Document, JsonPath
+from .protocol import check_training
 
 ROOT: JsonPath = ("learning", "behaviours")
 
@@ -82,8 +83,9 @@ class LearningSpec:
 
 
 def check_learning(document: Document, ruleset: Ruleset) -> list[Diagnostic]:
-    """Every problem of the (schema-valid) ``learning`` section that needs the ruleset."""
-    return _Reader(document, ruleset).read()[1]
+    """Every problem of the (schema-valid) ``learning`` section that needs the ruleset, and of
+    the ``training`` section, which trains learning behaviours (:mod:`.protocol`)."""
+    return _Reader(document, ruleset).read()[1] + check_training(document, ruleset)
 
 
 def build_learning(document: Document, ruleset: Ruleset) -> LearningSpec:
@@ -223,12 +225,19 @@ class _Reader:
 
     def check_seed_tags(self, path: JsonPath, behaviour: Behaviour, seeds: dict[str, str]
                         ) -> None:
-        """W502: a declared seed tag that no rule of the behaviour carries."""
-        tags = {rule.tag for rule in behaviour.rules}
+        """W502: a declared seed tag that no rule of the behaviour carries (a rules item with
+        that tag switched off by ``enabled: false`` is not a mistake: the seeds are off)."""
+        tags = {rule.tag for rule in behaviour.rules} | self.disabled_tags(behaviour.name)
         for tag in seeds:
             if tag not in tags:
                 self.report((*path, "seeds", tag), "W502", f"no rule of behaviour "
                             f"'{behaviour.name}' is tagged '{tag}'", severity="warning")
+
+    def disabled_tags(self, behaviour: str) -> set[str]:
+        """Tags of the behaviour's rules items that are switched off (``enabled: false``)."""
+        rules = self.document.data["behaviours"][behaviour].get("rules")
+        return {str(item["tag"]) for item in (rules if isinstance(rules, list) else [])
+                if isinstance(item, dict) and item.get("enabled") is False and "tag" in item}
 
     def expression(self, path: JsonPath, text: str, behaviour: Behaviour, kind: str
                    ) -> Expression | None:

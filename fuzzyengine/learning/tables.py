@@ -7,7 +7,7 @@ the behaviour's compiled tables; never changed by learning (the changing numbers
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -30,7 +30,9 @@ class LearningTables:
     whose consequent is ``?``, a seed's given centre, NaN for a rule that does not set the
     output.  ``learnable`` (M, R): whether ω_mn is updated (False for frozen seeds and rules
     not setting output m).  ``base_centres`` (R, O): the compiled per-rule centres that the
-    learned columns replace.  The rest are the declared scalars and choices.
+    learned columns replace.  ``universe`` (M, 2) (or (1, 2) for all): each learned output's
+    universe, into which learned centres are clipped.  The rest are the declared scalars and
+    choices.
     """
 
     behaviour: str
@@ -55,6 +57,7 @@ class LearningTables:
     offset: Array
     learnable: Array
     base_centres: Array
+    universe: Array = field(default_factory=lambda: frozen_array([[-np.inf, np.inf]]))
 
     @property
     def actions(self) -> int:
@@ -97,5 +100,7 @@ def compile_learning(spec: BehaviourLearning, behaviour: Behaviour,
         sharpness=frozen_array([a.K for a in spec.actions]),
         action_offset=frozen_array([a.g for a in spec.actions]),
         noise_sigma=frozen_array([a.sigma for a in spec.actions]),
+        universe=frozen_array([tables.outputs[outputs.index(a.output)].universe
+                               for a in spec.actions]).reshape(-1, 2),
         offset=frozen_array(offset), learnable=frozen_array(learnable, bool),
         base_centres=frozen_array(tables.centres))

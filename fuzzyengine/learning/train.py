@@ -5,16 +5,21 @@
 - ``checkpoint.npz``: the whole session (every agent's learner, plant, random streams and
   counters) and the trial records so far, with JSON metadata (:mod:`.checkpoint`); saved every
   ``checkpoint_every`` batched steps and at the end.  If it exists, training resumes from it
-  (it must have been written for the same ruleset, world, seed and agents).
+  (it must have been written for the same ruleset, world, seed and agents); a larger budget
+  of trials or steps then extends a finished run.
 - ``metrics.csv``: one row per ended trial: agent, trial, steps, failed, cause, total_steps.
 - ``learned.yaml`` (``learned-agentK.yaml`` for several agents): the learned behaviour as a
   plain ruleset (:mod:`.export`).
+
+:func:`run_resumable` is the part shared with :mod:`.declared` (rulesets that declare their
+training): resume or start, step in chunks, checkpoint, report.
 """
 
 from __future__ import annotations
 
 import csv
 import io
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -33,6 +38,20 @@ COLUMNS = ("agent", "trial", "steps", "failed", "cause", "total_steps")
 
 
 @dataclass(frozen=True)
+class Limits:
+    """When an agent's run is over: after ``trials`` trials, or ``steps`` steps (if given)."""
+
+    trials: int
+    steps: int | None = None
+
+
+Monitor = Callable[[Context, Session, Sequence[TrialRecord], Limits], None]
+"""Called every :data:`MONITOR_CHUNK` batched steps with the run so far (progress lines)."""
+MONITOR_CHUNK = 250
+"""Batched steps between calls of a monitor."""
+
+
+@dataclass(frozen=True)
 class TrainingResult:
     """What :func:`train` did: every trial record (resumed ones included), the final session,
     its context, and the files written."""
@@ -45,8 +64,10 @@ class TrainingResult:
 
 def train(ruleset_path: str | Path, world_path: str | Path | World, trials: int, seed: int,
           out_dir: str | Path, progress: Progress | None = None, *, agents: int = 1,
-          behaviour: str | None = None, checkpoint_every: int | None = None) -> TrainingResult:
-    """Train ``agents`` independent agents for up to ``trials`` trials each (module docstring).
+          behaviour: str | None = None, checkpoint_every: int | None = None,
+          steps: int | None = None, monitor: Monitor | None = None) -> TrainingResult:
+    """Train ``agents`` independent agents for up to ``trials`` trials (and ``steps`` steps)
+    each (module docstring).
 
     Raises ConfigError for bad configs and CheckpointError for a checkpoint of another run.
     """
@@ -54,36 +75,59 @@ def train(ruleset_path: str | Path, world_path: str | Path | World, trials: int,
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     checkpoint = out / CHECKPOINT
-    if checkpoint.exists():
-        session, records = restore_session(checkpoint, context, agents)
-    else:
-        session, records = Session.start(context, range(agents)), []
-    while True:
-        records += run(context, session, trials, progress, checkpoint_every)
-        save_session(checkpoint, context, session, records)
-        if not running(session, trials).size:
-            break
+    session, records = run_resumable(context, checkpoint, Limits(trials, steps), agents=agents,
+                                     progress=progress, checkpoint_every=checkpoint_every,
+                                     monitor=monitor)
     files = [checkpoint, out / METRICS]
     write_text_atomic(out / METRICS, metrics_csv(records))
     for row, agent in enumerate(session.agents):
         name = "learned.yaml" if len(session.agents) == 1 else f"learned-agent{agent}.yaml"
-        write_text_atomic(out / name, export_agent(context, session, row))
+        write_text_atomic(out / name, export_agents([(context, session)], row))
         files.append(out / name)
     return TrainingResult(tuple(sorted(records, key=lambda r: (r.agent, r.trial))), session,
                           context, tuple(files))
 
 
-def export_agent(context: Context, session: Session, row: int) -> str:
-    """The learned ruleset of the agent at ``row`` of ``session`` (YAML text)."""
-    centres = learned_centres(context.learning, session.learner.actor[row:row + 1])[0]
-    rules = learned_rules(context.behaviour, centres, context.learning.action_names)
-    counters = session.counters
-    note = (f"Learned by fuzzyengine train: behaviour '{context.behaviour.name}' of ruleset "
-            f"'{context.ruleset.name}' in world '{context.world.name}', seed {context.seed}, "
-            f"agent {session.agents[row]}, {counters['trials'][row]} trials, "
-            f"{counters['total_steps'][row]} steps.")
-    return export_ruleset(context.document, context.ruleset, context.behaviour.name, rules,
-                          note)
+def run_resumable(context: Context, checkpoint: Path, limits: Limits, *, agents: int = 1,
+                  progress: Progress | None = None, checkpoint_every: int | None = None,
+                  monitor: Monitor | None = None) -> tuple[Session, list[TrialRecord]]:
+    """Resume from ``checkpoint`` (or start ``agents`` fresh agents) and run until every run
+    is over, saving ``checkpoint`` every ``checkpoint_every`` batched steps and at the end."""
+    if checkpoint.exists():
+        session, records = restore_session(checkpoint, context, agents)
+    else:
+        session, records = Session.start(context, range(agents)), []
+    chunk = checkpoint_every if monitor is None else min(checkpoint_every or MONITOR_CHUNK,
+                                                         MONITOR_CHUNK)
+    unsaved = 0
+    while running(session, limits.trials, limits.steps).size:
+        records += run(context, session, limits.trials, progress, chunk, limits.steps)
+        unsaved += chunk or 0
+        if monitor is not None:
+            monitor(context, session, records, limits)
+        if checkpoint_every is not None and unsaved >= checkpoint_every:
+            save_session(checkpoint, context, session, records)
+            unsaved = 0
+    save_session(checkpoint, context, session, records)
+    return session, records
+
+
+def export_agents(trained: Sequence[tuple[Context, Session]], row: int) -> str:
+    """The ruleset (YAML text) with the centres learned by the agent at ``row`` of each
+    session written into its behaviour's rules (every context is of the same ruleset)."""
+    learned = {}
+    notes = []
+    for context, session in trained:
+        centres = learned_centres(context.learning, session.learner.actor[row:row + 1])[0]
+        learned[context.behaviour.name] = learned_rules(context.behaviour, centres,
+                                                        context.learning.action_names)
+        counters = session.counters
+        notes.append(f"behaviour '{context.behaviour.name}' in world '{context.world.name}', "
+                     f"{counters['trials'][row]} trials, {counters['total_steps'][row]} steps")
+    first, agent = trained[0][0], trained[0][1].agents[row]
+    note = (f"Learned by fuzzyengine train from ruleset '{first.ruleset.name}', seed "
+            f"{first.seed}, agent {agent}: " + "; ".join(notes) + ".")
+    return export_ruleset(first.document, first.ruleset, learned, note)
 
 
 def metrics_csv(records: list[TrialRecord]) -> str:
@@ -107,7 +151,7 @@ def _identity(context: Context, agents: list[int]) -> dict[str, Any]:
 def save_session(path: Path, context: Context, session: Session,
                  records: list[TrialRecord]) -> None:
     """Checkpoint ``session`` and ``records`` (by agent and trial) atomically at ``path``."""
-    causes = ["", "world", *(f.name for f in context.spec.failures)]
+    causes = ["", "world", *(f.name for f in context.spec.failures), *context.endings]
     records = sorted(records, key=lambda r: (r.agent, r.trial))
     arrays = session.arrays()
     arrays.update({f"records.{name}": np.array([getattr(r, name) for r in records],

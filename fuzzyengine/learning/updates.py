@@ -113,6 +113,16 @@ def rule_centres(actor: Array, scale: Array, sharpness: Array, offset: Array) ->
     return centres
 
 
+def clip_centres(centres: Array, universe: Array) -> Array:
+    """Centres ``(N, M, R)`` clipped into each action's universe ``(M, 2)`` (NaN stays NaN).
+
+    A set centred beyond the universe has no point on its discrete grid (eqs. 12-13): its
+    rule's output would be undefined, not merely extreme.
+    """
+    clipped: Array = np.clip(centres, universe[None, :, 0:1], universe[None, :, 1:2])
+    return clipped
+
+
 def snap_to_zero(values: Array, tolerance: float) -> Array:
     """Values within ``tolerance`` of 0 become exactly 0.
 

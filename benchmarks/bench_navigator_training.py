@@ -1,0 +1,214 @@
+"""The navigator's behaviours learned in the robot worlds (Beom & Cho 1995, IV-D and IV-E).
+
+Trains, for every seed, the avoidance behaviour (35,000 steps in worlds/paper_training.yaml)
+under five rulesets of rulesets/navigator - learning with the 27 expert seeds (``seeds``), from
+scratch (``no_seeds``), with the seeds frozen (``frozen``), without learning (``no_learning``:
+alpha = 0) and without exploration noise (``no_explore``) - and the goal-seeking behaviour (8
+starts x 10 trials in worlds/paper_goal_seeking.yaml) as declared (``F2=pi/2``) and with the
+declared fix of its zig-zag (``F2=pi/8``, variant_fine_steering.yaml).  Prints, with the
+spread over seeds (median [min, max]):
+
+- avoidance: failures per 1,000 steps over the first 1,000, the first 5,000 and the last 5,000
+  steps, with the distance travelled (m) and 0.5 m free-space cells visited per 5,000 steps
+  beside them, the trapped restarts, max |omega_2|; and the learned rules run noise-free (no
+  exploration, no learning) for 5,000 steps in the training world and in
+  worlds/new_environment.yaml (Fig. 12);
+- goal seeking: trials at the goal (of 80), wall contacts, the first start's steps in trials 1
+  and 10, and the learned rules run noise-free from each start: steps, path length over the
+  straight distance, the share of steps near the goal's bearing (|psi| < pi/8) at which the
+  steering reverses its sign (the zig-zag) and its mean |dtheta| there; and the learned
+  surfaces at z = 5 m: v and dtheta at psi = 0, +-pi/4, +-pi/2, +-3pi/4.
+
+    /work/venv/bin/python benchmarks/bench_navigator_training.py [--seeds 0 1 2 3 4]
+        [--steps 35000] [--jobs 2] [--json results.json]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import tempfile
+import time
+from collections.abc import Callable
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from fuzzyengine.inference import infer_one
+from fuzzyengine.learning.declared import Trained, curve_rows, train_declared
+from fuzzyengine.learning.learner import learned_centres
+from fuzzyengine.learning.loop import prepare, run
+from fuzzyengine.learning.session import Context, Session
+from fuzzyengine.world import Simulator
+from fuzzyengine.world.plant import robot_world
+
+ROOT = Path(__file__).resolve().parent.parent
+NAVIGATOR = ROOT / "rulesets" / "navigator"
+AVOIDANCE = {"seeds": "ruleset.yaml", "no_seeds": "ablation_no_seeds.yaml",
+             "frozen": "ablation_frozen_seeds.yaml", "no_learning": "ablation_no_learning.yaml",
+             "no_explore": "ablation_no_exploration.yaml"}
+GOAL = {"F2=pi/2": "ruleset.yaml", "F2=pi/8": "variant_fine_steering.yaml"}
+NEW_WORLD = ROOT / "worlds" / "new_environment.yaml"
+EVALUATION_STEPS = 5000
+PSI = (0.0, math.pi / 4, -math.pi / 4, math.pi / 2, -math.pi / 2, 3 * math.pi / 4,
+       -3 * math.pi / 4)
+
+
+def noise_free_failures(trained: Trained, world: Path | None) -> float:
+    """Failures per 1,000 steps of the learned rules run without noise or learning, in the
+    training world or in ``world``, under the same protocol."""
+    training = trained.training.with_overrides(world=world) if world else trained.training
+    document, seed = trained.context.document, trained.context.seed
+    context = prepare(document.path, robot_world(training, document), seed, training.behaviour)
+    learning = replace(context.learning, alpha=0.0, beta=0.0,
+                       noise_sigma=np.zeros_like(context.learning.noise_sigma))
+    context = replace(context, learning=learning)
+    session = Session.start(context, [0])
+    session.learner = replace(session.learner, actor=trained.session.learner.actor.copy())
+    records = run(context, session, 2**62, steps=EVALUATION_STEPS)
+    return 1000 * sum(r.failed for r in records) / EVALUATION_STEPS
+
+
+def avoidance_run(variant: str, seed: int, steps: int) -> dict[str, Any]:
+    """One avoidance training run and its measures."""
+    with tempfile.TemporaryDirectory() as out:
+        started = time.perf_counter()
+        trained = train_declared(NAVIGATOR / AVOIDANCE[variant], out, seed,
+                                 behaviour="avoidance", steps=steps).trained[0]
+        seconds = time.perf_counter() - started
+    windows = curve_rows(trained, 5000)
+    first = curve_rows(trained, 1000)[0]
+    steering = trained.context.learning.action_names.index("dtheta")
+    return {
+        "variant": variant, "seed": seed, "seconds": seconds,
+        "fail_1k": first["failures"], "fail_first5k": windows[0]["failures"] / 5,
+        "fail_last5k": windows[-1]["failures"] / 5,
+        "travel_first5k": windows[0]["travel_m"], "travel_last5k": windows[-1]["travel_m"],
+        "cells_first5k": windows[0]["cells"], "cells_last5k": windows[-1]["cells"],
+        "free_cells": windows[0]["free_cells"],
+        "trapped": sum(r.cause == "trapped" for r in trained.records),
+        "omega2_max": float(np.abs(trained.session.learner.actor[:, steering]).max()),
+        "eval_training": noise_free_failures(trained, None),
+        "eval_new_world": noise_free_failures(trained, NEW_WORLD),
+        "curve": [w["failures"] for w in curve_rows(trained, 1000)],
+    }
+
+
+def rollout(context: Context, centres: np.ndarray, start: str) -> dict[str, float]:
+    """The learned goal-seeking rules from ``start``, noise-free, to the goal (or the limit)."""
+    protocol = context.world.plant.protocol
+    simulator: Simulator = context.world.plant.simulator
+    state = simulator.start_state(start, goal=protocol.goal)
+    observation = simulator.observe(state)
+    x0, y0 = state.x[0], state.y[0]
+    path, flips, near, turns, previous = 0.0, 0, 0, [], 0.0
+    names = context.tables.input_names
+    steps = protocol.max_steps
+    for step in range(protocol.max_steps):
+        if observation["z"][0] <= state.goal_tolerance[0]:
+            steps = step
+            break
+        v, dtheta = infer_one(context.tables, np.array([observation[n][0] for n in names]),
+                              centres)
+        if abs(observation["psi"][0]) < math.pi / 8:
+            near += 1
+            turns.append(abs(dtheta))
+            flips += dtheta * previous < 0
+        previous = dtheta
+        result = simulator.step(state, np.array([[v, dtheta]]))
+        path += float(np.hypot(result.state.x[0] - state.x[0], result.state.y[0] - state.y[0]))
+        state, observation = result.state, result.observation
+    straight = float(np.hypot(state.goal_x[0] - x0, state.goal_y[0] - y0))
+    return {"steps": steps, "path_ratio": path / straight, "flip_share": flips / max(near, 1),
+            "turn_near": float(np.mean(turns)) if turns else 0.0}
+
+
+def goal_run(variant: str, seed: int, steps: int) -> dict[str, Any]:
+    """One goal-seeking training run and its measures (``steps`` unused: 8 x 10 trials)."""
+    with tempfile.TemporaryDirectory() as out:
+        started = time.perf_counter()
+        trained = train_declared(NAVIGATOR / GOAL[variant], out, seed,
+                                 behaviour="goal_seeking").trained[0]
+        seconds = time.perf_counter() - started
+    context = trained.context
+    centres = learned_centres(context.learning, trained.session.learner.actor)[0]
+    rolls = [rollout(context, centres, s) for s in context.world.plant.protocol.starts]
+    first = [r.steps for r in trained.records if r.trial <= 10]
+    surface = [infer_one(context.tables, np.array([psi, 5.0]), centres) for psi in PSI]
+    return {
+        "variant": variant, "seed": seed, "seconds": seconds,
+        "reached": sum(r.cause == "goal" for r in trained.records),
+        "contacts": int(trained.session.plant["contacts"][0]),
+        "s1_trial1": first[0], "s1_trial10": first[-1],
+        "eval_steps": float(np.mean([r["steps"] for r in rolls])),
+        "eval_path_ratio": float(np.mean([r["path_ratio"] for r in rolls])),
+        "eval_flip_share": float(np.mean([r["flip_share"] for r in rolls])),
+        "eval_turn_near": float(np.mean([r["turn_near"] for r in rolls])),
+        "v_at_psi": [round(float(s[0]), 3) for s in surface],
+        "dtheta_at_psi": [round(float(s[1]), 2) for s in surface],
+        "v_max_at_0": bool(surface[0][0] >= max(s[0] for s in surface)),
+    }
+
+
+def spread(values: list[float]) -> str:
+    """median [min, max]."""
+    return f"{np.median(values):.3g} [{min(values):.3g}, {max(values):.3g}]"
+
+
+def table(results: list[dict[str, Any]], columns: list[str]) -> str:
+    """A Markdown table: one row per variant, each column's spread over seeds."""
+    variants = list(dict.fromkeys(r["variant"] for r in results))
+    lines = ["| variant | " + " | ".join(columns) + " |",
+             "| --- |" + " --- |" * len(columns)]
+    for variant in variants:
+        mine = [r for r in results if r["variant"] == variant]
+        lines.append(f"| {variant} | " + " | ".join(spread([float(r[c]) for r in mine])
+                                                     for c in columns) + " |")
+    return "\n".join(lines)
+
+
+def _job(task: tuple[str, str, int, int]) -> dict[str, Any]:
+    kind, variant, seed, steps = task
+    work: Callable[[str, int, int], dict[str, Any]] = avoidance_run if kind == "a" else goal_run
+    return work(variant, seed, steps)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2, 3, 4])
+    parser.add_argument("--steps", type=int, default=35000, help="avoidance step budget")
+    parser.add_argument("--jobs", type=int, default=2, help="processes")
+    parser.add_argument("--json", type=Path, help="write every run's measures here")
+    args = parser.parse_args(argv)
+    tasks = [("a", v, s, args.steps) for v in AVOIDANCE for s in args.seeds]
+    tasks += [("g", v, s, 0) for v in GOAL for s in args.seeds]
+    started = time.perf_counter()
+    with ProcessPoolExecutor(args.jobs) as pool:
+        results = list(pool.map(_job, tasks))
+    avoid = [r for r in results if "fail_1k" in r]
+    goal = [r for r in results if "reached" in r]
+    print(f"seeds {args.seeds}; {args.steps:,} avoidance steps; "
+          f"{time.perf_counter() - started:.0f} s with {args.jobs} processes\n")
+    print("Avoidance (failures per 1,000 steps; travel m and cells per 5,000 steps):\n")
+    print(table(avoid, ["fail_1k", "fail_first5k", "fail_last5k", "travel_first5k",
+                        "travel_last5k", "cells_first5k", "cells_last5k", "trapped",
+                        "omega2_max", "eval_training", "eval_new_world", "seconds"]))
+    print(f"\nfree cells: {avoid[0]['free_cells']}\n\nGoal seeking:\n")
+    print(table(goal, ["reached", "contacts", "s1_trial1", "s1_trial10", "eval_steps",
+                       "eval_path_ratio", "eval_flip_share", "eval_turn_near", "seconds"]))
+    print("\nLearned surfaces at z = 5 m, psi = 0, +-pi/4, +-pi/2, +-3pi/4 (per seed):")
+    for r in goal:
+        print(f"  {r['variant']} seed {r['seed']}: v {r['v_at_psi']} (max at 0: "
+              f"{r['v_max_at_0']}); dtheta {r['dtheta_at_psi']}")
+    if args.json:
+        args.json.write_text(json.dumps(results, indent=1))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,133 @@
+"""``fuzzyengine train`` as users run it: the files it writes, resuming, and the learned ruleset
+running under ``infer`` with the learner's noise-free actions."""
+
+from __future__ import annotations
+
+import csv
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from fuzzyengine.cli import main
+from fuzzyengine.learning.declared import train_declared
+from fuzzyengine.learning.learner import outputs, strengths
+from fuzzyengine.validate import validate
+
+ROOT = Path(__file__).resolve().parent.parent
+NAVIGATOR = ROOT / "rulesets" / "navigator"
+SHORT = ("--steps", "300", "--trials", "1")
+
+
+def train(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, str, str]:
+    code = main(["train", *argv])
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def rows(path: Path) -> list[dict[str, str]]:
+    with path.open(encoding="utf-8") as handle:
+        return list(csv.DictReader(handle))
+
+
+def test_train_writes_the_learned_ruleset_metrics_curves_and_checkpoints(
+        capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    code, out, err = train(capsys, str(NAVIGATOR), "--out", str(tmp_path), *SHORT)
+    assert code == 0, err
+    names = ["checkpoint-avoidance.npz", "checkpoint-goal_seeking.npz", "learned.yaml",
+             "metrics.csv", "curve-avoidance-1000.csv", "curve-avoidance-5000.csv"]
+    assert out.splitlines() == [str(tmp_path / name) for name in names]
+    assert "train avoidance: 300/300 steps" in err and "train goal_seeking: trial 8/8" in err
+    goal = [r for r in rows(tmp_path / "metrics.csv") if r["behaviour"] == "goal_seeking"]
+    assert [r["start"] for r in goal] == [f"s{k}" for k in range(1, 9)]
+    assert [r["trial"] for r in goal] == [str(k) for k in range(1, 9)]
+    (curve,) = rows(tmp_path / "curve-avoidance-1000.csv")
+    assert (curve["first_step"], curve["last_step"], curve["free_cells"]) == ("1", "300", "359")
+    failures = sum(r["failed"] == "1" for r in rows(tmp_path / "metrics.csv")
+                   if r["behaviour"] == "avoidance")
+    assert int(curve["failures"]) == failures
+    assert not [d for d in validate(tmp_path / "learned.yaml") if d.severity == "error"]
+
+
+def test_the_learned_ruleset_gives_the_learners_noise_free_actions(
+        capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    assert train(capsys, str(NAVIGATOR), "--out", str(tmp_path), "--quiet", *SHORT)[0] == 0
+    resumed = train_declared(NAVIGATOR / "ruleset.yaml", tmp_path, 0, steps=300, trials=1)
+    situation = {"d1": 0.5, "d2": 0.6, "d3": 0.4, "d4": 1.8, "d5": 1.8, "psi": 0.7, "z": 3.0}
+    for trained in resumed.trained:
+        context, session = trained.context, trained.session
+        names = context.tables.input_names
+        x = np.array([[situation[n] for n in names]])
+        expected = outputs(context.learning, context.tables, session.learner,
+                           strengths(context.tables, x))[0]
+        code, out, _ = train_free_infer(capsys, tmp_path / "learned.yaml",
+                                        context.behaviour.name, names, situation)
+        assert code == 0
+        given = json.loads(out)["outputs"]
+        assert [given[n] for n in context.tables.output_names] == expected.tolist()
+
+
+def train_free_infer(capsys: pytest.CaptureFixture[str], ruleset: Path, behaviour: str,
+                     names: tuple[str, ...], values: dict[str, float]) -> tuple[int, str, str]:
+    code = main(["infer", str(ruleset), "--behaviour", behaviour, "--json",
+                 *(f"--input={n}={values[n]!r}" for n in names)])
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def test_running_again_resumes_and_equals_an_uninterrupted_run(
+        capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    paused, whole = tmp_path / "paused", tmp_path / "whole"
+    common = (str(NAVIGATOR), "--behaviour", "avoidance", "--quiet", "--checkpoint-every", "100")
+    assert train(capsys, *common, "--out", str(paused), "--steps", "250")[0] == 0
+    first = rows(paused / "curve-avoidance-1000.csv")
+    assert train(capsys, *common, "--out", str(paused), "--steps", "500")[0] == 0
+    assert train(capsys, *common, "--out", str(whole), "--steps", "500")[0] == 0
+    assert first[0]["last_step"] == "250"
+    for name in ("metrics.csv", "curve-avoidance-1000.csv", "learned.yaml"):
+        assert (paused / name).read_text() == (whole / name).read_text(), name
+
+
+def test_a_checkpoint_of_another_run_is_refused(capsys: pytest.CaptureFixture[str],
+                                                tmp_path: Path) -> None:
+    common = (str(NAVIGATOR), "--behaviour", "avoidance", "--quiet", "--steps", "50",
+              "--out", str(tmp_path))
+    assert train(capsys, *common)[0] == 0
+    code, _, err = train(capsys, *common, "--seed", "1")
+    assert code == 1 and "seed is 0 in the checkpoint but 1 here" in err
+
+
+def test_a_world_with_its_own_protocol_trains_for_trials(
+        capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    code, out, err = train(capsys, str(ROOT / "rulesets" / "cartpole" / "cartpole.yaml"),
+                           "--world", str(ROOT / "worlds" / "cartpole.yaml"), "--trials", "3",
+                           "--out", str(tmp_path), "--quiet")
+    assert code == 0, err
+    assert out.splitlines() == [str(tmp_path / n) for n in ("checkpoint.npz", "metrics.csv",
+                                                             "learned.yaml")]
+    assert len(rows(tmp_path / "metrics.csv")) == 3
+
+
+def test_usage_errors(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    cartpole = str(ROOT / "rulesets" / "cartpole" / "cartpole.yaml")
+    code, _, err = train(capsys, cartpole, "--out", str(tmp_path))
+    assert code == 2
+    assert "the ruleset declares no training: give --world and --trials (or --steps)" in err
+    with pytest.raises(SystemExit) as exited:
+        main(["train", str(NAVIGATOR), "--out", str(tmp_path), "--steps", "0"])
+    assert exited.value.code == 2
+    assert "argument --steps: expected a number >= 1, found 0" in capsys.readouterr().err
+    code, _, err = train(capsys, str(NAVIGATOR), "--behaviour", "avoidance", "--out",
+                         str(tmp_path), "--world", str(ROOT / "worlds" / "cartpole.yaml"))
+    assert code == 1 and "kind" in err
+
+
+def test_training_one_behaviour_keeps_the_others_learned_centres(
+        capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    assert train(capsys, str(NAVIGATOR), "--out", str(tmp_path), "--quiet", *SHORT)[0] == 0
+    both = (tmp_path / "learned.yaml").read_text()
+    assert train(capsys, str(NAVIGATOR), "--behaviour", "goal_seeking", "--out", str(tmp_path),
+                 "--quiet", "--trials", "1")[0] == 0
+    assert (tmp_path / "learned.yaml").read_text() == both          # nothing new, nothing lost
+    assert "v is ?" not in both
