@@ -6,4 +6,4 @@
 kind: ruleset
 name: navigator
 description: Sensor-based navigation with fuzzy logic and reinforcement learning (Beom & Cho 1995).
-include: [avoidance.yaml, goal_seeking.yaml, learning.yaml]
+include: [avoidance.yaml, goal_seeking.yaml, force_field.yaml, selector.yaml, learning.yaml]
