@@ -44,7 +44,7 @@ def test_controllers_are_chosen_by_name() -> None:
 
 def test_a_ruleset_with_several_behaviours_and_no_selector_needs_a_name() -> None:
     with pytest.raises(InputError, match="several controllers and no selector; name one"):
-        load_controller(ROOT / "rulesets" / "navigator" / "ruleset.yaml")
+        load_controller(ROOT / "rulesets" / "navigator" / "force_field.yaml")
 
 
 def test_the_force_field_in_free_space_turns_to_the_goal_at_top_speed() -> None:
