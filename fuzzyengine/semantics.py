@@ -22,8 +22,8 @@ from .coverage import Clause, Literals, NoFireSearch, Partition, Region, support
 from .compiler import MAX_TABLE_ENTRIES
 from .defuzzifiers import DEFUZZIFIERS, MAX_POINTS, check_method, grid_points, grid_size
 from .errors import Diagnostic, Location
-from .model import (Atom, Behaviour, Consequent, Not, OutputVariable, Premise, Rule, Ruleset,
-                    Variable)
+from .model import (Atom, Behaviour, Consequent, Not, Or, OutputVariable, Premise, Rule,
+                    Ruleset, Variable)
 from .shapes import MAX_MAGNITUDE, SHAPES, check_params, check_rule_sets, membership, too_large
 
 MAX_LISTED = 10
@@ -185,6 +185,15 @@ def _check_rules(behaviour: Behaviour) -> list[Diagnostic]:
     if not 0.0 <= threshold <= 1.0:
         problems.append(Diagnostic(behaviour.operators.loc, "E308", "activation_threshold "
                                    f"must be between 0 and 1; found {threshold:g}"))
+    ors = [rule.loc for rule in behaviour.rules if _has_or(rule.premise)]
+    where = behaviour.operators.loc
+    if behaviour.operators.disjunction == "unbounded_sum" and ors:
+        at = f"line {ors[0].line}" if ors[0].file == where.file else str(ors[0])
+        problems.append(Diagnostic(where, "E428", "the disjunction unbounded_sum makes 'or' "
+                                   f"degrees above 1 (as in the rule at {at}), where not, the "
+                                   "conjunction and the implication are undefined: use max, "
+                                   "probabilistic_sum or bounded_sum (unbounded_sum may "
+                                   "aggregate)"))
     for rule in behaviour.rules:
         if not 0.0 <= rule.weight <= 1.0:
             problems.append(Diagnostic(rule.loc, "E426", "a rule weight must be between 0 and "
@@ -214,6 +223,14 @@ def _consequent_problem(behaviour: Behaviour, consequent: Consequent) -> tuple[s
 def _outside(what: str, value: float, output: Variable) -> str:
     low, high = output.universe
     return f"{what} {value:g} lies outside the universe [{low:g}, {high:g}] of '{output.name}'"
+
+
+def _has_or(premise: Premise) -> bool:
+    if isinstance(premise, Or):
+        return True
+    if isinstance(premise, Atom):
+        return False
+    return any(map(_has_or, (premise.operand,) if isinstance(premise, Not) else premise.operands))
 
 
 def _atoms(premise: Premise) -> Iterator[Atom]:

@@ -89,13 +89,13 @@ def terms_of(draw: st.DrawFn, low: float, high: float, shapes: list[str], count:
         shape = draw(st.sampled_from(shapes))
         p: list[float]
         if shape in ("triangle", "trapezoid", "rectangle"):
-            p = sorted(draw(st.lists(point, min_size=len(shape) // 3 + 1 if shape != "rectangle"
-                                     else 2, max_size=4)))[: {"triangle": 3, "trapezoid": 4,
-                                                              "rectangle": 2}[shape]]
-            p += [p[-1]] * ({"triangle": 3, "trapezoid": 4, "rectangle": 2}[shape] - len(p))
-            if shape == "trapezoid" and draw(st.booleans()):
-                p[:2] = [-math.inf, -math.inf] if draw(st.booleans()) else p[:2]
-                p[2:] = [math.inf, math.inf] if p[0] != -math.inf else p[2:]
+            n = {"triangle": 3, "trapezoid": 4, "rectangle": 2}[shape]
+            p = sorted(draw(st.lists(point, min_size=n, max_size=n)))
+            shoulder = draw(st.sampled_from([None, "left", "right"])) if n == 4 else None
+            if shoulder == "left":
+                p[:2] = [-math.inf, -math.inf]
+            elif shoulder == "right":
+                p[2:] = [math.inf, math.inf]
         elif shape in ("left_shoulder", "right_shoulder", "ramp"):
             a, b = draw(point), draw(point)
             a, b = (a, b) if a != b else (a, a + width / 8)
@@ -257,7 +257,7 @@ def _inputs(rng: random.Random, spec: Spec, inside: bool) -> np.ndarray:
     return np.array(rows)
 
 
-@fuzz(150)
+@fuzz(200)
 @given(rulesets(), st.integers(0, 2**32 - 1))
 def test_random_rulesets_validate_and_infer_within_their_policies(tmp_path: Path, spec: Spec,
                                                                   seed: int) -> None:
