@@ -19,6 +19,15 @@ spread over seeds (median [min, max]):
   steering reverses its sign (the zig-zag) and its mean |dtheta| there; and the learned
   surfaces at z = 5 m: v and dtheta at psi = 0, +-pi/4, +-pi/2, +-3pi/4.
 
+Measured on this machine (seeds 0-4, 650 s with 2 processes), median [min, max]: failures
+per 1,000 steps over the first / last 5,000 steps - seeds 1.2 [0.8, 1.2] / 0.4 [0, 0.6],
+no seeds 1.0 [0.6, 1.4] / 0 [0, 0.6], frozen seeds 1.2 [1.0, 2.2] / 0 [0, 0.8], no learning
+28.8 [24.8, 34] / 27.8 [26.8, 35.6], no exploration 13.2 [11, 14.4] / 14.2 [9.2, 15.6] with
+max |omega_2| = 0 exactly; cells per 5,000 steps about 100-130 of 359 when learning, 40 without
+exploration.  Goal seeking F2=pi/2: 80/80 for every seed, noise-free path 5.3 [1.2, 5.8] times
+the straight line (circling or zig-zag); F2=pi/8: 80/80 for 4 seeds (one stuck at a wall,
+30/80), path 1.04 [1.04, 1.34].
+
     /work/venv/bin/python benchmarks/bench_navigator_training.py [--seeds 0 1 2 3 4]
         [--steps 35000] [--jobs 2] [--json results.json]
 """

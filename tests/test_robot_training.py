@@ -19,9 +19,11 @@ from fuzzyengine.learning.declared import curve_rows, train_declared
 from fuzzyengine.learning.loop import prepare, run
 from fuzzyengine.learning.protocol import (
     BehaviourTraining,
+    Confined,
     Continuing,
     Curve,
     Episodic,
+    Looping,
     Trapped,
     build_training,
 )
@@ -35,7 +37,7 @@ ROOT = Path(__file__).resolve().parent.parent
 NAVIGATOR = ROOT / "rulesets" / "navigator"
 ARENA = load_world(ROOT / "worlds" / "robots" / "paper_robot.yaml")
 CONTINUING = Continuing(steps=1000, first_start=None, steps_back=2, reverse_heading=True,
-                        clearance=0.3, trapped=Trapped(window=20, radius=0.4))
+                        clearance=0.3, trapped=Trapped(confined=Confined(steps=20, radius=0.4)))
 
 
 def drive(plant: RobotPlant, state: dict, v: float, dtheta: float, steps: int) -> dict:
@@ -82,16 +84,30 @@ def test_a_trapped_robot_ends_its_trial_and_gets_a_new_start() -> None:
     assert plant.ends(circling).tolist() == [1] and plant.endings == ("trapped",)
     moved = plant.reset(circling, np.array([True]), rngs())
     assert np.hypot(moved["sim.x"][0] - 5.0, moved["sim.y"][0] - 5.0) > 0.4
-    assert moved["ring_count"][0] == 0 and plant.ends(moved).tolist() == [0]
+    assert moved["confined.count"][0] == 0 and plant.ends(moved).tolist() == [0]
     straight = drive(plant, plant.placed([(2.0, 5.0, 0.0)]), 0.2, 0.0, 40)   # 2 m: not trapped
     assert plant.ends(straight).tolist() == [0]
+
+
+def test_a_robot_lapping_a_small_circuit_is_trapped_too() -> None:
+    looping = Trapped(looping=Looping(steps=200, cells=12, cell_size=0.5))
+    plant = RobotPlant(ARENA, replace(CONTINUING, trapped=looping))
+    state, cells = plant.placed([(5.0, 5.0, 0.0)]), []
+    for step in range(450):                                         # laps of 0.5 m radius
+        state = drive(plant, state, 0.2, 0.1, 1)
+        cells.append((int(state["sim.x"][0] // 0.5), int(state["sim.y"][0] // 0.5)))
+        assert state["looping.distinct"][0] == len(set(cells[-200:]))   # counted incrementally
+        assert plant.ends(state).tolist() == [int(step >= 199)], step
+    assert plant.reset(state, np.array([True]), rngs())["looping.distinct"][0] == 0
+    wide = drive(plant, plant.placed([(1.0, 5.0, 0.0)]), 0.2, 0.005, 200)   # 10 m of road
+    assert plant.ends(wide).tolist() == [0]
 
 
 def test_the_trapped_window_spans_failure_restarts() -> None:
     plant = RobotPlant(ARENA, CONTINUING)
     state = drive(plant, plant.placed([(5.0, 5.0, 0.0)]), 0.1, 1.0, 12)
     state = plant.reset(state, np.array([True]), rngs())            # a failure: t - 2 reversed
-    assert state["ring_count"][0] == 12
+    assert state["confined.count"][0] == 12
     assert plant.ends(drive(plant, state, 0.1, 1.0, 8)).tolist() == [1]
 
 

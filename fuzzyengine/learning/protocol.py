@@ -7,7 +7,8 @@ parameterises them, and :mod:`fuzzyengine.world.plant` runs them:
 
 - :class:`Continuing`: one long run up to a step budget, cut into trials by failures; the trial
   after a failure starts from the pose ``steps_back`` steps before it, heading reversed or
-  kept; a trapped robot (its recent positions all within a radius) gets a new random start.
+  kept; a trapped robot (its recent positions all near one spot, or in a few cells) gets a
+  new random start.
 - :class:`Episodic`: trials from named start poses to a goal, a fixed number per start, each
   ending at the goal, at a failure or after ``max_steps``.
 
@@ -34,12 +35,31 @@ def _loc() -> Any:
 
 
 @dataclass(frozen=True)
-class Trapped:
-    """The robot is trapped when its last ``window`` positions lie within ``radius`` (m) of
-    their mean."""
+class Confined:
+    """Trapped when the last ``steps`` positions lie within ``radius`` (m) of their mean (the
+    robot circles, dithers, or bounces between failures in one spot)."""
 
-    window: int
+    steps: int
     radius: float
+
+
+@dataclass(frozen=True)
+class Looping:
+    """Trapped when the last ``steps`` positions lie in fewer than ``cells`` distinct square
+    cells of side ``cell_size`` (m) (the robot laps a small circuit)."""
+
+    steps: int
+    cells: int
+    cell_size: float
+
+
+@dataclass(frozen=True)
+class Trapped:
+    """When a robot counts as trapped: either declared test holds.  Positions are counted
+    across failure restarts and forgotten at a new start."""
+
+    confined: Confined | None = None
+    looping: Looping | None = None
 
 
 @dataclass(frozen=True)
@@ -183,8 +203,16 @@ def _protocol(data: dict[str, Any]) -> TrialProtocol:
         steps=int(data["steps"]), first_start=None if first == "random" else str(first["start"]),
         steps_back=int(restart["steps_back"]), reverse_heading=restart["heading"] == "reversed",
         clearance=float(data["new_start"]["clearance"]),
-        trapped=Trapped(int(trapped["window"]), float(trapped["radius"])) if trapped else None,
+        trapped=_trapped(trapped) if trapped else None,
         collisions=str(data["collisions"]))
+
+
+def _trapped(data: dict[str, Any]) -> Trapped:
+    confined, looping = data.get("confined"), data.get("looping")
+    return Trapped(
+        Confined(int(confined["steps"]), float(confined["radius"])) if confined else None,
+        Looping(int(looping["steps"]), int(looping["cells"]), float(looping["cell_size"]))
+        if looping else None)
 
 
 def check_world_names(training: BehaviourTraining, document: Document, starts: tuple[str, ...],

@@ -7,8 +7,8 @@
 - **continuing**: the first trial starts at a named pose or a random free one; the trial after
   a failure starts from the pose ``steps_back`` steps before the failing state (the trial's
   first pose if it is younger), heading reversed or kept; a trial that fails in its first
-  state, or a trapped robot (its last ``window`` positions, across failure restarts, all
-  within ``radius`` of their mean: the ending ``trapped``), gets a new random free start;
+  state, or a trapped robot (the ending ``trapped``: its last positions, across failure
+  restarts, all near their mean, or in a few cells), gets a new random free start;
 - **episodic**: trial k starts at the protocol's k-th scheduled start pose and ends at the
   goal (the ending ``goal``), at a failure, or after ``max_steps`` (the loop's cut-off).
 
@@ -20,10 +20,11 @@ generator, so runs are reproducible and a batch reproduces single runs.
 Signals are the world's sensor groups, ``z`` and ``psi``; actions ``v`` and ``dtheta``.  The
 state (a dict of arrays, batch axis first, so it is checkpointed with the learner) holds the
 simulator's state (``sim.*``), the last observations (``obs.*``), the collisions so far
-(``contacts``), the pose history and the trapped window, the episodic trial number, and, with
-a declared curve, the odometry of each window: distance travelled (``travel.W``) and cells
-visited (``cells.W``, each cell counted once per window; ``stamp.W`` remembers the last window
-that counted it).  Sensor noise is not supported yet (E605): a step draws no random numbers.
+(``contacts``), the pose history and the trapped tests' windows (``confined.*``,
+``looping.*``), the episodic trial number, and, with a declared curve, the odometry of each
+window: distance travelled (``travel.W``) and cells visited (``cells.W``, each cell counted
+once per window; ``stamp.W`` remembers the last window that counted it).  Sensor noise is not
+supported yet (E605): a step draws no random numbers.
 """
 
 from __future__ import annotations
@@ -41,9 +42,11 @@ from ..learning.plant import Array, PlantState
 from ..learning.plant import World as TrainingWorld
 from ..learning.protocol import (
     BehaviourTraining,
+    Confined,
     Continuing,
     Curve,
     Episodic,
+    Looping,
     TrialProtocol,
     check_world_names,
 )
@@ -125,9 +128,7 @@ class RobotPlant:
             state["trial"] = np.zeros(agents, dtype=np.int64)
         else:
             state.update(self._history(sim.poses(), protocol))
-            if protocol.trapped is not None:
-                state["ring"] = np.zeros((agents, protocol.trapped.window, 2))
-                state["ring_count"] = np.zeros(agents, dtype=np.int64)
+            state.update(self._trap_window(agents))
         if self.curve is not None:
             state.update(self._odometry(agents))
         return state
@@ -149,9 +150,9 @@ class RobotPlant:
                  for row, moved in zip(rows.tolist(), relocate.tolist(), strict=True)]
         sim = self.simulator.initial_state(poses)
         part = {**self._fresh(sim), **self._history(sim.poses(), protocol)}
-        if protocol.trapped is not None:
-            part["ring"] = state["ring"][rows]
-            part["ring_count"] = np.where(relocate, 0, state["ring_count"][rows])
+        fresh = self._trap_window(len(rows))          # forgotten at a new start, else kept
+        part.update({name: np.where(relocate.reshape(-1, *[1] * (value.ndim - 1)), value,
+                                    state[name][rows]) for name, value in fresh.items()})
         return _scatter(state, rows, part)
 
     def observe(self, state: PlantState) -> Mapping[str, Array]:
@@ -170,10 +171,7 @@ class RobotPlant:
             stepped["history"] = np.concatenate([state["history"][:, 1:], poses[:, None]], axis=1)
             stepped["history_count"] = np.minimum(state["history_count"] + 1,
                                                   state["history"].shape[1])
-        if "ring" in state:
-            ring, count = state["ring"].copy(), state["ring_count"]
-            ring[np.arange(len(count)), count % ring.shape[1]] = poses[:, :2]
-            stepped["ring"], stepped["ring_count"] = ring, count + 1
+        stepped.update(self._trap_step(state, poses))
         if self.curve is not None:
             stepped.update(self._account(state, poses))
         return stepped
@@ -192,17 +190,63 @@ class RobotPlant:
         return self.trapped(state).astype(np.int64)
 
     def trapped(self, state: PlantState) -> NDArray[np.bool_]:
-        """Whether each robot's last ``window`` positions all lie within ``radius`` of their
-        mean (never before ``window`` steps since its last new start)."""
-        protocol = self.protocol
-        count = len(state["sim.x"])
-        if not isinstance(protocol, Continuing) or protocol.trapped is None:
-            return np.zeros(count, dtype=bool)
-        ring = state["ring"]
-        spread = np.hypot(*(ring - ring.mean(axis=1, keepdims=True)).transpose(2, 0, 1))
-        result: NDArray[np.bool_] = ((state["ring_count"] >= protocol.trapped.window)
-                                     & (spread.max(axis=1) < protocol.trapped.radius))
-        return result
+        """Whether each robot is trapped by a declared test (:class:`~fuzzyengine.learning.
+        protocol.Trapped`; never before the test's ``steps`` since its last new start)."""
+        trapped = np.zeros(len(state["sim.x"]), dtype=bool)
+        confined, looping = self._trap_tests()
+        if confined is not None:
+            ring = state["confined.ring"]
+            spread = np.hypot(*(ring - ring.mean(axis=1, keepdims=True)).transpose(2, 0, 1))
+            trapped |= ((state["confined.count"] >= confined.steps)
+                        & (spread.max(axis=1) < confined.radius))
+        if looping is not None:
+            trapped |= ((state["looping.count"] >= looping.steps)
+                        & (state["looping.distinct"] < looping.cells))
+        return trapped
+
+    def _trap_tests(self) -> tuple[Confined | None, Looping | None]:
+        trapped = self.protocol.trapped if isinstance(self.protocol, Continuing) else None
+        return (None, None) if trapped is None else (trapped.confined, trapped.looping)
+
+    def _trap_window(self, agents: int) -> PlantState:
+        """Empty windows of the trapped tests: the confined test's last positions, the
+        looping test's last cells (-1: none yet) and visits per cell."""
+        confined, looping = self._trap_tests()
+        part: PlantState = {}
+        if confined is not None:
+            part["confined.ring"] = np.zeros((agents, confined.steps, 2))
+            part["confined.count"] = np.zeros(agents, dtype=np.int64)
+        if looping is not None:
+            nx, ny = self.cell_count(looping.cell_size)
+            part["looping.ring"] = np.full((agents, looping.steps), -1, dtype=np.int64)
+            part["looping.visits"] = np.zeros((agents, nx * ny), dtype=np.int64)
+            part["looping.distinct"] = np.zeros(agents, dtype=np.int64)
+            part["looping.count"] = np.zeros(agents, dtype=np.int64)
+        return part
+
+    def _trap_step(self, state: PlantState, poses: Array) -> PlantState:
+        """The trapped tests' windows after the robots moved to ``poses``."""
+        confined, looping = self._trap_tests()
+        part: PlantState = {}
+        rows = np.arange(len(poses))
+        if confined is not None:
+            ring, count = state["confined.ring"].copy(), state["confined.count"]
+            ring[rows, count % confined.steps] = poses[:, :2]
+            part["confined.ring"], part["confined.count"] = ring, count + 1
+        if looping is not None:
+            ring, count = state["looping.ring"].copy(), state["looping.count"]
+            visits, distinct = state["looping.visits"].copy(), state["looping.distinct"].copy()
+            slot, old = count % looping.steps, ring[rows, count % looping.steps]
+            leaving = old >= 0
+            visits[rows[leaving], old[leaving]] -= 1
+            distinct -= leaving & (visits[rows, np.maximum(old, 0)] == 0)
+            cell = self.cells_of(poses, looping.cell_size)
+            distinct += visits[rows, cell] == 0
+            visits[rows, cell] += 1
+            ring[rows, slot] = cell
+            part.update({"looping.ring": ring, "looping.visits": visits,
+                         "looping.distinct": distinct, "looping.count": count + 1})
+        return part
 
     def random_pose(self, rng: np.random.Generator) -> tuple[float, float, float]:
         """A pose drawn uniformly from ``rng`` until the robot's rim clears every obstacle and
@@ -221,17 +265,24 @@ class RobotPlant:
         raise InputError(f"no pose in world '{self.world.name}' leaves {clearance:g} m around "
                          f"the robot ({ATTEMPTS * DRAWS} tried): lower new_start.clearance")
 
-    def cell_count(self) -> tuple[int, int]:
-        """The curve's cells along x and y over the world's bounds."""
-        size = self.curve.cell_size if self.curve is not None else 1.0
+    def cell_count(self, size: float) -> tuple[int, int]:
+        """Square cells of side ``size`` along x and y over the world's bounds."""
         (x0, x1), (y0, y1) = self.world.bounds.x, self.world.bounds.y
         return math.ceil((x1 - x0) / size - 1e-9), math.ceil((y1 - y0) / size - 1e-9)
+
+    def cells_of(self, poses: Array, size: float) -> NDArray[np.int64]:
+        """The cell of side ``size`` (numbered x-major) each pose's centre is in."""
+        nx, ny = self.cell_count(size)
+        ix = np.clip(((poses[:, 0] - self.world.bounds.x[0]) / size).astype(np.int64), 0, nx - 1)
+        iy = np.clip(((poses[:, 1] - self.world.bounds.y[0]) / size).astype(np.int64), 0, ny - 1)
+        cells: NDArray[np.int64] = ix * ny + iy
+        return cells
 
     def free_cells(self) -> int:
         """How many of the curve's cells the robot's centre can enter (sampled on a
         :data:`CELL_SAMPLES` grid per cell): the coverage a run could reach."""
-        nx, ny = self.cell_count()
         size = self.curve.cell_size if self.curve is not None else 1.0
+        nx, ny = self.cell_count(size)
         offsets = (np.arange(CELL_SAMPLES) + 0.5) / CELL_SAMPLES * size
         ix, iy, ox, oy = np.meshgrid(np.arange(nx), np.arange(ny), offsets, offsets,
                                      indexing="ij")
@@ -270,7 +321,7 @@ class RobotPlant:
 
     def _odometry(self, agents: int) -> PlantState:
         assert self.curve is not None
-        nx, ny = self.cell_count()
+        nx, ny = self.cell_count(self.curve.cell_size)
         part: PlantState = {"moves": np.zeros(agents, dtype=np.int64)}
         for window in self.curve.windows:
             part[f"travel.{window}"] = np.zeros((agents, 1))
@@ -284,11 +335,7 @@ class RobotPlant:
         moves = state["moves"] + 1
         rows = np.arange(len(moves))
         distance = np.hypot(poses[:, 0] - state["sim.x"], poses[:, 1] - state["sim.y"])
-        nx, ny = self.cell_count()
-        size = self.curve.cell_size
-        ix = np.clip(((poses[:, 0] - self.world.bounds.x[0]) / size).astype(np.int64), 0, nx - 1)
-        iy = np.clip(((poses[:, 1] - self.world.bounds.y[0]) / size).astype(np.int64), 0, ny - 1)
-        cell = ix * ny + iy
+        cell = self.cells_of(poses, self.curve.cell_size)
         part: PlantState = {"moves": moves}
         for window in self.curve.windows:
             index = (moves - 1) // window

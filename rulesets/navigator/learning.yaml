@@ -64,7 +64,11 @@ learning:
         near_collision: "min(d1, d2, d3, d4, d5) < R * (1 + epsilon)"
     goal_seeking:
       actor: {mapping: centres, zero_weights: offset}   # eq. 26
-      critic: {prediction: bipolar_sigmoid, xi: 1.5}    # eq. 22
+      # Eq. 22 as the paper uses it ("herein"). A known consequence, kept as the paper has it:
+      # eq. 18's rewards are positive and their return reaches 1/(1 - gamma) = 20, beyond G's
+      # range (-1, 1), so in rewarded states the TD error stays near 1 + gamma - 1 = 0.95 and
+      # eq. 24 keeps pushing the most-used rules' centres the way they already point.
+      critic: {prediction: bipolar_sigmoid, xi: 1.5}
       parameters: {alpha: 0.8, beta: 0.8, gamma: 0.95, rho: 0.85, lambda: 0.5}   # Table I
       initial: {critic: {low: -0.01, high: 0.01}}       # IV-C, as avoidance
       td: {failure_prediction: zero, previous_prediction: as_predicted}   # eq. 21, as avoidance
@@ -87,8 +91,8 @@ learning:
           # Eq. 18's r_2 = +1 when psi(t) < pi/8, read on |psi| (decide): the heading error is
           # small.
           reinforcement: "1.0 when abs(psi) < pi / 8 else 0"
-      # No declared failure: the goal-seeking behaviour ignores obstacles (section I); a
-      # collision with the arena's walls (the simulator's) ends a trial as a failure.
+      # No declared failure: the goal-seeking behaviour ignores obstacles (section I); a wall
+      # of the arena only stops the robot (training.behaviours.goal_seeking.protocol).
 
 training:
   description: The training protocols of sections IV-D (avoidance) and IV-E (goal seeking).
@@ -111,12 +115,21 @@ training:
           clearance: 0.3
         trapped:
           # IV-D: "in some cases the mobile robot may be trapped. In such cases, a new start
-          # position and a heading angle must be given". decide: trapped = the last 100 positions
-          # (25 s at 0.25 s per step; 5 m of path at cruise speed), across failure restarts,
-          # all within 0.4 m (2 R) of their mean: the robot circles, dithers or bounces between
-          # failures in one spot. This also keeps a loitering robot from counting as a success.
-          window: 100
-          radius: 0.4
+          # position and a heading angle must be given". decide: two tests over the robot's last
+          # positions (counted across failure restarts), either of which gives a new start:
+          confined:
+            # the last 100 positions (25 s at 0.25 s per step; 5 m of path at cruise speed) all
+            # within 0.4 m (2 R) of their mean: it circles, dithers or bounces between failures;
+            steps: 100
+            radius: 0.4
+          looping:
+            # the declared coverage term (not in the paper), so that lapping a small circuit
+            # does not count as success: the last 1,000 positions (50 m of path at cruise speed)
+            # in fewer than 25 distinct 0.5 m cells. Exploring robots visit 40-70 cells per
+            # 1,000 steps here; a robot lapping a pillar, 15-20.
+            steps: 1000
+            cells: 25
+            cell_size: 0.5
       curve:
         windows: [1000, 5000]   # failures per 1,000 steps (Fig. 9) and per 5,000 (the report)
         cell_size: 0.5          # free-space coverage: 0.5 m cells visited per window
