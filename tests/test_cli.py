@@ -120,3 +120,25 @@ def test_a_broken_ruleset_gives_diagnostics_not_a_traceback(capsys) -> None:
     code, out, err = run(capsys, "infer", BROKEN, "--input", "x=1")
     assert code == 1 and "Traceback" not in err
     assert f"{BROKEN}:" in err and "error[" in err
+
+
+def test_import_then_export_round_trips_through_the_cli(capsys, tmp_path) -> None:
+    imported = tmp_path / "tipper.yaml"
+    assert run(capsys, "import", "tests/fixtures/interop/tipper.fll", "-o", str(imported))[0] == 0
+    assert run(capsys, "validate", str(imported))[0] == 0
+    code, fll, _ = run(capsys, "export", str(imported), "--to", "fll")
+    assert code == 0 and fll.startswith("# Exported by fuzzyengine") and "RuleBlock:" in fll
+    again = tmp_path / "again.fll"
+    again.write_text(fll, encoding="utf-8")
+    reimported = tmp_path / "again.yaml"
+    assert run(capsys, "import", str(again), "-o", str(reimported))[0] == 0
+    from fuzzyengine import load
+
+    assert load(reimported).behaviours == load(imported).behaviours
+
+
+def test_import_reports_syntax_errors_with_their_position(capsys, tmp_path) -> None:
+    bad = tmp_path / "bad.fll"
+    bad.write_text("if x\n", encoding="utf-8")
+    code, _, err = run(capsys, "import", str(bad))
+    assert code == 1 and f"{bad}:1:4: error[E080]: expected ':', found 'x'" in err

@@ -1,0 +1,56 @@
+"""``fuzzyengine import`` and ``fuzzyengine export``: fuzzylite FLL, IEC 61131-7 FCL, MATLAB FIS."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from ._common import ruleset_file
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    """Add the ``import`` and ``export`` sub-commands."""
+    importer = subparsers.add_parser(
+        "import", help="turn an FLL, FCL or FIS engine into a ruleset YAML",
+        description="Import a fuzzylite (.fll), IEC 61131-7 (.fcl) or MATLAB (.fis) engine.")
+    importer.add_argument("file", metavar="FILE", help="FILE.fll, FILE.fcl or FILE.fis")
+    importer.add_argument("-o", "--output", metavar="RULESET.yaml",
+                          help="where to write the ruleset (default: stdout)")
+    importer.add_argument("--threshold", type=float, default=0.0, metavar="T",
+                          help="rules fire only at degrees >= T (1e-6 reproduces fuzzylite C++)")
+    importer.add_argument("--resolution", type=int, default=1000, metavar="N",
+                          help="centroid resolution when the file gives none (FCL, FIS)")
+    importer.set_defaults(handler=run_import)
+    exporter = subparsers.add_parser(
+        "export", help="write a ruleset (learned ones too) as FLL or FCL",
+        description="Export a ruleset; learned per-rule centres become ordinary terms.")
+    exporter.add_argument("ruleset", metavar="RULESET", help="a ruleset YAML file or folder")
+    exporter.add_argument("--to", choices=("fll", "fcl"), required=True, dest="fmt")
+    exporter.add_argument("--behaviour", metavar="NAME", help="export only this behaviour")
+    exporter.add_argument("-o", "--output", metavar="FILE", help="default: stdout")
+    exporter.set_defaults(handler=run_export)
+
+
+def _emit(text: str, output: str | None) -> None:
+    if output:
+        Path(output).write_text(text, encoding="utf-8")
+    else:
+        print(text, end="" if text.endswith("\n") else "\n")
+
+
+def run_import(args: argparse.Namespace) -> int:
+    """Print or write the imported ruleset YAML (ConfigError → located diagnostics, exit 1)."""
+    from ..interop import import_file
+
+    _emit(import_file(args.file, activation_threshold=args.threshold,
+                      resolution=args.resolution), args.output)
+    return 0
+
+
+def run_export(args: argparse.Namespace) -> int:
+    """Print or write the ruleset as FLL or FCL text."""
+    from ..interop import export_ruleset
+    from ..validate import load
+
+    _emit(export_ruleset(load(ruleset_file(args.ruleset)), args.fmt, args.behaviour), args.output)
+    return 0
