@@ -18,7 +18,6 @@ import re
 from bisect import bisect_right
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from functools import cache
 
 from lark import Lark, Token, Transformer, Tree, v_args
 from lark.exceptions import UnexpectedCharacters, UnexpectedToken, VisitError
@@ -27,8 +26,20 @@ from lark.parsers.lalr_interactive_parser import InteractiveParser
 from lark.tree import Meta
 
 from .errors import ConfigError, Diagnostic, Location
-from .model import HEDGES, And, Atom, Consequent, Grid, GridAxis, Not, Or, Premise, Rule, Statement
-from .resources import grammar_path
+from .model import (
+    HEDGES,
+    And,
+    Atom,
+    Consequent,
+    Grid,
+    GridAxis,
+    Not,
+    Or,
+    Premise,
+    Rule,
+    Statement,
+)
+from .resources import lalr_parser
 
 __all__ = ["KEYWORDS", "MAX_NESTING", "MAX_RULES", "format_rule", "format_statement",
            "parse_rules", "tree_depth"]
@@ -56,14 +67,12 @@ _WORDS = {"NUMBER": "a number", "QMARK": "'?'", "IS": "'is'", "COMMA": "','", "A
 _AFTER_CONDITION = {"THEN", "RPAR", "AND", "OR"}
 
 
-@cache
 def _parser() -> Lark:
-    """The rule grammar's LALR parser, built once.
+    """The rule grammar's LALR parser (built once, cached by :func:`lalr_parser`).
 
     Keywords need the basic lexer: the contextual one would lex a misplaced ``is`` as a NAME.
     """
-    return Lark.open(str(grammar_path("rules")), parser="lalr", lexer="basic",
-                     propagate_positions=True)
+    return lalr_parser("rules", lexer="basic")
 
 
 def parse_rules(text: str, locate: Locate | None = None, tag: str = "") -> list[Statement]:

@@ -40,7 +40,6 @@ import difflib
 import math
 from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field
-from functools import lru_cache
 from typing import Any, cast
 
 import numpy as np
@@ -50,10 +49,27 @@ from lark.exceptions import UnexpectedCharacters, UnexpectedInput, UnexpectedTok
 
 from .dsl import MAX_NESTING, tree_depth
 from .errors import ConfigError, Diagnostic, InputError, Location
-from .expressions_eval import (BINARY, BOOLEAN, FUNCTIONS, NUMBER, PREV, REDUCTIONS, UNARY,
-                               Binary, Call, Env, Evaluator, Name, Node, Number, Unary, When,
-                               build_evaluator, children)
-from .resources import grammar_path
+from .expressions_eval import (
+    BINARY,
+    BOOLEAN,
+    FUNCTIONS,
+    NUMBER,
+    PREV,
+    REDUCTIONS,
+    UNARY,
+    Binary,
+    Call,
+    Env,
+    Evaluator,
+    Name,
+    Node,
+    Number,
+    Unary,
+    When,
+    build_evaluator,
+    children,
+)
+from .resources import lalr_parser
 
 __all__ = ["BUILTIN_CONSTANTS", "Expression", "check_names", "parse_expression"]
 
@@ -138,10 +154,9 @@ def _diagnostic(text: str, locate: Locate, pos: tuple[int, int], code: str,
     return Diagnostic(where, code, message, context=context)
 
 
-@lru_cache(maxsize=1)
 def _parser() -> Lark:
-    return Lark.open(str(grammar_path("expressions")), parser="lalr",
-                     propagate_positions=True, maybe_placeholders=True)
+    """The expression grammar's LALR parser (built once, cached by :func:`lalr_parser`)."""
+    return lalr_parser("expressions", maybe_placeholders=True)
 
 
 def parse_expression(text: str, locate: Locate | None = None, *,

@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 import json
-from functools import lru_cache
+from functools import cache
 from importlib import resources
 from pathlib import Path
 from typing import Any
+
+from lark import Lark
 
 _SOURCE_SCHEMAS = Path(__file__).resolve().parent.parent / "schemas"
 
@@ -17,7 +19,7 @@ def schema_dir() -> Path:
     return packaged if packaged.is_dir() else _SOURCE_SCHEMAS
 
 
-@lru_cache(maxsize=None)
+@cache
 def load_schema(kind: str) -> dict[str, Any]:
     """The JSON Schema for documents of ``kind`` (``ruleset``, ``world``...)."""
     path = schema_dir() / f"{kind}.schema.json"
@@ -29,3 +31,10 @@ def load_schema(kind: str) -> dict[str, Any]:
 def grammar_path(name: str) -> Path:
     """Path of the lark grammar ``name`` (``rules``, ``expressions``...)."""
     return Path(str(resources.files("fuzzyengine") / "grammars" / f"{name}.lark"))
+
+
+@cache
+def lalr_parser(name: str, lexer: str = "contextual", **options: bool) -> Lark:
+    """The LALR parser of grammar ``name``, positions kept, built once per option set."""
+    return Lark.open(str(grammar_path(name)), parser="lalr", lexer=lexer,
+                     propagate_positions=True, **options)

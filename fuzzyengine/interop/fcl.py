@@ -10,13 +10,12 @@ cannot record an integral defuzzifier's resolution: the import option gives it.
 from __future__ import annotations
 
 import re
-from functools import cache
 
-from lark import Lark, Token, Tree
+from lark import Token, Tree
 from lark.exceptions import UnexpectedInput
 
 from ..errors import Location
-from ..resources import grammar_path
+from ..resources import lalr_parser
 from .records import (
     INVALID,
     REFERENCE,
@@ -56,13 +55,6 @@ _COMMENT = re.compile(r"\(\*.*?\*\)|//[^\n]*|#[^\n]*", re.DOTALL)
 _KEYWORDS = re.compile(r"\b(IF|THEN|IS|AND|OR|NOT|WITH|VERY|SOMEWHAT|EXTREMELY)\b")
 
 
-@cache
-def _parser() -> Lark:
-    """The one-line FCL grammar's LALR parser, built once."""
-    return Lark.open(str(grammar_path("fcl")), parser="lalr", lexer="contextual",
-                     propagate_positions=True)
-
-
 def read_fcl(text: str, file: str) -> EngineDef:
     """The engine described by the FCL ``text`` (problems are in ``engine.diagnostics``)."""
     lines = [line.rstrip("\r") for line in text.split("\n")]
@@ -74,7 +66,7 @@ def read_fcl(text: str, file: str) -> EngineDef:
             reader.pending.extend(notes)
             continue
         try:
-            tree = _parser().parse(line)
+            tree = lalr_parser("fcl").parse(line)
         except UnexpectedInput as err:
             engine.report(Location(file, number, err.column), SYNTAX,
                           syntax_message(err, line, _WORDS))

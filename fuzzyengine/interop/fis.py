@@ -16,13 +16,12 @@ from __future__ import annotations
 
 import math
 import re
-from functools import cache
 
-from lark import Lark, Token, Tree
+from lark import Token, Tree
 from lark.exceptions import UnexpectedInput
 
 from ..errors import Location
-from ..resources import grammar_path
+from ..resources import lalr_parser
 from .records import (
     INVALID,
     REFERENCE,
@@ -69,13 +68,6 @@ _SYSTEM_KEYS = ("Name", "Type", "Version", "NumInputs", "NumOutputs", "NumRules"
                 "OrMethod", "ImpMethod", "AggMethod", "DefuzzMethod")
 
 
-@cache
-def _parser() -> Lark:
-    """The one-line FIS grammar's LALR parser, built once."""
-    return Lark.open(str(grammar_path("fis")), parser="lalr", lexer="contextual",
-                     propagate_positions=True)
-
-
 def read_fis(text: str, file: str) -> EngineDef:
     """The engine described by the FIS ``text`` (problems are in ``engine.diagnostics``)."""
     lines = [line.rstrip("\r") for line in text.split("\n")]
@@ -89,7 +81,7 @@ def read_fis(text: str, file: str) -> EngineDef:
             reader.pending += [comment] if comment else []
             continue
         try:
-            tree = _parser().parse(code)
+            tree = lalr_parser("fis").parse(code)
         except UnexpectedInput as err:
             engine.report(Location(file, number, err.column), SYNTAX,
                           syntax_message(err, code, _WORDS))

@@ -10,13 +10,11 @@ key by key; what they mean (and whether we support it) is decided by
 
 from __future__ import annotations
 
-from functools import cache
-
-from lark import Lark, Token, Tree
+from lark import Token, Tree
 from lark.exceptions import UnexpectedInput
 
 from ..errors import Location
-from ..resources import grammar_path
+from ..resources import lalr_parser
 from .records import (
     INVALID,
     SYNTAX,
@@ -47,13 +45,6 @@ _FLAGS = {"enabled": "enabled", "lock-range": "lock_range", "lock-previous": "lo
 Section = EngineDef | VariableDef | BlockDef
 
 
-@cache
-def _parser() -> Lark:
-    """The one-line FLL grammar's LALR parser, built once."""
-    return Lark.open(str(grammar_path("fll")), parser="lalr", lexer="contextual",
-                     propagate_positions=True)
-
-
 def read_fll(text: str, file: str) -> EngineDef:
     """The engine described by the FLL ``text`` (problems are in ``engine.diagnostics``)."""
     engine = EngineDef("", file, "fll", lines=[line.rstrip("\r") for line in text.split("\n")])
@@ -66,7 +57,7 @@ def read_fll(text: str, file: str) -> EngineDef:
             continue
         reader.number = number
         try:
-            tree = _parser().parse(code)
+            tree = lalr_parser("fll").parse(code)
         except UnexpectedInput as err:
             engine.report(Location(file, number, err.column), SYNTAX,
                           syntax_message(err, code, _WORDS))
