@@ -46,3 +46,14 @@ def test_shipped_worlds_render(tmp_path, name):
                        trajectories=[Trajectory([(start.x, start.y), (start.x + math.cos(
                            start.heading), start.y + math.sin(start.heading))])])
     assert out.read_bytes().startswith(PNG_MAGIC)
+
+
+def test_behaviour_colours_are_stable_and_apart_from_start_goal_and_collision():
+    from fuzzyengine.world.render import behaviour_colours
+
+    colours = behaviour_colours(["avoid", "seek", "avoid", "force"])
+    assert list(colours) == ["avoid", "seek", "force"]
+    assert len(set(colours.values())) == 3
+    assert not set(colours.values()) & {"tab:blue", "tab:green", "red", "tab:red"}
+    assert behaviour_colours(["seek", "avoid"])["seek"] == colours["avoid"], \
+        "colours follow first appearance"

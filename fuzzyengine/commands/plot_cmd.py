@@ -1,6 +1,10 @@
-"""``fuzzyengine plot terms|surface``: membership functions and control surfaces as PNG/SVG/PDF.
+"""``fuzzyengine plot terms|surface|run|learning``: figures as PNG/SVG/PDF (and GIF).
 
-matplotlib is optional: without it the command says how to install it and exits 2.
+``terms`` and ``surface`` draw a ruleset's membership functions and control surfaces; ``run``
+a trajectory file of ``fuzzyengine run --trajectory`` in its world (``--gif``: animated);
+``learning`` the learning curves or steps per trial of ``fuzzyengine train`` folders, with the
+spread over them.  matplotlib is optional: without it the command says how to install it and
+exits 2.
 """
 
 from __future__ import annotations
@@ -8,9 +12,11 @@ from __future__ import annotations
 import argparse
 import sys
 from collections.abc import Callable
+from functools import partial
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from ..errors import InputError
 from ..plots import FORMATS, STYLES, PlottingUnavailable
 from ._common import parse_assignments, ruleset_file
 
@@ -19,14 +25,16 @@ if TYPE_CHECKING:
 
     from ..model import Behaviour
     from ..tables import BehaviourTables
+    from ..world import World
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
-    """Add the ``plot`` sub-command with its ``terms`` and ``surface`` figures."""
+    """Add the ``plot`` sub-command with its ``terms``, ``surface``, ``run`` and ``learning``
+    figures."""
     plot = subparsers.add_parser(
-        "plot", help="draw a ruleset's membership functions or control surfaces",
-        description="Draw a figure of a ruleset (needs matplotlib: pip install "
-                    "'fuzzyengine[plot]').")
+        "plot", help="draw membership functions, control surfaces, runs or learning curves",
+        description="Draw a figure of a ruleset, a run or a training (needs matplotlib: pip "
+                    "install 'fuzzyengine[plot]').")
     figures = plot.add_subparsers(dest="figure", metavar="FIGURE", required=True)
     terms = figures.add_parser(
         "terms", help="every term of each variable, over its universe",
@@ -54,6 +62,44 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
     surface.add_argument("--style", choices=STYLES, default="3d",
                          help="3d surface (default) or heatmap with contours")
     surface.set_defaults(handler=run_surface)
+    _register_run(figures)
+    _register_learning(figures)
+
+
+def _register_run(figures: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    run = figures.add_parser(
+        "run", help="a trajectory file of 'fuzzyengine run --trajectory' in its world",
+        description="The episodes of a trajectory file over their world: obstacles, bounds, "
+                    "starts, the goal and its tolerance, each path coloured by the active "
+                    "behaviour, collisions marked; --gif animates it.")
+    run.add_argument("trajectory", metavar="RUN_JSON",
+                     help="a file written by fuzzyengine run --trajectory")
+    run.add_argument("--world", metavar="WORLD",
+                     help="the world file (default: the one the trajectory names)")
+    run.add_argument("-o", "--output", type=_figure_path, metavar="OUT" + "|".join(FORMATS),
+                     help="the figure to write")
+    run.add_argument("--gif", type=_gif_path, metavar="OUT.gif", help="an animation to write")
+    run.add_argument("--frames", type=_whole_at_least(2), default=120, metavar="N",
+                     help="at most N frames in the GIF (default 120)")
+    run.add_argument("--title", help="the panel's title (default: the world's name)")
+    run.set_defaults(handler=run_run)
+
+
+def _register_learning(figures: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    learning = figures.add_parser(
+        "learning", help="learning curves or steps per trial of training folders",
+        description="Failures per 1,000 steps against learning steps (a behaviour with curve "
+                    "files), or steps to the goal per trial for each start (an episodic "
+                    "protocol): the mean over the folders (seeds) and their min-max spread.")
+    learning.add_argument("run_dirs", nargs="+", metavar="RUN_DIR",
+                          help="folders written by fuzzyengine train (one per seed)")
+    learning.add_argument("-o", "--output", required=True, type=_figure_path,
+                          metavar="OUT" + "|".join(FORMATS), help="the file to write")
+    learning.add_argument("--behaviour", metavar="NAME",
+                          help="which trained behaviour (needed when the runs trained several)")
+    learning.add_argument("--window", type=_whole_at_least(1), metavar="N",
+                          help="the curve window in steps (default: the smallest written)")
+    learning.set_defaults(handler=run_learning)
 
 
 def _common_arguments(parser: argparse.ArgumentParser) -> None:
@@ -77,14 +123,28 @@ def _assignment(text: str) -> tuple[str, float]:
     return name, value
 
 
-def _points(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        value = 0
-    if value < 2:
-        raise argparse.ArgumentTypeError(f"must be a whole number >= 2; found '{text}'")
-    return value
+def _gif_path(text: str) -> Path:
+    path = Path(text)
+    if path.suffix.lower() != ".gif":
+        raise argparse.ArgumentTypeError(f"the animation file must end in .gif; found '{text}'")
+    return path
+
+
+def _whole_at_least(low: int) -> Callable[[str], int]:
+    """An argparse type: a whole number >= ``low``."""
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            value = low - 1
+        if value < low:
+            raise argparse.ArgumentTypeError(f"must be a whole number >= {low}; found '{text}'")
+        return value
+
+    return parse
+
+
+_points = _whole_at_least(2)
 
 
 def _behaviour(args: argparse.Namespace) -> tuple[Behaviour, BehaviourTables]:
@@ -103,12 +163,18 @@ def _write(args: argparse.Namespace, draw: Callable[[], Figure]) -> int:
     """Draw and save the figure; exit 2 with the install hint when matplotlib is missing."""
     from ..plots import save_figure
 
+    return _drawn(lambda: save_figure(draw(), args.output))
+
+
+def _drawn(write: Callable[[], Path]) -> int:
+    """Run ``write`` and say what it wrote; exit 2 with the install hint when matplotlib is
+    missing."""
     try:
-        figure = draw()
+        written = write()
     except PlottingUnavailable as exc:
         print(f"fuzzyengine plot: error: {exc}", file=sys.stderr)
         return 2
-    print(f"wrote {save_figure(figure, args.output)}")
+    print(f"wrote {written}")
     return 0
 
 
@@ -135,3 +201,100 @@ def run_surface(args: argparse.Namespace) -> int:
     return _write(args, lambda: plot_surface(
         behaviour, args.x, args.y, fixed, outputs=args.output_vars, points=args.points,
         style=args.style, rest_at_middle=args.rest_at_middle, tables=tables))
+
+
+def _run_world(given: str | None, document: dict[str, object], trajectory: Path) -> World:
+    """The world of ``--world``, else the one the trajectory names (as given, or beside the
+    trajectory file); FileNotFoundError saying to give --world when neither is a file."""
+    from ..world import load_world
+
+    if given is not None:
+        return load_world(given)
+    named = document.get("world")
+    if not isinstance(named, str) or not named:
+        raise FileNotFoundError(f"'{trajectory}' names no world file; give it with --world")
+    for candidate in (Path(named), trajectory.parent / named):
+        if candidate.is_file():
+            return load_world(candidate)
+    raise FileNotFoundError(f"'{trajectory}' names world '{named}', which is no file here nor "
+                            f"beside the trajectory; give the world file with --world")
+
+
+def run_run(args: argparse.Namespace) -> int:
+    """Write the run's figure (--output) and animation (--gif)."""
+    from ..plots import (
+        RunPanel,
+        figure_runs,
+        read_trajectory,
+        save_figure,
+        save_run_gif,
+    )
+    from ..plots.runs import run_title
+
+    if args.output is None and args.gif is None:
+        print("fuzzyengine plot run: error: give --output FIGURE, --gif ANIMATION or both",
+              file=sys.stderr)
+        return 2
+    trajectory = Path(args.trajectory)
+    if trajectory.is_dir():
+        raise IsADirectoryError(f"'{trajectory}' is a folder; expected a trajectory file "
+                                "written by fuzzyengine run --trajectory")
+    document = read_trajectory(trajectory)
+    world = _run_world(args.world, document, trajectory)
+    panel = RunPanel(world, document, args.title or world.name)
+    if args.output is not None:
+        code = _drawn(lambda: save_figure(
+            figure_runs([panel], title=run_title(document), columns=1), args.output))
+        if code:
+            return code
+    if args.gif is not None:
+        return _drawn(lambda: save_run_gif(panel, args.gif, max_frames=args.frames))
+    return 0
+
+
+def _chosen_behaviour(kinds: dict[str, str], given: str | None) -> str:
+    names = ", ".join(kinds) or "none"
+    if given is None:
+        if len(kinds) != 1:
+            raise InputError(f"the runs trained {len(kinds)} behaviours ({names}); choose one "
+                             "with --behaviour")
+        return next(iter(kinds))
+    if given not in kinds:
+        raise InputError(f"the runs trained no behaviour '{given}'; they trained: {names}")
+    return given
+
+
+def run_learning(args: argparse.Namespace) -> int:
+    """Write the learning curve (a behaviour with curve files) or the steps per trial (an
+    episodic behaviour) over the run folders."""
+    from ..plots import (
+        curve_counts,
+        figure_curves,
+        figure_trials,
+        trained_behaviours,
+        trial_steps,
+    )
+
+    kinds = trained_behaviours(args.run_dirs)
+    behaviour = _chosen_behaviour(kinds, args.behaviour)
+    if kinds[behaviour] == "curve":
+        window, counts, notes = curve_counts(args.run_dirs, behaviour, args.window)
+        runs = len(counts)
+        draw = partial(figure_curves, {behaviour: counts}, window=window,
+                       title=f"Learning curve of '{behaviour}' over {runs} "
+                             f"run{'s' * (runs > 1)}")
+    elif kinds[behaviour] == "trials":
+        if args.window is not None:
+            raise InputError(f"'{behaviour}' was trained in episodes (steps per trial); "
+                             "--window applies to learning curves")
+        steps, notes = trial_steps(args.run_dirs, behaviour)
+        runs = max(len(s) for s in steps.values())
+        draw = partial(figure_trials, steps,
+                       title=f"'{behaviour}': steps to the goal per trial over {runs} "
+                             f"run{'s' * (runs > 1)}")
+    else:
+        raise InputError(f"'{behaviour}' has no learning curve (declare training.behaviours."
+                         f"{behaviour}.curve.windows) and no episodic trials to plot")
+    for note in notes:
+        print(f"note: {note}", file=sys.stderr)
+    return _write(args, draw)

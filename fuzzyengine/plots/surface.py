@@ -26,7 +26,8 @@ if TYPE_CHECKING:
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
-__all__ = ["STYLES", "plot_surface", "surface_inputs", "surface_values"]
+__all__ = ["STYLES", "draw_surface_panel", "output_variables", "plot_surface", "surface_inputs",
+           "surface_values"]
 
 Array = npt.NDArray[Any]
 STYLES = ("3d", "heatmap")
@@ -121,10 +122,12 @@ def _contours(ax: Axes, grid: tuple[Array, Array, Array], universe: tuple[float,
     ax.clabel(lines, fontsize=7, fmt="%.3g")
 
 
-def _draw(figure: Figure, slot: tuple[int, int, int], style: str, grid: tuple[Array, Array, Array],
-          variables: tuple[Variable, Variable, Variable]) -> None:
-    """One output's panel: a shaded 3-D surface or a heatmap with contours, and a colour bar,
-    coloured over the output's whole universe so that panels compare."""
+def draw_surface_panel(figure: Figure, slot: tuple[int, int, int], style: str,
+                       grid: tuple[Array, Array, Array],
+                       variables: tuple[Variable, Variable, Variable]) -> Axes:
+    """One output's panel (its Axes, returned): a shaded 3-D surface or a heatmap with
+    contours, and a colour bar, coloured over the output's whole universe so that panels
+    compare."""
     from matplotlib.ticker import MaxNLocator
 
     grid_x, grid_y, z = grid
@@ -152,9 +155,12 @@ def _draw(figure: Figure, slot: tuple[int, int, int], style: str, grid: tuple[Ar
     ax.set_title(f"output {vz.name}", fontsize=11)
     figure.colorbar(shown, ax=ax, shrink=0.6 if style == "3d" else 0.9, pad=0.02,
                     label=axis_label(vz))
+    return ax
 
 
-def _outputs(behaviour: Behaviour, names: Sequence[str] | None) -> list[Variable]:
+def output_variables(behaviour: Behaviour, names: Sequence[str] | None) -> list[Variable]:
+    """The outputs called ``names`` (default: all) of ``behaviour``; InputError names unknown
+    ones."""
     if not names:
         return list(behaviour.outputs)
     known = {v.name: v for v in behaviour.outputs}
@@ -183,7 +189,7 @@ def plot_surface(behaviour: Behaviour, x: str, y: str, fixed: Mapping[str, float
         raise InputError(f"style must be one of {', '.join(STYLES)}; found '{style}'")
     used = compile_behaviour(behaviour) if tables is None else tables
     given = dict(fixed or {})
-    chosen = _outputs(behaviour, outputs)
+    chosen = output_variables(behaviour, outputs)
     others = surface_inputs(used, x, y, given, rest_at_middle=rest_at_middle)
     grid_x, grid_y, z = surface_values(used, x, y, given, points, rest_at_middle=rest_at_middle,
                                        centres=centres)
@@ -191,8 +197,8 @@ def plot_surface(behaviour: Behaviour, x: str, y: str, fixed: Mapping[str, float
     assert axes[0] is not None and axes[1] is not None
     figure = new_figure(5.6 * len(chosen), 4.8 if style == "3d" else 4.4)
     for k, variable in enumerate(chosen):
-        _draw(figure, (1, len(chosen), k + 1), style, (grid_x, grid_y, z[variable.name]),
-              (axes[0], axes[1], variable))
+        draw_surface_panel(figure, (1, len(chosen), k + 1), style,
+                           (grid_x, grid_y, z[variable.name]), (axes[0], axes[1], variable))
     held = f"\nother inputs held at {_describe_fixed(others, given)}" if others else ""
     figure.suptitle(f"Behaviour '{behaviour.name}': control surface over ({x}, {y}){held}")
     return figure
