@@ -13,7 +13,11 @@ import pytest
 
 import fuzzyengine.cartpole  # noqa: F401  (registers kind: cartpole)
 from fuzzyengine.errors import CheckpointError
-from fuzzyengine.learning.checkpoint import fingerprint, load_checkpoint, save_checkpoint
+from fuzzyengine.learning.checkpoint import (
+    fingerprint,
+    load_checkpoint,
+    save_checkpoint,
+)
 from fuzzyengine.learning.loop import prepare, run
 from fuzzyengine.learning.plant import World, load_world
 from fuzzyengine.learning.session import Session

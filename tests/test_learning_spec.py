@@ -113,26 +113,26 @@ def test_a_clean_section_has_no_diagnostics(tmp_path: Path) -> None:
     (("        v:\n          F", "        speed:\n          F"),
      "36:9: error[E502]: no output 'speed' in behaviour 'steer'; its outputs are v, w"),
     (("        v:\n          F", "        w:\n          F"),
-     "36:9: error[E503]: output 'w' of behaviour 'steer' is learned, so it needs 'rule_sets' "
-     "(per-rule output sets whose centres learning moves)"),
+     ("36:9: error[E503]: output 'w' of behaviour 'steer' is learned, so it needs 'rule_sets' "
+     "(per-rule output sets whose centres learning moves)")),
     (("          K: 0.1\n", ""),
      "36:9: error[E504]: 'v' needs 'K' (eq. 26's K_m) for the 'centres' mapping"),
     (("x_max else 0", "x_mx else 0"),
      "41:44: error[E485]: unknown name 'x_mx'; did you mean 'x_max'?"),
     (('"-1 when abs(x) > x_max else 0"', '"abs(x) > x_max"'),
-     "41:26: error[E507]: 'abs(x) > x_max' must be a number (a reinforcement signal); it is a "
-     "condition"),
+     ("41:26: error[E507]: 'abs(x) > x_max' must be a number (a reinforcement signal); it is a "
+     "condition")),
     (('fell: "abs(x) > x_max"', 'fell: "abs(x) - x_max"'),
      "43:15: error[E507]: 'abs(x) - x_max' must be a condition (a failure); it is a number"),
     (("seeds: {seed: frozen}", "seeds: {expert: frozen}"),
-     "24:17: error[E506]: this rule fixes the learned output 'v' at 0.0 but its tag 'seed' is "
+     ("24:17: error[E506]: this rule fixes the learned output 'v' at 0.0 but its tag 'seed' is "
      "not one of learning.behaviours.steer.seeds; write 'v is ?' or declare the tag frozen or "
-     "initial"),
+     "initial")),
     (("initial: {critic: {low: -0.01, high: 0.01}}", "initial: {critic: {low: 0.1, high: 0.0}}"),
      "31:25: error[E508]: the critic's initial range must have low <= high; found [0.1, 0.0]"),
     (("F: 0.9", "F: 1.5"),
-     "36:9: warning[W501]: the 'centres' mapping reaches [-1.36364, 1.36364], outside the "
-     "universe [-1, 1] of 'v'"),
+     ("36:9: warning[W501]: the 'centres' mapping reaches [-1.36364, 1.36364], outside the "
+     "universe [-1, 1] of 'v'")),
 ])
 def test_diagnostics(tmp_path: Path, change: tuple[str, str], expected: str) -> None:
     assert change[0] in POINT
@@ -157,12 +157,12 @@ def test_threshold_mapping_takes_no_K_and_no_seeds(tmp_path: Path) -> None:
     text = POINT.replace("actor: {mapping: centres, zero_weights: offset}",
                          "actor: {mapping: threshold}")
     assert diagnostics(tmp_path, text) == [
-        "34:7: error[E509]: expert seeds give rules centres, which only the 'centres' mapping "
-        "uses; the 'threshold' mapping has none",
-        "38:11: error[E504]: 'K' is eq. 26's constant, which the 'threshold' mapping does not "
-        "use; remove it",
-        "36:9: warning[W501]: the 'threshold' mapping reaches [-0.9, 0.9], outside the universe "
-        "[-1, 1] of 'v'"][:2]
+        ("34:7: error[E509]: expert seeds give rules centres, which only the 'centres' mapping "
+        "uses; the 'threshold' mapping has none"),
+        ("38:11: error[E504]: 'K' is eq. 26's constant, which the 'threshold' mapping does not "
+        "use; remove it"),
+        ("36:9: warning[W501]: the 'threshold' mapping reaches [-0.9, 0.9], outside the universe "
+        "[-1, 1] of 'v'")][:2]
 
 
 def test_build_learning_raises_with_every_error(tmp_path: Path) -> None:

@@ -172,11 +172,11 @@ def test_a_batch_reproduces_single_runs(tmp_path: Path) -> None:
 
 
 def test_seed_rules_frozen_or_initial(tmp_path: Path) -> None:
-    seeded = ('- "grid x then v is ?"', '- "grid x then v is ?"\n'
-              '      - {text: "if x is zero then v is 0.25", tag: expert}')
+    seeded = ('- "grid x then v is ?"', ('- "grid x then v is ?"\n'
+              '      - {text: "if x is zero then v is 0.25", tag: expert}'))
     for policy, moves in (("frozen", False), ("initial", True)):
-        path = ruleset(tmp_path, seeded, ("zero_tolerance:", f"seeds: {{expert: {policy}}}\n"
-                                                             "      zero_tolerance:"))
+        path = ruleset(tmp_path, seeded, ("zero_tolerance:", (f"seeds: {{expert: {policy}}}\n"
+                                                             "      zero_tolerance:")))
         context = prepare(path, WORLD, 1)
         session = Session.start(context, range(2))
         before = learned_centres(context.learning, session.learner.actor)[:, 1, 0]
@@ -195,7 +195,7 @@ def test_training_writes_its_files(tmp_path: Path) -> None:
     assert [line.split(",")[:2] for line in lines[1:]] == [["0", "1"], ["0", "2"], ["0", "3"]]
     assert lines[1].split(",")[4] in ("fell", "")
     assert sorted(p.name for p in (tmp_path / "out").iterdir()) == [
-        "checkpoint.npz", "learned.yaml", "metrics.csv"]
+        "checkpoint.npz", "learned.yaml", "metrics.csv", "metrics.jsonl"]
     assert result.files[-1] == tmp_path / "out" / "learned.yaml"
 
 
@@ -223,8 +223,8 @@ def test_mismatched_ruleset_and_world(tmp_path: Path) -> None:
     with pytest.raises(ConfigError) as caught:
         prepare(ruleset(tmp_path), cartpole_world, 0)
     assert [d.message for d in caught.value.errors] == [
-        "world 'barto1983' takes action 'force', which behaviour 'steer' does not output (its "
-        "outputs are v)"]
+        ("world 'barto1983' takes action 'force', which behaviour 'steer' does not output (its "
+        "outputs are v)")]
     with pytest.raises(ConfigError) as caught:
         prepare(root / "rulesets" / "cartpole" / "cartpole.yaml", WORLD, 0)
     assert [d.code for d in caught.value.errors] == ["E601", "E601", "E601", "E602"]

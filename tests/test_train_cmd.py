@@ -36,9 +36,11 @@ def test_train_writes_the_learned_ruleset_metrics_curves_and_checkpoints(
     code, out, err = train(capsys, str(NAVIGATOR), "--out", str(tmp_path), *SHORT)
     assert code == 0, err
     names = ["checkpoint-avoidance.npz", "checkpoint-goal_seeking.npz", "learned.yaml",
-             "metrics.csv", "curve-avoidance-1000.csv", "curve-avoidance-5000.csv"]
+             "metrics.csv", "metrics.jsonl", "curve-avoidance-1000.csv",
+             "curve-avoidance-5000.csv"]
     assert out.splitlines() == [str(tmp_path / name) for name in names]
-    assert "train avoidance: 300/300 steps" in err and "train goal_seeking: trial 8/8" in err
+    assert "train avoidance: 300/300 steps (100%)" in err
+    assert "train goal_seeking: 8/8 trials (100%)" in err and "goal=" in err
     goal = [r for r in rows(tmp_path / "metrics.csv") if r["behaviour"] == "goal_seeking"]
     assert [r["start"] for r in goal] == [f"s{k}" for k in range(1, 9)]
     assert [r["trial"] for r in goal] == [str(k) for k in range(1, 9)]
@@ -48,6 +50,22 @@ def test_train_writes_the_learned_ruleset_metrics_curves_and_checkpoints(
                    if r["behaviour"] == "avoidance")
     assert int(curve["failures"]) == failures
     assert not [d for d in validate(tmp_path / "learned.yaml") if d.severity == "error"]
+    assert_jsonl_holds_the_trials_of_the_csv(tmp_path)
+
+
+def assert_jsonl_holds_the_trials_of_the_csv(tmp_path: Path) -> None:
+    """metrics.jsonl loads with a 3-line loop and holds metrics.csv's rows, typed."""
+    with (tmp_path / "metrics.jsonl").open(encoding="utf-8") as handle:
+        trials = [json.loads(line) for line in handle]
+    assert list(trials[0]) == ["behaviour", "agent", "trial", "start", "steps", "failed",
+                               "cause", "total_steps"]
+    as_csv = [{**row, "start": row["start"] or None, "failed": row["failed"] == "1",
+               **{k: int(row[k]) for k in ("agent", "trial", "steps", "total_steps")}}
+              for row in rows(tmp_path / "metrics.csv")]
+    assert trials == as_csv
+    assert {t["behaviour"] for t in trials} == {"avoidance", "goal_seeking"}
+    assert [t["start"] for t in trials if t["behaviour"] == "goal_seeking"] == [
+        f"s{k}" for k in range(1, 9)]
 
 
 def test_the_learned_ruleset_gives_the_learners_noise_free_actions(
@@ -85,7 +103,7 @@ def test_running_again_resumes_and_equals_an_uninterrupted_run(
     assert train(capsys, *common, "--out", str(paused), "--steps", "500")[0] == 0
     assert train(capsys, *common, "--out", str(whole), "--steps", "500")[0] == 0
     assert first[0]["last_step"] == "250"
-    for name in ("metrics.csv", "curve-avoidance-1000.csv", "learned.yaml"):
+    for name in ("metrics.csv", "metrics.jsonl", "curve-avoidance-1000.csv", "learned.yaml"):
         assert (paused / name).read_text() == (whole / name).read_text(), name
 
 
@@ -105,7 +123,7 @@ def test_a_world_with_its_own_protocol_trains_for_trials(
                            "--out", str(tmp_path), "--quiet")
     assert code == 0, err
     assert out.splitlines() == [str(tmp_path / n) for n in ("checkpoint.npz", "metrics.csv",
-                                                             "learned.yaml")]
+                                                             "metrics.jsonl", "learned.yaml")]
     assert len(rows(tmp_path / "metrics.csv")) == 3
 
 

@@ -7,27 +7,28 @@ budget of continuing protocols, ``--trials`` the trials per start of episodic on
 without one (or a ``--behaviour`` it does not declare) trains in ``--world``, a world that
 declares its own trial protocol, e.g. the cart-pole, for ``--trials`` trials
 (:func:`fuzzyengine.learning.train.train`).  Running the same command again resumes from the
-checkpoints in DIR.  Progress goes to stderr every few seconds (``--quiet``: none); the files
-written are listed on stdout.
+checkpoints in DIR.  Progress goes to stderr (``--quiet``: none), one bar per behaviour on a
+terminal, a line every few seconds elsewhere (:mod:`fuzzyengine.progress`); the files written
+are listed on stdout.  Ctrl-C (SIGINT) or SIGTERM saves a checkpoint at the current step, says
+where, and exits with 128 + the signal's number (130 for Ctrl-C, 143 for SIGTERM).
 """
 
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
 import time
 from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from ..progress import Progress
 from ._common import ruleset_file
 
 if TYPE_CHECKING:
     from ..learning.session import Context, Session, TrialRecord
     from ..learning.train import Limits
-
-PROGRESS_SECONDS = 3.0
-"""Seconds between progress lines."""
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
@@ -67,28 +68,20 @@ def _positive(text: str) -> int:
 
 def run(args: argparse.Namespace) -> int:
     """Train as declared (or in ``--world``), then list the files written."""
-    from ..learning.declared import declared_trainings, train_declared
-    from ..learning.train import train
+    from ..learning.train import TrainingInterrupted
 
-    path = ruleset_file(args.ruleset)
-    declared = [t.behaviour for t in declared_trainings(path)]
-    monitor = None if args.quiet else Progress()
-    if declared and (args.behaviour is None or args.behaviour in declared):
-        files: Sequence[Path] = train_declared(
-            path, args.out, args.seed, behaviour=args.behaviour, world=args.world,
-            steps=args.steps, trials=args.trials, monitor=monitor,
-            checkpoint_every=args.checkpoint_every).files
-    elif args.world is None or args.trials is None and args.steps is None:
-        what = (f"behaviour '{args.behaviour}' has no declared training (the ruleset "
-                f"trains {', '.join(declared)})" if declared
-                else "the ruleset declares no training")
-        print(f"fuzzyengine train: error: {what}: give --world and --trials (or --steps)",
-              file=sys.stderr)
+    monitor = None if args.quiet else TrainingProgress()
+    try:
+        files = _train(args, monitor)
+    except TrainingInterrupted as stop:
+        if monitor is not None:
+            monitor.close()
+        print(f"fuzzyengine train: stopped by {signal.Signals(stop.signal_number).name} after "
+              f"{stop.steps:,} steps; checkpoint saved to {stop.checkpoint}; run the same "
+              "command again to resume", file=sys.stderr)
+        return 128 + stop.signal_number
+    if files is None:
         return 2
-    else:
-        files = train(path, args.world, args.trials or 2**62, args.seed, args.out,
-                      behaviour=args.behaviour, checkpoint_every=args.checkpoint_every,
-                      steps=args.steps, monitor=monitor).files
     if monitor is not None:
         monitor.finish()
     for file in files:
@@ -96,43 +89,69 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-class Progress:
-    """Prints a line to stderr every :data:`PROGRESS_SECONDS` and when a behaviour is done:
-    the behaviour, steps done (and the budget), the rate, failures and other trial ends so
-    far, and the time left."""
+def _train(args: argparse.Namespace, monitor: TrainingProgress | None
+           ) -> Sequence[Path] | None:
+    """Train; the files written, or None (after saying why) if the arguments do not say how."""
+    from ..learning.declared import declared_trainings, train_declared
+    from ..learning.train import train
+
+    path = ruleset_file(args.ruleset)
+    declared = [t.behaviour for t in declared_trainings(path)]
+    if declared and (args.behaviour is None or args.behaviour in declared):
+        return train_declared(
+            path, args.out, args.seed, behaviour=args.behaviour, world=args.world,
+            steps=args.steps, trials=args.trials, monitor=monitor,
+            checkpoint_every=args.checkpoint_every).files
+    if args.world is None or args.trials is None and args.steps is None:
+        what = (f"behaviour '{args.behaviour}' has no declared training (the ruleset "
+                f"trains {', '.join(declared)})" if declared
+                else "the ruleset declares no training")
+        print(f"fuzzyengine train: error: {what}: give --world and --trials (or --steps)",
+              file=sys.stderr)
+        return None
+    return train(path, args.world, args.trials or 2**62, args.seed, args.out,
+                 behaviour=args.behaviour, checkpoint_every=args.checkpoint_every,
+                 steps=args.steps, monitor=monitor).files
+
+
+class TrainingProgress:
+    """A training monitor showing one :class:`~fuzzyengine.progress.Progress` per behaviour:
+    steps of the budget (or trials of the total, without one), with the failures and other
+    trial ends so far, on stderr; and the total time at the end."""
 
     def __init__(self) -> None:
-        self.started = self.printed = time.monotonic()
-        self.first: dict[str, tuple[float, int, int]] = {}
+        self.started = time.monotonic()
+        self.behaviour: str | None = None
+        self.progress: Progress | None = None
 
     def __call__(self, context: Context, session: Session, records: Sequence[TrialRecord],
                  limits: Limits) -> None:
-        now = time.monotonic()
+        agents = len(session.agents)
+        by_steps = limits.steps is not None
+        if context.behaviour.name != self.behaviour or self.progress is None:
+            self.close()
+            self.behaviour = context.behaviour.name
+            total = (limits.steps if limits.steps is not None else limits.trials) * agents
+            self.progress = Progress(f"train {self.behaviour}", total,
+                                     "steps" if by_steps else "trials")
         steps = int(session.counters["total_steps"].sum())
-        trials = int(session.counters["trials"].sum())
-        name = context.behaviour.name
-        since, steps0, trials0 = self.first.setdefault(name, (now, steps, trials))
-        counters = session.counters
-        complete = bool((counters["trials"] >= limits.trials).all() or (
-            limits.steps is not None and (counters["total_steps"] >= limits.steps).all()))
-        if now - self.printed < PROGRESS_SECONDS and not complete:
-            return
-        self.printed = now
-        rate = (steps - steps0) / max(now - since, 1e-9)
-        failures = sum(r.failed for r in records)
-        causes = sorted({r.cause for r in records if not r.failed and r.cause})
-        others = "".join(f", {sum(r.cause == c for r in records)} {c}" for c in causes)
-        if limits.steps is not None:
-            budget = f"{steps:,}/{limits.steps:,} steps"
-            left = (limits.steps - steps) / rate if rate > 0 else None
+        ends: dict[str, int] = {"failures": 0}
+        for record in records:
+            cause = "failures" if record.failed else record.cause
+            if cause:
+                ends[cause] = ends.get(cause, 0) + 1
+        if by_steps:
+            self.progress.update(steps, **ends)
         else:
-            budget = f"trial {trials}/{limits.trials}, {steps:,} steps"
-            done = trials - trials0
-            left = (limits.trials - trials) * (now - since) / done if done else None
-        eta = f"{left:.0f} s" if left is not None else "?"
-        print(f"train {name}: {budget}, {rate:,.0f} steps/s, {failures} failures{others}, "
-              f"ETA {eta}", file=sys.stderr, flush=True)
+            self.progress.update(int(session.counters["trials"].sum()), steps=steps, **ends)
+
+    def close(self) -> None:
+        """End the current behaviour's progress."""
+        if self.progress is not None:
+            self.progress.close()
+            self.progress = None
 
     def finish(self) -> None:
-        """Print the total time."""
+        """End the last behaviour's progress and print the total time."""
+        self.close()
         print(f"trained in {time.monotonic() - self.started:.1f} s", file=sys.stderr)

@@ -12,6 +12,9 @@ checkpoint, and writes into ``out_dir``:
   behaviours trained into the same folder by an earlier call (from their checkpoints);
 - ``metrics.csv``: one row per ended trial: behaviour, agent, trial, start (episodic), steps,
   failed, cause, total_steps;
+- ``metrics.jsonl``: the same trials as JSON lines (:data:`~.train.TRIAL_KEYS`), appended as
+  training goes (:func:`~.train.run_resumable`): first the behaviours not trained by this call
+  (from their checkpoints), then each trained one in turn;
 - ``curve-BEHAVIOUR-W.csv`` for each declared curve window W: per agent and window of W
   steps, the failures, the ends without failure (e.g. ``trapped``), the distance travelled,
   the cells visited and the world's free cells (:class:`~fuzzyengine.world.plant.RobotPlant`).
@@ -21,8 +24,9 @@ from __future__ import annotations
 
 import csv
 import io
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -32,11 +36,21 @@ from numpy.typing import NDArray
 from ..errors import ConfigError
 from ..source import Document, load_document
 from ..validate import load
+from .checkpoint import remove_stale_temporaries
 from .export import write_text_atomic
 from .loop import Progress, prepare
 from .protocol import BehaviourTraining, Episodic, build_training
 from .session import Context, Session, TrialRecord
-from .train import Limits, Monitor, export_agents, restore_session, run_resumable
+from .train import (
+    TRIAL_LOG,
+    Limits,
+    Log,
+    Monitor,
+    TrialLog,
+    export_agents,
+    restore_session,
+    run_resumable,
+)
 
 NO_TRIAL_LIMIT = 2**62
 """The trial limit of a continuing protocol, whose runs end at their step budget."""
@@ -100,14 +114,15 @@ def train_declared(ruleset_path: str | Path, out_dir: str | Path, seed: int = 0,
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     names = [t.behaviour for t in chosen]
-    kept = [_restored(ruleset_path, document, t, seed, out / _checkpoint(t), agents)
+    log = TrialLog(out / TRIAL_LOG)
+    kept = [_restored(ruleset_path, document, t, seed, out / _checkpoint(t), agents, log)
             for t in everything if t.behaviour not in names and (out / _checkpoint(t)).exists()]
     trained = []
     for number, declared in enumerate(chosen):
         training = declared.with_overrides(world=Path(world) if world and not number else None,
                                            steps=steps, trials=trials)
         trained.append(_train_one(ruleset_path, document, training, seed, out, agents,
-                                  (progress, monitor, checkpoint_every)))
+                                  (progress, monitor, checkpoint_every, log)))
     files = [out / _checkpoint(t.training) for t in trained]
     order = [t.behaviour for t in everything]
     files += _write_results(sorted([*trained, *kept],
@@ -118,6 +133,12 @@ def train_declared(ruleset_path: str | Path, out_dir: str | Path, seed: int = 0,
 def _checkpoint(training: BehaviourTraining) -> str:
     """The checkpoint file name of ``training``'s behaviour."""
     return f"checkpoint-{training.behaviour}.npz"
+
+
+def _start_of(training: BehaviourTraining) -> Callable[[int], str] | None:
+    """The start pose of a trial (from 0) under ``training``'s protocol, if episodic."""
+    protocol = training.protocol
+    return protocol.start_of if isinstance(protocol, Episodic) else None
 
 
 def _chosen(document: Document, trainings: tuple[BehaviourTraining, ...], behaviour: str | None
@@ -137,27 +158,32 @@ def _chosen(document: Document, trainings: tuple[BehaviourTraining, ...], behavi
 
 def _train_one(ruleset_path: str | Path, document: Document, training: BehaviourTraining,
                seed: int, out: Path, agents: int,
-               reporting: tuple[Progress | None, Monitor | None, int | None]) -> Trained:
+               reporting: tuple[Progress | None, Monitor | None, int | None, TrialLog]
+               ) -> Trained:
     """Train one behaviour in its world, resuming from its checkpoint."""
     from ..world.plant import robot_world  # the robot plant lives above this package
 
     context = prepare(ruleset_path, robot_world(training, document), seed, training.behaviour)
-    progress, monitor, checkpoint_every = reporting
+    progress, monitor, checkpoint_every, log = reporting
+    trial_log: Log = partial(log.write, context, start_of=_start_of(training))
     session, records = run_resumable(context, out / _checkpoint(training), limits_of(training),
                                      agents=agents, progress=progress,
-                                     checkpoint_every=checkpoint_every, monitor=monitor)
+                                     checkpoint_every=checkpoint_every, monitor=monitor,
+                                     log=trial_log)
     return Trained(training, context, session,
                    tuple(sorted(records, key=lambda r: (r.agent, r.trial))))
 
 
 def _restored(ruleset_path: str | Path, document: Document, training: BehaviourTraining,
-              seed: int, checkpoint: Path, agents: int) -> Trained:
+              seed: int, checkpoint: Path, agents: int, log: TrialLog) -> Trained:
     """A behaviour trained earlier into the same folder, as its checkpoint left it (so that
-    learned.yaml keeps its centres); CheckpointError if it is not this run's."""
+    learned.yaml keeps its centres), its records given to ``log``; CheckpointError if it is
+    not this run's."""
     from ..world.plant import robot_world  # the robot plant lives above this package
 
     context = prepare(ruleset_path, robot_world(training, document), seed, training.behaviour)
     session, records = restore_session(checkpoint, context, agents)
+    log.write(context, records, _start_of(training))
     return Trained(training, context, session,
                    tuple(sorted(records, key=lambda r: (r.agent, r.trial))))
 
@@ -168,18 +194,22 @@ def _write_results(trained: Sequence[Trained], out: Path) -> list[Path]:
     agents = trained[0].session.agents
     for row, agent in enumerate(agents):
         name = "learned.yaml" if len(agents) == 1 else f"learned-agent{agent}.yaml"
-        write_text_atomic(out / name, export_agents([(t.context, t.session) for t in trained],
-                                                    row))
-        files.append(out / name)
-    write_text_atomic(out / METRICS, metrics_csv(trained))
-    files.append(out / METRICS)
+        files.append(_written(out / name, export_agents([(t.context, t.session)
+                                                         for t in trained], row)))
+    files += [_written(out / METRICS, metrics_csv(trained)), out / TRIAL_LOG]
     for item in trained:
         curve = item.training.curve
         for window in curve.windows if curve is not None else ():
-            path = out / f"curve-{item.training.behaviour}-{window}.csv"
-            write_text_atomic(path, curve_csv(item, window))
-            files.append(path)
+            files.append(_written(out / f"curve-{item.training.behaviour}-{window}.csv",
+                                  curve_csv(item, window)))
     return files
+
+
+def _written(path: Path, text: str) -> Path:
+    """``path``, written atomically with ``text`` (after removing a killed writer's leftovers)."""
+    remove_stale_temporaries(path.parent, [path.name])
+    write_text_atomic(path, text)
+    return path
 
 
 def metrics_csv(trained: Sequence[Trained]) -> str:
@@ -188,9 +218,9 @@ def metrics_csv(trained: Sequence[Trained]) -> str:
     writer = csv.writer(text, lineterminator="\n")
     writer.writerow(COLUMNS)
     for item in trained:
-        protocol = item.training.protocol
+        start_of = _start_of(item.training)
         for r in item.records:
-            start = protocol.start_of(r.trial - 1) if isinstance(protocol, Episodic) else ""
+            start = start_of(r.trial - 1) if start_of is not None else ""
             writer.writerow([item.training.behaviour, r.agent, r.trial, start, r.steps,
                              int(r.failed), r.cause, r.total_steps])
     return text.getvalue()

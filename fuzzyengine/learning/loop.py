@@ -10,6 +10,10 @@ step is x itself.  An agent's run ends after ``trials`` trials, after ``steps`` 
 (a step budget, for continuing tasks), or when a trial reaches ``max_steps`` and the world
 says that solves the task; the loop then steps only the others.
 
+Every step checks the learner's weights, predictions and TD errors: where one is no longer
+finite (rates too large for the task make eqs. 21-24 diverge), training stops with E513
+naming the step, the agent, the array and the rates that feed it, instead of learning on NaN.
+
 Because every agent draws from its own random streams (:mod:`.streams`), an agent's run does
 not depend on which agents step beside it, nor on how the loop is cut into calls of
 :func:`run`: a batch reproduces single runs, and a resumed run an uninterrupted one.
@@ -17,6 +21,7 @@ not depend on which agents step beside it, nor on how the loop is cut into calls
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any, cast
@@ -32,11 +37,20 @@ from ..validate import load
 from .learner import act, critique, outputs, strengths
 from .plant import EndingPlant, PlantState, World, load_world
 from .session import Context, Rows, Session, TrialRecord, assign_rows
-from .spec import BehaviourLearning, LearningSpec, build_learning
-from .state import reset_trials
+from .spec import ROOT, BehaviourLearning, LearningSpec, build_learning
+from .state import LearnerState, reset_trials
 from .tables import compile_learning
 
 Progress = Callable[[TrialRecord], None]
+Stop = Callable[[], bool]
+"""Asked after every batched step: true to stop there (e.g. on Ctrl-C)."""
+WATCHED = (("reinforcement", "reinforcement r(t)", ()),
+           ("td", "TD error r̂ (eq. 21)", ("beta", "gamma")),
+           ("critic", "critic weight v (eq. 23)", ("beta", "gamma")),
+           ("actor", "actor weight ω (eq. 24)", ("alpha",)),
+           ("previous", "prediction p (eq. 22)", ("beta", "gamma")))
+"""What the divergence check watches, in causal order: the array (of the learner, or
+``reinforcement`` and ``td``), its words, and the rates that feed it."""
 
 
 def prepare(ruleset_path: str | Path, world: str | Path | World, seed: int,
@@ -105,26 +119,32 @@ def running(session: Session, trials: int, steps: int | None = None) -> Rows:
 
 
 def run(context: Context, session: Session, trials: int, progress: Progress | None = None,
-        budget: int | None = None, steps: int | None = None) -> list[TrialRecord]:
-    """Step the running agents until every run is over (or ``budget`` batched steps)."""
+        budget: int | None = None, steps: int | None = None, stop: Stop | None = None
+        ) -> list[TrialRecord]:
+    """Step the running agents until every run is over (or ``budget`` batched steps, or
+    ``stop`` says so)."""
     records: list[TrialRecord] = []
     spent = 0
-    while budget is None or spent < budget:
-        rows = running(session, trials, steps)
-        if not rows.size:
-            break
-        part = session.take(rows)
-        spent += _advance(context, part, (trials, steps), records, progress,
-                          None if budget is None else budget - spent)
-        session.put(rows, part)
+    with np.errstate(over="ignore", invalid="ignore"):  # _check_finite reports, with the step
+        while (budget is None or spent < budget) and not (stop is not None and stop()):
+            rows = running(session, trials, steps)
+            if not rows.size:
+                break
+            part = session.take(rows)
+            spent += _advance(context, part, (trials, steps), records, (progress, stop),
+                              None if budget is None else budget - spent)
+            session.put(rows, part)
     return records
 
 
 def _advance(context: Context, part: Session, limits: tuple[int, int | None],
-             records: list[TrialRecord], progress: Progress | None, budget: int | None) -> int:
-    """Step every agent of ``part`` until one's run is over or ``budget`` is spent."""
+             records: list[TrialRecord], callbacks: tuple[Progress | None, Stop | None],
+             budget: int | None) -> int:
+    """Step every agent of ``part`` until one's run is over, ``budget`` is spent or the
+    ``stop`` callback says so."""
     count = 0
     trials, steps = limits
+    progress, stop = callbacks
     while budget is None or count < budget:
         ended = _step(context, part)
         count += 1
@@ -134,6 +154,8 @@ def _advance(context: Context, part: Session, limits: tuple[int, int | None],
                 progress(record)
         spent = steps is not None and bool((part.counters["total_steps"] >= steps).any())
         if (ended or spent) and running(part, trials, steps).size < len(part.agents):
+            break
+        if stop is not None and stop():
             break
     return count
 
@@ -156,7 +178,7 @@ def _step(context: Context, s: Session) -> list[TrialRecord]:
         failed = failed | cause
     inputs = np.array([observed[n] for n in context.tables.input_names]).T
     mu = strengths(context.tables, inputs)
-    learner, _ = critique(learning, s.learner, mu, reinforcement, failed)
+    learner, td = critique(learning, s.learner, mu, reinforcement, failed)
     steps = s.counters["steps"]
     ending = _endings(context, s, failed)
     limit = context.world.max_steps
@@ -165,6 +187,7 @@ def _step(context: Context, s: Session) -> list[TrialRecord]:
         ended = ended | (steps >= limit)
     action, learner = act(learning, context.tables, learner, mu, s.noise.draw(learning.actions),
                           inputs)
+    _check_finite(context, s, learner, {"reinforcement": reinforcement, "td": td})
     actions = {name: action[:, m] for m, name in enumerate(learning.action_names)}
     if context.passthrough:
         given = outputs(learning, context.tables, learner, mu, inputs)
@@ -181,6 +204,50 @@ def _step(context: Context, s: Session) -> list[TrialRecord]:
     s.counters["total_steps"] += ~ended
     s.plant = _restarted(s.plant, plant.reset(before, ended, s.plant_rngs), ended)
     return _end_trials(context, s, ended, (failed, ending), causes)
+
+
+def _check_finite(context: Context, s: Session, learner: LearnerState,
+                 signals: dict[str, NDArray[Any]]) -> None:
+    """E513 where a watched array (:data:`WATCHED`: of ``learner`` after the step of ``s``'s
+    agents, or of ``signals``: the reinforcements and TD errors) is no longer finite, blaming
+    the first in the chain r → r̂ → v, ω → p; the step, agent and trial named are the first
+    such agent's.  One sum is the fast path: it is finite when every value is."""
+    arrays = [signals[name] if name in signals else getattr(learner, name)
+              for name, _, _ in WATCHED]
+    total = 0.0
+    for values in arrays:
+        total += values.sum()
+    if math.isfinite(total):
+        return
+    for values, (_, words, rates) in zip(arrays, WATCHED, strict=True):
+        flat = values.reshape(len(values), -1)
+        bad = ~np.isfinite(flat)
+        if bad.any():
+            row, column = (int(k[0]) for k in np.nonzero(bad))
+            raise ConfigError([_diverged(context, s, row, (words, flat[row, column], column),
+                                         rates)])
+
+
+def _diverged(context: Context, s: Session, row: int, found: tuple[str, float, int],
+              rates: tuple[str, ...]) -> Diagnostic:
+    """The E513 diagnostic, located at the first rate to blame (or, for a reinforcement, at
+    its action)."""
+    spec = context.spec
+    words, value, column = found
+    counters = s.counters
+    where = (f"training of behaviour '{spec.behaviour}' diverged at step "
+             f"{int(counters['total_steps'][row]) + 1} of agent {int(s.agents[row])} (trial "
+             f"{int(counters['trials'][row]) + 1}): its {words} became {value}")
+    stops = "training stops there, so no checkpoint holds these values"
+    if not rates:
+        action = spec.actions[column % len(spec.actions)]
+        return Diagnostic(action.loc, "E513", f"{where}; the reinforcement of "
+                          f"'{action.output}' must be a finite number at every state; {stops}")
+    values = ", ".join(f"{rate} = {getattr(spec, rate):g}" for rate in rates)
+    path = (*ROOT, spec.behaviour, "parameters", rates[0])
+    return Diagnostic(context.document.locate(path, key=True), "E513",
+                      f"{where} with {values}; lower {' or '.join(repr(r) for r in rates)}; "
+                      f"{stops}")
 
 
 def _endings(context: Context, s: Session, failed: NDArray[np.bool_]) -> NDArray[np.int64]:

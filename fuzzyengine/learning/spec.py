@@ -3,11 +3,15 @@
 The schema (``schemas/learning.schema.json``) has checked types and keys; this pass checks what
 needs the ruleset: behaviour and output names, per-rule output sets, seed tags, and the
 reinforcement and failure expressions (parsed with :mod:`fuzzyengine.expressions`, their names
-checked against the behaviour's inputs and the ruleset's constants).  Codes E5xx / W5xx.
+checked against the behaviour's inputs and the ruleset's constants), and that every number is
+finite and not absurdly large (JSON Schema's ``minimum`` lets NaN through, and a rate of 1e200
+can only overflow the weights; training checks the weights it computes, :mod:`.loop`).  Codes
+E5xx / W5xx.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -15,14 +19,11 @@ from ..build import suggest
 from ..errors import UNKNOWN, ConfigError, Diagnostic, Location
 from ..expressions import Expression, check_names, parse_expression
 from ..model import Behaviour, Ruleset
+from ..shapes import MAX_MAGNITUDE
 from ..source import Document, JsonPath
 from .protocol import check_training
 
 ROOT: JsonPath = ("learning", "behaviours")
-
-
-def _loc() -> Any:
-    return field(default=UNKNOWN, compare=False, repr=False)
 
 
 @dataclass(frozen=True)
@@ -35,7 +36,7 @@ class ActionSpec:
     g: float
     sigma: float
     reinforcement: Expression
-    loc: Location = _loc()
+    loc: Location = field(default=UNKNOWN, compare=False, repr=False)
 
 
 @dataclass(frozen=True)
@@ -44,7 +45,7 @@ class FailureSpec:
 
     name: str
     condition: Expression
-    loc: Location = _loc()
+    loc: Location = field(default=UNKNOWN, compare=False, repr=False)
 
 
 @dataclass(frozen=True)
@@ -67,7 +68,7 @@ class BehaviourLearning:
     seeds: tuple[tuple[str, str], ...]
     actions: tuple[ActionSpec, ...]
     failures: tuple[FailureSpec, ...]
-    loc: Location = _loc()
+    loc: Location = field(default=UNKNOWN, compare=False, repr=False)
 
 
 @dataclass(frozen=True)
@@ -126,6 +127,7 @@ class _Reader:
 
     def behaviour(self, path: JsonPath, behaviour: Behaviour, data: dict[str, Any]
                   ) -> BehaviourLearning:
+        self.check_numbers(path, data)
         mapping = data["actor"]["mapping"]
         critic, params, td = data["critic"], data["parameters"], data["td"]
         seeds = tuple((tag, policy) for tag, policy in data.get("seeds", {}).items())
@@ -148,6 +150,25 @@ class _Reader:
             previous_prediction=td["previous_prediction"],
             zero_tolerance=float(data["zero_tolerance"]), seeds=seeds, actions=actions,
             failures=failures, loc=self.document.locate(path, key=True))
+
+    def check_numbers(self, path: JsonPath, data: Any) -> None:
+        """E511: every number of a behaviour's learning (rates, decays, F, K, g, σ, ξ, the
+        critic's initial range, the zero tolerance) is finite; E512: and within
+        ±:data:`~fuzzyengine.shapes.MAX_MAGNITUDE`, beyond which eqs. 21-26 overflow."""
+        if isinstance(data, dict):
+            for key, value in data.items():
+                self.check_numbers((*path, key), value)
+            return
+        if isinstance(data, bool) or not isinstance(data, (int, float)):
+            return
+        where = ".".join(str(p) for p in path)
+        if not math.isfinite(data):
+            found = ".nan" if math.isnan(data) else ("-.inf" if data < 0 else ".inf")
+            self.report(path, "E511", f"'{where}' must be a finite number; found {found}",
+                        key=False)
+        elif abs(data) > MAX_MAGNITUDE:
+            self.report(path, "E512", f"'{where}' must lie within +-{MAX_MAGNITUDE:g} (a larger "
+                        f"one overflows the learned weights); found {data:g}", key=False)
 
     def check_choices(self, path: JsonPath, data: dict[str, Any], mapping: str, seeds: bool
                       ) -> tuple[float, float]:
