@@ -19,7 +19,7 @@ import time
 from types import TracebackType
 from typing import Any, TextIO, final
 
-from tqdm import tqdm  # type: ignore[import-untyped]  # (no stubs: types-tqdm would add them)
+from tqdm import tqdm
 
 LINE_SECONDS = 3.0
 """Seconds between two plain lines (not on a terminal)."""

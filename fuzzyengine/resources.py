@@ -36,5 +36,6 @@ def grammar_path(name: str) -> Path:
 @cache
 def lalr_parser(name: str, lexer: str = "contextual", **options: bool) -> Lark:
     """The LALR parser of grammar ``name``, positions kept, built once per option set."""
-    return Lark.open(str(grammar_path(name)), parser="lalr", lexer=lexer,
-                     propagate_positions=True, **options)
+    settings: dict[str, Any] = {"parser": "lalr", "lexer": lexer, "propagate_positions": True,
+                                **options}
+    return Lark.open(str(grammar_path(name)), **settings)

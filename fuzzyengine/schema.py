@@ -68,7 +68,7 @@ _TYPE_WORDS = {"object": "a mapping", "array": "a list", "string": "a string",
 
 
 def _expected(error: ValidationError) -> str:
-    kind, value = error.validator, error.validator_value
+    kind, value = error.validator, _value(error)
     if kind == "type":
         types = value if isinstance(value, list) else [value]
         return " or ".join(_TYPE_WORDS.get(t, str(t)) for t in types)
@@ -91,6 +91,12 @@ def _expected(error: ValidationError) -> str:
     if kind == "minProperties":
         return f"a mapping with at least {value} entr{'ies' if value != 1 else 'y'}"
     return str(error.message)
+
+
+def _value(error: ValidationError) -> Any:
+    """The schema value of the failed check (``3`` for ``maxItems: 3``); jsonschema types it
+    as possibly unset, but every error it reports from a check carries one."""
+    return error.validator_value
 
 
 _NO_FOUND = ("required", "anyOf", "oneOf", "not")
@@ -119,10 +125,10 @@ def _alternatives(document: Document, error: ValidationError) -> list[Diagnostic
     apart by a constant property: that property's choices when it names none, else the
     problems of the alternative it names; otherwise the closest alternative's problem."""
     path = tuple(error.absolute_path)
-    key = _discriminator(error.validator_value)
+    key = _discriminator(_value(error))
     candidates = list(error.context)
     if key is not None and isinstance(error.instance, dict):
-        choices = [a["properties"][key]["const"] for a in error.validator_value]
+        choices = [a["properties"][key]["const"] for a in _value(error)]
         if key not in error.instance:
             return [document.diagnostic(path, "E010", f"{_where(path)} is missing the "
                                         f"required key '{key}'")]
@@ -147,26 +153,28 @@ def _diagnostics(document: Document, error: ValidationError) -> list[Diagnostic]
     """
     path = tuple(error.absolute_path)
     kind = error.validator
-    custom = error.schema.get("errorMessage") if isinstance(error.schema, dict) else None
+    schema: Any = error.schema  # typed as possibly unset; set on every error a check reports
+    instance: Any = error.instance
+    custom = schema.get("errorMessage") if isinstance(schema, dict) else None
     if "propertyNames" in error.schema_path:  # a bad key: jsonschema reports the key itself
         reason = f"a name {custom}" if custom else error.message
-        return [document.diagnostic((*path, error.instance), "E013",
-                                    f"invalid name '{error.instance}' in {_where(path)}: "
+        return [document.diagnostic((*path, instance), "E013",
+                                    f"invalid name '{instance}' in {_where(path)}: "
                                     f"{reason}", key=True)]
     if custom:
-        found = "" if kind in _NO_FOUND and not isinstance(error.instance, str) \
-            else f"; found {_found(error.instance)}"
-        forbidden_key = kind == "not" and not isinstance(error.instance, dict)
+        found = "" if kind in _NO_FOUND and not isinstance(instance, str) \
+            else f"; found {_found(instance)}"
+        forbidden_key = kind == "not" and not isinstance(instance, dict)
         return [document.diagnostic(path, "E010" if kind == "required" else "E012",
                                     f"{_where(path)} {custom}{found}", key=forbidden_key)]
     if kind == "required":
-        missing = [name for name in error.validator_value if name not in error.instance]
+        missing = [name for name in _value(error) if name not in instance]
         keys = " and ".join(f"'{name}'" for name in missing)
         return [document.diagnostic(path, "E010", f"{_where(path)} is missing the required "
                                     f"key{'s' * (len(missing) > 1)} {keys}")]
-    if kind == "additionalProperties" and isinstance(error.instance, dict):
-        allowed = sorted(error.schema.get("properties", {}))
-        extra = [k for k in error.instance if k not in allowed]
+    if kind == "additionalProperties" and isinstance(instance, dict):
+        allowed = sorted(schema.get("properties", {}))
+        extra = [k for k in instance if k not in allowed]
         return [document.diagnostic(
             (*path, name), "E011", f"unknown key '{name}' in {_where(path)}"
             + (_suggestion(name, allowed) or f"; expected one of {', '.join(allowed)}"),
@@ -175,7 +183,7 @@ def _diagnostics(document: Document, error: ValidationError) -> list[Diagnostic]
         return _alternatives(document, error)
     if kind == "uniqueItems":
         return [document.diagnostic(path, "E014", f"{_where(path)} must not repeat items")]
-    hint = _suggestion(error.instance, error.validator_value) \
-        if kind == "enum" and isinstance(error.instance, str) else ""
+    hint = _suggestion(instance, _value(error)) \
+        if kind == "enum" and isinstance(instance, str) else ""
     return [document.diagnostic(path, "E012", f"{_where(path)} must be {_expected(error)}; "
-                                f"found {_found(error.instance)}{hint}")]
+                                f"found {_found(instance)}{hint}")]

@@ -139,7 +139,7 @@ class _Builder:
         if isinstance(node, yaml.SequenceNode):
             return [self.build(item, (*path, i)) for i, item in enumerate(node.value)]
         value = self._scalars.construct_object(node)
-        if isinstance(value, str):
+        if isinstance(value, str) and isinstance(node, yaml.ScalarNode):
             self.text_origins[path] = self._text_origin(node)
         return value
 
@@ -276,9 +276,9 @@ def _check_size(text: str, file: str) -> None:
             problem = (f"the document has more than {MAX_NODES} nodes (counting what each "
                        "alias repeats); configs are limited to that many")
         if problem:
-            mark = event.start_mark
-            raise ConfigError([Diagnostic(Location(file, mark.line + 1, mark.column + 1),
-                                          "E005", problem)])
+            mark = event.start_mark  # the parser marks every event it makes
+            line, column = (mark.line + 1, mark.column + 1) if mark is not None else (1, 1)
+            raise ConfigError([Diagnostic(Location(file, line, column), "E005", problem)])
 
 
 class _NodeCounter:
@@ -292,7 +292,7 @@ class _NodeCounter:
     def add(self, event: yaml.Event) -> str | None:
         """Count ``event``; what is wrong with the document so far, if anything."""
         if isinstance(event, yaml.AliasEvent):
-            self.count += self.sizes.get(event.anchor, 1)
+            self.count += self.sizes.get(event.anchor, 1) if event.anchor else 1
             if any(anchor == event.anchor for anchor, _ in self.opened):
                 return f"alias '*{event.anchor}' refers to a node that contains it (a cycle)"
         elif isinstance(event, yaml.ScalarEvent):
