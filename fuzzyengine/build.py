@@ -27,9 +27,26 @@ from typing import Any
 
 from .dsl import MAX_RULES, parse_rules
 from .errors import ConfigError, Diagnostic, Location
-from .model import (And, Atom, Behaviour, Consequent, Defuzzifier, Grid, NoFirePolicy, Not,
-                    Operators, OutputVariable, Premise, RangePolicy, Rule, RuleSetShape,
-                    Ruleset, Statement, Term, Variable)
+from .model import (
+    And,
+    Atom,
+    Behaviour,
+    Consequent,
+    Defuzzifier,
+    Grid,
+    NoFirePolicy,
+    Not,
+    Operators,
+    OutputVariable,
+    Premise,
+    RangePolicy,
+    Rule,
+    Ruleset,
+    RuleSetShape,
+    Statement,
+    Term,
+    Variable,
+)
 from .source import Document, JsonPath, read_text, resolved
 
 CellKey = frozenset[tuple[str, str]]
@@ -287,6 +304,9 @@ class _Scope:
             variable = self._input(axis.variable, axis.loc)
             if variable is None:
                 continue
+            if not variable.terms:
+                self.builder.report(axis.loc, "E202", self._termless(variable, "a grid axis"))
+                continue
             names = axis.terms or tuple(t.name for t in variable.terms)
             for term in sorted({t for t in names if names.count(t) > 1}):
                 self.builder.report(axis.loc, "E413",
@@ -336,10 +356,20 @@ class _Scope:
     def _term(self, variable: Variable, term: str, loc: Location, role: str) -> bool:
         if variable.term(term) is not None:
             return True
+        if not variable.terms and role == "input":
+            self.builder.report(loc, "E202", self._termless(variable, f"'{variable.name} is "
+                                                            f"{term}'"))
+            return False
         names = [t.name for t in variable.terms]
         self.builder.report(loc, "E202", f"{role} '{variable.name}' has no term '{term}'"
                             + suggest(term, names, "its terms"))
         return False
+
+    def _termless(self, variable: Variable, what: str) -> str:
+        """Why a premise cannot name an input declared without terms."""
+        return (f"input '{variable.name}' of behaviour '{self.behaviour}' has no terms "
+                f"('terms: {{}}': only linear terms read it), so {what} cannot name it; "
+                "give it terms to use it in rules")
 
     def _consequents(self, consequents: tuple[Consequent, ...]) -> None:
         given: set[str] = set()

@@ -21,10 +21,30 @@ import numpy.typing as npt
 from . import inference
 from .defuzzifiers import DEFUZZIFIERS, check_method, grid_points
 from .errors import ConfigError, Diagnostic, InputError, Location
-from .model import And, Atom, Behaviour, Consequent, Not, OutputVariable, Premise, Rule, Ruleset
-from .shapes import SHAPES, check_params, rule_set_params, support
-from .tables import (AND, NOT, NOT_SET, OR, PUSH, RULE_SET, BehaviourTables, OutputTables,
-                     ShapeGroup, frozen_array)
+from .model import (
+    And,
+    Atom,
+    Behaviour,
+    Consequent,
+    Not,
+    OutputVariable,
+    Premise,
+    Rule,
+    Ruleset,
+)
+from .shapes import SHAPES, check_params, padded, rule_set_params, zones
+from .tables import (
+    AND,
+    NOT,
+    NOT_SET,
+    OR,
+    PUSH,
+    RULE_SET,
+    BehaviourTables,
+    OutputTables,
+    ShapeGroup,
+    frozen_array,
+)
 
 __all__ = ["Engine", "compile_behaviour", "compile_ruleset", "rule_label"]
 
@@ -115,24 +135,20 @@ def _emit(p: Premise, cols: _Columns, code: list[tuple[int, int]]) -> None:
 
 
 def _slots(behaviour: Behaviour) -> list[int]:
-    """Per input, the most terms that can be non-zero at one point (from their supports)."""
+    """Per input, the most terms that can be non-zero at one point (from their supports; 1
+    for an input without terms, whose unused slot holds a 0)."""
     counts = []
     for variable in behaviour.inputs:
-        lows, highs, closed_lo, closed_hi = [], [], [], []
-        for term in variable.terms:
-            p = np.asarray([term.params], dtype=float)
-            lo, hi = (float(v[0]) for v in support(term.shape, p))
-            lows.append(lo)
-            highs.append(hi)
-            vertical = term.shape == "triangle" or term.shape == "trapezoid"
-            closed_lo.append(term.shape in ("rectangle", "singleton") or (vertical and p[0, 0] == p[0, 1]))
-            closed_hi.append(term.shape in ("rectangle", "singleton") or (vertical and p[0, -1] == p[0, -2]))
-        ends = np.unique([v for v in lows + highs if math.isfinite(v)] or [0.0])
+        supports = [zones(t.shape, t.params)[0] or (0.0, 0.0, False, False)
+                    for t in variable.terms]
+        lows, highs, closed_lo, closed_hi = (np.array([s[j] for s in supports]).reshape(-1, 1)
+                                             for j in range(4))
+        ends = np.unique([v for v in (*lows.ravel(), *highs.ravel()) if math.isfinite(v)]
+                         or [0.0])
         probes = np.concatenate([ends, (ends[:-1] + ends[1:]) / 2, [ends[0] - 1, ends[-1] + 1]])
-        lo_a, hi_a = np.array(lows)[:, None], np.array(highs)[:, None]
-        inside = ((probes > lo_a) | (np.array(closed_lo)[:, None] & (probes == lo_a))) & \
-                 ((probes < hi_a) | (np.array(closed_hi)[:, None] & (probes == hi_a)))
-        counts.append(max(int(inside.sum(axis=0).max()), 1))
+        inside = ((probes > lows) | (closed_lo.astype(bool) & (probes == lows))) & \
+                 ((probes < highs) | (closed_hi.astype(bool) & (probes == highs)))
+        counts.append(max(int(inside.sum(axis=0).max(initial=0)), 1))
     return counts
 
 
@@ -195,7 +211,7 @@ def _groups(behaviour: Behaviour, offsets: list[int]) -> tuple[ShapeGroup, ...]:
             found.setdefault(term.shape, []).append((offsets[i] + t, i, term.params, term.height))
     return tuple(ShapeGroup(shape, frozen_array([m[0] for m in members], np.int64),
                             frozen_array([m[1] for m in members], np.int64),
-                            frozen_array([m[2] for m in members]),
+                            frozen_array(padded([m[2] for m in members])),
                             frozen_array([m[3] for m in members]))
                  for shape, members in found.items())
 
@@ -263,9 +279,9 @@ def _windows(rows: Array, variable: OutputVariable, grid: Array) -> tuple[Array,
         dx = grid[1] - grid[0]
         span = len(grid) if sets.shape == "gaussian" else int(2 * sets.half_width / dx) + 3
         width = max(width, min(span, len(grid)))
-    padded = np.concatenate([rows, np.zeros((len(rows), width))], axis=1)
+    extended = np.concatenate([rows, np.zeros((len(rows), width))], axis=1)
     index = first[:, None] + np.arange(width)
-    return first, np.take_along_axis(padded, index, axis=1)
+    return first, np.take_along_axis(extended, index, axis=1)
 
 
 def _compile_output(behaviour: Behaviour, o: int, input_names: tuple[str, ...]) -> tuple[OutputTables, Array, Array]:

@@ -18,46 +18,25 @@ region, reported) or contains a set already shown to cover the remaining inputs.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
 from .model import And, Atom, Not, Or, Premise, Term, Variable
+from .shapes import Interval, zones
 
-Interval = tuple[float, float, bool, bool]
-"""``(low, high, low_closed, high_closed)``."""
 Clause = dict[str, int]
 """A conjunction: for each constrained input, the pieces where all its atoms can be > 0."""
 Region = tuple[tuple[int, int, int], ...]
 """A dead region: (input number, first piece, last piece) for each input it constrains."""
 
-_EVERYWHERE: Interval = (-math.inf, math.inf, True, True)
 MAX_CLAUSES = 64
 """A premise whose DNF would have more clauses is taken to fire anywhere (no false alarm)."""
 
 
 def support_and_core(term: Term) -> tuple[Interval | None, Interval | None]:
-    """Where ``term``'s membership is > 0 and where it is 1 (None: nowhere), exactly."""
-    shape, p = term.shape, term.params
-    support: Interval | None
-    core: Interval | None
-    if shape == "triangle":
-        support, core = (p[0], p[2], p[0] == p[1], p[1] == p[2]), (p[1], p[1], True, True)
-    elif shape == "trapezoid":
-        support, core = (p[0], p[3], p[0] == p[1], p[2] == p[3]), (p[1], p[2], True, True)
-    elif shape == "left_shoulder":
-        support, core = (-math.inf, p[1], True, False), (-math.inf, p[0], True, True)
-    elif shape == "right_shoulder" or (shape == "ramp" and p[0] < p[1]):
-        support, core = (p[0], math.inf, False, True), (p[1], math.inf, True, True)
-    elif shape == "ramp":
-        support, core = (-math.inf, p[0], True, False), (-math.inf, p[1], True, True)
-    elif shape in ("rectangle", "singleton"):
-        support = core = (p[0], p[-1], True, True)
-    elif shape in ("gaussian", "bell"):
-        support, core = _EVERYWHERE, (p[0], p[0], True, True)
-    else:  # sigmoid never reaches 1; constant and linear are values, not memberships
-        support, core = _EVERYWHERE, None
-    return support, core if term.height >= 1.0 else None
+    """Where ``term``'s membership is > 0 and where it is 1 (None: nowhere), exactly: the
+    shape's zones (:func:`fuzzyengine.shapes.zones`), no core below full height."""
+    return zones(term.shape, term.params, term.height)
 
 
 @dataclass(frozen=True)

@@ -7,7 +7,9 @@ Three kinds (``Defuzzifier.kind``):
   ``centroid_midpoint`` fuzzylite's midpoints ``low + (i + 1/2)(high - low)/N``; bisector and the
   maxima methods sample either (``points`` or ``resolution``).
 - ``weighted``: per-rule (or per-term) weights w and values z in COO form, ``kernel(rows, w, z,
-  n) -> (n,)``: weighted_average = sum w z / sum w, weighted_sum = sum w z.
+  n) -> (n,)``: weighted_average = sum w z / sum w, weighted_sum = sum w z; ``tsukamoto`` is the
+  weighted average with z = the x where a fired monotonic term's membership equals its degree
+  (fuzzylite's Tsukamoto; ``Shape.inverse``).
 - ``exact``: :func:`centroid_exact`, closed form for piecewise-linear sets.
 
 Every kernel gives NaN for a row where no rule fired (sum of memberships or weights is 0); the
@@ -16,11 +18,10 @@ Every kernel gives NaN for a row where no rule fired (sum of memberships or weig
 
 from __future__ import annotations
 
-from typing import Any
-
 import warnings
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -248,6 +249,7 @@ DEFUZZIFIERS: dict[str, Defuzzifier] = {
     "largest_of_maximum": Defuzzifier("largest_of_maximum", "grid", largest_of_maximum),
     "weighted_average": Defuzzifier("weighted_average", "weighted", weighted_average),
     "weighted_sum": Defuzzifier("weighted_sum", "weighted", weighted_sum),
+    "tsukamoto": Defuzzifier("tsukamoto", "weighted", weighted_average),
 }
 
 
@@ -256,8 +258,8 @@ def check_method(method: str, implication: str, aggregation: str,
     """Why ``method`` cannot defuzzify sets of ``set_shapes`` under these operators, or None.
 
     ``centroid_exact`` needs piecewise-linear sets, implication min or product and aggregation
-    max or unbounded_sum; weighted methods need sets with a centre (or TS values); grid methods
-    cannot see singletons.
+    max or unbounded_sum; tsukamoto needs monotonic sets; the other weighted methods need sets
+    with a centre (or TS values); grid methods cannot see singletons.
     """
     if method not in DEFUZZIFIERS:
         return f"unknown defuzzifier '{method}'; expected one of {', '.join(DEFUZZIFIERS)}"
@@ -270,6 +272,12 @@ def check_method(method: str, implication: str, aggregation: str,
         if implication not in EXACT_IMPLICATIONS or aggregation not in EXACT_AGGREGATIONS:
             return ("centroid_exact needs implication min or product and aggregation max or "
                     f"unbounded_sum; found implication {implication}, aggregation {aggregation}")
+    elif method == "tsukamoto":
+        bad = sorted({s.name for s in shapes if s.inverse is None})
+        if bad:
+            monotonic = ", ".join(s.name for s in SHAPES.values() if s.inverse is not None)
+            return (f"tsukamoto needs monotonic output sets ({monotonic}); found "
+                    f"{', '.join(bad)}")
     elif kind == "weighted":
         bad = sorted({s.name for s in shapes if s.centre is None and not s.value})
         if bad:

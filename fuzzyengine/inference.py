@@ -13,21 +13,20 @@ single-sample fast path a simulator calls every step; it equals ``evaluate`` on 
 
 from __future__ import annotations
 
-from typing import Any
-
 import math
 import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 
-from .defuzzifiers import (DEFUZZIFIERS, centroid_exact, implicate, set_segments)
+from .defuzzifiers import DEFUZZIFIERS, centroid_exact, implicate, set_segments
 from .errors import InputError, NoRuleFiredError
 from .norms import SNORMS, TNORMS, apply_hedges
 from .shapes import SHAPES, rule_set_params, support
-from .tables import AND, NOT, PUSH, RULE_SET, BehaviourTables
+from .tables import AND, NOT, PUSH, RULE_SET, BehaviourTables, OutputTables
 
 __all__ = ["Evaluation", "Firing", "aggregate_grid", "apply_no_fire_policy",
            "apply_range_policy", "as_batch", "defuzzify", "evaluate", "fired_entries", "firing",
@@ -322,17 +321,31 @@ def _weighted(tables: BehaviourTables, o: int, f: Firing, centres: Array, x: Arr
         for rule in np.unique(rules[named]):
             k = np.flatnonzero(rules == rule)
             merged[rows[k], term[k]] = snorm(merged[rows[k], term[k]], degrees[k])
-    if tables.kind == "takagi_sugeno":
-        values = SHAPES["linear"].kernel(x, out.term_values, out.term_heights)
-    else:
-        values = np.broadcast_to(out.term_centres, merged.shape)
     g_rows, g_terms = np.nonzero(merged > 0)
+    if out.method == "tsukamoto":
+        z = _tsukamoto(out, g_terms, merged[g_rows, g_terms])
+    elif tables.kind == "takagi_sugeno":
+        z = SHAPES["linear"].kernel(x, out.term_values, out.term_heights)[g_rows, g_terms]
+    else:
+        z = out.term_centres[g_terms]
     own = ~named
     kernel = DEFUZZIFIERS[out.method].kernel
     assert kernel is not None
     return kernel(np.concatenate([g_rows, rows[own]]),
                   np.concatenate([merged[g_rows, g_terms], degrees[own]]),
-                  np.concatenate([values[g_rows, g_terms], centres[rules[own], o]]), f.n_rows)
+                  np.concatenate([z, centres[rules[own], o]]), f.n_rows)
+
+
+def _tsukamoto(out: OutputTables, terms: Array, degrees: Array) -> Array:
+    """Tsukamoto's values (M,): where each fired term (``terms`` (M,)) reaches its degree."""
+    z = np.empty(len(terms))
+    for t in np.unique(terms):
+        at = terms == t
+        inverse = SHAPES[out.term_shapes[t]].inverse
+        assert inverse is not None  # the compiler admits monotonic shapes only
+        params = np.array([out.term_params[t]] * int(at.sum()), dtype=float).reshape(at.sum(), -1)
+        z[at] = inverse(params, degrees[at], np.full(int(at.sum()), out.term_heights[t]))
+    return z
 
 
 def _exact(tables: BehaviourTables, o: int, f: Firing, centres: Array) -> Array:

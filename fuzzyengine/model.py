@@ -19,7 +19,9 @@ from .errors import UNKNOWN, Location
 
 # Declared names, checked against the JSON Schema's enums in a test.
 SHAPES = ("triangle", "trapezoid", "left_shoulder", "right_shoulder", "gaussian", "bell",
-          "sigmoid", "ramp", "rectangle", "singleton", "constant", "linear")
+          "sigmoid", "ramp", "rectangle", "singleton", "constant", "linear", "s_shape",
+          "z_shape", "pi_shape", "spike", "cosine", "concave", "semi_ellipse", "arc",
+          "sigmoid_difference", "sigmoid_product", "gaussian_product", "binary", "discrete")
 HEDGES = ("not", "very", "somewhat", "extremely")
 
 

@@ -18,13 +18,37 @@ from dataclasses import replace
 import numpy as np
 
 from .build import cell_key
-from .coverage import Clause, Literals, NoFireSearch, Partition, Region, support_and_core
 from .compiler import MAX_TABLE_ENTRIES
+from .coverage import (
+    Clause,
+    Literals,
+    NoFireSearch,
+    Partition,
+    Region,
+    support_and_core,
+)
 from .defuzzifiers import DEFUZZIFIERS, MAX_POINTS, check_method, grid_points, grid_size
 from .errors import Diagnostic, Location
-from .model import (Atom, Behaviour, Consequent, Not, Or, OutputVariable, Premise, Rule,
-                    Ruleset, Variable)
-from .shapes import MAX_MAGNITUDE, SHAPES, check_params, check_rule_sets, membership, too_large
+from .model import (
+    Atom,
+    Behaviour,
+    Consequent,
+    Not,
+    Or,
+    OutputVariable,
+    Premise,
+    Rule,
+    Ruleset,
+    Variable,
+)
+from .shapes import (
+    MAX_MAGNITUDE,
+    SHAPES,
+    check_params,
+    check_rule_sets,
+    membership,
+    too_large,
+)
 
 MAX_LISTED = 10
 """At most this many diagnostics of one kind per behaviour, then one "and N more"."""
@@ -163,7 +187,11 @@ def _check_defuzzifier(behaviour: Behaviour, output: OutputVariable) -> list[Dia
     method = output.defuzzifier.method
     fuzzy = [t for t in output.terms if t.shape != "singleton" and not SHAPES[t.shape].value]
     problem: str | None
-    if behaviour.kind == "mamdani" and fuzzy and DEFUZZIFIERS[method].kind == "weighted":
+    if method == "tsukamoto" and behaviour.kind != "mamdani":
+        problem = (f"tsukamoto weighs the monotonic sets of a mamdani behaviour; behaviour "
+                   f"'{behaviour.name}' is {behaviour.kind}: use weighted_average")
+    elif behaviour.kind == "mamdani" and fuzzy and DEFUZZIFIERS[method].kind == "weighted" \
+            and method != "tsukamoto":
         listed = ", ".join(f"{t.name} ({t.shape})" for t in fuzzy)
         problem = (f"{method} needs singleton terms or per-rule sets on a mamdani output; "
                    f"found fuzzy sets {listed}: use centroid or another sampling method")
@@ -244,13 +272,20 @@ def _atoms(premise: Premise) -> Iterator[Atom]:
 
 
 def _unused(behaviour: Behaviour) -> list[Diagnostic]:
-    """Inputs no premise reads, outputs no rule gives (warnings; an error for an output whose
-    no_rule_fired is ``error``: every evaluation would raise)."""
+    """Inputs nothing reads (no premise; for an input without terms, no linear term either),
+    outputs no rule gives (warnings; an error for an output whose no_rule_fired is ``error``:
+    every evaluation would raise)."""
     read = {a.variable for rule in behaviour.rules for a in _atoms(rule.premise)}
+    linear = {name for o in behaviour.outputs for t in o.terms for name, c in t.coefficients
+              if c != 0.0}
     given = {c.variable for rule in behaviour.rules for c in rule.consequents}
     where = f"behaviour '{behaviour.name}'"
     return [Diagnostic(v.loc, "W201", f"input '{v.name}' of {where} is used by no rule",
-                       "warning") for v in behaviour.inputs if v.name not in read] + [
+                       "warning") for v in behaviour.inputs if v.name not in read and v.terms
+            ] + [Diagnostic(v.loc, "W201", f"input '{v.name}' of {where} has no terms and no "
+                            "linear term reads it (all its coefficients are 0 or absent): "
+                            "nothing uses it", "warning")
+                 for v in behaviour.inputs if not v.terms and v.name not in linear] + [
         Diagnostic(v.loc, "W202", f"no rule of {where} gives output '{v.name}': it always "
                    "takes its no_rule_fired value", "warning")
         if v.no_rule_fired.action == "default" else

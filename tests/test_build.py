@@ -4,12 +4,25 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from fuzzyengine.build import build_ruleset
+from fuzzyengine.compiler import compile_ruleset
 from fuzzyengine.errors import Diagnostic, Location
-from fuzzyengine.model import (And, Atom, Behaviour, Consequent, Defuzzifier, NoFirePolicy,
-                               Operators, RangePolicy, Rule, RuleSetShape, Ruleset)
+from fuzzyengine.model import (
+    And,
+    Atom,
+    Behaviour,
+    Consequent,
+    Defuzzifier,
+    NoFirePolicy,
+    Operators,
+    RangePolicy,
+    Rule,
+    Ruleset,
+    RuleSetShape,
+)
 from fuzzyengine.schema import check_schema
 from fuzzyengine.source import load_document, parse_yaml
 
@@ -195,8 +208,9 @@ def test_every_name_problem_is_collected_and_bad_rules_are_left_out() -> None:
 
 
 @pytest.mark.parametrize(("rules", "message"), [
-    ('"if x is lo then w is ?"', "'w is ?' needs per-rule output sets, but output 'w' has no "
-     "'rule_sets'; use one of its terms (small) or declare 'rule_sets'"),
+    ('"if x is lo then w is ?"', ("'w is ?' needs per-rule output sets, but output 'w' has no "
+                                  "'rule_sets'; use one of its terms (small) or declare "
+                                  "'rule_sets'")),
     ('"grid x, z, x then v is ?"', "grid lists 'x' twice"),
     ('"grid x in [lo, lo] then v is ?"', "grid axis 'x' lists 'lo' twice"),
 ])
@@ -220,8 +234,8 @@ def test_coefficients_must_name_inputs_and_constants_must_be_finite() -> None:
     _, diagnostics = build_ruleset(document)
     assert [d.render() for d in diagnostics] == [
         "c.yaml:3:13: error[E308]: constant 'k' must be a finite number; found nan",
-        "c.yaml:12:51: error[E206]: coefficient 'sped' of term 'k' names no input of behaviour "
-        "'b'; did you mean 'speed'?"]
+        ("c.yaml:12:51: error[E206]: coefficient 'sped' of term 'k' names no input of behaviour "
+         "'b'; did you mean 'speed'?")]
 
 
 def test_rules_are_frozen_model_nodes() -> None:
@@ -229,3 +243,49 @@ def test_rules_are_frozen_model_nodes() -> None:
     assert isinstance(rule, Rule)
     with pytest.raises(AttributeError):
         rule.weight = 0.5  # type: ignore[misc]
+
+
+TERMLESS = """\
+kind: ruleset
+name: t
+behaviours:
+  b:
+    kind: takagi_sugeno
+    inputs:
+      x:
+        universe: [0, 1]
+        terms: {lo: {shape: triangle, params: [0, 0, 1]}, hi: {shape: triangle, params: [0, 1, 1]}}
+      g:
+        universe: [-1, 1]
+        terms: {}
+    outputs:
+      y:
+        universe: [-10, 10]
+        terms:
+          a: {shape: linear, coefficients: {x: 1, g: 2}, constant: 0}
+          b: {shape: constant, params: [3]}
+        no_rule_fired: {action: default, value: 0}
+    rules: |
+"""
+
+
+def test_an_input_without_terms_is_read_by_linear_terms_only() -> None:
+    """``terms: {}`` passes the schema and builds; linear terms read it; inference uses it
+    (at x = 0.25, g = 0.5: lo 0.75 with a = 0.25 + 1, hi 0.25 with b = 3 -> 1.6875)."""
+    document = parse_yaml(TERMLESS + "      if x is lo then y is a\n      if x is hi then y is b\n",
+                          "t.yaml")
+    assert check_schema(document, "ruleset") == []
+    ruleset, diagnostics = build_ruleset(document)
+    assert diagnostics == [] and ruleset.behaviours[0].inputs[1].terms == ()
+    engine = compile_ruleset(ruleset)
+    assert engine.infer({"x": 0.25, "g": 0.5}) == {"y": pytest.approx(1.6875, abs=1e-12)}
+    batch = engine.infer(np.array([[0.25, 0.5], [1.0, -1.0]]))
+    np.testing.assert_allclose(batch[:, 0], [1.6875, 3.0], atol=1e-12)
+
+
+def test_rules_cannot_name_an_input_without_terms() -> None:
+    document = parse_yaml(TERMLESS + "      if g is big then y is a\n      grid g then y is b\n",
+                          "t.yaml")
+    _, diagnostics = build_ruleset(document)
+    assert [(d.code, d.location.line) for d in diagnostics] == [("E202", 21), ("E202", 22)]
+    assert all("input 'g' of behaviour 'b' has no terms" in d.message for d in diagnostics)

@@ -52,9 +52,22 @@ SUBSET = (
     "takagi_sugeno/matlab/tanksg", "takagi_sugeno/matlab/tippersg")
 """The first version's feature subset: 17 Mamdani and 18 Takagi-Sugeno engines."""
 
-BLOCKED = {"takagi_sugeno/matlab/slcp1": "inputs without terms (read only by Linear terms): "
-                                         "the schema and compiler need at least one term"}
+BLOCKED: dict[str, str] = {}
 """Subset engines waiting for an engine feature (reported to the lead), with what they need."""
+
+STALE = {"terms/discrete": "pyfuzzylite 8.0.6 itself reproduces only 351 of its 1,024 rows "
+                            "(the dataset predates its Discrete)"}
+"""Engines whose datasets pyfuzzylite does not reproduce: compared with its own outputs."""
+
+SKIPPED = {
+    "mamdani/laundry": "chained engines",
+    "mamdani/simple_dimmer_chained": "chained engines",
+    "mamdani/simple_dimmer_inverse": "chained engines", "terms/function": "Function",
+    "takagi_sugeno/approximation": "lock-previous",
+    "takagi_sugeno/matlab/juggler": "term names repeated"}
+"""The engines skipped today, each with (part of) the feature it needs."""
+PASSING, PASSING_ROWS = 55, 54_602
+"""How many engines and rows pass today: all but :data:`SKIPPED`."""
 
 QUIRKS = {"takagi_sugeno/matlab/juggler": "term names repeated in one variable (fuzzylite "
                                           "takes the last) and an output range 0 0"}
@@ -74,10 +87,11 @@ class Result:
 
 
 def check_engine(path: Path, name: str, threshold: float = 0.0, resolution: int = 1000,
-                 known: str = "") -> Result:
+                 known: str = "", recompute: bool = False) -> Result:
     """Import ``path`` (.fll or .fcl), run every row of its ``.fld``, compare the outputs.
 
     ``known``: why the engine may be refused although it uses no unsupported feature.
+    ``recompute``: compare with pyfuzzylite's outputs on the dataset's inputs (:data:`STALE`).
     """
     try:
         ruleset = import_ruleset(path, activation_threshold=threshold, resolution=resolution)
@@ -98,9 +112,24 @@ def check_engine(path: Path, name: str, threshold: float = 0.0, resolution: int 
                                    behaviour=behaviour.name)
             for j, output in enumerate(behaviour.outputs):
                 got[:, columns.index(output.name)] = outputs[:, j]
-    same, worst = compare(got, data)
+    same, worst = compare(got, pyfuzzylite_rows(path, columns, data) if recompute else data)
     passed = int(same.all(axis=1).sum())
     return Result(name, "pass" if passed == len(data) else "fail", len(data), passed, worst)
+
+
+def pyfuzzylite_rows(path: Path, columns: list[str], data: np.ndarray) -> np.ndarray:
+    """The dataset's rows with the outputs pyfuzzylite computes for their inputs, running the
+    FLL engine at ``path``."""
+    import fuzzylite as fl
+
+    engine = fl.FllImporter().from_string(path.read_text(encoding="utf-8"))
+    count = len(engine.input_variables)
+    engine.input_values = data[:, :count]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        engine.process()
+    outputs = {v.name: np.atleast_1d(v.value) for v in engine.output_variables}
+    return np.column_stack([data[:, :count], *(outputs[n] for n in columns[count:])])
 
 
 def read_dataset(path: Path) -> tuple[list[str], np.ndarray]:
@@ -111,8 +140,11 @@ def read_dataset(path: Path) -> tuple[list[str], np.ndarray]:
 
 
 def compare(got: np.ndarray, expected: np.ndarray) -> tuple[np.ndarray, float]:
-    """Which values agree within the tolerance (nan only with nan), and the worst gap."""
-    same = (np.isnan(got) & np.isnan(expected)) | (np.abs(got - expected) <= TOLERANCE)
+    """Which values agree within the tolerance (nan only with nan, an infinity only with
+    itself), and the worst gap."""
+    with np.errstate(invalid="ignore"):
+        same = (np.isnan(got) & np.isnan(expected)) | (got == expected) | \
+            (np.abs(got - expected) <= TOLERANCE)
     gap = np.where(same, 0.0, np.nan_to_num(np.abs(got - expected), nan=np.inf))
     return same, float(gap.max(initial=0.0))
 
@@ -133,8 +165,8 @@ ENGINES = sorted(p.relative_to(EXAMPLES).with_suffix("").as_posix()
 def results(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Result]:
     """Every engine's result, computed once; the counts go to ``conformance.json``."""
     assert EXAMPLES is not None
-    found = {name: check_engine(EXAMPLES / f"{name}.fll", name, known=QUIRKS.get(name, ""))
-             for name in ENGINES}
+    found = {name: check_engine(EXAMPLES / f"{name}.fll", name, known=QUIRKS.get(name, ""),
+                                recompute=name in STALE) for name in ENGINES}
     report = tmp_path_factory.mktemp("conformance") / "conformance.json"
     report.write_text(json.dumps(summary(found.values()), indent=2), encoding="utf-8")
     print(f"\nconformance: {summary(found.values())['totals']} (report: {report})")
@@ -175,7 +207,6 @@ def test_export_round_trip_and_fuzzylite_runs_it(name: str, results: dict[str, R
     if results[name].status != "pass":
         pytest.skip("its import does not pass")
     assert EXAMPLES is not None
-    fl = pytest.importorskip("fuzzylite")
     first = import_ruleset(EXAMPLES / f"{name}.fll")
     fll = export_ruleset(first, "fll")
     again = tmp_path / "again.fll"
@@ -183,25 +214,33 @@ def test_export_round_trip_and_fuzzylite_runs_it(name: str, results: dict[str, R
     assert dataclasses.replace(import_ruleset(again), path="") == dataclasses.replace(first,
                                                                                       path="")
     columns, data = read_dataset(EXAMPLES / f"{name}.fld")
-    engine = fl.FllImporter().from_string(fll)
-    engine.input_values = data[:, :len(engine.input_variables)]
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        engine.process()
-    outputs = {v.name: np.atleast_1d(v.value) for v in engine.output_variables}
-    got = np.column_stack([data[:, :len(engine.input_variables)],
-                           *(outputs[n] for n in columns[len(engine.input_variables):])])
-    same, worst = compare(got, data)
+    expected = pyfuzzylite_rows(EXAMPLES / f"{name}.fll", columns, data) if name in STALE else data
+    same, worst = compare(pyfuzzylite_rows(again, columns, data), expected)
     assert same.all(), f"{(~same.all(axis=1)).sum()} rows differ, worst by {worst:.3g}"
 
 
 @needs_fuzzylite
+@pytest.mark.parametrize("name", sorted(STALE))
+def test_stale_datasets_are_stale(name: str) -> None:
+    """pyfuzzylite itself does not reproduce these datasets, so they are checked against its
+    outputs instead (:data:`STALE`)."""
+    assert EXAMPLES is not None
+    columns, data = read_dataset(EXAMPLES / f"{name}.fld")
+    same, _ = compare(pyfuzzylite_rows(EXAMPLES / f"{name}.fll", columns, data), data)
+    assert not same.all()
+
+
+@needs_fuzzylite
 def test_the_corpus_is_the_one_we_expect(results: dict[str, Result]) -> None:
-    """61 engines, the whole subset among them, and at least the 37 that pass today."""
+    """61 engines, the whole subset among them; 55 pass, and the others are skipped for the
+    features :data:`SKIPPED` names."""
     assert len(ENGINES) == 61 and set(SUBSET) <= set(ENGINES)
     passing = [r for r in results.values() if r.status == "pass"]
-    assert len(passing) >= 37, sorted(r.engine for r in passing)
-    assert sum(r.rows for r in passing) >= 37_090
+    assert len(passing) == PASSING, sorted(r.engine for r in passing)
+    assert sum(r.rows for r in passing) == PASSING_ROWS
+    skipped = {r.engine: r.reason for r in results.values() if r.status == "skip"}
+    assert set(skipped) == set(SKIPPED)
+    assert all(feature.lower() in skipped[name].lower() for name, feature in SKIPPED.items())
 
 
 def main(argv: list[str] | None = None) -> int:

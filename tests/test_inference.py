@@ -11,9 +11,24 @@ from fuzzyengine.compiler import compile_behaviour, compile_ruleset
 from fuzzyengine.errors import ConfigError, InputError, Location, NoRuleFiredError
 from fuzzyengine.explain import explain
 from fuzzyengine.inference import defuzzify, evaluate, infer_one
-from fuzzyengine.model import (And, Atom, Behaviour, Consequent, Defuzzifier, NoFirePolicy, Not,
-                               Operators, Or, OutputVariable, RangePolicy, Rule, RuleSetShape,
-                               Ruleset, Term, Variable)
+from fuzzyengine.model import (
+    And,
+    Atom,
+    Behaviour,
+    Consequent,
+    Defuzzifier,
+    NoFirePolicy,
+    Not,
+    Operators,
+    Or,
+    OutputVariable,
+    RangePolicy,
+    Rule,
+    Ruleset,
+    RuleSetShape,
+    Term,
+    Variable,
+)
 
 UP = Term("up", "right_shoulder", (0.0, 1.0))          # mu(x) = x on [0, 1]
 DOWN = Term("down", "left_shoulder", (0.0, 1.0))       # mu(x) = 1 - x on [0, 1]
@@ -253,3 +268,38 @@ def test_compile_errors_name_the_place():
                                [rule(Atom("x1", "up"), ("y", "g"))])
     with pytest.raises(ConfigError, match="output 'y': centroid_exact needs piecewise-linear output sets"):
         compile_behaviour(gaussian_exact)
+
+
+def discrete_and_binary(method: str, resolution: int | None = None, **ops) -> Behaviour:
+    """x1 up -> y is dots (discrete points), x2 up -> y is step (binary from 3 on)."""
+    dots = Term("dots", "discrete", (0.0, 0.0, 1.0, 1.0, 2.0, 0.4, 3.5, 0.0))
+    step = Term("step", "binary", (3.0, math.inf), height=0.5)
+    out = output(terms=(dots, step), method=method, points=None, resolution=resolution)
+    return behaviour([unit("x1"), unit("x2")], [out],
+                     [rule(Atom("x1", "up"), ("y", "dots")), rule(Atom("x2", "up"), ("y", "step"))],
+                     **ops)
+
+
+@pytest.mark.parametrize("ops", [{"implication": "min"}, {"implication": "product",
+                                                           "aggregation": "unbounded_sum"}])
+def test_exact_centroid_of_discrete_and_binary_sets(ops):
+    """Points and steps are piecewise linear: centroid_exact integrates them, and agrees
+    with a fine midpoint grid."""
+    x = np.array([[0.3, 0.8], [0.9, 0.1], [0.5, 0.5], [1.0, 0.0]])
+    exact = evaluate(compile_behaviour(discrete_and_binary("centroid_exact", **ops)), x).outputs
+    fine = evaluate(compile_behaviour(discrete_and_binary("centroid_midpoint", 200_000, **ops)),
+                    x).outputs
+    np.testing.assert_allclose(exact, fine, atol=1e-6)
+
+
+def test_tsukamoto_weighs_where_each_monotonic_set_reaches_its_degree():
+    """a = ramp(0, 1) reaches w at w, b = ramp(4, 2) at 4 - 2w.  At x = 0.25: w_a = 0.25,
+    w_b = 0.75 -> (0.25 * 0.25 + 0.75 * 2.5) / 1 = 1.9375."""
+    a, b = Term("a", "ramp", (0.0, 1.0)), Term("b", "ramp", (4.0, 2.0))
+    out = output(terms=(a, b), method="tsukamoto", points=None)
+    tsukamoto = behaviour([unit("x")], [out], [rule(Atom("x", "up"), ("y", "a")),
+                                               rule(Atom("x", "down"), ("y", "b"))])
+    tables = compile_behaviour(tsukamoto)
+    got = evaluate(tables, np.array([[0.25], [1.0]])).outputs[:, 0]
+    np.testing.assert_allclose(got, [1.9375, 1.0])
+    assert infer_one(tables, np.array([0.25]))[0] == pytest.approx(1.9375)

@@ -238,3 +238,74 @@ def test_fcl_writes_iec_points_and_singletons() -> None:
     assert "  TERM average := (10, 0) (15, 0.8) (20, 0);\n" in typed
     assert ("  METHOD : COG;\n  // at resolution 200 (midpoint rule); FCL cannot record it\n"
             in typed)
+
+
+CURVES_FLL = """Engine: curves
+InputVariable: x
+  range: 0 1
+  lock-range: false
+  term: s SShape 0.1 0.6
+  term: z ZShape 0.4 0.9
+  term: hump PiShape 0.1 0.3 0.5 0.8
+  term: spike Spike 0.5 0.4 0.8
+  term: wave Cosine 0.5 0.6
+  term: cave Concave 0.6 0.2
+  term: ellipse SemiEllipse 0.9 0.1
+  term: arc Arc 0.2 0.7
+  term: dif SigmoidDifference 0.3 20 10 0.7
+  term: prod SigmoidProduct 0.3 20 -10 0.7
+  term: twin GaussianProduct 0.4 0.1 0.6 0.2
+  term: step Binary 0.5 inf
+  term: back Binary 0.5 -inf
+  term: dots Discrete 0 0 0.2 1 0.5 0.4 1 0.1 0.9
+OutputVariable: y
+  range: 0 1
+  lock-range: false
+  aggregation: Maximum
+  defuzzifier: Centroid 200
+  default: nan
+  term: lo ZShape 0.2 0.6
+  term: mid PiShape 0.2 0.4 0.6 0.8
+  term: hi Arc 0.4 1
+RuleBlock:
+  conjunction: Minimum
+  disjunction: Maximum
+  implication: Minimum
+  activation: General
+  rule: if x is s or x is step then y is hi
+  rule: if x is z and x is back then y is lo
+  rule: if x is hump or x is spike or x is wave then y is mid
+  rule: if x is cave or x is ellipse or x is arc then y is lo
+  rule: if x is dif and x is prod or x is twin then y is hi
+  rule: if x is dots then y is mid
+"""
+"""Every curve fuzzylite has and the first version had not (SemiEllipse written backwards:
+fuzzylite takes it between the smaller and the larger end), and a Discrete of height 0.9."""
+
+
+@pytest.mark.parametrize("fmt", ["fll", "fcl"])
+def test_the_curves_round_trip_and_pyfuzzylite_agrees(fmt: str, tmp_path: Path) -> None:
+    """FLL -> ours -> FLL/FCL -> ours: the same model; and pyfuzzylite on the FLL gives our
+    outputs (every curve's formula and parameter order, in and out)."""
+    source = tmp_path / "curves.fll"
+    source.write_text(CURVES_FLL, encoding="utf-8")
+    first = import_ruleset(source)
+    shapes = [t.shape for t in first.behaviours[0].inputs[0].terms]
+    assert shapes[:9] == ["s_shape", "z_shape", "pi_shape", "spike", "cosine", "concave",
+                          "semi_ellipse", "arc", "sigmoid_difference"]
+    assert first.behaviours[0].inputs[0].terms[6].params == (0.1, 0.9)
+    dots = first.behaviours[0].inputs[0].terms[-1]
+    assert (dots.shape, dots.params, dots.height) == ("discrete", (0, 0, 0.2, 1, 0.5, 0.4, 1, 0.1),
+                                                      0.9)
+    again = tmp_path / f"again.{fmt}"
+    again.write_text(export_ruleset(first, fmt), encoding="utf-8")
+    second = import_ruleset(again, resolution=200)
+    assert dataclasses.replace(second, path="") == dataclasses.replace(first, path="")
+    x = np.linspace(0.0, 1.0, 301)
+    engine = fl.FllImporter().from_string(CURVES_FLL)
+    engine.input_values = x[:, None]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        engine.process()
+        ours = compile_ruleset(first).infer(x[:, None])[:, 0]
+    np.testing.assert_allclose(ours, engine.output_variables[0].value, rtol=0, atol=1e-9)

@@ -78,6 +78,15 @@ def test_standard_points_singletons_and_comments() -> None:
                                                   "delicious then tip is generous with 0.5")
 
 
+def test_points_of_no_simple_shape_are_a_discrete_term() -> None:
+    """IEC points that are not a triangle, trapezoid or shoulder keep every point."""
+    text = (FIXTURES / "tipper.fcl").read_text(encoding="utf-8").replace(
+        "TERM poor := (0, 1) (4, 0);", "TERM poor := (0, 1) (2, 0.5) (4, 0);")
+    terms = yaml.safe_load(import_text(text, "fcl", "t.fcl"))["behaviours"]["No1"]["inputs"]
+    assert terms["service"]["terms"]["poor"] == {"shape": "discrete",
+                                                 "params": [0, 1, 2, 0.5, 4, 0]}
+
+
 def test_singleton_tipper_by_hand() -> None:
     engine = compile_ruleset(import_ruleset(FIXTURES / "tipper.fcl"))
     got = engine.infer(np.array([[2.0, 8.0], [8.0, 9.0], [5.0, 5.0]]))[:, 0]
@@ -141,9 +150,8 @@ RuleBlock:
     (("END_RULEBLOCK", ""), "t.fcl:45:1: E080: END_RULEBLOCK expected before END_FUNCTION_BLOCK"),
     (("FUZZIFY food", "FUZZIFY foods"), ("t.fcl:21:9: E083: FUZZIFY 'foods': no such VAR_INPUT "
                                          "declared")),
-    (("TERM poor := (0, 1) (4, 0);", "TERM poor := (0, 1) (2, 0.5) (4, 0);"),
-     ("t.fcl:16:10: E081: fuzzylite term 'Discrete' (a piecewise-linear curve) is not supported "
-      "yet, except points forming a triangle, trapezoid or shoulder")),
+    (("TERM poor := (0, 1) (4, 0);", "TERM poor := (0, 1) (4, 0.5) (2, 0);"),
+     "t.fcl:16:10: E082: discrete needs x1 < x2 < ...; found x = 0, 4, 2"),
     (("DEFAULT := 0;", "DEFAULT := NC;"), ("t.fcl:33:16: E081: 'lock-previous: true' (an output "
                                            "keeping its last value) is not supported yet")),
     (("IS poor OR", "IS poor XOR"), ("t.fcl:40:33: E401: expected 'then' after the premise, "

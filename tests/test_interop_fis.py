@@ -101,10 +101,26 @@ def test_sugeno_ignores_agg_method_as_matlab_does() -> None:
                                      "AggMethod, DefuzzMethod")),
     (("[Rules]", "[Rulez]"), ("t.fis:38:2: E080: unknown section [Rulez]; expected [System], "
                               "[InputN], [OutputN] or [Rules]")),
-    (("'gaussmf',[1.5 0]", "'zmf',[1 3]"), ("t.fis:19:5: E081: fuzzylite term 'ZShape' is not "
-                                            "supported yet")),
+    (("'gaussmf',[1.5 0]", "'function',[1 3]"), ("t.fis:19:5: E081: fuzzylite term 'Function' "
+                                                 "is not supported yet")),
+    (("'gaussmf',[1.5 0]", "'zmf',[3 1]"), ("t.fis:19:5: E082: z_shape needs start < end; "
+                                            "found [3, 1]")),
     (("Range=[0 30]", "Range=[0 30"), ("t.fis:32:10: E080: expected '(', ',', ']' or a number, "
                                        "found end of line")),
 ])
 def test_errors(change: tuple[str, str], expected: str) -> None:
     assert expected in errors_of(TIPPER.replace(*change, 1))
+
+
+def test_two_part_shapes_take_matlabs_parameter_order() -> None:
+    """gauss2mf [sig1 c1 sig2 c2], dsigmf/psigmf [a1 c1 a2 c2], smf/zmf/pimf as written."""
+    text = (TIPPER.replace("'gaussmf',[1.5 0]", "'gauss2mf',[1.5 0 2 1]", 1)
+            .replace("'gaussmf',[1.5 5]", "'dsigmf',[20 4 10 6]", 1)
+            .replace("'gaussmf',[1.5 10]", "'psigmf',[20 4 -10 6]", 1)
+            .replace("'trapmf',[0 0 1 3]", "'zmf',[1 3]", 1))
+    terms = yaml.safe_load(import_text(text, "fis", "t.fis"))["behaviours"]["tipper"]["inputs"]
+    assert terms["service"]["terms"] == {
+        "poor": {"shape": "gaussian_product", "params": [0, 1.5, 1, 2]},
+        "good": {"shape": "sigmoid_difference", "params": [4, 20, 10, 6]},
+        "excellent": {"shape": "sigmoid_product", "params": [4, 20, -10, 6]}}
+    assert terms["food"]["terms"]["rancid"] == {"shape": "z_shape", "params": [1, 3]}

@@ -11,7 +11,7 @@ import yaml
 
 from fuzzyengine.compiler import compile_ruleset
 from fuzzyengine.errors import ConfigError
-from fuzzyengine.interop import import_file, import_ruleset, import_text
+from fuzzyengine.interop import export_ruleset, import_file, import_ruleset, import_text
 from fuzzyengine.model import Atom, Or
 
 FIXTURES = Path(__file__).parent / "fixtures" / "interop"
@@ -158,8 +158,10 @@ def test_rectangle_ends_are_sorted_and_lock_range_clamps() -> None:
      "e.fll:4:26: E082: term parameter 'one' is not a number"),
     ("Engine: e\nInputVariable: x\n  range: 0 1\n  term: a Triangle 0 1 0.5\n",
      "e.fll:4:9: E082: triangle needs a <= b <= c; found [0, 1, 0.5]"),
-    ("Engine: e\nInputVariable: x\n  range: 0 1\n  term: a Cosine 0.5 0.2\n",
-     "e.fll:4:9: E081: fuzzylite term 'Cosine' is not supported yet"),
+    ("Engine: e\nInputVariable: x\n  range: 0 1\n  term: a Function x*x\n",
+     "e.fll:4:9: E081: fuzzylite term 'Function' is not supported yet"),
+    ("Engine: e\nInputVariable: x\n  range: 0 1\n  term: a Cosine 0.5 -0.2\n",
+     "e.fll:4:9: E082: cosine needs width > 0; found width = -0.2"),
     ("Engine: e\nInputVariable: x\n  range: 0 1\n  term: a Triangle 0 0.5 1 2\n",
      "e.fll:4:9: E081: term heights outside (0, 1] are not supported; found 2"),
     ("Engine: e\nInputVariable: x\n  range: 0 1\n  term: if Triangle 0 0.5 1\n",
@@ -197,7 +199,11 @@ def test_rule_error_context_is_the_file_line() -> None:
     (("Centroid", "Centroid 0"), ("e.fll:8:16: E082: Centroid takes one resolution, a positive "
                                   "integer; found '0'")),
     (("Centroid", "WeightedAverage Tsukamoto"),
-      "e.fll:8:16: E081: WeightedAverage of type 'Tsukamoto' is not supported yet"),
+     ("e.fll:9:9: E081: a 'Triangle' output term under a weighted defuzzifier (Tsukamoto, "
+      "which needs monotonic terms, or the term's membership of the degree) is not supported "
+      "yet")),
+    (("Centroid", "WeightedSum"), ("e.fll:8:16: E081: WeightedSum of monotonic terms "
+                                   "(Tsukamoto) is not supported yet; WeightedAverage is")),
     (("Centroid", "Entropy"), ("e.fll:8:16: E082: unknown defuzzifier 'Entropy'; expected one of "
                                "Centroid, Bisector, MeanOfMaximum, SmallestOfMaximum, "
                                "LargestOfMaximum, WeightedAverage, WeightedSum")),
@@ -234,3 +240,42 @@ def test_format_comes_from_the_suffix(tmp_path: Path) -> None:
         import_file(path)
     with pytest.raises(ConfigError, match=r"unknown format 'xml'; expected one of fll, fcl, fis"):
         import_text("", "xml", "e.xml")
+
+
+TSUKAMOTO = """Engine: t
+InputVariable: x
+  range: 0 1
+  term: lo Ramp 1 0
+  term: hi Ramp 0 1
+OutputVariable: y
+  range: 0 1
+  aggregation: none
+  defuzzifier: WeightedAverage Tsukamoto
+  default: nan
+  term: a Ramp 0 1
+  term: b SShape 0.2 0.9
+RuleBlock:
+  conjunction: none
+  implication: none
+  activation: General
+  rule: if x is lo then y is a
+  rule: if x is hi then y is b
+"""
+
+
+def test_weighted_monotonic_terms_are_tsukamoto(tmp_path: Path) -> None:
+    """WeightedAverage over membership terms: a mamdani behaviour with the tsukamoto method
+    (terms kept, their degrees summed as pyfuzzylite does with aggregation none); it exports
+    back to FLL, not to FCL."""
+    behaviour = yaml.safe_load(import_text(TSUKAMOTO, "fll", "t.fll"))["behaviours"]["t"]
+    assert behaviour["kind"] == "mamdani"
+    assert behaviour["outputs"]["y"]["defuzzifier"] == {"method": "tsukamoto"}
+    assert behaviour["outputs"]["y"]["terms"]["b"] == {"shape": "s_shape", "params": [0.2, 0.9]}
+    assert behaviour["operators"]["aggregation"] == "unbounded_sum"
+    assert "implication" not in behaviour["operators"]
+    path = tmp_path / "t.fll"
+    path.write_text(TSUKAMOTO, encoding="utf-8")
+    ruleset = import_ruleset(path)
+    assert "  defuzzifier: WeightedAverage Tsukamoto\n" in export_ruleset(ruleset, "fll")
+    with pytest.raises(ConfigError, match="FCL has no Tsukamoto defuzzifier"):
+        export_ruleset(ruleset, "fcl")

@@ -97,7 +97,8 @@ def test_parameter_counts_and_names_follow_the_shapes() -> None:
             assert rules[name]["required"] == ["coefficients", "constant"]
             continue
         params = rules[name]["properties"]["params"]
-        assert params["minItems"] == params["maxItems"] == len(shape.params)
+        assert params["minItems"] == len(shape.params)
+        assert params.get("maxItems") == (None if shape.variadic else len(shape.params))
         assert f"[{', '.join(shape.params)}]" in params["errorMessage"]
 
 

@@ -8,8 +8,16 @@ import numpy as np
 import pytest
 
 from fuzzyengine.model import SHAPES as DECLARED_SHAPES
-from fuzzyengine.shapes import (SHAPES, check_params, check_rule_sets, membership,
-                                rule_set_params, support)
+from fuzzyengine.shapes import (
+    SHAPES,
+    check_params,
+    check_rule_sets,
+    membership,
+    padded,
+    rule_set_params,
+    support,
+    zones,
+)
 
 # (shape, params, height, x, expected) -- the arithmetic is in the comment of each line.
 CASES = [
@@ -52,6 +60,50 @@ CASES = [
     ("rectangle", (1, 2), 1.0, 2.0001, 0.0),
     ("singleton", (3,), 1.0, 3.0, 1.0),
     ("singleton", (3,), 1.0, 3.1, 0.0),
+    ("s_shape", (0, 4), 1.0, 1.0, 0.125),              # 2 (1/4)^2
+    ("s_shape", (0, 4), 1.0, 2.0, 0.5),                # midpoint: 2 (2/4)^2
+    ("s_shape", (0, 4), 1.0, 3.0, 0.875),              # 1 - 2 ((3-4)/4)^2
+    ("s_shape", (0, 4), 1.0, 0.0, 0.0),
+    ("s_shape", (0, 4), 1.0, 4.0, 1.0),
+    ("z_shape", (0, 4), 1.0, 1.0, 0.875),              # 1 - 2 (1/4)^2
+    ("z_shape", (0, 4), 1.0, 3.0, 0.125),              # 2 ((3-4)/4)^2
+    ("z_shape", (0, 4), 1.0, -1.0, 1.0),
+    ("z_shape", (0, 4), 1.0, 4.0, 0.0),
+    ("pi_shape", (0, 2, 3, 5), 1.0, 1.0, 0.5),         # S(0, 2) at its midpoint, Z = 1
+    ("pi_shape", (0, 2, 3, 5), 1.0, 2.5, 1.0),
+    ("pi_shape", (0, 2, 3, 5), 0.5, 4.0, 0.25),        # 0.5 * Z(3, 5) at its midpoint 0.5
+    ("spike", (0, 10), 1.0, 1.0, math.exp(-1.0)),      # exp(-|10/10 * 1|)
+    ("cosine", (0, 2), 1.0, 0.5, 0.5),                 # (1 + cos(pi/2)) / 2
+    ("cosine", (0, 2), 1.0, 0.0, 1.0),
+    ("cosine", (0, 2), 1.0, 1.5, 0.0),                 # outside [-1, 1]
+    ("concave", (0, 2), 1.0, 0.0, 0.5),                # (2 - 0) / (4 - 0 - 0)
+    ("concave", (0, 2), 1.0, 1.0, 2 / 3),              # 2 / (4 - 1)
+    ("concave", (0, 2), 1.0, 3.0, 1.0),
+    ("concave", (2, 0), 1.0, 1.0, 2 / 3),              # decreasing: (2 - 0) / (2 - 0 + 1)
+    ("concave", (2, 0), 1.0, -1.0, 1.0),
+    ("semi_ellipse", (0, 4), 1.0, 1.0, math.sqrt(3) / 2),  # sqrt(2^2 - 1^2) / 2
+    ("semi_ellipse", (0, 4), 1.0, 2.0, 1.0),
+    ("semi_ellipse", (0, 4), 1.0, 0.0, 0.0),
+    ("semi_ellipse", (0, 4), 1.0, 5.0, 0.0),
+    ("arc", (0, 2), 1.0, 1.0, math.sqrt(3) / 2),       # sqrt(2^2 - (1-2)^2) / 2
+    ("arc", (0, 2), 1.0, 0.0, 0.0),
+    ("arc", (0, 2), 1.0, 3.0, 1.0),                    # beyond the end
+    ("arc", (2, 0), 1.0, 1.0, math.sqrt(3) / 2),       # mirrored
+    ("arc", (2, 0), 1.0, -1.0, 1.0),
+    ("arc", (2, 0), 1.0, 3.0, 0.0),
+    ("sigmoid_difference", (0, 2, 2, 1), 1.0, 0.5, math.tanh(0.5)),  # 1/(1+e^-1) - 1/(1+e)
+    ("sigmoid_product", (0, 2, -2, 1), 1.0, 0.5, 1 / (1 + math.exp(-1)) ** 2),
+    ("gaussian_product", (1, 1, 2, 0.5), 1.0, 1.5, 1.0),  # between the means
+    ("gaussian_product", (1, 1, 2, 0.5), 1.0, 0.0, math.exp(-0.5)),
+    ("gaussian_product", (1, 1, 2, 0.5), 1.0, 3.0, math.exp(-2.0)),  # exp(-(1/0.5)^2 / 2)
+    ("binary", (1, math.inf), 1.0, 1.0, 1.0),          # x >= start
+    ("binary", (1, math.inf), 1.0, 0.9, 0.0),
+    ("binary", (1, -math.inf), 0.5, 0.9, 0.5),         # x <= start, times the height
+    ("binary", (1, -math.inf), 1.0, 1.1, 0.0),
+    ("discrete", (0, 0, 1, 1, 3, 0.5), 1.0, 0.25, 0.25),  # (0.25 - 0) / (1 - 0)
+    ("discrete", (0, 0, 1, 1, 3, 0.5), 1.0, 2.0, 0.75),   # 1 + (0.5 - 1)(2 - 1)/(3 - 1)
+    ("discrete", (0, 0, 1, 1, 3, 0.5), 0.8, 5.0, 0.4),    # after the last point: 0.8 * 0.5
+    ("discrete", (0, 0.2, 1, 1), 1.0, -1.0, 0.2),         # before the first point: y1
 ]
 
 
@@ -65,13 +117,20 @@ def test_membership_matches_hand_computed(shape, params, height, x, expected):
 
 
 MEMBERSHIP_SHAPES = [s for s in SHAPES.values() if not s.value]
+CURVE_PARAMS = {"s_shape": (1, 4), "z_shape": (1, 4), "pi_shape": (0, 2, 3, 5),
+                "spike": (2, 3), "cosine": (2, 3), "concave": (4, 1), "semi_ellipse": (1, 4),
+                "arc": (4, 1), "sigmoid_difference": (1, 4, 3, 4), "sigmoid_product": (1, 4, -3, 4),
+                "gaussian_product": (2, 0.5, 3, 1), "binary": (2, -math.inf),
+                "discrete": (0, 0, 1, 1, 2, 1, 3, 0.2, 4, 0)}
+"""Valid parameters of fuzzylite's further shapes (some mirrored, to test both ways)."""
 
 
 @pytest.mark.parametrize("shape", MEMBERSHIP_SHAPES, ids=lambda s: s.name)
 def test_scalar_twin_equals_kernel_everywhere(shape):
     params = {"triangle": (1, 2, 4), "trapezoid": (0, 1, 3, 5), "left_shoulder": (1, 3),
               "right_shoulder": (2, 4), "gaussian": (2, 1.5), "bell": (2, 1.5, 2),
-              "sigmoid": (2, 3), "ramp": (4, 1), "rectangle": (1, 3), "singleton": (2,)}[shape.name]
+              "sigmoid": (2, 3), "ramp": (4, 1), "rectangle": (1, 3), "singleton": (2,),
+              **CURVE_PARAMS}[shape.name]
     xs = np.concatenate([np.linspace(-1, 6, 701), params])
     vector = membership(shape.name, xs, np.array([params]), np.array([0.7]))[:, 0]
     scalar = np.array([shape.scalar(float(x), params, 0.7) for x in xs])
@@ -139,3 +198,80 @@ def test_support_of_open_shapes():
     assert (low[0], high[0]) == (-math.inf, 3.0)
     low, high = support("ramp", np.array([[4.0, 2.0]]))
     assert (low[0], high[0]) == (-math.inf, 4.0)
+
+
+ZONE_CASES = [(s.name, p) for s in MEMBERSHIP_SHAPES for p in (
+    {"triangle": (1, 2, 4), "trapezoid": (0, 1, 3, 5), "left_shoulder": (1, 3),
+     "right_shoulder": (2, 4), "gaussian": (2, 1.5), "bell": (2, 1.5, 2), "sigmoid": (2, 3),
+     "ramp": (4, 1), "rectangle": (1, 3), "singleton": (2,), **CURVE_PARAMS}[s.name],)] + [
+    ("ramp", (1, 4)), ("concave", (1, 4)), ("arc", (1, 4)), ("binary", (2, math.inf)),
+    ("gaussian_product", (3, 0.5, 2, 1)), ("discrete", (0, 1, 1, 1, 2, 0)),
+    ("discrete", (0, 0, 1, 1, 2, 0.5, 3, 1, 4, 0)), ("discrete", (1, 0.5, 2, 0.5))]
+
+
+@pytest.mark.parametrize(("shape", "params"), ZONE_CASES, ids=[f"{s}{p}" for s, p in ZONE_CASES])
+def test_zones_bound_the_kernel(shape, params):
+    """Where a membership is > 0 lies in the support; inside the core it is 1 (coverage
+    analysis relies on both: no false alarm)."""
+    support_, core = zones(shape, params)
+    xs = np.concatenate([np.linspace(-2, 7, 901), params])
+    xs = xs[np.isfinite(xs)]
+    mu = membership(shape, xs, np.array([params]), np.ones(1))[:, 0]
+
+    def inside(interval, x):
+        low, high, low_closed, high_closed = interval
+        return (low < x < high) or (x == low and low_closed) or (x == high and high_closed)
+
+    assert all(inside(support_, x) for x, m in zip(xs, mu) if m > 0)
+    if core is not None:
+        assert all(m == pytest.approx(1.0, abs=1e-12) for x, m in zip(xs, mu) if inside(core, x))
+    assert zones(shape, params, height=0.5)[1] is None  # below full height nothing is 1
+
+
+@pytest.mark.parametrize(("shape", "params", "message"), [
+    ("s_shape", (2, 1), "s_shape needs start < end; found [2, 1]"),
+    ("pi_shape", (0, 2, 1, 3), "pi_shape needs bottom_left < top_left <= top_right < bottom_right"),
+    ("spike", (0, 0), "spike needs width > 0; found width = 0"),
+    ("concave", (1, 1), "concave needs inflection != end; found [1, 1]"),
+    ("gaussian_product", (0, 1, 1, -1), "gaussian_product needs sigma_b > 0; found sigma_b = -1"),
+    ("binary", (0, 0), "binary needs start != direction; found [0, 0]"),
+    ("binary", (-math.inf, 1), "binary needs a finite start; found [-inf, 1]"),
+    ("cosine", (0, math.inf), "cosine parameters must be finite; found [0, inf]"),
+    ("discrete", (0, 0, 1), ("discrete needs points [x1, y1, x2, y2, ...]: an even number of "
+                             "parameters, 4 at least; found 3")),
+    ("discrete", (0, 0, 0, 1), "discrete needs x1 < x2 < ...; found x = 0, 0"),
+    ("discrete", (0, 0, 1, 1.5), "discrete needs every y in [0, 1]; found y = 0, 1.5"),
+])
+def test_check_params_of_the_curves(shape, params, message):
+    problem = check_params(shape, params)
+    assert problem is not None and problem.startswith(message)
+    assert check_params(shape, CURVE_PARAMS[shape]) is None
+
+
+def test_binary_discrete_and_curves_in_the_defuzzifier_checks():
+    """A binary step and discrete points are piecewise linear (centroid_exact integrates
+    them); the curves are not."""
+    linear = {"binary", "discrete"}
+    assert all(SHAPES[name].breakpoints is not None for name in linear)
+    assert all(SHAPES[name].breakpoints is None for name in set(CURVE_PARAMS) - linear)
+    assert SHAPES["discrete"].breakpoints((0, 0, 1, 1, 3, 0)) == (0, 1, 3)
+
+
+def test_discrete_terms_of_different_lengths_share_one_kernel_call():
+    """The compiler pads shorter point lists with NaN; the kernel drops the padding."""
+    params = padded([(0, 0, 1, 1), (0, 1, 1, 0, 2, 1)])
+    assert params.shape == (2, 6) and np.isnan(params[0, 4:]).all()
+    got = membership("discrete", np.array([0.5, 1.5]), params, np.ones(2))
+    np.testing.assert_allclose(got, [[0.5, 0.5], [1.0, 0.5]])
+
+
+@pytest.mark.parametrize("shape", [s for s in MEMBERSHIP_SHAPES if s.inverse is not None],
+                         ids=lambda s: s.name)
+def test_inverse_memberships_undo_the_kernel(shape):
+    """Tsukamoto's x for a degree y: the membership at that x is y again."""
+    params = {"left_shoulder": (1, 3), "right_shoulder": (2, 4), "sigmoid": (2, 3),
+              "ramp": (4, 1), **CURVE_PARAMS}[shape.name]
+    y = np.linspace(0.05, 0.75, 15)
+    x = shape.inverse(np.array([params] * len(y), dtype=float), y, np.full(len(y), 0.8))
+    np.testing.assert_allclose(membership(shape.name, x, np.array([params]), [0.8])[:, 0], y,
+                               atol=1e-12)

@@ -28,6 +28,7 @@ from typing import Any
 
 from ..dsl import KEYWORDS, format_rule
 from ..errors import ConfigError, Location
+from ..shapes import SHAPES
 from .records import (
     INVALID,
     REFERENCE,
@@ -41,7 +42,7 @@ from .records import (
     parse_number,
 )
 from .rules import check_rule
-from .terms import VALUE_CLASSES, convert_term
+from .terms import FLL_SHAPES, VALUE_CLASSES, convert_term
 
 TNORMS = {"Minimum": "min", "AlgebraicProduct": "product",
           "BoundedDifference": "bounded_difference", "DrasticProduct": "drastic_product",
@@ -153,9 +154,6 @@ class _Converter:
         mapping["universe"] = [low, high]
         if not variable.terms and variable.output:
             report(variable.loc, INVALID, f"output '{variable.name}' has no terms")
-        elif not variable.terms:
-            report(variable.loc, UNSUPPORTED, "an input without terms (read only by Linear "
-                   "terms) is not supported yet")
         terms = {t.name: convert_term(self.engine, t, self.input_names) for t in variable.terms}
         mapping["terms"] = {name: term for name, term in terms.items() if term is not None}
         return mapping
@@ -206,14 +204,26 @@ class _Converter:
         return mapping
 
     def kind(self, block: BlockDef, outputs: list[VariableDef]) -> str:
-        """takagi_sugeno if the block's outputs are defuzzified by weights, else mamdani."""
+        """takagi_sugeno if the block's outputs are defuzzified by weights, else mamdani
+        (Tsukamoto outputs, weighted membership terms, are mamdani)."""
         weighted = [v.name for v in outputs if v.defuzzifier in WEIGHTED]
         if weighted and len(weighted) < len(outputs):
             self.engine.report(block.loc, UNSUPPORTED, "a rule block whose outputs mix weighted "
                                f"({', '.join(weighted)}) and integral defuzzifiers is not "
                                "supported yet")
-        kind = "takagi_sugeno" if weighted else "mamdani"
+        tsukamoto = bool(outputs) and all(_tsukamoto(v) for v in outputs)
+        kind = "takagi_sugeno" if weighted and not tsukamoto else "mamdani"
         for variable in outputs:
+            if tsukamoto and variable.defuzzifier != "WeightedAverage":
+                self.engine.report(variable.where.get("defuzzifier", variable.loc), UNSUPPORTED,
+                                   f"{variable.defuzzifier} of monotonic terms (Tsukamoto) is not "
+                                   "supported yet; WeightedAverage is")
+            if tsukamoto:
+                for term in variable.terms:
+                    if not _monotonic(term.kind):
+                        self.engine.report(term.loc, UNSUPPORTED, self.kind_problem(term.kind,
+                                                                                    "tsukamoto"))
+                continue
             for term in variable.terms:
                 if (term.kind in VALUE_CLASSES) != (kind == "takagi_sugeno"):
                     self.engine.report(term.loc, UNSUPPORTED, self.kind_problem(term.kind, kind))
@@ -221,9 +231,13 @@ class _Converter:
 
     @staticmethod
     def kind_problem(term_kind: str, kind: str) -> str:
+        if kind == "tsukamoto":
+            return (f"a '{term_kind}' output term under a weighted defuzzifier (Tsukamoto, which "
+                    "needs monotonic terms, or the term's membership of the degree) is not "
+                    "supported yet")
         if kind == "takagi_sugeno":
-            return (f"a '{term_kind}' output term under a weighted defuzzifier (Tsukamoto, or "
-                    "the term's membership of the degree) is not supported yet")
+            return (f"a '{term_kind}' output term beside Takagi-Sugeno values (Constant, "
+                    "Linear) under a weighted defuzzifier is not supported yet")
         return f"a '{term_kind}' output term needs a weighted defuzzifier (WeightedAverage)"
 
     def output(self, variable: VariableDef, kind: str) -> Mapping:
@@ -233,7 +247,7 @@ class _Converter:
         if variable.lock_previous:
             report(where.get("lock-previous", variable.loc), UNSUPPORTED,
                    "'lock-previous: true' (an output keeping its last value) is not supported yet")
-        if variable.lock_range and kind == "takagi_sugeno":
+        if variable.lock_range and variable.defuzzifier in WEIGHTED:
             report(where.get("lock-range", variable.loc), UNSUPPORTED,
                    "'lock-range: true' on a weighted output (clamping the output) is not "
                    "supported yet")
@@ -252,6 +266,11 @@ class _Converter:
                                    f"integer; found '{' '.join(args)}'")
                 resolution = self.options.resolution
             return {"method": INTEGRAL[name], "resolution": int(resolution)}
+        if name in WEIGHTED and kind == "mamdani":  # Tsukamoto (see kind())
+            if args and args[0] not in ("Tsukamoto", "Automatic"):
+                self.engine.report(where, UNSUPPORTED, f"{name} of type '{args[0]}' over "
+                                   "monotonic terms is not supported yet")
+            return {"method": "tsukamoto"}
         if name in WEIGHTED:
             if args and args[0] not in ("TakagiSugeno", "Automatic"):
                 self.engine.report(where, UNSUPPORTED,
@@ -270,10 +289,11 @@ class _Converter:
             name = getattr(block, key)
             if name is not None:
                 operators[key] = self.norm(name, table, block.where.get(key, block.loc), key)
-        aggregation = self.aggregation(block, outputs, kind)
+        weighs = kind == "takagi_sugeno" or any(v.defuzzifier in WEIGHTED for v in outputs)
+        aggregation = self.aggregation(block, outputs, weighs)
         if aggregation is not None:
             operators["aggregation"] = aggregation
-        if kind == "takagi_sugeno":
+        if weighs:
             operators.pop("implication", None)  # unused: the degree weighs the value
         elif block.implication is None and block.rules:
             self.engine.report(block.loc, INVALID, "a Mamdani rule block needs an implication; "
@@ -290,7 +310,8 @@ class _Converter:
                            f"found '{name}'")
         return next(iter(table.values()))
 
-    def aggregation(self, block: BlockDef, outputs: list[VariableDef], kind: str) -> str | None:
+    def aggregation(self, block: BlockDef, outputs: list[VariableDef], weighs: bool
+                    ) -> str | None:
         names = {block.aggregation} if block.aggregation else {v.aggregation for v in outputs}
         where = block.where.get("aggregation", block.loc)
         if len(names) > 1:
@@ -298,7 +319,7 @@ class _Converter:
                                f"aggregations ({', '.join(sorted(map(str, names)))}) are not "
                                "supported yet")
         name = next(iter(names), None)
-        if name is None and kind == "takagi_sugeno":
+        if name is None and weighs:
             return "unbounded_sum"  # pyfuzzylite sums a term's activations when none is given
         if name is None:
             if outputs and block.rules:
@@ -345,6 +366,18 @@ class _Converter:
                 self.notes[where] = variable.notes
                 for term in variable.terms:
                     self.notes[(*where, "terms", term.name)] = term.notes
+
+
+def _monotonic(term_kind: str) -> bool:
+    """Whether the fuzzylite class ``term_kind`` is a shape Tsukamoto can invert."""
+    shape = FLL_SHAPES.get(term_kind, ("", ""))[0]
+    return shape in SHAPES and SHAPES[shape].inverse is not None
+
+
+def _tsukamoto(variable: VariableDef) -> bool:
+    """Whether ``variable`` is a Tsukamoto output: weighted, with membership terms only."""
+    return variable.defuzzifier in WEIGHTED and bool(variable.terms) and \
+        not any(term.kind in VALUE_CLASSES for term in variable.terms)
 
 
 def _consequent_names(text: str) -> set[str]:

@@ -92,7 +92,8 @@ def _fll(ruleset: Ruleset, behaviours: tuple[Behaviour, ...], plans: Plans) -> l
     for _, plan in plans.values():
         lines += _fll_variable("OutputVariable", plan.variable, plan.universe, False)
         method = FLL_METHODS[plan.method]
-        method += f" {plan.resolution}" if plan.resolution else " TakagiSugeno"
+        method += f" {plan.resolution}" if plan.resolution else \
+            " Tsukamoto" if plan.method == "tsukamoto" else " TakagiSugeno"
         aggregation = FLL_SNORMS[plan.aggregation] if plan.aggregation else "none"
         lines += [f"  aggregation: {aggregation}", f"  defuzzifier: {method}",
                   f"  default: {number(_default(plan.variable.no_rule_fired))}",
@@ -167,6 +168,8 @@ def _fcl_output(plan: OutputOut) -> list[str]:
     lines = _fcl_description(variable.description, variable.loc)
     lines += [f"DEFUZZIFY {variable.name}", _fcl_range(plan.universe)]
     lines += [_fcl_term(t) for t in plan.terms]
+    if plan.method == "tsukamoto":
+        raise cannot(variable.defuzzifier.loc, "FCL has no Tsukamoto defuzzifier; export to FLL")
     method = FLL_METHODS[plan.method]
     lines.append(f"  METHOD : {_FCL_WORDS[method]};")
     if plan.resolution:

@@ -43,8 +43,10 @@ _CLASSES = {"trimf": "Triangle", "trapmf": "Trapezoid", "gaussmf": "Gaussian",
             "gauss2mf": "GaussianProduct", "pimf": "PiShape", "smf": "SShape", "zmf": "ZShape",
             "dsigmf": "SigmoidDifference", "psigmf": "SigmoidProduct", "spikemf": "Spike",
             "function": "Function"}
-_ORDER = {"gaussmf": (1, 0), "gbellmf": (2, 0, 1), "sigmf": (1, 0)}
-"""MATLAB's parameter order → fuzzylite's (Gaussian mean sigma, Bell centre width slope...)."""
+_ORDER = {"gaussmf": (1, 0), "gbellmf": (2, 0, 1), "sigmf": (1, 0), "gauss2mf": (1, 0, 3, 2),
+          "dsigmf": (1, 0, 2, 3), "psigmf": (1, 0, 2, 3)}
+"""MATLAB's parameter order → fuzzylite's (Gaussian mean sigma, Bell centre width slope,
+GaussianProduct mean_a sigma_a mean_b sigma_b, SigmoidDifference left rising falling right...)."""
 _TNORMS = {"min": "Minimum", "prod": "AlgebraicProduct", "bounded_difference":
            "BoundedDifference", "drastic_product": "DrasticProduct", "einstein_product":
            "EinsteinProduct", "hamacher_product": "HamacherProduct",

@@ -39,6 +39,7 @@ from ..model import (
 )
 from ..shapes import SHAPES, rule_set_params
 from .convert import INTEGRAL, SNORMS, TNORMS, WEIGHTED
+from .terms import FLL_SHAPES
 
 CANNOT = "E084"
 """A ruleset feature the target format cannot express."""
@@ -52,10 +53,9 @@ FUZZYLITE_WORDS = frozenset((
 
 FLL_TNORMS = {ours: theirs for theirs, ours in TNORMS.items()}
 FLL_SNORMS = {ours: theirs for theirs, ours in SNORMS.items()}
-FLL_METHODS = {"centroid": "Centroid",
+FLL_METHODS = {"centroid": "Centroid", "tsukamoto": "WeightedAverage",
                **{ours: theirs for theirs, ours in (*INTEGRAL.items(), *WEIGHTED.items())}}
-_CLASSES = {"triangle": "Triangle", "trapezoid": "Trapezoid", "gaussian": "Gaussian",
-            "bell": "Bell", "sigmoid": "Sigmoid", "ramp": "Ramp", "rectangle": "Rectangle"}
+_CLASSES = {**{shape: fll for fll, (shape, _) in FLL_SHAPES.items()}, "discrete": "Discrete"}
 _DUALS = {"min": "max", "product": "probabilistic_sum", "bounded_difference": "bounded_sum",
           "drastic_product": "drastic_sum", "einstein_product": "einstein_sum",
           "hamacher_product": "hamacher_sum", "nilpotent_minimum": "nilpotent_maximum"}
@@ -124,8 +124,8 @@ def output_plan(behaviour: Behaviour, variable: OutputVariable) -> OutputOut:
         notes.append(f"range widened by half a step: the midpoints at resolution {count} are "
                      f"exactly fuzzyengine's {count} points from {number(variable.universe[0])} "
                      f"to {number(variable.universe[1])}")
-    weighted = method in WEIGHTED.values()
-    terms = [term_out(t, behaviour, weighted) for t in variable.terms]
+    weighted = method in (*WEIGHTED.values(), "tsukamoto")
+    terms = [term_out(t, behaviour, weighted and method != "tsukamoto") for t in variable.terms]
     aggregation = behaviour.operators.aggregation
     plan = OutputOut(variable, (low, high), terms, method, resolution,
                      None if weighted and aggregation == "unbounded_sum" else aggregation, notes)

@@ -2,8 +2,8 @@
 
 Each fuzzylite class maps to the shape with the same membership function (docs/design.md,
 "Shapes"); a trailing extra number is the term's height.  ``Discrete`` point lists (and FCL's
-``(x, y)`` points, read as Discrete) are imported when they are exactly a triangle, trapezoid
-or shoulder; other curves fuzzylite has and we do not are reported by name, never guessed.
+``(x, y)`` points, read as Discrete) become a triangle, trapezoid or shoulder when they are
+exactly one, else a ``discrete`` shape; ``Function`` (a formula) is reported by name.
 """
 
 from __future__ import annotations
@@ -16,17 +16,25 @@ from ..errors import Location
 from ..shapes import check_params
 from .records import INVALID, UNSUPPORTED, EngineDef, TermDef, parse_number
 
-# fuzzylite class -> (our shape, parameter names); the height may follow.
-_SHAPES = {
+FLL_SHAPES = {
     "Triangle": ("triangle", "a b c"), "Trapezoid": ("trapezoid", "a b c d"),
     "Gaussian": ("gaussian", "mean sigma"), "Bell": ("bell", "centre width slope"),
     "Sigmoid": ("sigmoid", "inflection slope"), "Ramp": ("ramp", "start end"),
     "Rectangle": ("rectangle", "start end"),
+    "SShape": ("s_shape", "start end"), "ZShape": ("z_shape", "start end"),
+    "PiShape": ("pi_shape", "bottom_left top_left top_right bottom_right"),
+    "Spike": ("spike", "centre width"), "Cosine": ("cosine", "centre width"),
+    "Concave": ("concave", "inflection end"), "SemiEllipse": ("semi_ellipse", "start end"),
+    "Arc": ("arc", "start end"),
+    "SigmoidDifference": ("sigmoid_difference", "left rising falling right"),
+    "SigmoidProduct": ("sigmoid_product", "left rising falling right"),
+    "GaussianProduct": ("gaussian_product", "mean_a sigma_a mean_b sigma_b"),
+    "Binary": ("binary", "start direction"),
 }
+"""fuzzylite class -> (our shape, parameter names); the height may follow."""
 VALUE_CLASSES = ("Constant", "Linear")
 """Takagi-Sugeno consequents: values rather than membership functions."""
-NOT_YET = ("Arc", "Binary", "Concave", "Cosine", "Function", "GaussianProduct", "PiShape",
-           "SemiEllipse", "SigmoidDifference", "SigmoidProduct", "Spike", "SShape", "ZShape")
+NOT_YET = ("Function",)
 """fuzzylite terms we have no shape for (yet)."""
 
 Mapping = dict[str, Any]
@@ -41,8 +49,8 @@ def convert_term(engine: EngineDef, term: TermDef, inputs: list[str]) -> Mapping
     values = _numbers(engine, term)
     if values is None:
         return None
-    if term.kind in _SHAPES:
-        shape, names = _SHAPES[term.kind]
+    if term.kind in FLL_SHAPES:
+        shape, names = FLL_SHAPES[term.kind]
         return _shaped(engine, term, shape, names.split(), values)
     if term.kind == "Constant":
         if len(values) != 1:
@@ -85,8 +93,8 @@ def _shaped(engine: EngineDef, term: TermDef, shape: str, names: list[str],
         return _bad(engine, term.loc, f"{term.kind} takes {len(names)} parameters "
                     f"({' '.join(names)}) and an optional height; found {len(values)}")
     params, height = values[:len(names)], values[len(names)] if len(values) > len(names) else 1.0
-    if shape == "rectangle" and params[0] > params[1]:
-        params.reverse()  # fuzzylite's Rectangle is 1 between min(s, e) and max(s, e)
+    if shape in ("rectangle", "semi_ellipse") and params[0] > params[1]:
+        params.reverse()  # fuzzylite takes these between min(s, e) and max(s, e)
     return _mapping(engine, term.loc, shape, params, height)
 
 
@@ -121,7 +129,8 @@ def _linear(engine: EngineDef, term: TermDef, values: list[float],
 
 def _discrete(engine: EngineDef, term: TermDef, values: list[float]) -> Mapping | None:
     """Points ``x1 y1 ... xn yn [h]``, linear between and constant beyond the ends (as
-    ``numpy.interp``), imported when they are a triangle, trapezoid or shoulder."""
+    ``numpy.interp``): a triangle, trapezoid or shoulder when they are exactly one, else our
+    ``discrete`` shape."""
     height = values.pop() if len(values) % 2 else 1.0
     points = _trimmed(list(zip(values[0::2], values[1::2])))
     xs, ys = [x for x, _ in points], [y for _, y in points]
@@ -130,10 +139,7 @@ def _discrete(engine: EngineDef, term: TermDef, values: list[float]) -> Mapping 
     shape = {(0, 1, 0): "triangle", (0, 1, 1, 0): "trapezoid", (1, 0): "left_shoulder",
              (0, 1): "right_shoulder"}.get(pattern)
     if shape is None or any(a >= b for a, b in pairwise(xs)):
-        engine.report(term.loc, UNSUPPORTED,
-                      "fuzzylite term 'Discrete' (a piecewise-linear curve) is not supported "
-                      "yet, except points forming a triangle, trapezoid or shoulder")
-        return None
+        return _mapping(engine, term.loc, "discrete", values, height)
     return _mapping(engine, term.loc, shape, xs, height * top)
 
 
