@@ -17,7 +17,14 @@ spread over seeds (median [min, max]):
   and 10, and the learned rules run noise-free from each start: steps, path length over the
   straight distance, the share of steps near the goal's bearing (|psi| < pi/8) at which the
   steering reverses its sign (the zig-zag) and its mean |dtheta| there; and the learned
-  surfaces at z = 5 m: v and dtheta at psi = 0, +-pi/4, +-pi/2, +-3pi/4.
+  surfaces at z = 5 m: v and dtheta at psi = 0, +-pi/4, +-pi/2, +-3pi/4;
+- the navigator (issue 5, "what it must show"): both behaviours trained as the navigator is
+  (variant_fine_steering.yaml: ``fuzzyengine train``, full budgets), then, from the start to
+  the goal of worlds/local_minimum.yaml and worlds/new_environment.yaml, the navigator of
+  selector.yaml, the same without its hit-point memory (``plain``: eq. 29's switch alone, with
+  Gamma floored and the in-range gate) and the force field (tuned on paper_training.yaml), each
+  ``fuzzyengine run --json``; and the learned (and untrained) avoidance from 20 random starts of
+  500 steps in the new environment (``--random-starts --seed SEED``).  One table row per seed.
 
 Measured on this machine (seeds 0-4, 650 s with 2 processes), median [min, max]: failures
 per 1,000 steps over the first / last 5,000 steps - seeds 1.2 [0.8, 1.2] / 0.4 [0, 0.6],
@@ -28,13 +35,27 @@ exploration.  Goal seeking F2=pi/2: 80/80 for every seed, noise-free path 5.3 [1
 the straight line (circling or zig-zag); F2=pi/8: 80/80 for 4 seeds (one stuck at a wall,
 30/80), path 1.04 [1.04, 1.34].
 
+The navigator (``--only navigator``, 346 s with 1 process, numpy 1.26), seeds 0-4: avoidance
+failures per 1,000 steps over the last 5,000 steps 0.4, 0, 0.6, 0.4, 0 (the <= 0.3 bar missed
+by seeds 0, 2, 3: 2, 3 and 2 failures, in the 0.9 m corridor and at pillar and wall ends, with
+sigma_theta = 0.3 still exploring; sigma_theta = 0.2 gives 0.2, 0.2, 0, 0.8 for seeds 0-3).
+local_minimum: the navigator reaches the goal with no collision for every seed (381, 588, 204,
+276, 167 steps); without the memory 4 of 5 (seed 2 loops at the U's mouth); the force field
+stalls in the U (86 steps).  new_environment: the navigator reaches the goal for no seed (it
+wanders in avoidance, or dithers beside the goal's shelf; in seed 2 the learned avoidance
+itself runs into a block and then into the alcove's tip, 35 collisions, stalled); without the
+memory seeds 1 and 4 reach it; the force field stalls (131 steps).  Random starts, learned avoidance: 1/1, 0/0, 2/2, 3/2, 0/0 of 20 failed/collided
+(bar: <= 4 / <= 2); untrained 20/20 for every seed.
+
     /work/venv/bin/python benchmarks/bench_navigator_training.py [--seeds 0 1 2 3 4]
-        [--steps 35000] [--jobs 2] [--json results.json]
+        [--steps 35000] [--jobs 2] [--json results.json] [--only training|navigator]
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
+import io
 import json
 import math
 import sys
@@ -48,13 +69,15 @@ from typing import Any
 
 import numpy as np
 
+from fuzzyengine.cli import main as cli
 from fuzzyengine.inference import infer_one
 from fuzzyengine.learning.declared import Trained, curve_rows, train_declared
 from fuzzyengine.learning.learner import learned_centres
 from fuzzyengine.learning.loop import prepare, run
+from fuzzyengine.learning.protocol import Episodic
 from fuzzyengine.learning.session import Context, Session
 from fuzzyengine.world import Simulator
-from fuzzyengine.world.plant import robot_world
+from fuzzyengine.world.plant import RobotPlant, robot_world
 
 ROOT = Path(__file__).resolve().parent.parent
 NAVIGATOR = ROOT / "rulesets" / "navigator"
@@ -63,6 +86,13 @@ AVOIDANCE = {"seeds": "ruleset.yaml", "no_seeds": "ablation_no_seeds.yaml",
              "no_explore": "ablation_no_exploration.yaml"}
 GOAL = {"F2=pi/2": "ruleset.yaml", "F2=pi/8": "variant_fine_steering.yaml"}
 NEW_WORLD = ROOT / "worlds" / "new_environment.yaml"
+NAVIGATOR_RULES = NAVIGATOR / "variant_fine_steering.yaml"   # both behaviours, F2 = pi/8
+NAVIGATOR_WORLDS = {"local_minimum": ROOT / "worlds" / "local_minimum.yaml",
+                    "new_environment": NEW_WORLD}
+CONTROLLERS = {"nav": "navigator", "plain": "navigator", "ff": "force_field"}
+"""Per world: the navigator, the navigator without selector.yaml's hit-point memory (eq. 29's
+switch alone, Gamma floored), and the force field."""
+PLAIN = "kind: ruleset\nname: plain\ninclude: [learned.yaml]\nselector:\n  terms: {held: '0'}\n"
 EVALUATION_STEPS = 5000
 PSI = (0.0, math.pi / 4, -math.pi / 4, math.pi / 2, -math.pi / 2, 3 * math.pi / 4,
        -3 * math.pi / 4)
@@ -108,10 +138,19 @@ def avoidance_run(variant: str, seed: int, steps: int) -> dict[str, Any]:
     }
 
 
+def robot_plant(context: Context) -> RobotPlant:
+    """The robot plant a behaviour trained in."""
+    plant = context.world.plant
+    assert isinstance(plant, RobotPlant)
+    return plant
+
+
 def rollout(context: Context, centres: np.ndarray, start: str) -> dict[str, float]:
     """The learned goal-seeking rules from ``start``, noise-free, to the goal (or the limit)."""
-    protocol = context.world.plant.protocol
-    simulator: Simulator = context.world.plant.simulator
+    plant = robot_plant(context)
+    protocol = plant.protocol
+    assert isinstance(protocol, Episodic)
+    simulator: Simulator = plant.simulator
     state = simulator.start_state(start, goal=protocol.goal)
     observation = simulator.observe(state)
     x0, y0 = state.x[0], state.y[0]
@@ -146,7 +185,9 @@ def goal_run(variant: str, seed: int, steps: int) -> dict[str, Any]:
         seconds = time.perf_counter() - started
     context = trained.context
     centres = learned_centres(context.learning, trained.session.learner.actor)[0]
-    rolls = [rollout(context, centres, s) for s in context.world.plant.protocol.starts]
+    protocol = robot_plant(context).protocol
+    assert isinstance(protocol, Episodic)
+    rolls = [rollout(context, centres, s) for s in protocol.starts]
     first = [r.steps for r in trained.records if r.trial <= 10]
     surface = [infer_one(context.tables, np.array([psi, 5.0]), centres) for psi in PSI]
     return {
@@ -181,10 +222,73 @@ def table(results: list[dict[str, Any]], columns: list[str]) -> str:
     return "\n".join(lines)
 
 
+def run_json(*argv: str) -> dict[str, Any]:
+    """``fuzzyengine run ARGV --json``, in this process, as a dict."""
+    printed = io.StringIO()
+    with contextlib.redirect_stdout(printed):
+        cli(["run", *argv, "--json"])
+    result: dict[str, Any] = json.loads(printed.getvalue())
+    return result
+
+
+def navigator_run(variant: str, seed: int, steps: int) -> dict[str, Any]:
+    """Both behaviours trained (``fuzzyengine train``), then the navigator and the force field
+    from each world's start to its goal, and the learned avoidance from 20 random starts of
+    500 steps in the new environment (``variant`` unused)."""
+    with tempfile.TemporaryDirectory() as out:
+        started = time.perf_counter()
+        avoidance = train_declared(NAVIGATOR_RULES, out, seed, steps=steps).trained[0]
+        windows = curve_rows(avoidance, 5000)
+        learned = str(Path(out) / "learned.yaml")
+        (Path(out) / "plain.yaml").write_text(PLAIN, encoding="utf-8")
+        result: dict[str, Any] = {"variant": "navigator", "seed": seed,
+                                  "fail_first5k": windows[0]["failures"] / 5,
+                                  "fail_last5k": windows[-1]["failures"] / 5}
+        for world, path in NAVIGATOR_WORLDS.items():
+            for short, controller in CONTROLLERS.items():
+                rules = str(Path(out) / "plain.yaml") if short == "plain" else learned
+                r = run_json(rules, "--world", str(path), "--controller", controller)
+                result.update({f"{world}.{short}.reached": int(r["reached_goal"]),
+                               f"{world}.{short}.collisions": r["collisions"],
+                               f"{world}.{short}.stalled": int(r["stalled"]),
+                               f"{world}.{short}.steps": r["steps"]})
+        for name, rules in (("learned", learned), ("untrained", str(NAVIGATOR_RULES))):
+            summary = run_json(rules, "--world", str(NEW_WORLD), "--controller", "avoidance",
+                               "--episodes", "20", "--max-steps", "500", "--random-starts",
+                               "--seed", str(seed))["summary"]
+            result.update({f"random.{name}.failed": summary["failed"],
+                           f"random.{name}.collided": summary["collided"]})
+        result["seconds"] = time.perf_counter() - started
+    return result
+
+
 def _job(task: tuple[str, str, int, int]) -> dict[str, Any]:
     kind, variant, seed, steps = task
-    work: Callable[[str, int, int], dict[str, Any]] = avoidance_run if kind == "a" else goal_run
+    work: Callable[[str, int, int], dict[str, Any]] = {
+        "a": avoidance_run, "g": goal_run, "n": navigator_run}[kind]
     return work(variant, seed, steps)
+
+
+def navigator_table(results: list[dict[str, Any]]) -> str:
+    """One row per seed: the avoidance failures per 1,000 steps over the first and last 5,000
+    steps, each world's end / collisions / steps (navigator, navigator without the hit-point
+    memory, force field), random-start failures and collisions of the learned (and untrained)
+    avoidance."""
+    head = ["seed", "fail/1k first 5k", "fail/1k last 5k"] + [f"{w} {c}" for w in NAVIGATOR_WORLDS for c in CONTROLLERS] + [
+        "random failed / collided", "untrained failed / collided"]
+    lines = ["| " + " | ".join(head) + " |", "| --- |" + " --- |" * (len(head) - 1)]
+    for r in results:
+        cells = [str(r["seed"]), f"{r['fail_first5k']:.1f}", f"{r['fail_last5k']:.1f}"]
+        for world in NAVIGATOR_WORLDS:
+            for short in CONTROLLERS:
+                key = f"{world}.{short}."
+                end = "reached" if r[key + "reached"] else (
+                    "stalled" if r[key + "stalled"] else "not reached")
+                cells.append(f"{end}, {r[key + 'collisions']} coll., {r[key + 'steps']} steps")
+        for name in ("learned", "untrained"):
+            cells.append(f"{r[f'random.{name}.failed']} / {r[f'random.{name}.collided']} of 20")
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -193,16 +297,28 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--steps", type=int, default=35000, help="avoidance step budget")
     parser.add_argument("--jobs", type=int, default=2, help="processes")
     parser.add_argument("--json", type=Path, help="write every run's measures here")
+    parser.add_argument("--only", choices=["training", "navigator"],
+                        help="only the behaviours' training runs, or only the navigator runs")
     args = parser.parse_args(argv)
-    tasks = [("a", v, s, args.steps) for v in AVOIDANCE for s in args.seeds]
-    tasks += [("g", v, s, 0) for v in GOAL for s in args.seeds]
+    tasks = [] if args.only == "navigator" else \
+        [("a", v, s, args.steps) for v in AVOIDANCE for s in args.seeds] + \
+        [("g", v, s, 0) for v in GOAL for s in args.seeds]
+    if args.only != "training":
+        tasks += [("n", "navigator", s, args.steps) for s in args.seeds]
     started = time.perf_counter()
     with ProcessPoolExecutor(args.jobs) as pool:
         results = list(pool.map(_job, tasks))
     avoid = [r for r in results if "fail_1k" in r]
     goal = [r for r in results if "reached" in r]
+    navigator = [r for r in results if r["variant"] == "navigator"]
     print(f"seeds {args.seeds}; {args.steps:,} avoidance steps; "
           f"{time.perf_counter() - started:.0f} s with {args.jobs} processes\n")
+    if navigator:
+        print("Navigator (variant_fine_steering.yaml) against the force field, start to goal; "
+              "learned avoidance from 20 random starts in the new environment:\n")
+        print(navigator_table(navigator) + "\n")
+    if not avoid:
+        return 0
     print("Avoidance (failures per 1,000 steps; travel m and cells per 5,000 steps):\n")
     print(table(avoid, ["fail_1k", "fail_first5k", "fail_last5k", "travel_first5k",
                         "travel_last5k", "cells_first5k", "cells_last5k", "trapped",

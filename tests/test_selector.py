@@ -47,8 +47,19 @@ def fixed(avoidance: tuple[float, float], goal_seeking: tuple[float, float]):
     return lambda name, rows: actions[name]
 
 
-def state(gamma: float, speed: float = 0.3) -> dict[str, np.ndarray]:
-    return {"Gamma": np.array([gamma]), "last_v": np.array([speed])}
+def state(gamma: float, speed: float = 0.3, **memory: float) -> dict[str, np.ndarray]:
+    """The navigator selector's state: Gamma, the last speed, and the hit-point memory (by
+    default: not avoiding, no hit point, no latch)."""
+    values = {"Gamma": gamma, "last_v": speed, "was_avoiding": 0.0, "z_hit": 1e9, "latch": 0.0}
+    return {name: np.array([value]) for name, value in {**values, **memory}.items()}
+
+
+def side_seen() -> np.ndarray:
+    """Open space but for an obstacle 1.5 m from sensor 1 (95.6 degrees to the right): in
+    range, so the navigator may avoid, and behind the robot's motion, so E_rep is still 0."""
+    readings = np.full(18, 1.6)
+    readings[0] = 1.5
+    return readings
 
 
 def write(tmp_path: Path, selector_text: str, extra: str = "") -> Path:
@@ -82,12 +93,12 @@ def test_the_navigator_selector_is_declared_not_coded() -> None:
     assert spec.candidates == (("c_a", "avoidance"), ("c_g", "goal_seeking"))
     assert spec.behaviours == ("avoidance", "goal_seeking")
     assert spec.actions == ("v", "dtheta")
-    assert [s.name for s in spec.state] == ["Gamma", "last_v"]
-    assert [s.initial for s in spec.state] == [0.5, 0.0]
+    assert [s.name for s in spec.state] == ["Gamma", "last_v", "was_avoiding", "z_hit", "latch"]
+    assert [s.initial for s in spec.state] == [0.5, 0.0, 0.0, 1e9, 0.0]
     assert spec.potential is not None
     assert {n for n, _ in spec.potential.variables} <= {n for n, _ in spec.potential.prediction}
     assert [r.behaviour for r in spec.choose] == ["avoidance", "goal_seeking"]
-    assert str(spec.choose[0].when) == "Pi < 0" and spec.choose[1].when is None
+    assert str(spec.choose[0].when) == "avoid > 0" and spec.choose[1].when is None
 
 
 def test_the_paper_variant_keeps_table_one_constants() -> None:
@@ -119,7 +130,7 @@ def test_open_space_facing_the_goal_gives_goal_seeking_with_hand_computed_change
     assert choice.record["c_a"][0] == pytest.approx(turned - now)
     pi = 0.5 * math.exp(0.5 * (turned - now)) - 0.5 * math.exp(0.5 * (cruise - now))
     assert choice.record["Pi"][0] == pytest.approx(pi) and pi > 0      # eq. 29
-    assert choice.state["Gamma"][0] == pytest.approx(1 / (1 + math.exp(-3.0 * pi)))
+    assert choice.state["Gamma"][0] == pytest.approx(min(1 / (1 + math.exp(-3.0 * pi)), 0.9))
     assert choice.state["last_v"][0] == 0.3
     assert choice.actions.tolist() == [list(CRUISE)]
 
@@ -161,7 +172,7 @@ def test_many_robots_in_one_step_equal_one_at_a_time() -> None:
     many = {k: np.repeat(v, 4, axis=0) for k, v in many.items()}
     many["readings"] = readings
     actions = {"avoidance": np.tile(AVOID, (4, 1)), "goal_seeking": np.tile(CRUISE, (4, 1))}
-    batch = chooser.step(many, {"Gamma": np.full(4, 0.5), "last_v": np.full(4, 0.3)},
+    batch = chooser.step(many, {k: np.repeat(v, 4) for k, v in state(0.5).items()},
                          lambda name, rows: actions[name])
     for i, row in enumerate(readings):
         one = chooser.step(robot_inputs(row), state(0.5), fixed(AVOID, CRUISE))
@@ -175,7 +186,7 @@ def _run(chooser: Selector, gamma: float, steps: int) -> tuple[list[float], list
     gammas, chosen = [], []
     current = state(gamma)
     for _ in range(steps):
-        choice = chooser.step(robot_inputs(np.full(18, 1.6)), current, fixed(CRUISE, CRUISE))
+        choice = chooser.step(robot_inputs(side_seen()), current, fixed(CRUISE, CRUISE))
         current = choice.state
         gammas.append(float(current["Gamma"][0]))
         chosen.append(int(choice.chosen[0]))
@@ -186,7 +197,7 @@ def test_gamma_is_bistable_so_the_choice_is_sticky() -> None:
     # Equal actions give equal changes c, so Pi = (2 Gamma - 1) f(c) and the choice is
     # Gamma's memory alone; chi f(c) > 2 gives two stable fixed points (hand iteration below).
     chooser = selector(NAVIGATOR)
-    c = float(chooser.step(robot_inputs(np.full(18, 1.6)), state(0.5),
+    c = float(chooser.step(robot_inputs(side_seen()), state(0.5),
                            fixed(CRUISE, CRUISE)).record["c_g"][0])
     f = math.exp(0.5 * c)
     assert 3.0 * f > 2
@@ -203,14 +214,60 @@ def test_gamma_is_bistable_so_the_choice_is_sticky() -> None:
 def test_a_latched_behaviour_still_gives_way_to_a_much_better_one() -> None:
     chooser = selector(NAVIGATOR)
     gammas, _ = _run(chooser, 0.45, 40)         # latched on avoidance, Gamma ~ 0.13
-    open_space = robot_inputs(np.full(18, 1.6))
-    current = state(gammas[-1])
+    # 0.4 m nearer the goal than where avoidance began: the hit-point memory lets go (Bug2)
+    nearer = robot_inputs(side_seen(), z=4.6)
+    current = state(gammas[-1], was_avoiding=1.0, z_hit=5.0, latch=40.0)
     choices = []
     for _ in range(3):                          # avoidance would now slow down and turn away
-        choice = chooser.step(open_space, current, fixed(AVOID, CRUISE))
+        choice = chooser.step(nearer, current, fixed(AVOID, CRUISE))
         choices.append(int(choice.chosen[0]))
         current = choice.state
     assert choices[-1] == 1
+
+
+def test_gamma_is_kept_off_zero_so_the_latch_can_end() -> None:
+    chooser, current, gammas = selector(NAVIGATOR), state(0.5), []
+    for _ in range(20):      # a wall ahead: eq. 29 alone drives Gamma to ~1e-300 in ten steps
+        choice = chooser.step(robot_inputs(wall_ahead(0.3)), current, fixed(AVOID, CRUISE))
+        assert choice.chosen.tolist() == [0]
+        current = choice.state
+        gammas.append(float(current["Gamma"][0]))
+    assert min(gammas) == pytest.approx(0.1) and gammas[-1] == pytest.approx(0.1)  # Gamma_min
+
+
+def test_nothing_in_range_means_goal_seeking_whatever_eq_29_says() -> None:
+    chooser = selector(NAVIGATOR)
+    choice = chooser.step(robot_inputs(np.full(18, 1.6)), state(0.1), fixed(CRUISE, CRUISE))
+    assert choice.record["Pi"][0] < 0 and choice.chosen.tolist() == [1]
+    assert choice.state["was_avoiding"][0] == 0
+
+
+def _held(z: float, latch: float) -> int:
+    """The choice in open space (something in range aside, equal actions, Gamma at its
+    upper floor, so eq. 29 alone picks goal seeking) after avoidance began at z = 5 m."""
+    choice = selector(NAVIGATOR).step(robot_inputs(side_seen(), z=z),
+                                      state(0.9, was_avoiding=1.0, z_hit=5.0, latch=latch),
+                                      fixed(CRUISE, CRUISE))
+    assert choice.record["Pi"][0] > 0
+    return int(choice.chosen[0])
+
+
+def test_the_hit_point_memory_holds_avoidance_until_progress_or_its_bound() -> None:
+    assert _held(z=5.5, latch=10) == 0         # farther from the goal than the hit point
+    assert _held(z=4.8, latch=10) == 0         # 0.2 m nearer: less than the 0.3 m margin
+    assert _held(z=4.6, latch=10) == 1         # 0.4 m nearer: Bug2's leave test
+    assert _held(z=5.5, latch=119) == 0
+    assert _held(z=5.5, latch=120) == 1        # max_latch steps in a row: let go
+
+
+def test_the_hit_point_is_the_goal_distance_where_avoidance_begins() -> None:
+    chooser = selector(NAVIGATOR)
+    choice = chooser.step(robot_inputs(wall_ahead(0.3), z=3.2), state(0.5, z_hit=7.0),
+                          fixed(AVOID, CRUISE))
+    assert choice.chosen.tolist() == [0]
+    assert (choice.state["z_hit"][0], choice.state["latch"][0]) == (3.2, 1.0)
+    again = chooser.step(robot_inputs(wall_ahead(0.3), z=3.0), choice.state, fixed(AVOID, CRUISE))
+    assert (again.state["z_hit"][0], again.state["latch"][0]) == (3.2, 2.0)
 
 
 def test_the_papers_constants_make_obstacles_irrelevant_and_gamma_memoryless() -> None:
@@ -242,23 +299,23 @@ def test_a_small_valid_selector_has_no_problems(tmp_path: Path) -> None:
 
 @pytest.mark.parametrize(("old", "new", "expected"), [
     ("{behaviour: a, when", "{behaviour: avoid, when",
-     "27:19 E701 no behaviour or controller 'avoid' in the ruleset; its behaviours and "
-     "controllers are a, b"),
+     ("27:19 E701 no behaviour or controller 'avoid' in the ruleset; its behaviours and "
+     "controllers are a, b")),
     ("{behaviour: b}", "{behaviour: b, when: \"d3 > 1\"}",
      "28:7 E705 the last choice rule must have no 'when' (it is chosen where no other holds)"),
     ("when: \"d3 < 0.5\"", "when: \"d3 + 1\"",
      "27:28 E703 'd3 + 1' must be a condition (a test such as 'x < 1'); it is a number"),
     ("when: \"d3 < 0.5\"", "when: \"readings < 0.5\"",
-     "27:28 E704 'readings < 0.5' must give one value per robot, but it reads the vector(s) "
-     "readings without reducing them (sum, min_over, max_over, count, any, all)"),
+     ("27:28 E704 'readings < 0.5' must give one value per robot, but it reads the vector(s) "
+     "readings without reducing them (sum, min_over, max_over, count, any, all)")),
     ("when: \"d3 < 0.5\"", "when: \"d4 < 0.5\"",
      "27:29 E485 unknown name 'd4'; the known names are d3, k, readings"),
     ("when: \"d3 < 0.5\"", "when: \"prev(d3) < 0.5\"",
-     "27:28 E710 'prev(d3) < 0.5' uses prev(), which selectors and controllers do not keep; "
-     "declare a selector state variable instead"),
+     ("27:28 E710 'prev(d3) < 0.5' uses prev(), which selectors and controllers do not keep; "
+     "declare a selector state variable instead")),
     ("name: pick", "name: a",
-     "24:9 E702 the selector's name 'a' is already the name of a behaviour or controller; "
-     "controllers are chosen by name, so give it another"),
+     ("24:9 E702 the selector's name 'a' is already the name of a behaviour or controller; "
+     "controllers are chosen by name, so give it another")),
     ("inputs: {d3: scalar,", "inputs: {k: scalar, d3: scalar,",
      "25:12 E709 'k' is already a ruleset constant; give it another name"),
 ])
@@ -289,14 +346,14 @@ def test_a_potential_selector_is_checked_scope_by_scope(tmp_path: Path) -> None:
     assert problems(write(tmp_path, POTENTIAL)) == []
     missing = POTENTIAL.replace("prediction: {gap: d3 - v, speed: v}", "prediction: {gap: d3}")
     assert problems(write(tmp_path, missing)) == [
-        "29:5 E707 potential variable 'speed' has no prediction: declare how it changes over "
-        "one step under a candidate action"]
+        ("29:5 E707 potential variable 'speed' has no prediction: declare how it changes over "
+        "one step under a candidate action")]
     no_potential = POTENTIAL.replace("  potential:\n    variables: {gap: d3, speed: d3 * 0}\n"
                                      "    prediction: {gap: d3 - v, speed: v}\n"
                                      "    value: k / gap + speed\n", "")
     assert problems(write(tmp_path, no_potential)) == [
-        "26:3 E708 candidates are compared by the change of a potential, but no 'potential' is "
-        "declared"]
+        ("26:3 E708 candidates are compared by the change of a potential, but no 'potential' is "
+        "declared")]
     # the potential sees only its variables; the state update may read the chosen action
     leaky = POTENTIAL.replace("value: k / gap + speed", "value: k / gap + d3")
     assert problems(write(tmp_path, leaky)) == [
@@ -311,8 +368,8 @@ def test_behaviours_of_a_selector_must_give_the_same_actions(tmp_path: Path) -> 
     extra = "controllers:\n  spin:\n    kind: expression\n    inputs: {}\n    outputs: {v: '0'}\n"
     text = SELECTOR_OK.replace("{behaviour: b}", "{behaviour: spin}")
     assert problems(write(tmp_path, text, extra)) == [
-        "33:19 E706 behaviour 'spin' gives v, but 'a' gives v, dtheta: a selector's behaviours "
-        "must give the same actions"]
+        ("33:19 E706 behaviour 'spin' gives v, but 'a' gives v, dtheta: a selector's behaviours "
+        "must give the same actions")]
 
 
 # --- a second selector, declared without code -----------------------------------------------

@@ -5,7 +5,14 @@
 #   fuzzyengine run rulesets/navigator/selector.yaml --world worlds/local_minimum.yaml
 # (--controller navigator, the default; or --controller force-field).
 # The paper's constants do not work (model.md, "Scale trap"); selector_paper.yaml keeps them so
-# the failure can be measured. The constants below are derived in the comments.
+# the failure can be measured. The constants below are derived in the comments; beyond the
+# paper, Gamma is floored and a hit-point memory (Bug2's leave test) keeps avoidance chosen
+# round a trap (constants Gamma_min, margin, max_latch).
+# The trained navigator: train both behaviours with the goal-seeking steering fix, then run
+#   fuzzyengine train rulesets/navigator/variant_fine_steering.yaml --seed S --out runs/nav
+#   fuzzyengine run runs/nav/learned.yaml --world worlds/local_minimum.yaml --json
+# (with Table I's F_2 = pi/2 the learned goal seeking turns one way at every psi and circles;
+# measured over seeds 0-4 in benchmarks/bench_navigator_training.py).
 kind: ruleset
 name: navigator
 description: Sensor-based navigation with fuzzy logic and reinforcement learning (Beom & Cho 1995).
@@ -43,6 +50,30 @@ constants:
   # reach the goal in the new environment; 30 latches and stalls. Table I's 0.0003 keeps
   # Gamma within 0.5 +- 0.0003 when the changes are equal: no memory at all.
   chi: 3.0          # (eq. 29)
+  # Gamma's floor (decide; eq. 29): the recursion saturates, Gamma reached 1e-300 within ten
+  # steps of avoidance, and then Pi = -(1 - Gamma) f(c_g) < 0 whatever the changes are: the
+  # choice latched for ever (the learned navigator circled the arena for 2,000 steps). Keeping
+  # Gamma in [0.1, 0.9] bounds the memory: a latched behaviour gives way once the other's
+  # change is lower by 2 ln 9 = 4.4 units (at z = 5 m and cruise speed, the E_att between
+  # heading at the goal and 75 degrees off it), which eq. 29 alone never allows after a long
+  # latch. The stable Gammas of the chi comment (0.87, 0.13) lie inside the floor.
+  Gamma_min: 0.1
+  # The hit-point memory (decide; beyond the paper, Lumelsky & Stepanov's Bug2 leave test):
+  # the one-step prediction of eqs. 27-29 cannot see a trap, so out of a U the goal-seeking
+  # action always looks better (E_att falls, E_rep is 0 behind the robot) and the navigator
+  # re-entered the U at once. Once avoidance is chosen at goal distance z_hit it stays
+  # chosen, while an obstacle is in the sensors' range, until the robot is `margin` closer to
+  # the goal than z_hit, or for at most `max_latch` steps. margin: 0.3 m, 1.5 R, beyond the
+  # few centimetres a turn on the spot changes z. max_latch: 120 steps = 30 s = 9 m at
+  # 0.3 m/s, about the path round the local-minimum world's U (9.6 m outside) - a bound so
+  # that an avoider that circles or loses the wall gives goal seeking a chance again.
+  # Measured with learned behaviours (variant_fine_steering.yaml, seeds 0-4, numpy 1.26;
+  # benchmarks/bench_navigator_training.py): with the memory every seed reaches the goal of
+  # local_minimum.yaml (max_latch 60, 120, 200 or 400 alike); without it (Gamma floored, the
+  # in-range gate kept) seed 2 loops at the U's mouth, and with neither 2 of 5 loop. Its cost:
+  # in new_environment.yaml no seed reaches the goal with it, seeds 1 and 4 without it.
+  margin: 0.3       # m (Bug2 leave test)
+  max_latch: 120    # steps
 selector:
   name: navigator
   description: >
@@ -83,10 +114,24 @@ selector:
       E_att: (sqrt(2 * toward^2 + 4 * a_max * distance) - toward) / a_max   # eq. 28
     value: E_rep + E_att
   state:
-    Gamma: {initial: 0.5, update: "1 / (1 + exp(-chi * Pi))"}   # eq. 29's recursion
+    # eq. 29's recursion, Gamma kept in [Gamma_min, 1 - Gamma_min] (the floor above)
+    Gamma: {initial: 0.5, update: "clip(1 / (1 + exp(-chi * Pi)), Gamma_min, 1 - Gamma_min)"}
     last_v: {initial: 0.0, update: v}                           # the chosen action's speed
+    # The hit-point memory (constants above): whether avoidance was chosen at the last step,
+    # the goal distance z when it was last chosen after goal seeking (Bug2's hit point), and
+    # for how many steps in a row it has been chosen.
+    was_avoiding: {initial: 0.0, update: avoid}
+    z_hit: {initial: 1.0e9, update: "z when avoid > 0 and was_avoiding == 0 else z_hit"}
+    latch: {initial: 0.0, update: "latch + 1 when avoid > 0 else 0"}
   terms:
     Pi: Gamma * exp(0.5 * c_a) - (1 - Gamma) * exp(0.5 * c_g)   # eq. 29, f(x) = e^(0.5 x)
+    # decide (which sensors count): with no obstacle in any sensor's range there is nothing to
+    # avoid, and goal seeking is chosen whatever eq. 29 says (a learned avoider circles in open
+    # space, and eq. 28 alone sometimes prefers its turn: E_att depends on the heading).
+    near: "1 when min_over(readings) < max_range else 0"
+    # the hit-point memory: avoidance stays chosen until the Bug2 leave test or the bound
+    held: "1 when near > 0 and was_avoiding > 0 and z > z_hit - margin and latch < max_latch else 0"
+    avoid: "1 when near > 0 and (Pi < 0 or held > 0) else 0"
   choose:
-    - {behaviour: avoidance, when: "Pi < 0"}   # Pi < 0 selects avoidance (III-F)
-    - {behaviour: goal_seeking}                # Pi >= 0: goal seeking
+    - {behaviour: avoidance, when: "avoid > 0"}   # Pi < 0 selects avoidance (III-F), or held
+    - {behaviour: goal_seeking}                    # otherwise goal seeking
