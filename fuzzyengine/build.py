@@ -11,7 +11,8 @@ the model keeps no location for them.)
 rule whose premise is exactly one cell's conjunction (same atoms, any order, no hedges) is
 merged into that cell: its consequents replace the cell's for the outputs it names, and the
 merged rule takes its weight, tag and location.  Defaults are the documented ones
-(docs/design.md, "Defaults when a key is absent").
+(docs/design.md, "Defaults when a key is absent").  Reading the rule texts (inline or in
+files) is :mod:`fuzzyengine.build_statements`.
 """
 
 from __future__ import annotations
@@ -19,14 +20,12 @@ from __future__ import annotations
 import difflib
 import itertools
 import math
-import os
-from collections.abc import Callable, Iterable
-from functools import partial
-from pathlib import Path
+from collections.abc import Iterable
 from typing import Any
 
-from .dsl import MAX_RULES, parse_rules
-from .errors import ConfigError, Diagnostic, Location
+from .build_statements import StatementReader
+from .dsl import MAX_RULES
+from .errors import Diagnostic, Location
 from .model import (
     And,
     Atom,
@@ -47,7 +46,7 @@ from .model import (
     Term,
     Variable,
 )
-from .source import Document, JsonPath, read_text, resolved
+from .source import Document, JsonPath
 
 CellKey = frozenset[tuple[str, str]]
 
@@ -86,17 +85,8 @@ def suggest(word: str, choices: Iterable[str], noun: str) -> str:
     return f"; {noun} are {', '.join(names)}" if names else f"; there are no {noun}"
 
 
-class _Builder:
+class _Builder(StatementReader):
     """Builds behaviours from the document, appending every problem to ``diagnostics``."""
-
-    def __init__(self, document: Document) -> None:
-        self.document = document
-        self.diagnostics: list[Diagnostic] = []
-
-    def report(self, where: JsonPath | Location, code: str, message: str) -> None:
-        """Record a problem at a document path (its key, if it has one) or a location."""
-        loc = where if isinstance(where, Location) else self.document.locate(where, key=True)
-        self.diagnostics.append(Diagnostic(loc, code, message))
 
     def behaviour(self, name: str, spec: dict[str, Any]) -> Behaviour:
         """One behaviour: variables, operators and policies, then its resolved rules."""
@@ -175,80 +165,6 @@ class _Builder:
                              coefficient), "E206",
                             f"coefficient '{coefficient}' of term '{term}' names no input of "
                             f"behaviour '{path[1]}'" + suggest(coefficient, names, "its inputs"))
-
-    def statements(self, path: JsonPath, rules: str | list[Any]) -> list[Statement]:
-        """The DSL statements of a behaviour's ``rules`` (a text, or a list of items)."""
-        if isinstance(rules, str):
-            return self._parse(rules, path, "")
-        statements: list[Statement] = []
-        for index, item in enumerate(rules):
-            where = (*path, index)
-            if isinstance(item, str):
-                statements += self._parse(item, where, "")
-            elif not item.get("enabled", True):
-                continue
-            elif "text" in item:
-                statements += self._parse(item["text"], (*where, "text"), item.get("tag", ""))
-            else:
-                statements += self._rules_file(where, item["file"], item.get("tag", ""))
-        return statements
-
-    def _parse(self, text: str, where: JsonPath | Path, tag: str) -> list[Statement]:
-        """Parse DSL text found at a document path (a string scalar) or in a DSL file."""
-        locate: Callable[[int, int], Location]
-        if isinstance(where, Path):
-            locate = partial(Location, str(where))
-        else:
-            locate = partial(self.document.text_location, where)
-            text = _block_lines(self.document, where, text)
-        try:
-            return parse_rules(text, locate, tag)
-        except ConfigError as exc:
-            self.diagnostics.extend(exc.diagnostics)
-            return []
-
-    def _rules_file(self, where: JsonPath, name: str, tag: str) -> list[Statement]:
-        """The statements of a DSL file named relative to the YAML file that names it."""
-        here = Path(self.document.locate(where).file).parent
-        target = Path(os.path.normpath(here / name))
-        root = Path(self.document.path).resolve().parent
-        real = resolved(target)
-        if real is None:
-            self.report((*where, "file"), "E106", f"rules file '{name}' is a symlink loop")
-        elif not real.is_relative_to(root):
-            self.report((*where, "file"), "E105",
-                        f"rules file '{name}' leaves the ruleset's folder")
-        elif not target.exists():
-            self.report((*where, "file"), "E106", f"rules file '{name}' not found")
-        elif target.is_dir():
-            self.report((*where, "file"), "E106", f"rules file '{name}' is a folder")
-        else:
-            try:
-                return self._parse(read_text(target), target, tag)
-            except ConfigError as exc:
-                self.diagnostics.extend(exc.diagnostics)
-        return []
-
-
-def _block_lines(document: Document, path: JsonPath, value: str) -> str:
-    """The lines of the block scalar at ``path`` (whose value is ``value``) as written in the
-    file; ``value`` itself if it is not a block scalar.
-
-    The DSL ignores newlines, so this text means what the scalar's value means, except that
-    it keeps the line structure a folded scalar (``>``) loses: positions stay true to the file
-    and a ``#`` comment ends at its own line instead of swallowing the folded next one.
-    """
-    origin, indent = document.text_origins.get(path, (None, None))
-    lines = document.lines.get(origin.file) if origin is not None else None
-    if origin is None or indent is None or not lines:
-        return value
-    block = []
-    for line in lines[origin.line - 1:]:
-        if line.strip() and len(line) - len(line.lstrip(" ")) < indent:
-            break
-        block.append(line[indent:])
-    text = "\n".join(block)
-    return text if text.split() == value.split() else value  # the same words, or no guess
 
 
 def _universe(spec: dict[str, Any]) -> tuple[float, float]:

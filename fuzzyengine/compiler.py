@@ -4,14 +4,15 @@
 :class:`~fuzzyengine.tables.BehaviourTables`; :func:`compile_ruleset` gives an :class:`Engine`
 holding the tables of every behaviour.  The compiler assumes a validated model; what it still
 cannot compile (a shape a defuzzifier cannot handle...) is a ``ConfigError`` at the source.
+The premise side (membership columns, premise matrix and programs, the cell table) is
+:mod:`fuzzyengine.compiler_premises`; this module adds the output tables and the Engine.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Mapping
 from dataclasses import dataclass
-from itertools import product
 from types import MappingProxyType
 from typing import Any
 
@@ -19,8 +20,17 @@ import numpy as np
 import numpy.typing as npt
 
 from . import inference
+from .compiler_premises import (
+    MAX_COMBOS,
+    Columns,
+    combo_select,
+    compile_rules,
+    fail,
+    input_slots,
+    scalar_terms,
+)
 from .defuzzifiers import DEFUZZIFIERS, check_method, grid_points
-from .errors import ConfigError, Diagnostic, InputError, Location
+from .errors import InputError
 from .model import (
     And,
     Atom,
@@ -32,13 +42,9 @@ from .model import (
     Rule,
     Ruleset,
 )
-from .shapes import SHAPES, check_params, padded, rule_set_params, zones
+from .shapes import SHAPES, check_params, padded, rule_set_params
 from .tables import (
-    AND,
-    NOT,
     NOT_SET,
-    OR,
-    PUSH,
     RULE_SET,
     BehaviourTables,
     OutputTables,
@@ -50,17 +56,9 @@ __all__ = ["Engine", "compile_behaviour", "compile_ruleset", "rule_label"]
 
 Array = npt.NDArray[Any]
 
-MAX_COMBOS = 4096
-"""Above this many slot combinations per sample the single-sample fast path is not used."""
-MAX_LOOKUP = 1 << 22
-"""Grid rule bases with at most this many cells get a direct cell -> rule lookup table."""
 MAX_TABLE_ENTRIES = 25_000_000
 """The most entries ``rules x grid points`` (summed over a behaviour's grid outputs) the
 compiled set tables may hold, about 200 MB each (the semantic pass refuses more)."""
-
-
-def _fail(loc: Location, code: str, message: str) -> ConfigError:
-    return ConfigError([Diagnostic(loc, code, message)])
 
 
 def _premise_text(p: Premise, parent: str = "") -> str:
@@ -84,129 +82,13 @@ def rule_label(rule: Rule) -> str:
     return text if rule.weight == 1.0 else f"{text} with {rule.weight:g}"
 
 
-class _Columns:
-    """Membership column layout: base terms, then derived (hedged) atoms."""
-
-    def __init__(self, behaviour: Behaviour) -> None:
-        self.behaviour = behaviour
-        self.index = {v.name: i for i, v in enumerate(behaviour.inputs)}
-        offsets = np.cumsum([0] + [len(v.terms) for v in behaviour.inputs])
-        self.offsets = [int(o) for o in offsets]
-        self.derived: dict[tuple[int, tuple[str, ...]], int] = {}
-
-    def term(self, atom: Atom) -> tuple[int, int]:
-        """(input index, local term index) of an atom."""
-        variable = self.behaviour.input(atom.variable)
-        if variable is None or variable.term(atom.term) is None:
-            raise _fail(atom.loc, "E201", f"'{atom.variable} is {atom.term}' names no input term "
-                        f"of behaviour '{self.behaviour.name}'")
-        return self.index[atom.variable], [t.name for t in variable.terms].index(atom.term)
-
-    def column(self, atom: Atom) -> int:
-        """The membership column of an atom (a derived column if it carries hedges)."""
-        i, t = self.term(atom)
-        base = self.offsets[i] + t
-        if not atom.hedges:
-            return base
-        key = (base, atom.hedges)
-        return self.derived.setdefault(key, self.offsets[-1] + len(self.derived))
-
-
-def _conjuncts(p: Premise) -> list[Atom] | None:
-    """The atoms of a pure conjunction (nested ands flattened), or None."""
-    if isinstance(p, Atom):
-        return [p]
-    if isinstance(p, And):
-        parts = [_conjuncts(q) for q in p.operands]
-        return None if any(q is None for q in parts) else [a for q in parts for a in q or []]
-    return None
-
-
-def _emit(p: Premise, cols: _Columns, code: list[tuple[int, int]]) -> None:
-    if isinstance(p, Atom):
-        code.append((PUSH, cols.column(p)))
-    elif isinstance(p, Not):
-        _emit(p.operand, cols, code)
-        code.append((NOT, 0))
-    else:
-        for q in p.operands:
-            _emit(q, cols, code)
-        code.append((AND if isinstance(p, And) else OR, len(p.operands)))
-
-
-def _slots(behaviour: Behaviour) -> list[int]:
-    """Per input, the most terms that can be non-zero at one point (from their supports; 1
-    for an input without terms, whose unused slot holds a 0)."""
-    counts = []
-    for variable in behaviour.inputs:
-        supports = [zones(t.shape, t.params)[0] or (0.0, 0.0, False, False)
-                    for t in variable.terms]
-        lows, highs, closed_lo, closed_hi = (np.array([s[j] for s in supports]).reshape(-1, 1)
-                                             for j in range(4))
-        ends = np.unique([v for v in (*lows.ravel(), *highs.ravel()) if math.isfinite(v)]
-                         or [0.0])
-        probes = np.concatenate([ends, (ends[:-1] + ends[1:]) / 2, [ends[0] - 1, ends[-1] + 1]])
-        inside = ((probes > lows) | (closed_lo.astype(bool) & (probes == lows))) & \
-                 ((probes < highs) | (closed_hi.astype(bool) & (probes == highs)))
-        counts.append(max(int(inside.sum(axis=0).max(initial=0)), 1))
-    return counts
-
-
-def _compile_rules(behaviour: Behaviour, cols: _Columns) -> dict[str, object]:
-    n_in = len(behaviour.inputs)
-    premise = np.full((len(behaviour.rules), n_in), -1, dtype=np.int64)
-    conjunctive = np.zeros(len(behaviour.rules), dtype=bool)
-    code: list[tuple[int, int]] = []
-    program_rules, starts = [], [0]
-    counts = [len(v.terms) for v in behaviour.inputs]
-    strides = [math.prod(counts[i + 1:]) for i in range(n_in)]
-    cells: dict[int, int] = {}
-    for r, rule in enumerate(behaviour.rules):
-        atoms = _conjuncts(rule.premise)
-        used = [cols.term(a)[0] for a in atoms] if atoms else []
-        if atoms and len(set(used)) == len(used):
-            conjunctive[r] = True
-            for a, i in zip(atoms, used):
-                premise[r, i] = cols.column(a)
-            if len(used) == n_in and not any(a.hedges for a in atoms) and strides[0] * counts[0] < 2**62:
-                key = sum(cols.term(a)[1] * strides[i] for a, i in zip(atoms, used))
-                cells.setdefault(key, r)
-            continue
-        _emit(rule.premise, cols, code)
-        program_rules.append(r)
-        starts.append(len(code))
-    in_cells = set(cells.values())
-    keys = sorted(cells)
-    return {
-        "premise": frozen_array(premise, np.int64), "conjunctive": frozen_array(conjunctive, bool),
-        "program": frozen_array(np.array(code, dtype=np.int64).reshape(-1, 2), np.int64),
-        "program_rules": frozen_array(program_rules, np.int64),
-        "program_starts": frozen_array(starts, np.int64),
-        "cell_keys": frozen_array(keys, np.int64),
-        "cell_lookup": frozen_array(_lookup(keys, [cells[k] for k in keys], math.prod(counts)), np.int64),
-        "cell_rules": frozen_array([cells[k] for k in keys], np.int64),
-        "strides": frozen_array(strides if strides[0] * counts[0] < 2**62 else [0] * n_in, np.int64),
-        "other_rules": frozen_array([r for r in range(len(behaviour.rules))
-                                     if conjunctive[r] and r not in in_cells], np.int64),
-    }
-
-
-def _lookup(keys: list[int], rules: list[int], size: int) -> Array:
-    """The rule of every cell key, -1 where none (empty if more than MAX_LOOKUP keys)."""
-    if size > MAX_LOOKUP or not keys:
-        return np.zeros(0, np.int64)
-    table = np.full(size, -1, dtype=np.int64)
-    table[keys] = rules
-    return table
-
-
 def _groups(behaviour: Behaviour, offsets: list[int]) -> tuple[ShapeGroup, ...]:
     found: dict[str, list[tuple[int, int, tuple[float, ...], float]]] = {}
     for i, variable in enumerate(behaviour.inputs):
         for t, term in enumerate(variable.terms):
             problem = check_params(term.shape, term.params)
             if problem or SHAPES[term.shape].value:
-                raise _fail(term.loc, "E301", f"input term '{variable.name}.{term.name}': "
+                raise fail(term.loc, "E301", f"input term '{variable.name}.{term.name}': "
                             f"{problem or 'Takagi-Sugeno values are for outputs only'}")
             found.setdefault(term.shape, []).append((offsets[i] + t, i, term.params, term.height))
     return tuple(ShapeGroup(shape, frozen_array([m[0] for m in members], np.int64),
@@ -236,11 +118,11 @@ def _rule_terms(behaviour: Behaviour, o: int) -> tuple[Array, Array, tuple[tuple
                 continue
             if c.term is not None:
                 if c.term not in names:
-                    raise _fail(c.loc, "E202", f"output '{variable.name}' has no term '{c.term}'")
+                    raise fail(c.loc, "E202", f"output '{variable.name}' has no term '{c.term}'")
                 rule_term[r] = names.index(c.term)
             else:
                 if variable.rule_sets is None and behaviour.kind != "takagi_sugeno":
-                    raise _fail(c.loc, "E203", f"'{_consequent_text(c)}' needs "
+                    raise fail(c.loc, "E203", f"'{_consequent_text(c)}' needs "
                                 f"'outputs.{variable.name}.rule_sets' to place per-rule sets")
                 rule_term[r] = RULE_SET
                 centres[r] = variable.rule_sets.initial_centre if c.learned and variable.rule_sets else \
@@ -290,12 +172,12 @@ def _compile_output(behaviour: Behaviour, o: int, input_names: tuple[str, ...]) 
     shapes = tuple(t.shape for t in variable.terms) + ((variable.rule_sets.shape,) if variable.rule_sets else ())
     problem = check_method(d.method, behaviour.operators.implication, behaviour.operators.aggregation, shapes)
     if problem:
-        raise _fail(d.loc, "E302", f"output '{variable.name}': {problem}")
+        raise fail(d.loc, "E302", f"output '{variable.name}': {problem}")
     for term in variable.terms:
         params = term.params if term.shape != "linear" else ()
         message = check_params(term.shape, params) if term.shape != "linear" else None
         if message:
-            raise _fail(term.loc, "E301", f"output term '{variable.name}.{term.name}': {message}")
+            raise fail(term.loc, "E301", f"output term '{variable.name}.{term.name}': {message}")
     low, high = variable.universe
     kind = DEFUZZIFIERS[d.method].kind
     grid = grid_points(d.method, low, high, d.points, d.resolution) if kind == "grid" else np.zeros(0)
@@ -326,14 +208,14 @@ def _compile_output(behaviour: Behaviour, o: int, input_names: tuple[str, ...]) 
 
 def compile_behaviour(behaviour: Behaviour) -> BehaviourTables:
     """The read-only tables of ``behaviour`` (see :class:`~fuzzyengine.tables.BehaviourTables`)."""
-    cols = _Columns(behaviour)
-    rules = _compile_rules(behaviour, cols)
+    cols = Columns(behaviour)
+    rules = compile_rules(behaviour, cols)
     input_names = tuple(v.name for v in behaviour.inputs)
     compiled = [_compile_output(behaviour, o, input_names) for o in range(len(behaviour.outputs))]
     grids = [c[2] for c in compiled]
     ops = behaviour.operators
     derived = sorted(cols.derived.items(), key=lambda item: item[1])
-    slots = _slots(behaviour)
+    slots = input_slots(behaviour)
     combos = combo_select(np.array(slots)) if math.prod(slots) <= MAX_COMBOS else np.zeros((len(slots), 0))
     return BehaviourTables(
         name=behaviour.name, kind=behaviour.kind, input_names=input_names,
@@ -348,7 +230,7 @@ def compile_behaviour(behaviour: Behaviour) -> BehaviourTables:
         ones_column=cols.offsets[-1] + len(derived),
         slots=frozen_array(slots, np.int64), combos=frozen_array(combos, np.int64),
         slot_width=max(slots, default=1),
-        scalar_terms=_scalar_terms(behaviour, rules["strides"]),  # type: ignore[arg-type]
+        scalar_terms=scalar_terms(behaviour, rules["strides"]),  # type: ignore[arg-type]
         universe_list=tuple((float(v.universe[0]), float(v.universe[1])) for v in behaviour.inputs),
         fast_single=_fast_single(behaviour, rules, len(combos[0]) if combos.size else 0),
         weights=frozen_array([r.weight for r in behaviour.rules]),
@@ -363,20 +245,6 @@ def compile_behaviour(behaviour: Behaviour) -> BehaviourTables:
         **rules)  # type: ignore[arg-type]
 
 
-def _scalar_terms(behaviour: Behaviour, strides: Array) -> tuple[tuple[tuple[
-        int, Callable[[float, Sequence[float], float], float], tuple[float, ...], float], ...], ...]:
-    """Per input, per term: (its part of a cell key, plain-Python membership, params, height)."""
-    out = []
-    for v, stride in zip(behaviour.inputs, strides.tolist()):
-        terms = []
-        for k, t in enumerate(v.terms):
-            scalar = SHAPES[t.shape].scalar
-            assert scalar is not None  # inputs never have Takagi-Sugeno value terms
-            terms.append((k * stride, scalar, tuple(t.params), t.height))
-        out.append(tuple(terms))
-    return tuple(out)
-
-
 def _fast_single(behaviour: Behaviour, rules: dict[str, object], n_combos: int) -> bool:
     """Whether :func:`~fuzzyengine.inference.infer_one` may take its sparse path: Mamdani grid
     outputs aggregated by max or sum, every rule in the cell table, few slot combinations."""
@@ -386,13 +254,6 @@ def _fast_single(behaviour: Behaviour, rules: dict[str, object], n_combos: int) 
     return (behaviour.kind == "mamdani" and grid_only and not hedged and n_combos > 0
             and behaviour.operators.aggregation in ("max", "unbounded_sum")
             and n_cells == len(behaviour.rules) and len(rules["cell_lookup"]) > 0)  # type: ignore[arg-type]
-
-
-def combo_select(slots: Array) -> Array:
-    """Flat indices (I, C) into an (I, max slot) array for every combination of slots."""
-    width = int(slots.max(initial=1))
-    combos = np.array(list(product(*(range(int(k)) for k in slots))), dtype=np.int64)
-    return combos.T + (np.arange(len(slots)) * width)[:, None]
 
 
 @dataclass(frozen=True)

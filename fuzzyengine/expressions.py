@@ -31,49 +31,45 @@ line: syntax (E480), unknown function (E481), number of arguments
 (E482), kinds (E483: number vs condition, e.g. ``A + (x < 1)`` or ``x < 1 and y``), misuse of
 ``prev``/``where`` (E484), reductions that read no vector (E486), nesting deeper than
 :data:`~fuzzyengine.dsl.MAX_NESTING` (E487).  Unknown names (E485) need the
-ruleset's names: :func:`check_names`.  Shapes and numerics: :mod:`fuzzyengine.expressions_eval`.
+ruleset's names: :func:`check_names`.  The stages: :mod:`~fuzzyengine.expressions_syntax` (parse
+tree → nodes, syntax errors), :mod:`~fuzzyengine.expressions_check` (kinds and ranks) and
+:mod:`~fuzzyengine.expressions_eval` (the nodes; shapes, numerics and compilation to numpy).
 """
 
 from __future__ import annotations
 
-import difflib
-import math
 from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field
-from typing import Any, cast
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
-from lark import Lark, Token, Transformer, v_args
-from lark.exceptions import UnexpectedCharacters, UnexpectedInput, UnexpectedToken
+from lark.exceptions import UnexpectedInput
 
 from .dsl import MAX_NESTING, tree_depth
 from .errors import ConfigError, Diagnostic, InputError, Location
+from .expressions_check import Checker, suggestion
 from .expressions_eval import (
-    BINARY,
     BOOLEAN,
-    FUNCTIONS,
-    NUMBER,
     PREV,
-    REDUCTIONS,
-    UNARY,
-    Binary,
     Call,
     Env,
     Evaluator,
     Name,
     Node,
-    Number,
-    Unary,
-    When,
     build_evaluator,
     children,
 )
-from .resources import lalr_parser
+from .expressions_syntax import (
+    BUILTIN_CONSTANTS,
+    ToNodes,
+    expression_parser,
+    line_column,
+    syntax_message,
+)
 
 __all__ = ["BUILTIN_CONSTANTS", "Expression", "check_names", "parse_expression"]
 
-BUILTIN_CONSTANTS = {"pi": math.pi, "inf": math.inf}
 Locate = Callable[[int, int], Location]
 """Maps a (line, column) of the expression's text, 1-based, to a file location."""
 
@@ -154,11 +150,6 @@ def _diagnostic(text: str, locate: Locate, pos: tuple[int, int], code: str,
     return Diagnostic(where, code, message, context=context)
 
 
-def _parser() -> Lark:
-    """The expression grammar's LALR parser (built once, cached by :func:`lalr_parser`)."""
-    return lalr_parser("expressions", maybe_placeholders=True)
-
-
 def parse_expression(text: str, locate: Locate | None = None, *,
                      vectors: Iterable[str] = ()) -> Expression:
     """Parse, check and compile ``text``; raise ConfigError with every problem found.
@@ -168,18 +159,18 @@ def parse_expression(text: str, locate: Locate | None = None, *,
     """
     locate = locate or _in_text
     try:
-        tree = _parser().parse(text)
+        tree = expression_parser().parse(text)
     except UnexpectedInput as exc:
-        pos, message = _syntax_message(text, exc)
-        raise ConfigError([_diagnostic(text, locate, _line_column(text, pos), "E480",
+        pos, message = syntax_message(text, exc)
+        raise ConfigError([_diagnostic(text, locate, line_column(text, pos), "E480",
                                        message)]) from None
     if tree_depth(tree) > MAX_NESTING:  # checking, compiling and evaluating all recurse
         raise ConfigError([_diagnostic(text, locate, (1, 1), "E487", (
             f"the expression nests operators, calls and parentheses more than {MAX_NESTING} "
             "levels deep"))])
-    root: Node = _ToNodes().transform(tree)
+    root: Node = ToNodes().transform(tree)
     vector_names = frozenset(vectors)
-    checker = _Checker(vector_names)
+    checker = Checker(vector_names)
     kind, rank = checker.check(root)
     if checker.problems:
         raise ConfigError([_diagnostic(text, locate, pos, code, message)
@@ -207,12 +198,8 @@ def check_names(expr: Expression, known: Iterable[str],
                 "constant")))
         elif node.name not in variables and node.name not in fixed:
             problems.append(expr.diagnostic(node.pos, "E485", f"unknown name '{node.name}'"
-                                            + _suggestion(node.name, candidates, "names")))
+                                            + suggestion(node.name, candidates, "names")))
     return problems
-
-
-_SHOWN = 12
-"""How many candidates an "unknown name" message lists when none is close."""
 
 
 def _reads(node: Node, through_prev: bool = False) -> Iterator[tuple[Name, bool]]:
@@ -222,220 +209,3 @@ def _reads(node: Node, through_prev: bool = False) -> Iterator[tuple[Name, bool]
     is_prev = isinstance(node, Call) and node.function == PREV
     for child in children(node):
         yield from _reads(child, through_prev or is_prev)
-
-
-def _suggestion(name: str, candidates: list[str], what: str) -> str:
-    """``; did you mean 'x'?`` for a close candidate, else (some of) the candidates."""
-    folded = [c for c in candidates if c.lower() == name.lower()]
-    close = folded or difflib.get_close_matches(name, candidates, n=1, cutoff=0.6)
-    if close:
-        return f"; did you mean '{close[0]}'?"
-    if not candidates:
-        return f"; no {what} are declared"
-    shown = ", ".join(candidates[:_SHOWN]) + (", ..." if len(candidates) > _SHOWN else "")
-    return f"; the known {what} are {shown}"
-
-
-# --- syntax errors: lark's exceptions in our words -------------------------------------------
-
-_OPERATORS = {"PLUS", "MINUS", "STAR", "SLASH", "CIRCUMFLEX", "COMPARATOR", "AND", "OR", "WHEN"}
-_END = "the end of the expression"
-_TOKEN_WORDS = {"COMMA": "','", "RPAR": "')'", "ELSE": "'else'", "WHERE": "'where'", "$END": _END}
-_COMPARATORS = {op for op, spec in BINARY.items()
-                if spec.operand == NUMBER and spec.result == BOOLEAN}
-
-
-def _syntax_message(text: str, exc: UnexpectedInput) -> tuple[int, str]:
-    """(offset, message) of a lark syntax error: what was expected after what, and found."""
-    accepts: set[str] = set(cast(Any, exc).interactive_parser.accepts())
-    if isinstance(exc, UnexpectedCharacters):
-        pos = exc.pos_in_stream or 0
-        found = f"'{text[pos]}'"
-    else:
-        assert isinstance(exc, UnexpectedToken)
-        at_end = exc.token.type == "$END"
-        pos = len(text.rstrip()) if at_end else exc.token.start_pos or 0
-        found = _END if at_end else f"'{exc.token}'"
-    before = [t for t in _parser().lex(text[:pos]) if isinstance(t, Token)]
-    after = f" after '{before[-1]}'" if before else ""
-    message = f"expected {_expected_words(accepts)}{after}, found {found}"
-    return pos, message + _hint(found, before, accepts)
-
-
-def _expected_words(accepts: set[str]) -> str:
-    if accepts & {"NUMBER", "NAME"}:
-        words = ["an expression"]
-    else:
-        words = ["an operator"] if accepts & _OPERATORS else []
-        words += [word for token, word in _TOKEN_WORDS.items() if token in accepts]
-    return words[0] if len(words) == 1 else ", ".join(words[:-1]) + " or " + words[-1]
-
-
-def _hint(found: str, before: list[Token], accepts: set[str]) -> str:
-    """A hint for the usual slips: chained comparisons, '=' for '==', '**' for '^'."""
-    if found.strip("'") in _COMPARATORS and "COMPARATOR" not in accepts:
-        return " (comparisons do not chain: write 'a < b and b < c')"
-    if found == "'='":
-        return " (equality is written '==')"
-    if found == "'*'" and before and before[-1] == "*":
-        return " (powers are written 'x^2')"
-    return ""
-
-
-def _line_column(text: str, pos: int) -> tuple[int, int]:
-    line_start = text.rfind("\n", 0, pos) + 1
-    return text.count("\n", 0, pos) + 1, pos - line_start + 1
-
-
-# --- the parse tree as typed nodes -----------------------------------------------------------
-
-def _at(meta: Any) -> tuple[int, int]:
-    return (meta.line, meta.column)
-
-
-def _binary(op: str) -> Callable[[Any, Any, list[Node]], Node]:
-    """The transformer method for the binary operator ``op``."""
-    def build(self: Any, meta: Any, items: list[Node]) -> Node:
-        return Binary(op, items[0], items[1], pos=_at(meta))
-    return build
-
-
-@v_args(meta=True)
-class _ToNodes(Transformer[Token, Node]):
-    """Lark's tree → frozen nodes with (line, column) positions; reports nothing itself."""
-
-    def number(self, meta: Any, items: list[Token]) -> Node:
-        return Number(float(items[0]), pos=_at(meta))
-
-    def name(self, meta: Any, items: list[Token]) -> Node:
-        text = str(items[0])
-        if text in BUILTIN_CONSTANTS:
-            return Number(BUILTIN_CONSTANTS[text], pos=_at(meta))
-        return Name(text, pos=_at(meta))
-
-    def call(self, meta: Any, items: list[Any]) -> Node:
-        function, args, where = items
-        return Call(str(function), tuple(args or ()), where, pos=_at(meta))
-
-    def arguments(self, meta: Any, items: list[Node]) -> list[Node]:
-        return items
-
-    def where(self, meta: Any, items: list[Node]) -> Node:
-        return items[0]
-
-    def when(self, meta: Any, items: list[Any]) -> Node:
-        return When(items[0], items[1], items[2], pos=_at(meta))
-
-    def neg(self, meta: Any, items: list[Node]) -> Node:
-        return Unary("-", items[0], pos=_at(meta))
-
-    def not_(self, meta: Any, items: list[Node]) -> Node:
-        return Unary("not", items[0], pos=_at(meta))
-
-    def compare(self, meta: Any, items: list[Any]) -> Node:
-        return Binary(str(items[1]), items[0], items[2], pos=_at(meta))
-
-    add, sub, mul, div, pow_ = (_binary(op) for op in "+-*/^")
-    and_, or_ = _binary("and"), _binary("or")
-
-
-# --- static checks: kinds, arities, ranks ----------------------------------------------------
-
-_KIND_WORDS = {NUMBER: "a number", BOOLEAN: "a condition"}
-Problem = tuple[tuple[int, int], str, str]
-
-
-class _Checker:
-    """Computes each node's (kind, rank) and collects every problem (position, code, message).
-
-    Rank 0 is one value per sample, 1 one per element of a declared vector.  After a problem
-    a node still reports the kind it should have had, so one slip gives one message.
-    """
-
-    def __init__(self, vectors: frozenset[str]) -> None:
-        self.vectors = vectors
-        self.problems: list[Problem] = []
-
-    def check(self, node: Node) -> tuple[str, int]:
-        if isinstance(node, Number):
-            return NUMBER, 0
-        if isinstance(node, Name):
-            return NUMBER, int(node.name in self.vectors)
-        if isinstance(node, Unary):
-            spec = UNARY[node.op]
-            return spec.result, self.expect(node.operand, spec.operand,
-                                            f"the operand of '{node.op}'")
-        if isinstance(node, Binary):
-            spec = BINARY[node.op]
-            left = self.expect(node.left, spec.operand, f"the left side of '{node.op}'")
-            right = self.expect(node.right, spec.operand, f"the right side of '{node.op}'")
-            return spec.result, max(left, right)
-        if isinstance(node, When):
-            ranks = [self.expect(node.value, NUMBER, "the value before 'when'"),
-                     self.expect(node.condition, BOOLEAN, "the test after 'when'")]
-            if node.otherwise is not None:
-                ranks.append(self.expect(node.otherwise, NUMBER, "the value after 'else'"))
-            return NUMBER, max(ranks)
-        return self.call(node)
-
-    def expect(self, node: Node, kind: str, what: str) -> int:
-        """Check ``node`` and that it is of ``kind``; its rank."""
-        found, rank = self.check(node)
-        if found != kind:
-            self.report(node, "E483",
-                        f"{what} must be {_KIND_WORDS[kind]}, found {_KIND_WORDS[found]}")
-        return rank
-
-    def report(self, node: Node, code: str, message: str) -> None:
-        self.problems.append((node.pos, code, message))
-
-    def call(self, node: Call) -> tuple[str, int]:
-        if node.function == PREV:
-            return self.prev(node)
-        if node.function in REDUCTIONS:
-            return self.reduction(node)
-        if node.function not in FUNCTIONS:
-            known = sorted([*FUNCTIONS, *REDUCTIONS, PREV])
-            self.report(node, "E481", f"unknown function '{node.function}'"
-                        + _suggestion(node.function, known, "functions"))
-            return NUMBER, max([self.check(arg)[1] for arg in children(node)], default=0)
-        spec = FUNCTIONS[node.function]
-        self.arity(node, spec.min_args, spec.max_args)
-        if node.where is not None:
-            self.report(node.where, "E484", f"'where' only goes in a reduction "
-                        f"({', '.join(REDUCTIONS)}); {node.function} is elementwise")
-        single = len(node.args) == 1
-        return NUMBER, max([self.expect(arg, NUMBER, f"the argument of {node.function}" if single
-                                        else f"argument {i} of {node.function}")
-                            for i, arg in enumerate(node.args, 1)], default=0)
-
-    def arity(self, node: Call, low: int, high: int | None) -> None:
-        found = len(node.args)
-        if low <= found and (high is None or found <= high):
-            return
-        plural = "" if low == 1 else "s"
-        wanted = f"at least {low} arguments" if high is None else f"{low} argument{plural}"
-        over = f"{node.function}_over"
-        hint = f" (to reduce over a vector, use {over})" if over in REDUCTIONS else ""
-        self.report(node, "E482", f"{node.function} takes {wanted}, found {found}" + hint)
-
-    def prev(self, node: Call) -> tuple[str, int]:
-        if len(node.args) == 1 and isinstance(node.args[0], Name) and node.where is None:
-            return NUMBER, int(node.args[0].name in self.vectors)
-        self.report(node, "E484", "prev takes one variable name, e.g. prev(psi)")
-        return NUMBER, 0
-
-    def reduction(self, node: Call) -> tuple[str, int]:
-        spec = REDUCTIONS[node.function]
-        if len(node.args) != 1:
-            self.report(node, "E482", f"{node.function} takes 1 argument (and an optional "
-                        f"'where' test), found {len(node.args)}")
-            return spec.result, 0
-        rank = self.expect(node.args[0], spec.operand, f"the argument of {node.function}")
-        if node.where is not None:
-            rank = max(rank, self.expect(node.where, BOOLEAN, "the test after 'where'"))
-        if rank == 0:
-            declared = ", ".join(sorted(self.vectors)) or "none"
-            self.report(node, "E486", f"{node.function} reduces over a vector, but its argument "
-                        f"reads no vector variable (declared vectors: {declared})")
-        return spec.result, 0

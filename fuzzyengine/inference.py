@@ -1,14 +1,11 @@
 """Inference: pure functions of (tables, inputs) giving firing strengths and crisp outputs.
 
-A rule's firing strength is its premise under the block's conjunction/disjunction (eqs. 8-11,
-15, 16: min over the premises in the paper) times its weight, kept only if it reaches the
-activation threshold.  Mamdani outputs aggregate each firing rule's implicated output set with
-the aggregation S-norm and defuzzify it (eqs. 12-13); Takagi-Sugeno outputs take weighted means.
-
-Only rules that fire cost anything: firings are kept sparse (row, rule, strength), found for
-grid rule bases by looking up the combinations of each input's few non-zero terms, and each
-firing touches only the grid points of its set's support.  :func:`infer_one` is the
-single-sample fast path a simulator calls every step; it equals ``evaluate`` on one row.
+The front door of the three stages behind it: :mod:`fuzzyengine.firing` (memberships and
+sparse firing strengths, eqs. 8-11, 15, 16), :mod:`fuzzyengine.aggregation` (aggregation and
+defuzzification, eqs. 12-13) and :mod:`fuzzyengine.fast_path` (one sample).  This module
+checks inputs, applies the ``out_of_range`` policy first and the ``no_rule_fired`` policy
+last, and processes large batches in chunks.  :func:`infer_one` is the single-sample fast path
+a simulator calls every step; it equals ``evaluate`` on one row.
 """
 
 from __future__ import annotations
@@ -22,11 +19,11 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from .defuzzifiers import DEFUZZIFIERS, centroid_exact, implicate, set_segments
+from .aggregation import aggregate_grid, fired_entries, raw_outputs
 from .errors import InputError, NoRuleFiredError
-from .norms import SNORMS, TNORMS, apply_hedges
-from .shapes import SHAPES, rule_set_params, support
-from .tables import AND, NOT, PUSH, RULE_SET, BehaviourTables, OutputTables
+from .fast_path import inside_universes, single_firing, single_outputs
+from .firing import Firing, cells_apply, firing, memberships
+from .tables import BehaviourTables
 
 __all__ = ["Evaluation", "Firing", "aggregate_grid", "apply_no_fire_policy",
            "apply_range_policy", "as_batch", "defuzzify", "evaluate", "fired_entries", "firing",
@@ -35,24 +32,6 @@ __all__ = ["Evaluation", "Firing", "aggregate_grid", "apply_no_fire_policy",
 Array = npt.NDArray[Any]
 ROW_BUDGET = 1 << 21
 """Rows are processed in chunks so that no intermediate array exceeds about this many items."""
-
-
-@dataclass(frozen=True, eq=False)
-class Firing:
-    """Firing strengths in sparse form: ``degrees[k]`` of rule ``rules[k]`` on row ``rows[k]``
-    (only strengths > 0; a row with a NaN input under ``evaluate`` fires nothing)."""
-
-    rows: Array
-    rules: Array
-    degrees: Array
-    n_rows: int
-    n_rules: int
-
-    def dense(self) -> Array:
-        """The strengths as an (N, R) array."""
-        out = np.zeros((self.n_rows, self.n_rules))
-        out[self.rows, self.rules] = self.degrees
-        return out
 
 
 @dataclass(frozen=True, eq=False)
@@ -115,279 +94,6 @@ def apply_range_policy(tables: BehaviourTables, x: Array) -> Array:
     return np.clip(x, low, high) if action == "clamp" else x
 
 
-def memberships(tables: BehaviourTables, x: Array) -> Array:
-    """Membership columns (N, C): base terms, derived (hedged) atoms, then a column of ones."""
-    m = np.empty((len(x), tables.ones_column + 1))
-    for g in tables.groups:
-        m[:, g.columns] = SHAPES[g.shape].kernel(x[:, g.inputs], g.params, g.heights)
-    first = int(tables.term_offsets[-1])
-    for j, (base, hedges) in enumerate(zip(tables.derived_base, tables.derived_hedges)):
-        m[:, first + j] = apply_hedges(hedges, m[:, base])
-    m[:, -1] = 1.0
-    return m
-
-
-def _program_degrees(tables: BehaviourTables, m: Array) -> Array:
-    """Degrees (N, Rp) of the rules compiled to premise programs (stack machine)."""
-    out = np.empty((len(m), len(tables.program_rules)))
-    conj, disj = TNORMS[tables.conjunction], SNORMS[tables.disjunction]
-    for j in range(len(tables.program_rules)):
-        stack: list[Array] = []
-        for op, arg in tables.program[tables.program_starts[j]:tables.program_starts[j + 1]]:
-            if op == PUSH:
-                stack.append(m[:, arg])
-            elif op == NOT:
-                stack.append(1.0 - stack.pop())
-            else:
-                operands = np.stack(stack[-arg:])
-                del stack[-arg:]
-                stack.append((conj if op == AND else disj).reduce(operands, axis=0))
-        out[:, j] = stack.pop()
-    return out
-
-
-def _dense_degrees(tables: BehaviourTables, m: Array, rules: Array) -> Array:
-    """Degrees (N, len(rules)) of conjunctive rules read straight from the premise matrix."""
-    cols = np.where(tables.premise[rules] < 0, tables.ones_column, tables.premise[rules])
-    return TNORMS[tables.conjunction].reduce(m[:, cols], axis=2)
-
-
-DENSE_ITEMS = 8192
-"""Below this many (row, rule) pairs, reading the premise matrix densely costs fewer numpy calls
-than enumerating active cells (a learner stepping a few agents); the results are identical."""
-
-
-def _cells_apply(tables: BehaviourTables) -> bool:
-    """Whether the rules have a cell table worth enumerating (few combinations per rule)."""
-    return len(tables.cell_rules) > 0 and math.prod(tables.slots) <= 4 * len(tables.cell_rules)
-
-
-def _use_cells(tables: BehaviourTables, rows: int) -> bool:
-    return rows * tables.n_rules > DENSE_ITEMS and _cells_apply(tables)
-
-
-def _active_terms(block: Array) -> tuple[Array, Array] | None:
-    """Per row, the indices (N, k) and memberships (N, k) of the k non-zero terms of one input
-    (k = the most in any row; rows with fewer are padded with membership 0)."""
-    active = block > 0
-    k = int(active.sum(axis=1).max(initial=0))
-    if k == 0:
-        return None
-    if k <= 2:
-        first = active.argmax(axis=1)
-        last = block.shape[1] - 1 - active[:, ::-1].argmax(axis=1)
-        order = np.stack([first, last], axis=1)[:, :k]
-        taken = np.take_along_axis(block, order, axis=1)
-        if k == 2:
-            taken[first == last, 1] = 0.0
-        return order, taken
-    order = np.argsort(~active, axis=1, kind="stable")[:, :k]
-    return order, np.where(np.take_along_axis(active, order, axis=1),
-                           np.take_along_axis(block, order, axis=1), 0.0)
-
-
-def _cell_firing(tables: BehaviourTables, m: Array) -> tuple[Array, Array, Array]:
-    """(rows, rules, degrees) of the cell-table rules: the combinations of each input's
-    non-zero terms, looked up among the rules' keys (nothing else is touched)."""
-    found = [_active_terms(m[:, tables.term_offsets[i]:tables.term_offsets[i + 1]])
-             for i in range(len(tables.strides))]
-    if any(f is None for f in found):
-        return np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros(0)
-    n_in = len(found)
-    cells: Array = np.zeros((len(m),) + (1,) * n_in, np.int64)
-    degree: Array | None = None
-    conj = TNORMS[tables.conjunction].binary
-    for i, (order, values) in enumerate(f for f in found if f):
-        shape = (len(m),) + (1,) * i + (order.shape[1],) + (1,) * (n_in - 1 - i)
-        cells = cells + (order * tables.strides[i]).reshape(shape)
-        degree = values.reshape(shape) if degree is None else conj(degree, values.reshape(shape))
-    assert degree is not None
-    cells, degree = cells.reshape(len(m), -1), degree.reshape(len(m), -1)
-    if len(tables.cell_lookup):
-        rule = tables.cell_lookup[cells]
-        hit = (rule >= 0) & (degree > 0)
-        return np.nonzero(hit)[0], rule[hit], degree[hit]
-    pos = np.minimum(np.searchsorted(tables.cell_keys, cells), len(tables.cell_keys) - 1)
-    hit = (tables.cell_keys[pos] == cells) & (degree > 0)
-    return np.nonzero(hit)[0], tables.cell_rules[pos[hit]], degree[hit]
-
-
-def firing(tables: BehaviourTables, x: Array) -> Firing:
-    """Sparse firing strengths of every rule on the (policy-applied) inputs (N, I)."""
-    m = memberships(tables, x)
-    parts = []
-    dense = tables.other_rules
-    if _use_cells(tables, len(x)):
-        parts.append(_cell_firing(tables, m))
-    else:
-        dense = np.flatnonzero(tables.conjunctive)
-    for rules, degrees in ((dense, _dense_degrees(tables, m, dense)),
-                           (tables.program_rules, _program_degrees(tables, m))):
-        rows, cols = np.nonzero(degrees > 0)
-        parts.append((rows, rules[cols], degrees[rows, cols]))
-    rows, rules, degrees = (np.concatenate(p) for p in zip(*parts))
-    degrees = degrees * tables.weights[rules]
-    keep = (degrees > 0) & (degrees >= tables.threshold)
-    return Firing(rows[keep], rules[keep], degrees[keep], len(x), tables.n_rules)
-
-
-def _own_sets(tables: BehaviourTables, o: int, rules: Array, centres: Array) -> Array:
-    out = tables.outputs[o]
-    return rule_set_params(str(out.set_shape), centres[rules, o], out.half_width)
-
-
-def _windows(tables: BehaviourTables, o: int, rules: Array, centres: Array | None
-             ) -> tuple[Array, Array]:
-    """Start (F,) and values (F, W) of each firing rule's set on the grid of output ``o``
-    (recomputed for per-rule sets when the caller gives its own ``centres``)."""
-    out = tables.outputs[o]
-    starts, window = out.window_start[rules], out.window[rules]
-    own = out.rule_term[rules] == RULE_SET
-    if centres is None or out.set_shape is None or not own.any():
-        return starts, window
-    params = _own_sets(tables, o, rules[own], centres)
-    grid, width = out.grid, window.shape[1]
-    dx = grid[1] - grid[0] if len(grid) > 1 else 1.0
-    low = support(out.set_shape, params)[0]
-    first = np.clip(np.floor((low - grid[0]) / dx), 0, len(grid) - 1)
-    first = np.where(np.isfinite(first), first, 0).astype(np.int64)
-    index = first[:, None] + np.arange(width)
-    xs = np.append(grid, np.full(width, grid[-1]))[index]
-    values = SHAPES[out.set_shape].kernel(xs.T, params, np.ones(len(params))).T
-    values[index >= len(grid)] = 0.0
-    starts, window = starts.copy(), window.copy()
-    starts[own], window[own] = first, values
-    return starts, window
-
-
-def _rule_rows(tables: BehaviourTables, o: int, rules: Array, centres: Array | None) -> Array:
-    """Each listed rule's set on the grid of output ``o``, (len(rules), P)."""
-    lo, hi = tables.grid_offsets[o], tables.grid_offsets[o + 1]
-    rows = tables.rule_grid[rules, lo:hi]
-    out = tables.outputs[o]
-    own = out.rule_term[rules] == RULE_SET
-    if centres is not None and out.set_shape is not None and own.any():
-        params = _own_sets(tables, o, rules[own], centres)
-        rows[own] = SHAPES[out.set_shape].kernel(out.grid[:, None], params, np.ones(len(params))).T
-    return rows
-
-
-def fired_entries(tables: BehaviourTables, o: int, f: Firing) -> tuple[Array, Array, Array]:
-    """The firings of rules that set output ``o``, consequent hedges applied to the degree."""
-    out = tables.outputs[o]
-    mine = out.rule_term[f.rules] >= RULE_SET
-    rows, rules, degrees = f.rows[mine], f.rules[mine], f.degrees[mine]
-    for rule, hedges in out.rule_hedges:
-        at = rules == rule
-        degrees[at] = apply_hedges(hedges, degrees[at])
-    return rows, rules, degrees
-
-
-def aggregate_grid(tables: BehaviourTables, o: int, f: Firing, centres: Array | None) -> Array:
-    """The aggregated set of output ``o`` on its grid, (N, P): S-fold of T(degree, set)."""
-    rows, rules, degrees = fired_entries(tables, o, f)
-    implication = TNORMS[tables.implication].binary
-    grid = tables.outputs[o].grid
-    if tables.aggregation in ("max", "unbounded_sum"):
-        starts, window = _windows(tables, o, rules, centres)
-        width = len(grid) + window.shape[1]
-        acc = np.zeros(f.n_rows * width)
-        flat = (rows * width + starts)[:, None] + np.arange(window.shape[1])
-        at = np.maximum.at if tables.aggregation == "max" else np.add.at
-        at(acc, flat.ravel(), implication(degrees[:, None], window).ravel())
-        return acc.reshape(f.n_rows, width)[:, :len(grid)]
-    snorm = SNORMS[tables.aggregation].binary
-    acc = np.zeros((f.n_rows, len(grid)))
-    for rule in np.unique(rules):
-        at = rules == rule
-        sets = _rule_rows(tables, o, np.array([rule]), centres)
-        acc[rows[at]] = snorm(acc[rows[at]], implication(degrees[at, None], sets))
-    return acc
-
-
-def _weighted(tables: BehaviourTables, o: int, f: Firing, centres: Array, x: Array) -> Array:
-    """Weighted average/sum of output ``o``: firings of the same named term merge by the
-    aggregation S-norm (fuzzylite 8); per-rule sets count one by one at their centres."""
-    out = tables.outputs[o]
-    rows, rules, degrees = fired_entries(tables, o, f)
-    term = out.rule_term[rules]
-    named = term >= 0
-    merged = np.zeros((f.n_rows, len(out.term_names)))
-    if tables.aggregation in ("max", "unbounded_sum"):
-        at = np.maximum.at if tables.aggregation == "max" else np.add.at
-        at(merged, (rows[named], term[named]), degrees[named])
-    else:
-        snorm = SNORMS[tables.aggregation].binary
-        for rule in np.unique(rules[named]):
-            k = np.flatnonzero(rules == rule)
-            merged[rows[k], term[k]] = snorm(merged[rows[k], term[k]], degrees[k])
-    g_rows, g_terms = np.nonzero(merged > 0)
-    if out.method == "tsukamoto":
-        z = _tsukamoto(out, g_terms, merged[g_rows, g_terms])
-    elif tables.kind == "takagi_sugeno":
-        z = SHAPES["linear"].kernel(x, out.term_values, out.term_heights)[g_rows, g_terms]
-    else:
-        z = out.term_centres[g_terms]
-    own = ~named
-    kernel = DEFUZZIFIERS[out.method].kernel
-    assert kernel is not None
-    return kernel(np.concatenate([g_rows, rows[own]]),
-                  np.concatenate([merged[g_rows, g_terms], degrees[own]]),
-                  np.concatenate([z, centres[rules[own], o]]), f.n_rows)
-
-
-def _tsukamoto(out: OutputTables, terms: Array, degrees: Array) -> Array:
-    """Tsukamoto's values (M,): where each fired term (``terms`` (M,)) reaches its degree."""
-    z = np.empty(len(terms))
-    for t in np.unique(terms):
-        at = terms == t
-        inverse = SHAPES[out.term_shapes[t]].inverse
-        assert inverse is not None  # the compiler admits monotonic shapes only
-        params = np.array([out.term_params[t]] * int(at.sum()), dtype=float).reshape(at.sum(), -1)
-        z[at] = inverse(params, degrees[at], np.full(int(at.sum()), out.term_heights[t]))
-    return z
-
-
-def _exact(tables: BehaviourTables, o: int, f: Firing, centres: Array) -> Array:
-    """``centroid_exact`` of output ``o``, row by row."""
-    out = tables.outputs[o]
-    rows, rules, degrees = fired_entries(tables, o, f)
-    result = np.full(f.n_rows, np.nan)
-    low, high = out.universe
-    for row in np.unique(rows):
-        at = np.flatnonzero(rows == row)
-        pieces = []
-        for k, rule in enumerate(rules[at]):
-            t = out.rule_term[rule]
-            shape, params, height = (out.term_shapes[t], out.term_params[t], out.term_heights[t]) if t >= 0 \
-                else (str(out.set_shape), tuple(_own_sets(tables, o, np.array([rule]), centres)[0]), 1.0)
-            pieces.append((k, set_segments(shape, params, float(height), low, high)))
-        owner = np.concatenate([np.full(len(s[0]), k) for k, s in pieces])
-        segments = tuple(np.concatenate([s[j] for _, s in pieces]) for j in range(4))
-        clipped, source = implicate(segments, degrees[at][owner], tables.implication)  # type: ignore[arg-type]
-        result[row] = centroid_exact(clipped, owner[source], len(at), tables.aggregation)
-    return result
-
-
-def _defuzzify(tables: BehaviourTables, f: Firing, centres: Array | None, x: Array | None) -> Array:
-    """Raw outputs (N, O): NaN where no rule fired (policies are applied by the caller)."""
-    result = np.empty((f.n_rows, len(tables.outputs)))
-    used = tables.centres if centres is None else np.asarray(centres, dtype=float)
-    for o, out in enumerate(tables.outputs):
-        kind = DEFUZZIFIERS[out.method].kind
-        if kind == "grid":
-            kernel = DEFUZZIFIERS[out.method].kernel
-            assert kernel is not None
-            result[:, o] = kernel(out.grid, aggregate_grid(tables, o, f, centres))
-        elif kind == "weighted":
-            if x is None and tables.kind == "takagi_sugeno":
-                raise InputError(f"behaviour '{tables.name}': Takagi-Sugeno outputs need the inputs")
-            result[:, o] = _weighted(tables, o, f, used, x if x is not None else np.zeros((f.n_rows, 0)))
-        else:
-            result[:, o] = _exact(tables, o, f, used)
-    return result
-
-
 def _describe(tables: BehaviourTables, x: Array) -> str:
     return ", ".join(f"{n}={v:g}" for n, v in zip(tables.input_names, x))
 
@@ -424,13 +130,13 @@ def defuzzify(tables: BehaviourTables, strengths: Array, centres: Array | None =
     rows, rules = np.nonzero(s > 0)
     f = Firing(rows, rules, s[rows, rules], len(s), tables.n_rules)
     x = None if inputs is None else as_batch(tables, inputs)
-    raw = _defuzzify(tables, f, centres, x)
+    raw = raw_outputs(tables, f, centres, x)
     return apply_no_fire_policy(tables, raw, x if x is not None else np.full((len(s), 0), np.nan))
 
 
 def _chunk_rows(tables: BehaviourTables) -> int:
     """Rows per chunk, so that combinations, dense degrees and windows stay within budget."""
-    cells = _cells_apply(tables)
+    cells = cells_apply(tables)
     combos = math.prod(tables.slots) if cells else 0
     dense = len(tables.other_rules) if cells else int(tables.conjunctive.sum())
     window = max((out.window.shape[1] for out in tables.outputs), default=1)
@@ -441,7 +147,7 @@ def _chunk_rows(tables: BehaviourTables) -> int:
 
 def _evaluate_raw(tables: BehaviourTables, x: Array, centres: Array | None) -> tuple[Array, Firing]:
     f = firing(tables, x)
-    raw = _defuzzify(tables, f, centres, x)
+    raw = raw_outputs(tables, f, centres, x)
     raw[np.isnan(x).any(axis=1)] = np.nan
     return raw, f
 
@@ -465,72 +171,6 @@ def evaluate(tables: BehaviourTables, inputs: Array, centres: Array | None = Non
     return Evaluation(apply_no_fire_policy(tables, raw, x), f)
 
 
-def _single_range(tables: BehaviourTables, x: Array) -> list[float] | None:
-    """The inputs as floats if all are inside their universes (else None: the batch policy
-    code handles the rest)."""
-    values: list[float] = x.tolist()
-    for v, (low, high) in zip(values, tables.universe_list):
-        if not low <= v <= high:
-            return None
-    return values
-
-
-def _single_firing(tables: BehaviourTables, x: list[float]) -> tuple[Array, Array] | None:
-    """(rules, strengths) firing on one sample by the cell table, in plain Python where numpy
-    would cost more than it saves; None if a term count exceeds the compiled slots."""
-    width = tables.slot_width
-    keys: list[int] = []
-    mus: list[float] = []
-    for value, terms in zip(x, tables.scalar_terms):
-        before = len(keys)
-        for key, scalar, params, height in terms:
-            mu = scalar(value, params, height)
-            if mu > 0.0:
-                keys.append(key)
-                mus.append(mu)
-        pad = width - (len(keys) - before)
-        if pad < 0:
-            return None
-        keys += [0] * pad
-        mus += [0.0] * pad
-    cells = np.array(keys)[tables.combos].sum(axis=0)
-    degree = TNORMS[tables.conjunction].reduce(np.array(mus)[tables.combos], axis=0)
-    rule = tables.cell_lookup[cells]
-    hit = ((rule >= 0) & (degree > 0)).nonzero()[0]
-    rules = rule[hit]
-    strength = degree[hit] if tables.unit_weights else degree[hit] * tables.weights[rules]
-    if tables.threshold > 0:
-        keep = strength >= tables.threshold
-        return rules[keep], strength[keep]
-    return rules, strength
-
-
-def _single_outputs(tables: BehaviourTables, rules: Array, strength: Array,
-                    centres: Array | None) -> Array:
-    """Raw outputs (O,) of the fast path: every output's grid aggregated at once."""
-    sets = tables.rule_grid[rules]
-    if centres is not None:
-        for o in range(len(tables.outputs)):
-            sets[:, tables.grid_offsets[o]:tables.grid_offsets[o + 1]] = \
-                _rule_rows(tables, o, rules, np.asarray(centres, dtype=float))
-    implied = TNORMS[tables.implication].binary(strength[:, None], sets)
-    aggregated = SNORMS[tables.aggregation].reduce(implied, axis=0) if len(rules) else \
-        np.zeros(sets.shape[1])
-    moment = aggregated * tables.grids
-    bounds = tables.grid_offsets.tolist()
-    values = []
-    for o, out in enumerate(tables.outputs):
-        mu = aggregated[bounds[o]:bounds[o + 1]]
-        if out.method in ("centroid", "centroid_midpoint"):
-            area = float(mu.sum())  # the arithmetic of defuzzifiers.centroid, for equal results
-            values.append(float(moment[bounds[o]:bounds[o + 1]].sum()) / area if area else math.nan)
-        else:
-            kernel = DEFUZZIFIERS[out.method].kernel
-            assert kernel is not None
-            values.append(float(kernel(out.grid, mu)))
-    return np.array(values)
-
-
 def infer_one(tables: BehaviourTables, x: Array, centres: Array | None = None) -> Array:
     """Outputs (O,) for one input vector (I,): the single-sample fast path.
 
@@ -538,10 +178,10 @@ def infer_one(tables: BehaviourTables, x: Array, centres: Array | None = None) -
     active, and aggregates only their sets.  Equals ``evaluate(tables, x[None]).outputs[0]``.
     """
     row = as_batch(tables, x)
-    values = _single_range(tables, row[0]) if tables.fast_single else None
-    fired = _single_firing(tables, values) if values is not None else None
+    values = inside_universes(tables, row[0]) if tables.fast_single else None
+    fired = single_firing(tables, values) if values is not None else None
     if fired is None:
         out: Array = evaluate(tables, row, centres).outputs[0]
         return out
-    raw = _single_outputs(tables, fired[0], fired[1], centres)
+    raw = single_outputs(tables, fired[0], fired[1], centres)
     return raw if not np.isnan(raw).any() else apply_no_fire_policy(tables, raw[None, :], row)[0]

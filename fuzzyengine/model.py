@@ -22,7 +22,7 @@ SHAPES = ("triangle", "trapezoid", "left_shoulder", "right_shoulder", "gaussian"
           "sigmoid", "ramp", "rectangle", "singleton", "constant", "linear", "s_shape",
           "z_shape", "pi_shape", "spike", "cosine", "concave", "semi_ellipse", "arc",
           "sigmoid_difference", "sigmoid_product", "gaussian_product", "binary", "discrete")
-HEDGES = ("not", "very", "somewhat", "extremely")
+HEDGES = ("not", "very", "somewhat", "extremely", "seldom")
 
 
 def _loc() -> Location:

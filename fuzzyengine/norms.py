@@ -11,10 +11,9 @@ Hedges (``very``, ``somewhat``...) are unary modifiers of a membership degree.
 
 from __future__ import annotations
 
-from typing import Any
-
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -135,13 +134,23 @@ def _extremely(x: Array) -> Array:
     return np.where(x <= 0.5, 2.0 * x * x, 1.0 - 2.0 * (1.0 - x) * (1.0 - x))
 
 
+def _seldom(x: Array) -> Array:
+    """sqrt(x/2) for x <= 0.5, else 1 - sqrt((1 - x)/2) (fuzzylite's Seldom).
+
+    The inverse of ``extremely``: it pulls degrees towards 0.5, keeping 0, 0.5 and 1.
+    """
+    return np.where(x <= 0.5, np.sqrt(0.5 * x), 1.0 - np.sqrt(0.5 * (1.0 - x)))
+
+
 HEDGES: dict[str, Callable[[Array], Array]] = {
     "not": lambda x: 1.0 - x,
     "very": lambda x: x * x,
     "somewhat": np.sqrt,
     "extremely": _extremely,
+    "seldom": _seldom,
 }
-"""Hedges: not = 1 - x, very = x^2, somewhat = sqrt(x), extremely (see :func:`_extremely`)."""
+"""Hedges: not = 1 - x, very = x^2, somewhat = sqrt(x), extremely (see :func:`_extremely`),
+seldom (see :func:`_seldom`)."""
 
 
 def apply_hedges(hedges: tuple[str, ...], values: Array) -> Array:

@@ -4,31 +4,22 @@ Numbers (universes, shape parameters, heights, policies), what each defuzzifier 
 each output's sets, duplicated and contradictory rules, incomplete hand-written grids, unused
 variables, and coverage: term supports outside their universe, parts of an input universe no
 term covers, rules that can never fire and input combinations where no rule can fire
-(computed exactly from the shapes' supports by :mod:`fuzzyengine.coverage`).  Long lists are
-cut at :data:`MAX_LISTED` items per behaviour, followed by an "and N more" diagnostic.
+(computed exactly from the shapes' supports by :mod:`fuzzyengine.coverage`).  This module checks
+the numbers and the defuzzifiers; :mod:`~fuzzyengine.semantics_rules` the rule base as a whole
+and :mod:`~fuzzyengine.semantics_coverage` coverage.  Long lists are cut at
+:data:`~fuzzyengine.semantics_rules.MAX_LISTED` items per behaviour, then "and N more".
 """
 
 from __future__ import annotations
 
-import itertools
 import math
-from collections.abc import Iterator
-from dataclasses import replace
 
 import numpy as np
 
-from .build import cell_key
 from .compiler import MAX_TABLE_ENTRIES
-from .coverage import (
-    Clause,
-    Literals,
-    NoFireSearch,
-    Partition,
-    Region,
-    support_and_core,
-)
+from .coverage import Partition, support_and_core
 from .defuzzifiers import DEFUZZIFIERS, MAX_POINTS, check_method, grid_points, grid_size
-from .errors import Diagnostic, Location
+from .errors import Diagnostic
 from .model import (
     Atom,
     Behaviour,
@@ -37,10 +28,11 @@ from .model import (
     Or,
     OutputVariable,
     Premise,
-    Rule,
     Ruleset,
     Variable,
 )
+from .semantics_coverage import coverage_problems
+from .semantics_rules import duplicates, incomplete_grids, unused
 from .shapes import (
     MAX_MAGNITUDE,
     SHAPES,
@@ -50,8 +42,7 @@ from .shapes import (
     too_large,
 )
 
-MAX_LISTED = 10
-"""At most this many diagnostics of one kind per behaviour, then one "and N more"."""
+__all__ = ["check_ruleset"]
 
 
 def check_ruleset(ruleset: Ruleset) -> list[Diagnostic]:
@@ -66,11 +57,11 @@ def _check_behaviour(behaviour: Behaviour) -> list[Diagnostic]:
         diagnostics += _check_output(behaviour, output)
         diagnostics += _check_sampling(output) if sound else []
     diagnostics += _check_rules(behaviour) + _check_tables(behaviour)
-    diagnostics += _unused(behaviour)
-    diagnostics += _duplicates(behaviour)
-    diagnostics += _incomplete_grids(behaviour)
+    diagnostics += unused(behaviour)
+    diagnostics += duplicates(behaviour)
+    diagnostics += incomplete_grids(behaviour)
     if sound:
-        diagnostics += _coverage(behaviour)
+        diagnostics += coverage_problems(behaviour)
     return diagnostics
 
 
@@ -259,208 +250,3 @@ def _has_or(premise: Premise) -> bool:
     if isinstance(premise, Atom):
         return False
     return any(map(_has_or, (premise.operand,) if isinstance(premise, Not) else premise.operands))
-
-
-def _atoms(premise: Premise) -> Iterator[Atom]:
-    if isinstance(premise, Atom):
-        yield premise
-    elif isinstance(premise, Not):
-        yield from _atoms(premise.operand)
-    else:
-        for operand in premise.operands:
-            yield from _atoms(operand)
-
-
-def _unused(behaviour: Behaviour) -> list[Diagnostic]:
-    """Inputs nothing reads (no premise; for an input without terms, no linear term either),
-    outputs no rule gives (warnings; an error for an output whose no_rule_fired is ``error``:
-    every evaluation would raise)."""
-    read = {a.variable for rule in behaviour.rules for a in _atoms(rule.premise)}
-    linear = {name for o in behaviour.outputs for t in o.terms for name, c in t.coefficients
-              if c != 0.0}
-    given = {c.variable for rule in behaviour.rules for c in rule.consequents}
-    where = f"behaviour '{behaviour.name}'"
-    return [Diagnostic(v.loc, "W201", f"input '{v.name}' of {where} is used by no rule",
-                       "warning") for v in behaviour.inputs if v.name not in read and v.terms
-            ] + [Diagnostic(v.loc, "W201", f"input '{v.name}' of {where} has no terms and no "
-                            "linear term reads it (all its coefficients are 0 or absent): "
-                            "nothing uses it", "warning")
-                 for v in behaviour.inputs if not v.terms and v.name not in linear] + [
-        Diagnostic(v.loc, "W202", f"no rule of {where} gives output '{v.name}': it always "
-                   "takes its no_rule_fired value", "warning")
-        if v.no_rule_fired.action == "default" else
-        Diagnostic(v.loc, "E420", f"no rule of {where} gives output '{v.name}', whose "
-                   "no_rule_fired is error: every evaluation would fail")
-        for v in behaviour.outputs if v.name not in given]
-
-
-def _premise_key(premise: Premise) -> object:
-    """A hashable form of ``premise`` in which the order of and/or operands does not matter."""
-    if isinstance(premise, Atom):
-        return premise.variable, premise.term, premise.hedges
-    if isinstance(premise, Not):
-        return "not", _premise_key(premise.operand)
-    return type(premise).__name__, frozenset(_premise_key(p) for p in premise.operands)
-
-
-def _said(consequent: Consequent) -> str:
-    if consequent.learned:
-        return "'?'"
-    if consequent.centre is not None:
-        return f"{consequent.centre:g}"
-    return "'" + " ".join((*consequent.hedges, consequent.term or "")) + "'"
-
-
-def _duplicates(behaviour: Behaviour) -> list[Diagnostic]:
-    """Rules with the premise of an earlier rule: contradictory (error) if they give a common
-    output differently, else duplicates (warning)."""
-    first: dict[object, Rule] = {}
-    contradictions, duplicates = [], []
-    for rule in behaviour.rules:
-        earlier = first.setdefault(_premise_key(rule.premise), rule)
-        if earlier is rule:
-            continue
-        there = {c.variable: c for c in earlier.consequents}
-        common = [(there[c.variable], c) for c in rule.consequents if c.variable in there]
-        at = (f"line {earlier.loc.line}" if earlier.loc.file == rule.loc.file
-              else str(earlier.loc))
-        clash = next(((a, b) for a, b in common if a != b), None)
-        if clash:
-            contradictions.append(Diagnostic(
-                rule.loc, "E421", f"this rule contradicts the rule at {at}: same premise, but "
-                f"'{clash[1].variable}' is {_said(clash[0])} there and {_said(clash[1])} here"))
-        elif common:
-            duplicates.append(Diagnostic(rule.loc, "W422", f"this rule repeats the rule at {at}",
-                                         "warning"))
-    where = f"in behaviour '{behaviour.name}'"
-    return (_capped(contradictions, f"contradictory rules {where}")
-            + _capped(duplicates, f"repeated rules {where}"))
-
-
-def _capped(diagnostics: list[Diagnostic], what: str) -> list[Diagnostic]:
-    """The first MAX_LISTED diagnostics, then one (placed at the first left out) saying how
-    many more there are."""
-    if len(diagnostics) <= MAX_LISTED:
-        return diagnostics
-    more = len(diagnostics) - MAX_LISTED
-    summary = replace(diagnostics[MAX_LISTED], context=None,
-                      message=f"... and {more} more {what}")
-    return [*diagnostics[:MAX_LISTED], summary]
-
-
-def _incomplete_grids(behaviour: Behaviour) -> list[Diagnostic]:
-    """Hand-written conjunctive rules over the same inputs that miss some of the terms'
-    combinations (warning, up to 5 listed).  Rules expanded from a ``grid`` are complete."""
-    groups: dict[frozenset[str], list[tuple[Rule, dict[str, str]]]] = {}
-    gridded: dict[Location, frozenset[str]] = {}  # the inputs of each grid statement
-    for rule in behaviour.rules:
-        if rule.tag == "grid":  # every rule of one grid sits at the grid statement
-            if rule.loc not in gridded:
-                gridded[rule.loc] = frozenset(a.variable for a in _atoms(rule.premise))
-            continue
-        key = cell_key(rule.premise)
-        if key is not None and len(key) >= 2:
-            groups.setdefault(frozenset(v for v, _ in key), []).append((rule, dict(key)))
-    problems = []
-    for names, members in groups.items():
-        if names in gridded.values():
-            continue
-        order = [v for v in behaviour.inputs if v.name in names]
-        present = {tuple(cell[v.name] for v in order) for _, cell in members}
-        total = math.prod(len(v.terms) for v in order)
-        if not 2 <= len(present) < total:
-            continue
-        combinations = itertools.product(*([t.name for t in v.terms] for v in order))
-        missing = list(itertools.islice((c for c in combinations if c not in present), 5))
-        listed = "; ".join(" and ".join(f"{v.name} is {t}"
-                                        for v, t in zip(order, combination, strict=True))
-                           for combination in missing)
-        more = total - len(present) - len(missing)
-        problems.append(Diagnostic(
-            members[0][0].loc, "W423", f"the rules over {', '.join(v.name for v in order)} "
-            f"cover {len(present)} of their {total} term combinations; missing: {listed}"
-            + (f" and {more} more" if more else ""), "warning"))
-    return problems
-
-
-def _coverage(behaviour: Behaviour) -> list[Diagnostic]:
-    """Terms outside their universe, input gaps, dead rules and no-fire regions."""
-    literals = Literals(behaviour.inputs)
-    problems = []
-    for variable in (*behaviour.inputs, *behaviour.outputs):
-        partition = literals.partitions.get(variable.name) or Partition.of(variable)
-        covered = 0
-        for term in variable.terms:
-            if SHAPES[term.shape].value:
-                continue
-            bits = partition.mask(support_and_core(term)[0])
-            covered |= bits
-            if not bits:
-                low, high = variable.universe
-                problems.append(Diagnostic(term.loc, "E303", f"term '{term.name}' of "
-                                           f"'{variable.name}' is outside its universe "
-                                           f"[{low:g}, {high:g}]: it is 0 everywhere on it"))
-        if variable.name in literals.partitions and covered:
-            problems += [Diagnostic(variable.loc, "W304", f"no term of '{variable.name}' covers "
-                                    + _span(partition, first, last, "the point "), "warning")
-                         for first, last in partition.runs(partition.full & ~covered)]
-    threshold = behaviour.operators.activation_threshold
-    clauses = [literals.clauses(r.premise) if r.weight > 0 and r.weight >= threshold else []
-               for r in behaviour.rules]
-    problems += [Diagnostic(rule.loc, "W424", "this rule can never fire: no input values make "
-                            "its premise greater than 0", "warning")
-                 for rule, live in zip(behaviour.rules, clauses, strict=True)
-                 if not live and rule.weight > 0 and rule.weight >= threshold]
-    return problems + _no_fire(behaviour, literals, clauses)
-
-
-def _no_fire(behaviour: Behaviour, literals: Literals,
-             clauses: list[list[Clause]]) -> list[Diagnostic]:
-    """Input regions where no rule for an output can fire (error), per group of outputs
-    given by the same rules."""
-    groups: dict[tuple[int, ...], list[str]] = {}
-    for output in behaviour.outputs:
-        rules = tuple(i for i, r in enumerate(behaviour.rules)
-                      if any(c.variable == output.name for c in r.consequents))
-        if rules:
-            groups.setdefault(rules, []).append(output.name)
-    names = [v.name for v in behaviour.inputs]
-    partitions = [literals.partitions[n] for n in names]
-    problems = []
-    for rules, outputs in groups.items():
-        search = NoFireSearch(partitions, names, [c for i in rules for c in clauses[i]])
-        regions = search.run()
-        subject = (f"no rule of behaviour '{behaviour.name}'" if len(groups) == 1 else
-                   f"no rule for {' or '.join(repr(o) for o in outputs)} of behaviour "
-                   f"'{behaviour.name}'")
-        # Declared defaults make such regions legitimate (fuzzylite engines rely on them):
-        # still worth a warning, but not an error.
-        defaulted = all(behaviour.output(o).no_rule_fired.action == "default"  # type: ignore[union-attr]
-                        for o in outputs)
-        code, severity, note = (("W420", "warning", "; the declared no_rule_fired default applies")
-                                if defaulted else ("E420", "error", ""))
-        found = [Diagnostic(behaviour.loc, code, f"{subject} can fire "
-                            + _region_text(region, names, partitions) + note, severity)
-                 for region in regions]
-        problems += _capped(found, f"input regions where {subject} can fire")
-        if not search.complete:
-            problems.append(Diagnostic(behaviour.loc, "W425", f"the search for input regions "
-                                       f"where {subject} can fire stopped early; there may be "
-                                       "more than listed", "warning"))
-    return problems
-
-
-def _region_text(region: Region, names: list[str], partitions: list[Partition]) -> str:
-    if not region:
-        return "for any input"
-    return "when " + " and ".join(
-        names[level] + _span(partitions[level], first, last, " = ", " in ")
-        for level, first, last in region)
-
-
-def _span(partition: Partition, first: int, last: int, point: str, interval: str = "") -> str:
-    """Pieces ``first..last`` as ``[a, b)``-style text after ``interval``, or a single point
-    after ``point``."""
-    return (point if first == last and first % 2 == 0 else interval) + partition.describe(
-        first, last)
-

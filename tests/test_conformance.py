@@ -63,9 +63,9 @@ SKIPPED = {
     "mamdani/laundry": "chained engines",
     "mamdani/simple_dimmer_chained": "chained engines",
     "mamdani/simple_dimmer_inverse": "chained engines", "terms/function": "Function",
-    "takagi_sugeno/approximation": "lock-previous",
+    "takagi_sugeno/approximation": "lock-previous; Function; hedge 'any'",
     "takagi_sugeno/matlab/juggler": "term names repeated"}
-"""The engines skipped today, each with (part of) the feature it needs."""
+"""The engines skipped today, each with (some of) the features it needs, '; '-separated."""
 PASSING, PASSING_ROWS = 55, 54_602
 """How many engines and rows pass today: all but :data:`SKIPPED`."""
 
@@ -240,7 +240,8 @@ def test_the_corpus_is_the_one_we_expect(results: dict[str, Result]) -> None:
     assert sum(r.rows for r in passing) == PASSING_ROWS
     skipped = {r.engine: r.reason for r in results.values() if r.status == "skip"}
     assert set(skipped) == set(SKIPPED)
-    assert all(feature.lower() in skipped[name].lower() for name, feature in SKIPPED.items())
+    assert all(feature.lower() in skipped[name].lower()
+               for name, features in SKIPPED.items() for feature in features.split("; "))
 
 
 def main(argv: list[str] | None = None) -> int:

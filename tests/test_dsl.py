@@ -72,6 +72,14 @@ def test_hedges_are_kept_in_order_and_not_before_a_term_is_a_hedge() -> None:
         Consequent("v", term="fast", hedges=("extremely",)),)
 
 
+def test_seldom_is_a_hedge_and_round_trips() -> None:
+    assert premise("x is seldom very low") == Atom("x", "low", ("seldom", "very"))
+    text = "if x is seldom low then v is seldom fast"
+    assert format_rule(rule(text)) == text
+    with pytest.raises(ConfigError, match="'seldom' is a reserved word"):
+        parse_rules("if x is low then seldom is 1")
+
+
 def test_numeric_and_learned_consequents_separated_by_comma_or_and() -> None:
     r = rule("if x is low then a is -0.5, b is 1e-3 and c is ?, d is +2 and e is .5, f is 3.")
     assert r.consequents == (

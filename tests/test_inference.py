@@ -102,6 +102,16 @@ def test_activation_threshold_drops_weak_rules():
     np.testing.assert_allclose(evaluate(tables, np.array([0.3, 0.6, 0.5])).strengths, [[0, 0.6, 0]])
 
 
+def test_seldom_is_fuzzylites_seldom():
+    # fuzzylite 8 Seldom: sqrt(x/2) for x <= .5, else 1 - sqrt((1 - x)/2)
+    rules = [rule(Atom("x1", "up", ("seldom",)), ("y", "A")),
+             rule(Atom("x1", "down", ("seldom",)), ("y", "B"))]
+    tables = compile_behaviour(behaviour([unit("x1")], [output(terms=(A, B))], rules))
+    strengths = evaluate(tables, np.array([[0.18], [0.5], [1.0]])).strengths
+    np.testing.assert_allclose(strengths, [[0.3, 1 - math.sqrt(0.09)], [0.5, 0.5], [1.0, 0.0]],
+                               atol=1e-15)
+
+
 def test_consequent_hedges_modify_the_degree():
     rules = [Rule(Atom("x1", "up"), (Consequent("y", "A", hedges=("very",)),)),
              Rule(Atom("x2", "up"), (Consequent("y", "B"),))]

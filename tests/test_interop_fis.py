@@ -92,7 +92,7 @@ def test_sugeno_ignores_agg_method_as_matlab_does() -> None:
 @pytest.mark.parametrize(("change", "expected"), [
     (("3 2.2, 3", "3 2.99, 3"), "t.fis:41:3: E081: fuzzylite hedge 'any' is not supported yet"),
     (("3 2.2, 3", "4 2, 3"), ("t.fis:41:1: E083: code 4 names no term of 'service' (1 to 3, "
-                              "a hedge as .05, .2, .3 or .4)")),
+                              "a hedge as .01, .05, .2, .3 or .4)")),
     (("2 0, 2 (1)", "2 0 1, 2 (1)"), ("t.fis:40:1: E080: expected 2 input and 1 output codes, "
                                       "then (weight) : 1 or 2")),
     (("Version=2.0", "Versio=2.0"), ("t.fis:5:1: E080: unknown key 'Versio' in [System]; "

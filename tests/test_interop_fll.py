@@ -166,7 +166,7 @@ def test_rectangle_ends_are_sorted_and_lock_range_clamps() -> None:
      "e.fll:4:9: E081: term heights outside (0, 1] are not supported; found 2"),
     ("Engine: e\nInputVariable: x\n  range: 0 1\n  term: if Triangle 0 0.5 1\n",
      ("e.fll:4:9: E082: 'if' cannot be a term name: names are letters, digits and '_' and not "
-      "a rule keyword (if, then, and, or, not, is, with, grid, in, very, somewhat, extremely)")),
+      "a rule keyword (if, then, and, or, not, is, with, grid, in, very, somewhat, extremely, seldom)")),
 ])
 def test_file_errors(text: str, expected: str) -> None:
     assert expected in errors_of(text)
@@ -279,3 +279,21 @@ def test_weighted_monotonic_terms_are_tsukamoto(tmp_path: Path) -> None:
     assert "  defuzzifier: WeightedAverage Tsukamoto\n" in export_ruleset(ruleset, "fll")
     with pytest.raises(ConfigError, match="FCL has no Tsukamoto defuzzifier"):
         export_ruleset(ruleset, "fcl")
+
+
+def test_seldom_imports_runs_like_fuzzylite_and_exports(tmp_path: Path) -> None:
+    """fuzzylite's Seldom is our ``seldom``: the same degrees, written back as it was read."""
+    fuzzylite = pytest.importorskip("fuzzylite")
+    text = with_rule("if x is seldom a then y is seldom b").replace(
+        "  implication: Minimum\n", "  implication: Minimum\n  activation: General\n")
+    path = tmp_path / "e.fll"
+    path.write_text(text, encoding="utf-8")
+    ruleset = import_ruleset(path)
+    assert "  rule: if x is seldom a then y is seldom b\n" in export_ruleset(ruleset, "fll")
+    engine = fuzzylite.FllImporter().from_string(text)
+    inputs = np.array([0.05, 0.2, 0.3, 0.45, 0.6, 0.9])
+    engine.input_variable("x").value = inputs
+    engine.process()
+    theirs = np.asarray(engine.output_variable("y").value, dtype=float)
+    ours = compile_ruleset(ruleset).infer(inputs[:, None])[:, 0]
+    np.testing.assert_allclose(ours, theirs, atol=1e-12)

@@ -26,7 +26,8 @@ import re
 from dataclasses import dataclass
 from typing import Any
 
-from ..dsl import KEYWORDS, format_rule
+from ..dsl import format_rule
+from ..dsl_words import KEYWORDS, is_name
 from ..errors import ConfigError, Location
 from ..shapes import SHAPES
 from .records import (
@@ -130,7 +131,7 @@ class _Converter:
     def check_name(self, name: str, where: Location, seen: set[str], what: str) -> None:
         if name in seen:
             self.engine.report(where, REFERENCE, f"'{name}' is declared twice as a {what}")
-        elif not _NAME.match(name) or name in KEYWORDS:
+        elif not is_name(name):
             self.engine.report(where, INVALID, f"'{name}' cannot be a {what.split(' ')[0]} name: "
                                "names are letters, digits and '_' and not a rule keyword "
                                f"({', '.join(KEYWORDS)})")

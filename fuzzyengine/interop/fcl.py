@@ -52,7 +52,7 @@ _SETTINGS = {"METHOD": ("DEFUZZIFY",), "ACCU": ("DEFUZZIFY", "RULEBLOCK"),
              "AND": ("RULEBLOCK",), "OR": ("RULEBLOCK",), "ACT": ("RULEBLOCK",),
              "ENABLED": ("FUZZIFY", "DEFUZZIFY", "RULEBLOCK")}
 _COMMENT = re.compile(r"\(\*.*?\*\)|//[^\n]*|#[^\n]*", re.DOTALL)
-_KEYWORDS = re.compile(r"\b(IF|THEN|IS|AND|OR|NOT|WITH|VERY|SOMEWHAT|EXTREMELY)\b")
+_KEYWORDS = re.compile(r"\b(IF|THEN|IS|AND|OR|NOT|WITH|VERY|SOMEWHAT|EXTREMELY|SELDOM)\b")
 
 
 def read_fcl(text: str, file: str) -> EngineDef:

@@ -3,7 +3,7 @@
 ``[System]`` gives the norms and the defuzzifier of every output; ``[InputN]``/``[OutputN]``
 the variables; ``[Rules]`` one rule a line as term codes: ``1 -2.2, 3 (0.5) : 1`` is
 ``if in1 is t1 and in2 is not very t2 then out1 is t3 with 0.5`` (0 = not used, negative =
-``not``, fraction = hedge: .05 somewhat, .2 very, .3 extremely, .4 very very; 1 = and,
+``not``, fraction = hedge: .01 seldom, .05 somewhat, .2 very, .3 extremely, .4 very very; 1 = and,
 2 = or).  Membership functions take MATLAB's parameter order (``gaussmf [sigma c]``,
 ``gbellmf [a b c]`` = width, slope, centre, ``sigmf [a c]`` = slope, inflection).  Read as
 fuzzylite reads it (its FisImporter), so a centroid samples fuzzylite's 1000 midpoints unless
@@ -58,9 +58,9 @@ _SNORMS = {"max": "Maximum", "probor": "AlgebraicSum", "bounded_sum": "BoundedSu
 _METHODS = {"centroid": "Centroid", "bisector": "Bisector", "lom": "LargestOfMaximum",
             "mom": "MeanOfMaximum", "som": "SmallestOfMaximum", "wtaver": "WeightedAverage",
             "wtsum": "WeightedSum"}
-_HEDGES = {0.0: (), 0.05: ("somewhat",), 0.2: ("very",), 0.3: ("extremely",),
-           0.4: ("very", "very")}
-_NOT_YET = {0.01: "seldom", 0.99: "any"}
+_HEDGES = {0.0: (), 0.01: ("seldom",), 0.05: ("somewhat",), 0.2: ("very",),
+           0.3: ("extremely",), 0.4: ("very", "very")}
+_NOT_YET = {0.99: "any"}
 _WORDS = {"NAME": "a key", "STRING": "a quoted string", "NUMBER": "a number",
           "EQUAL": "'='", "LSQB": "'['", "RSQB": "']'", "COLON": "':'", "COMMA": "','",
           "LPAR": "'('", "RPAR": "')'"}
@@ -248,7 +248,7 @@ class _Reader:
         if fraction not in _HEDGES or not 0 <= index < len(variable.terms):
             self.engine.report(where, REFERENCE, f"code {code} names no term of "
                                f"'{variable.name}' (1 to {len(variable.terms)}, a hedge as "
-                               ".05, .2, .3 or .4)")
+                               ".01, .05, .2, .3 or .4)")
             return None
         hedges = ("not",) * (value < 0) + _HEDGES[fraction]
         return " ".join((variable.name, "is", *hedges, variable.terms[index].name))

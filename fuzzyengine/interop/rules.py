@@ -1,7 +1,7 @@
 """Rules of an imported engine: parsed by our DSL parser, placed in the source file, checked.
 
 fuzzylite's rule language (``if A is very x and B is y then Z is w and W is v with 0.5``) is a
-subset of our DSL apart from the hedges ``any`` and ``seldom``, so one parser serves both and
+subset of our DSL apart from the hedge ``any``, so one parser serves both and
 its diagnostics point into the FLL/FCL file.  The checks here are the ones fuzzylite makes when
 it loads a rule: names exist, ``and``/``or`` have a norm, consequents name terms.
 """
@@ -55,10 +55,10 @@ def check_rule(engine: EngineDef, rule: RuleDef, block: BlockDef) -> Rule | None
 
 
 def _unsupported_hedges(engine: EngineDef, rule: RuleDef) -> None:
-    """Report fuzzylite's hedges ``any`` and ``seldom``, which our DSL does not have."""
+    """Report fuzzylite's hedge ``any`` (``x is any``: 1 whatever x), which our DSL lacks."""
     words = list(re.finditer(r"[^\s()]+", rule.text))
     for previous, word in pairwise(words):
-        if word.group() in ("any", "seldom") and previous.group() in ("is", *_HEDGE_WORDS):
+        if word.group() == "any" and previous.group() in ("is", *_HEDGE_WORDS):
             where = Location(rule.loc.file, rule.loc.line, rule.loc.column + word.start())
             engine.report(where, UNSUPPORTED,
                           f"fuzzylite hedge '{word.group()}' is not supported yet")

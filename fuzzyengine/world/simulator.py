@@ -23,15 +23,14 @@ whole batch.  Nothing here needs gymnasium (see :mod:`fuzzyengine.world.env`).
 One robot (what a training loop or ``fuzzyengine run`` steps) takes a twin path on Python
 floats, as numpy's cost per call dwarfs the arithmetic at N = 1: the same floating-point
 operations in the same order, so the same values bit for bit (tests/test_world_single.py).
+The state and step types are :mod:`fuzzyengine.world.sim_state`.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
 from operator import itemgetter
-from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -41,91 +40,22 @@ from .collision import first_contact, first_contact_one
 from .geometry import Scene, cell_rows, compile_scene, obstacle_clearances
 from .model import Robot, Sensors, World
 from .sensors import beam_matrix, beam_rows, sense_circles, sense_one, sense_segments
+from .sim_state import (
+    ACTIONS,
+    Array,
+    Observation,
+    SimState,
+    Step,
+    action_error,
+    per_robot,
+    wrap_angle,
+    wrap_one,
+)
 
-Array = NDArray[np.float64]
-Observation = dict[str, Array]
-
-ACTIONS = ("v", "dtheta")
-"""The action columns: speed (m/s) and incremental steering angle (rad, positive = left)."""
+__all__ = ["ACTIONS", "BACK_OFF", "SimState", "Simulator", "Step", "wrap_angle"]
 
 BACK_OFF = 1e-9
 """How far (m) before first contact a colliding robot stops, so it never overlaps."""
-
-
-def wrap_angle(angle: Array) -> Array:
-    """``angle`` wrapped into (−π, π]."""
-    result: Array = math.pi - np.remainder(math.pi - angle, 2 * math.pi)
-    return result
-
-
-def _wrap(angle: float) -> float:
-    """:func:`wrap_angle` of one float (Python's % is numpy's remainder: fmod, then the same
-    sign fix)."""
-    return math.pi - (math.pi - angle) % (2 * math.pi)
-
-
-def _action_error(shape: tuple[int, ...], count: int) -> InputError:
-    """The error for an action that is not a finite (count, 2) array."""
-    return InputError(f"action must be a finite ({count}, 2) array of (v, dtheta); found shape "
-                      f"{shape}")
-
-
-def _per_robot(value: ArrayLike, shape: tuple[int, ...], name: str,
-               dtype: type[np.generic]) -> NDArray[Any]:
-    """``value`` broadcast to ``shape`` (a fresh array); InputError if it does not fit."""
-    try:
-        return np.broadcast_to(np.asarray(value, dtype), shape).copy()
-    except ValueError:
-        raise InputError(f"{name} must broadcast to shape {shape}; found shape "
-                         f"{np.shape(value)}") from None
-
-
-@dataclass(frozen=True)
-class SimState:
-    """The state of N robots, (N,) each: pose, world index, goal (NaN when none), steps taken,
-    and the rim's clearance (distance to the nearest obstacle point, saturated at the sensors'
-    max_range; the collision test's broad phase).  Made by :meth:`Simulator.initial_state` and
-    :meth:`Simulator.step` only; treat as immutable."""
-
-    x: Array
-    y: Array
-    theta: Array
-    world: NDArray[np.intp]
-    goal_x: Array
-    goal_y: Array
-    goal_tolerance: Array
-    steps: NDArray[np.int64]
-    clearance: Array
-
-    @property
-    def size(self) -> int:
-        """N, the number of robots."""
-        return int(self.x.shape[0])
-
-    def poses(self) -> Array:
-        """The poses as an (N, 3) array of x, y, θ."""
-        return np.stack([self.x, self.y, self.theta], axis=1)
-
-
-@dataclass(frozen=True)
-class Step:
-    """What one step gives: the new state, its observations, and per robot whether it
-    collided (and stopped), reached its goal, had its action clipped, and its clearance (the
-    rim's distance to the nearest obstacle point in any direction, saturated at max_range)."""
-
-    state: SimState
-    observation: Observation
-    collided: NDArray[np.bool_]
-    reached: NDArray[np.bool_]
-    clipped: NDArray[np.bool_]
-    clearance: Array
-
-    @property
-    def info(self) -> dict[str, NDArray[Any]]:
-        """The per-robot flags and clearance by name (``collided``, ``reached``, ``clipped``,
-        ``clearance``), each (N,)."""
-        return {"collided": self.collided, "reached": self.reached, "clipped": self.clipped,
-                "clearance": self.clearance}
 
 
 class Simulator:
@@ -198,7 +128,7 @@ class Simulator:
             raise InputError(f"poses must be an (N, 3) array of x, y, theta; found shape "
                              f"{np.shape(poses)}")
         count = pose.shape[0]
-        index = _per_robot(world, (count,), "world", np.intp)
+        index = per_robot(world, (count,), "world", np.intp)
         if index.min(initial=0) < 0 or index.max(initial=0) >= len(self.worlds):
             raise InputError(f"world indices must be in 0..{len(self.worlds) - 1}")
         clearance = self._check_poses(pose, index)
@@ -207,8 +137,8 @@ class Simulator:
         elif tolerance is None:
             raise InputError("goals need a tolerance (the distance at which one is reached)")
         else:
-            target = _per_robot(goals, (count, 2), "goals", np.float64)
-            tol = _per_robot(tolerance, (count,), "tolerance", np.float64)
+            target = per_robot(goals, (count, 2), "goals", np.float64)
+            tol = per_robot(tolerance, (count,), "tolerance", np.float64)
         return SimState(pose[:, 0].copy(), pose[:, 1].copy(), wrap_angle(pose[:, 2]), index,
                         target[:, 0], target[:, 1], tol, np.zeros(count, np.int64), clearance)
 
@@ -306,7 +236,7 @@ class Simulator:
         clipped = np.minimum(np.maximum(raw, self._action_low), self._action_high)
         (v, turn), given = clipped.tolist()[0], raw.tolist()[0]
         if not (math.isfinite(given[0]) and math.isfinite(given[1])):
-            raise _action_error(raw.shape, 1)
+            raise action_error(raw.shape, 1)
         robot = self.robot
         x0, y0, theta0 = state.x.item(), state.y.item(), state.theta.item()
         if robot.kinematics == "unicycle":
@@ -326,7 +256,7 @@ class Simulator:
             collided = tau <= 1.0
             fraction = max(tau - BACK_OFF / travel, 0.0) if collided else 1.0
             x, y = x0 + fraction * mx, y0 + fraction * my
-        theta = _wrap(theta0 + turn)
+        theta = wrap_one(theta0 + turn)
         observation, clearance = self._sense_one(cell, x, y, theta, state, rng)
         moved = SimState(np.array([x]), np.array([y]), np.array([theta]), state.world,
                          state.goal_x, state.goal_y, state.goal_tolerance,
@@ -344,14 +274,14 @@ class Simulator:
         else:
             raw = np.asarray(action, float)
         if raw.shape != (count, 2):
-            raise _action_error(raw.shape, count)
+            raise action_error(raw.shape, count)
         return raw
 
     def _clip(self, action: ArrayLike | Mapping[str, ArrayLike],
               count: int) -> tuple[Array, Array, NDArray[np.bool_]]:
         raw = self._actions(action, count)
         if not np.isfinite(raw).all():
-            raise _action_error(raw.shape, count)
+            raise action_error(raw.shape, count)
         clipped = np.minimum(np.maximum(raw, self._action_low), self._action_high)
         return clipped[:, 0], clipped[:, 1], (clipped != raw).any(axis=1)
 
@@ -384,21 +314,21 @@ class Simulator:
                                     sensors.max_range if noise is None else math.inf)
         low, high = sensors.min_range, sensors.max_range
         if noise is None:
-            readings = [low if (r := value - radius) < low else (high if r > high else r)
+            readings = [low if (r := value - radius) < low else (min(r, high))
                         for value in centre]
         else:
             draws = (noise.sigma * self._draw(rng, (sensors.count,))).tolist()
-            readings = [low if (r := value - radius + draw) < low else (high if r > high else r)
+            readings = [low if (r := value - radius + draw) < low else (min(r, high))
                         for value, draw in zip(centre, draws, strict=True)]
         # min over a suit of (reading + R) is (min of its readings) + R: rounding is monotone
         groups = [min(pick(readings)) + radius for pick in self._suits]
         dx, dy = goals.goal_x.item() - x, goals.goal_y.item() - y
         values = np.array([*groups, float(np.hypot(dx, dy)),
-                           _wrap(float(np.arctan2(dy, dx)) - theta), *readings])
+                           wrap_one(float(np.arctan2(dy, dx)) - theta), *readings])
         observation: Observation = {name: values[k:k + 1] for k, name in self._names}
         observation["readings"] = values[None, len(self._names):]
         nearest -= radius
-        return observation, nearest if nearest < high else high
+        return observation, min(high, nearest)
 
     def _sense(self, segments: Array, circles: Array | None, x: Array, y: Array, theta: Array,
                goals: SimState, rng: np.random.Generator | None) -> tuple[Observation, Array]:
