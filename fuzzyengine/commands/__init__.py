@@ -4,7 +4,15 @@ from __future__ import annotations
 
 from types import ModuleType
 
-from . import inference_cmds, interop_cmds, plot_cmd, run_cmd, train_cmd, validate_cmd
+from . import (
+    inference_cmds,
+    interop_cmds,
+    plot_cmd,
+    reproduce_cmd,
+    run_cmd,
+    train_cmd,
+    validate_cmd,
+)
 
 COMMANDS: tuple[ModuleType, ...] = (validate_cmd, inference_cmds, interop_cmds, plot_cmd, run_cmd,
-                                    train_cmd)
+                                    train_cmd, reproduce_cmd)

@@ -1,4 +1,4 @@
-"""Helpers shared by sub-commands: locating rulesets and parsing ``NAME=VALUE`` inputs."""
+"""Helpers shared by sub-commands: locating rulesets, parsing ``NAME=VALUE`` inputs and counts."""
 
 from __future__ import annotations
 
@@ -34,3 +34,14 @@ def parse_assignments(items: list[str] | None, option: str) -> dict[str, float]:
             raise argparse.ArgumentTypeError(
                 f"{option} {name}: expected a number, found '{text}'") from None
     return values
+
+
+def positive_int(text: str) -> int:
+    """An argparse type: a whole number >= 1 (step budgets, seeds, jobs)."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, found '{text}'") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected a number >= 1, found {value}")
+    return value

@@ -24,7 +24,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from ..progress import Progress
-from ._common import ruleset_file
+from ._common import positive_int, ruleset_file
 
 if TYPE_CHECKING:
     from ..learning.session import Context, Session, TrialRecord
@@ -40,9 +40,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
     parser.add_argument("--world", metavar="WORLD",
                         help="the world file (replaces the declared world of --behaviour, or of "
                              "the first declared behaviour; required without a training section)")
-    parser.add_argument("--steps", type=_positive, metavar="N",
+    parser.add_argument("--steps", type=positive_int, metavar="N",
                         help="step budget of continuing protocols (robot worlds)")
-    parser.add_argument("--trials", type=_positive, metavar="N",
+    parser.add_argument("--trials", type=positive_int, metavar="N",
                         help="trials per start (episodic protocols), or trials in all (a world "
                              "with its own protocol, e.g. the cart-pole)")
     parser.add_argument("--seed", type=int, default=0, metavar="S",
@@ -50,20 +50,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
     parser.add_argument("--behaviour", metavar="NAME", help="train only this behaviour")
     parser.add_argument("--out", required=True, metavar="DIR",
                         help="folder for checkpoints, learned.yaml and metrics")
-    parser.add_argument("--checkpoint-every", type=_positive, default=2000, metavar="N",
+    parser.add_argument("--checkpoint-every", type=positive_int, default=2000, metavar="N",
                         help="save a checkpoint every N steps (default 2000)")
     parser.add_argument("--quiet", action="store_true", help="no progress lines")
     parser.set_defaults(handler=run)
-
-
-def _positive(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number, found '{text}'") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"expected a number >= 1, found {value}")
-    return value
 
 
 def run(args: argparse.Namespace) -> int:

@@ -1,0 +1,64 @@
+"""``fuzzyengine reproduce [SPEC]``: train from scratch over seeds, write figures and a report.
+
+SPEC is a ``kind: reproduction`` file (default :data:`DEFAULT_SPEC`); it is validated first,
+with located errors.  Every variant is trained once per seed and the experiments run in a pool
+of ``--jobs`` processes (:mod:`fuzzyengine.reproduction`); the results do not depend on
+``--jobs``.  Progress ("runs done / total") goes to stderr unless ``--quiet``; the files
+written are listed on stdout.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from ._common import positive_int
+
+DEFAULT_SPEC = "rulesets/navigator/reproduction.yaml"
+DEFAULT_OUT = "runs/reproduction"
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    """Add the ``reproduce`` sub-command."""
+    parser = subparsers.add_parser(
+        "reproduce", help="train from scratch over seeds; write figures, results and report",
+        description="Run a declared reproduction: train every variant for each seed, run the "
+                    "experiments, check the claims; write results.json, report.md, figures.")
+    parser.add_argument("spec", nargs="?", default=DEFAULT_SPEC, metavar="SPEC",
+                        help=f"a 'kind: reproduction' file (default {DEFAULT_SPEC})")
+    parser.add_argument("--out", default=DEFAULT_OUT, metavar="DIR",
+                        help=f"output folder (default {DEFAULT_OUT})")
+    parser.add_argument("--seeds", type=positive_int, metavar="K",
+                        help="seeds 0..K-1 (default: the spec's)")
+    parser.add_argument("--quick", action="store_true",
+                        help="the spec's quick budgets (fewer seeds, shorter runs)")
+    parser.add_argument("--jobs", type=positive_int, default=2, metavar="J",
+                        help="worker processes (default 2)")
+    parser.add_argument("--quiet", action="store_true", help="no progress")
+    parser.set_defaults(handler=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Reproduce, then list the files written and say which figures were skipped."""
+    from ..progress import Progress
+    from ..reproduction import reproduce
+
+    bars: list[Progress] = []
+
+    def advance(finished: int, total: int) -> None:
+        if not bars:  # the total is known once the spec is read
+            bars.append(Progress("reproduce", total, "runs", quiet=args.quiet))
+        bars[0].update(finished)
+
+    try:
+        done = reproduce(args.spec, args.out, seeds=args.seeds, quick=args.quick,
+                         jobs=args.jobs, progress=advance)
+    finally:
+        for bar in bars:
+            bar.close()
+    for path in (done.results, done.report, *done.figures):
+        print(path)
+    if done.skipped:
+        print(f"fuzzyengine reproduce: figures skipped: {done.skipped}", file=sys.stderr)
+    print(f"fuzzyengine reproduce: {done.seconds:.0f} s", file=sys.stderr)
+    return 0

@@ -1,0 +1,85 @@
+"""Declared reproductions: train from scratch over seeds, measure, check claims, report.
+
+A ``kind: reproduction`` file (schemas/reproduction.schema.json; :mod:`.spec`) declares ruleset
+variants to train, experiments of a few generic kinds (:mod:`.kinds`) and claims with bars.
+:func:`reproduce` trains each variant once per seed and evaluates in a process pool
+(:mod:`.runner`), and writes into the output folder ``results.json`` (:mod:`.results`),
+``report.md`` (:mod:`.report`), a figure per experiment as PNG and SVG (:mod:`.figures`;
+matplotlib optional), the trajectories (``trajectories/EXPERIMENT/GROUP-seed-S.json``, for
+``fuzzyengine plot run``) and the learned rulesets (``learned/VARIANT/seed-S/``).  Importing
+this package registers the ``reproduction`` kind with :mod:`fuzzyengine.validate`.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import platform
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..learning.export import write_text_atomic
+from ..validate import register_kind
+from .figures import figure_names, write_figures
+from .report import report_markdown
+from .results import results_document
+from .runner import Done, Gathered, run_all
+from .spec import Spec, check_reproduction, load_spec
+
+register_kind("reproduction", check_reproduction)
+
+__all__ = ["Reproduced", "Spec", "check_reproduction", "load_spec", "reproduce"]
+
+RESULTS, REPORT = "results.json", "report.md"
+
+
+@dataclass(frozen=True)
+class Reproduced:
+    """What a reproduction wrote: results.json, report.md, the figures, and why figures were
+    skipped (None if drawn)."""
+
+    results: Path
+    report: Path
+    figures: tuple[Path, ...]
+    skipped: str | None
+    seconds: float
+
+
+def reproduce(spec_path: str | Path, out: str | Path, *, seeds: int | None = None,
+              quick: bool = False, jobs: int = 2, progress: Done | None = None) -> Reproduced:
+    """Run the reproduction at ``spec_path`` into ``out`` (module docstring); ConfigError for
+    a bad spec.  ``seeds`` replaces the declared number of seeds (0..seeds-1)."""
+    started, load = time.perf_counter(), os.getloadavg()[0]
+    spec = load_spec(spec_path, quick=quick)
+    chosen = list(range(seeds if seeds is not None else spec.seeds))
+    folder = Path(out)
+    folder.mkdir(parents=True, exist_ok=True)
+    gathered = run_all(spec, chosen, folder, jobs, progress)
+    _write_trajectories(gathered, folder)
+    figures, skipped = write_figures(spec, gathered, chosen, folder)
+    run = {"numpy": np.__version__, "python": platform.python_version(),
+           "platform": f"{platform.system()} {platform.machine()}", "jobs": jobs,
+           "cpus": os.cpu_count() or 1, "load_average": round(load, 1), "command": " ".join(sys.argv),
+           "training_cpu_seconds": round(sum(cpu for _, cpu in gathered.seconds.values()), 1),
+           "training_seconds": {f"{v}/seed-{s}": {"wall": round(wall, 1), "cpu": round(cpu, 1)}
+                                for (v, s), (wall, cpu) in sorted(gathered.seconds.items())},
+           "wall_seconds": round(time.perf_counter() - started, 1)}
+    document = results_document(spec, chosen, gathered, run)
+    results = folder / RESULTS
+    write_text_atomic(results, json.dumps(document, indent=1) + "\n")
+    report = folder / REPORT
+    write_text_atomic(report, report_markdown(document, figure_names(spec), skipped) + "\n")
+    return Reproduced(results, report, tuple(figures), skipped,
+                      time.perf_counter() - started)
+
+
+def _write_trajectories(gathered: Gathered, folder: Path) -> None:
+    """Each trajectory document as JSON, for ``fuzzyengine plot run``."""
+    for (experiment, group, seed), document in sorted(gathered.documents.items()):
+        path = folder / "trajectories" / experiment / f"{group}-seed-{seed}.json"
+        path.parent.mkdir(parents=True, exist_ok=True)
+        write_text_atomic(path, json.dumps(document) + "\n")

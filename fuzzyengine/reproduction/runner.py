@@ -1,0 +1,195 @@
+"""Running a reproduction: train every variant once per seed, then evaluate, over a pool.
+
+Two phases of independent jobs, each run in a process pool of ``jobs`` workers (``jobs = 1``:
+in this process):
+
+1. a training job per (variant, seed): :func:`~fuzzyengine.learning.declared.train_declared`
+   in a scratch folder, the measures of every experiment that reads that training
+   (:mod:`.measures`) taken on the spot, and ``learned.yaml``, ``metrics.csv`` and the curve
+   files copied to ``OUT/learned/VARIANT/seed-S/``;
+2. an evaluation job per (experiment, seed) for the experiments that run controllers
+   (:mod:`.evaluations`), reading those learned rulesets.
+
+Every job depends on its seed alone, and results are gathered by job, never by finishing
+order, so they do not depend on the number of workers.
+"""
+
+from __future__ import annotations
+
+import shutil
+import tempfile
+import time
+from collections.abc import Callable, Sequence
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, TypeVar
+
+from ..learning.declared import Trained, train_declared
+from .evaluations import Evaluated
+from .kinds import EXPERIMENTS
+from .spec import Experiment, Spec, Variant
+
+LEARNED = "learned"
+KEPT = ("learned.yaml", "metrics.csv", "curve-*.csv")
+"""The training files kept per variant and seed (checkpoints are not)."""
+Done = Callable[[int, int], None]
+"""Called with (jobs done, jobs in all) as jobs finish."""
+Job = TypeVar("Job")
+
+
+@dataclass(frozen=True)
+class TrainingJob:
+    """One variant trained for one seed, and the training measures that read it:
+    (experiment, its declaration, label, behaviour)."""
+
+    variant: Variant
+    seed: int
+    out: Path
+    readers: tuple[tuple[str, str, dict[str, Any], str, str], ...]
+
+
+@dataclass(frozen=True)
+class EvaluationJob:
+    """One experiment evaluated for one seed."""
+
+    experiment: Experiment
+    seed: int
+    out: Path
+
+
+@dataclass(frozen=True)
+class Gathered:
+    """Everything measured: per (experiment, group) the scalars of each seed, per
+    (experiment, key) the series of each seed, the trajectory documents by (experiment,
+    group, seed), and the training's (wall, CPU) seconds by (variant, seed)."""
+
+    scalars: dict[tuple[str, str], list[dict[str, float]]]
+    series: dict[tuple[str, str], list[Any]]
+    documents: dict[tuple[str, str, int], dict[str, Any]]
+    seconds: dict[tuple[str, int], tuple[float, float]]
+
+
+def learned_path(out: Path, variant: str, seed: int) -> Path:
+    """Where the learned ruleset of ``variant`` for ``seed`` is kept."""
+    return out / LEARNED / variant / f"seed-{seed}" / "learned.yaml"
+
+
+def training_jobs(spec: Spec, seeds: Sequence[int], out: Path) -> list[TrainingJob]:
+    """A job per (variant, seed), with the measures that read its training."""
+    jobs = []
+    for variant in spec.variants:
+        readers = tuple((e.name, e.kind, dict(e.data), label, e.data["behaviour"])
+                        for e in spec.experiments if EXPERIMENTS[e.kind].training
+                        for label, name in e.data["variants"].items() if name == variant.name)
+        jobs += [TrainingJob(variant, seed, out, readers) for seed in seeds]
+    return jobs
+
+
+def run_training(job: TrainingJob) -> tuple[dict[tuple[str, str], tuple[dict[str, float], Any]],
+                                            tuple[float, float]]:
+    """Train, measure, keep the files; the measures by (experiment, label) and the training's
+    (wall, CPU) seconds."""
+    variant = job.variant
+    started, cpu = time.perf_counter(), time.process_time()
+    with tempfile.TemporaryDirectory(prefix="fuzzyengine-reproduce-") as scratch:
+        trained: dict[str, Trained] = {}
+        for behaviour in variant.behaviours or (None,):
+            result = train_declared(variant.ruleset, scratch, job.seed, behaviour=behaviour,
+                                    steps=variant.steps, trials=variant.trials)
+            trained.update({t.training.behaviour: t for t in result.trained})
+        seconds = (time.perf_counter() - started, time.process_time() - cpu)
+        kept = learned_path(job.out, variant.name, job.seed).parent
+        kept.mkdir(parents=True, exist_ok=True)
+        for pattern in KEPT:
+            for file in sorted(Path(scratch).glob(pattern)):
+                shutil.copyfile(file, kept / file.name)
+    measured = {}
+    for name, kind, declaration, label, behaviour in job.readers:
+        measure = EXPERIMENTS[kind].training
+        assert measure is not None  # readers are the training kinds
+        measured[name, label] = measure(trained[behaviour], declaration)
+    return measured, seconds
+
+
+def run_evaluation(job: EvaluationJob) -> Evaluated:
+    """One experiment's evaluation for one seed, on the kept learned rulesets."""
+    evaluate = EXPERIMENTS[job.experiment.kind].evaluation
+    assert evaluate is not None  # jobs are made for the evaluation kinds only
+    return evaluate(job.experiment.data, job.seed,
+                    lambda variant: learned_path(job.out, variant, job.seed))
+
+
+def _pooled(work: Callable[[Job], Any], jobs: Sequence[Job], workers: int,
+            done: Callable[[], None]) -> list[Any]:
+    """``work`` on every job, in job order; ``done()`` after each one finishes."""
+    if workers <= 1 or len(jobs) <= 1:
+        results = []
+        for job in jobs:
+            results.append(work(job))
+            done()
+        return results
+    with ProcessPoolExecutor(min(workers, len(jobs))) as pool:
+        futures = {pool.submit(work, job): index for index, job in enumerate(jobs)}
+        gathered: dict[int, Any] = {}
+        for future in as_completed(futures):
+            gathered[futures[future]] = future.result()
+            done()
+    return [gathered[index] for index in range(len(jobs))]
+
+
+def run_all(spec: Spec, seeds: Sequence[int], out: Path, workers: int,
+            progress: Done | None = None) -> Gathered:
+    """Both phases (module docstring)."""
+    trainings = training_jobs(spec, seeds, out)
+    evaluations = [EvaluationJob(e, seed, out) for e in spec.experiments
+                   if EXPERIMENTS[e.kind].evaluation for seed in seeds]
+    total, finished = len(trainings) + len(evaluations), [0]
+
+    def done() -> None:
+        finished[0] += 1
+        if progress is not None:
+            progress(finished[0], total)
+
+    # Longest first (goal seeking and long budgets), so that the pool ends together.
+    order = sorted(range(len(trainings)), key=lambda i: -_cost(trainings[i].variant))
+    trained = _pooled(run_training, [trainings[i] for i in order], workers, done)
+    by_job = dict(zip(order, trained))
+    evaluated = _pooled(run_evaluation, evaluations, workers, done)
+    return _gather(spec, seeds, [(trainings[i], *by_job[i]) for i in range(len(trainings))],
+                   list(zip(evaluations, evaluated)))
+
+
+def _cost(variant: Variant) -> float:
+    """A rough order of a training's length, for scheduling only."""
+    return (variant.steps or 35_000) * (len(variant.behaviours) or 2)
+
+
+def _gather(spec: Spec, seeds: Sequence[int],
+            trained: list[tuple[TrainingJob, Any, tuple[float, float]]],
+            evaluated: list[tuple[EvaluationJob, Evaluated]]) -> Gathered:
+    """The jobs' results arranged by experiment, group and seed (in seed order)."""
+    index = {seed: k for k, seed in enumerate(seeds)}
+    scalars: dict[tuple[str, str], list[dict[str, float]]] = {}
+    series: dict[tuple[str, str], list[Any]] = {}
+    documents: dict[tuple[str, str, int], dict[str, Any]] = {}
+    seconds = {}
+
+    def put(store: dict[tuple[str, str], list[Any]], key: tuple[str, str], seed: int,
+            value: Any) -> None:
+        store.setdefault(key, [None] * len(seeds))[index[seed]] = value
+
+    for job, measured, spent in trained:
+        seconds[job.variant.name, job.seed] = spent
+        for key, (values, sequence) in measured.items():
+            put(scalars, key, job.seed, values)
+            put(series, key, job.seed, sequence)
+    for evaluation, result in evaluated:
+        name, seed = evaluation.experiment.name, evaluation.seed
+        for group, values in result.groups.items():
+            put(scalars, (name, group), seed, values)
+        for key, sequence in result.series.items():
+            put(series, (name, key), seed, sequence)
+        documents.update({(name, group, seed): document
+                          for group, document in result.documents.items()})
+    return Gathered(scalars, series, documents, seconds)

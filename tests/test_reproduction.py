@@ -1,0 +1,222 @@
+"""fuzzyengine reproduce: a tiny declared reproduction, run end to end (1 seed, short budgets).
+
+Checks the files written, the content of results.json, that the report's verdicts are the
+bars applied to the measured values, that bad specs fail with located diagnostics before
+anything trains, and that results do not depend on the number of worker processes.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from fuzzyengine.cli import main
+from fuzzyengine.errors import ConfigError
+from fuzzyengine.reproduction import load_spec, reproduce
+from fuzzyengine.reproduction.results import BARS
+from fuzzyengine.validate import validate
+
+ROOT = Path(__file__).resolve().parent.parent
+NAVIGATOR = ROOT / "rulesets" / "navigator"
+WORLDS = ROOT / "worlds"
+
+TINY = f"""\
+kind: reproduction
+name: tiny
+description: The navigator's avoidance trained for 400 steps, run for a few hundred.
+seeds: 1
+variants:
+  navigator: {{ruleset: {NAVIGATOR / 'ruleset.yaml'}, behaviours: [avoidance], steps: 400}}
+  no_learning: {{ruleset: {NAVIGATOR / 'ablation_no_learning.yaml'}, behaviours: [avoidance],
+                steps: 400}}
+experiments:
+  a_curves:
+    kind: learning_curve
+    title: curves
+    behaviour: avoidance
+    variants: {{learned: navigator, frozen: no_learning}}
+    window: 1000
+    summary_window: 1000
+    evaluation_steps: 100
+    evaluation_worlds: {{unseen: {WORLDS / 'new_environment.yaml'}}}
+  b_runs:
+    kind: trajectories
+    title: runs
+    controller: {{variant: navigator, controller: avoidance}}
+    max_steps: 60
+    runs: {{unseen: {{world: {WORLDS / 'new_environment.yaml'}, start: S}}}}
+  d_surface:
+    kind: surfaces
+    title: surface
+    variant: navigator
+    behaviour: avoidance
+    panels: [{{output: v, x: d1, y: d3, fixed: {{d2: 1.0, d4: 1.0, d5: 1.0}}}}]
+    profiles:
+      v_d1: {{output: v, input: d1, values: [1.8, 1.0, 0.2], fixed: {{d2: 1, d3: 1, d4: 1, d5: 1}}}}
+  e_compare:
+    kind: comparison
+    title: compare
+    controllers:
+      learned: {{variant: navigator, controller: avoidance}}
+      field: {{ruleset: {NAVIGATOR / 'ruleset.yaml'}, controller: force_field}}
+    max_steps: 60
+    runs: {{trap: {{world: {WORLDS / 'local_minimum.yaml'}, start: S, goal: G}}}}
+  starts:
+    kind: random_starts
+    title: starts
+    world: {WORLDS / 'new_environment.yaml'}
+    episodes: 3
+    max_steps: 40
+    clearance: 0.2
+    goal_distance: 0.0
+    controllers:
+      learned: {{variant: navigator, controller: avoidance}}
+      untrained: {{ruleset: {NAVIGATOR / 'ablation_no_seeds.yaml'}, controller: avoidance}}
+claims:
+  - {{section: S, claim: "no learning fails a lot", measure: a_curves/frozen/fail_first,
+     bar: {{at_least: 5}}}}
+  - {{section: S, claim: "impossible", measure: a_curves/learned/fail_first, bar: {{at_most: -1}}}}
+  - {{claim: "3 episodes", measure: starts/untrained/episodes, bar: {{equals: 3}}}}
+  - {{claim: "the field runs once", measure: e_compare/field/runs_clean,
+     bar: {{between: [0, 1]}}, over: median}}
+"""
+
+
+def write_spec(folder: Path, text: str = TINY) -> Path:
+    folder.mkdir(parents=True, exist_ok=True)
+    path = folder / "tiny.yaml"
+    path.write_text(text, encoding="utf-8")
+    return path
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
+    """The tiny reproduction run with one worker (API) and with two (the command line)."""
+    base = tmp_path_factory.mktemp("reproduction")
+    spec = write_spec(base)
+    reproduce(spec, base / "one", jobs=1)
+    code = main(["reproduce", str(spec), "--out", str(base / "two"), "--jobs", "2", "--quiet"])
+    assert code == 0
+    return {"one": base / "one", "two": base / "two"}
+
+
+def results(folder: Path) -> dict[str, Any]:
+    document: dict[str, Any] = json.loads((folder / "results.json").read_text())
+    return document
+
+
+def test_the_run_writes_results_report_learned_rules_trajectories_and_figures(
+        runs: dict[str, Path]) -> None:
+    out = runs["one"]
+    assert (out / "results.json").is_file() and (out / "report.md").is_file()
+    assert (out / "learned" / "navigator" / "seed-0" / "learned.yaml").is_file()
+    assert (out / "learned" / "no_learning" / "seed-0" / "metrics.csv").is_file()
+    assert (out / "trajectories" / "b_runs" / "unseen-seed-0.json").is_file()
+    pytest.importorskip("matplotlib")
+    for name in ("a_curves", "b_runs", "d_surface", "e_compare"):
+        assert (out / f"{name}.png").stat().st_size > 1000
+        assert (out / f"{name}.svg").is_file()
+    assert not (out / "starts.png").exists()  # random starts draw no figure
+
+
+def test_results_hold_every_metric_per_seed(runs: dict[str, Path]) -> None:
+    document = results(runs["one"])
+    assert document["seeds"] == [0]
+    curves = document["experiments"]["a_curves"]["groups"]
+    for group in ("learned", "frozen"):
+        for metric in ("fail_first", "fail_last", "travel_first", "cells_last", "trapped",
+                       "max_weight_v", "max_weight_dtheta", "noise_free_training",
+                       "noise_free_unseen"):
+            assert len(curves[group][metric]) == 1, (group, metric)
+    # alpha = 0: the actor never moves, so its weights stay exactly 0
+    assert curves["frozen"]["max_weight_dtheta"] == [0]
+    assert curves["learned"]["max_weight_dtheta"][0] > 0
+    assert len(document["experiments"]["a_curves"]["series"]["learned"][0]) == 1  # 400 steps
+    compare = document["experiments"]["e_compare"]["groups"]
+    assert set(compare) == {"learned", "field", "learned_in_trap", "field_in_trap"}
+    assert compare["field_in_trap"]["steps"][0] <= 60
+    starts = document["experiments"]["starts"]["groups"]
+    assert starts["untrained"]["episodes"] == [3]
+    profile = document["experiments"]["d_surface"]["groups"]["profiles"]
+    assert {"v_d1_at_0", "v_d1_at_2", "v_d1_peak_first", "v_d1_falls_away"} <= set(profile)
+
+
+def test_claims_are_the_bars_applied_to_the_measured_values(runs: dict[str, Path]) -> None:
+    document = results(runs["one"])
+    report = (runs["one"] / "report.md").read_text()
+    for claim in document["claims"]:
+        name, group, metric = claim["measure"].split("/")
+        values = document["experiments"][name]["groups"][group][metric]
+        assert claim["values"] == values
+        kind, bar = next(iter(claim["bar"].items()))
+        expected = all(BARS[kind](v, bar) for v in values)
+        assert claim["met"] is expected
+        verdict = "met" if expected else "**not met**"
+        row = next(line for line in report.splitlines() if line.startswith(f"| {claim['claim']} |"))
+        assert row.endswith(f"| {verdict} |")
+    impossible = next(c for c in document["claims"] if c["claim"] == "impossible")
+    assert impossible["met"] is False
+    assert "over 1 seed |" in report and "numpy" in report
+
+
+def test_results_do_not_depend_on_the_number_of_workers(runs: dict[str, Path]) -> None:
+    one, two = results(runs["one"]), results(runs["two"])
+    assert one.pop("run")["jobs"] == 1 and two.pop("run")["jobs"] == 2
+    assert one == two
+
+
+def located(text: str, tmp_path: Path) -> list[tuple[str, int]]:
+    """The (code, line) of each diagnostic of ``text`` as a reproduction spec."""
+    path = write_spec(tmp_path, text)
+    with pytest.raises(ConfigError) as caught:
+        load_spec(path)
+    listed = [(d.code, d.location.line) for d in caught.value.diagnostics]
+    assert listed == [(d.code, d.location.line) for d in validate(path)]  # validate agrees
+    return listed
+
+
+def line_of(text: str, needle: str) -> int:
+    return next(n for n, line in enumerate(text.splitlines(), 1) if needle in line)
+
+
+def test_an_unknown_variant_a_missing_file_and_a_bad_claim_are_located(tmp_path: Path) -> None:
+    text = (TINY.replace("{variant: navigator, controller: avoidance}\n    max_steps: 60",
+                         "{variant: navigatr, controller: avoidance}\n    max_steps: 60", 1)
+            .replace("local_minimum.yaml", "no_such_world.yaml")
+            .replace("starts/untrained/episodes", "starts/untrained/episodez"))
+    problems = located(text, tmp_path)
+    assert ("E582", line_of(text, "navigatr")) in problems
+    assert ("E581", line_of(text, "no_such_world")) in problems
+    assert ("E583", line_of(text, "episodez")) in problems
+
+
+def test_schema_errors_come_first_and_are_located(tmp_path: Path) -> None:
+    text = TINY.replace("seeds: 1", "seeds: 0").replace("    window: 1000\n", "    window: big\n")
+    problems = located(text, tmp_path)
+    assert {line for _, line in problems} == {line_of(text, "seeds: 0"),
+                                              line_of(text, "window: big")}
+    assert all(code.startswith("E01") for code, _ in problems)
+
+
+def test_a_variant_must_train_the_behaviours_it_names(tmp_path: Path) -> None:
+    text = TINY.replace("behaviours: [avoidance], steps: 400}", "behaviours: [avoid], steps: 400}")
+    assert located(text, tmp_path) == [("E585", line_of(text, "[avoid]"))]
+
+
+def test_the_shipped_reproduction_is_valid_and_its_quick_block_applies() -> None:
+    path = NAVIGATOR / "reproduction.yaml"
+    assert validate(path) == []
+    full, quick = load_spec(path), load_spec(path, quick=True)
+    assert full.seeds == 5 and quick.seeds == 1
+    assert quick.variant("navigator").steps is not None
+    assert (quick.variant("navigator").steps or 0) < 35_000
+    assert re.fullmatch(r"[a-e]_\w+|random_starts", full.experiments[0].name)
+
+
+def test_a_learning_curve_reads_a_declared_curve_window(tmp_path: Path) -> None:
+    text = TINY.replace("    window: 1000\n", "    window: 700\n")
+    assert located(text, tmp_path) == [("E585", line_of(text, "window: 700"))]
