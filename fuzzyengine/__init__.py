@@ -1,10 +1,23 @@
 """fuzzyengine: a declarative fuzzy rule engine that compiles rulesets to numpy tables.
 
-The front door (each stage is public, see docs/design.md)::
+The front door, each stage public (docs/design.md, "The Python API"): :func:`load` a ruleset
+(every problem raised at once as a :class:`ConfigError`), or :func:`validate` files for a list
+of :class:`Diagnostic`; :func:`compile_ruleset` into an :class:`Engine`; :meth:`Engine.infer`
+on a ``{name: value}`` dict, one input vector (I,) or a batch (N, I) in the behaviour's input
+order (``engine.behaviour().input_names``)::
 
-    from fuzzyengine import load, validate, compile_ruleset
-    engine = compile_ruleset(load("rulesets/examples/tipper.yaml"))
-    engine.infer({"service": 3.0, "food": 8.0})      # {'tip': ...}
+    >>> import numpy as np
+    >>> from fuzzyengine import compile_ruleset, load, validate
+    >>> validate("rulesets/examples/tipper.yaml")
+    []
+    >>> engine = compile_ruleset(load("rulesets/examples/tipper.yaml"))
+    >>> engine.behaviour().input_names
+    ('service', 'food')
+    >>> engine.infer({"service": 3.0, "food": 8.0})
+    {'tip': 18.79347...}
+    >>> engine.infer(np.array([[3.0, 8.0], [9.0, 1.0]])).round(2)
+    array([[18.79],
+           [14.8 ]])
 """
 
 from __future__ import annotations

@@ -61,11 +61,13 @@ class Diagnostic:
         return f"{head}\n    {self.context}\n    {caret}"
 
     def render_github(self) -> str:
-        """A GitHub Actions workflow annotation (``::error file=...,line=...,col=...::``)."""
+        """A GitHub Actions workflow annotation (``::error file=...,line=...,col=...::``),
+        escaped as the workflow-command format requires (``%``, CR, LF; also ``:`` and ``,``
+        in the properties)."""
         kind = "error" if self.severity == "error" else "warning"
-        message = self.message.replace("%", "%25").replace("\r", "%0D").replace("\n", "%0A")
         loc = self.location
-        return f"::{kind} file={loc.file},line={loc.line},col={loc.column},title={self.code}::{message}"
+        return (f"::{kind} file={_escape_property(loc.file)},line={loc.line},col={loc.column},"
+                f"title={_escape_property(self.code)}::{_escape_data(self.message)}")
 
     def as_dict(self) -> dict[str, object]:
         """The stable JSON shape documented in ``docs/``."""
@@ -78,6 +80,14 @@ class Diagnostic:
             "code": self.code,
             "message": self.message,
         }
+
+
+def _escape_data(text: str) -> str:
+    return text.replace("%", "%25").replace("\r", "%0D").replace("\n", "%0A")
+
+
+def _escape_property(text: str) -> str:
+    return _escape_data(text).replace(":", "%3A").replace(",", "%2C")
 
 
 def render_diagnostics(diagnostics: list[Diagnostic], fmt: str = "text") -> str:

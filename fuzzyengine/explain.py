@@ -13,8 +13,15 @@ import numpy as np
 import numpy.typing as npt
 
 from .defuzzifiers import DEFUZZIFIERS
-from .inference import (Firing, aggregate_grid, apply_range_policy, as_batch, evaluate,
-                        fired_entries, memberships)
+from .inference import (
+    Firing,
+    aggregate_grid,
+    apply_range_policy,
+    as_batch,
+    evaluate,
+    fired_entries,
+    memberships,
+)
 from .tables import BehaviourTables
 
 __all__ = ["Explanation", "FiredRule", "OutputExplanation", "explain"]

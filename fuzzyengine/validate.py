@@ -91,14 +91,38 @@ def _check_sections(document: Document, ruleset: Ruleset) -> list[Diagnostic]:
 register_kind("ruleset", lambda document: _ruleset_passes(document)[1])
 
 
-def validate(*paths: str | Path) -> list[Diagnostic]:
+def validate(*paths: str | Path, skip_without_kind: bool = False) -> list[Diagnostic]:
     """Every diagnostic of every config file under ``paths`` (files, or folders walked for
-    ``*.yaml``/``*.yml``).  Never raises on a bad config.
+    ``*.yaml``/``*.yml``), each reported once.  Never raises on a bad config.
 
-    In a folder, files ``include``d by another file of the walk are checked as part of their
-    includer only (like ``.rules`` files, which are checked as part of their ruleset).
+    A file ``include``d by another file being checked is checked as part of its includer only
+    (like ``.rules`` files, which are checked as part of their ruleset); named alone, it is
+    checked on its own.  With ``skip_without_kind``, files with no top-level ``kind:`` line are
+    not fuzzyengine configs and are skipped (for pre-commit hooks over every YAML file of a
+    repository); a ``kind`` that is present but unknown is still an error.
+
+    >>> validate("rulesets/examples/tipper.yaml")
+    []
+    >>> broken = "tests/fixtures/invalid/dsl_block_scalar.yaml"
+    >>> [(d.code, d.location.line) for d in validate(broken)]
+    [('E401', 21), ('E401', 23)]
     """
-    return [d for path in paths for file in _config_files(Path(path)) for d in _check_file(file)]
+    files = _config_files([Path(path) for path in paths])
+    if skip_without_kind:
+        files = [file for file in files if not _without_kind(file)]
+    return list(dict.fromkeys(d for file in files for d in _check_file(file)))
+
+
+_TOP_LEVEL_KIND = re.compile(r"^kind[ \t]*:", re.MULTILINE)
+
+
+def _without_kind(file: Path) -> bool:
+    """Whether a readable ``file`` has no top-level ``kind:`` line (unreadable files are
+    reported, not skipped)."""
+    try:
+        return _TOP_LEVEL_KIND.search(read_text(file)) is None
+    except ConfigError:
+        return False
 
 
 def load_with_diagnostics(path: str | Path) -> tuple[Ruleset, list[Diagnostic]]:
@@ -116,7 +140,16 @@ def load_with_diagnostics(path: str | Path) -> tuple[Ruleset, list[Diagnostic]]:
 
 
 def load(path: str | Path) -> Ruleset:
-    """The ruleset at ``path``; raises ConfigError (every diagnostic) if it has any error."""
+    """The ruleset at ``path`` (a frozen :class:`~fuzzyengine.model.Ruleset`); raises
+    ConfigError carrying every diagnostic of the first pass that found an error.
+
+    >>> [b.name for b in load("rulesets/examples/tipper.yaml").behaviours]
+    ['tipping']
+    >>> load("tests/fixtures/invalid/dsl_block_scalar.yaml")
+    Traceback (most recent call last):
+    ...
+    fuzzyengine.errors.ConfigError: tests/fixtures/invalid/dsl_block_scalar.yaml:21:27: ...
+    """
     return load_with_diagnostics(path)[0]
 
 
@@ -180,14 +213,20 @@ def _dispatch(document: Document, expected: str | None = None) -> list[Diagnosti
                                 f"'kind' must be one of {listed}; found {kind!r}{hint}")]
 
 
-def _config_files(path: Path) -> Iterator[Path]:
-    """``path`` itself, or the config files of a folder that no other of them includes."""
+def _config_files(paths: list[Path]) -> list[Path]:
+    """The files named in ``paths`` and the config files of its folders, in order, without the
+    ones another of them includes (those are checked as part of their includer)."""
+    files = list(dict.fromkeys(file for path in paths for file in _walk(path)))
+    included = {target for file in files for target in _includes(file)}
+    return [file for file in files if not file.is_file() or file.resolve() not in included]
+
+
+def _walk(path: Path) -> Iterator[Path]:
+    """``path`` itself, or the config files under a folder, sorted."""
     if not path.is_dir():
         yield path
         return
-    files = sorted(p for p in path.rglob("*") if p.suffix in CONFIG_SUFFIXES and p.is_file())
-    included = {target for file in files for target in _includes(file)}
-    yield from (file for file in files if file.resolve() not in included)
+    yield from sorted(p for p in path.rglob("*") if p.suffix in CONFIG_SUFFIXES and p.is_file())
 
 
 def _includes(file: Path) -> list[Path]:

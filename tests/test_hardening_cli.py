@@ -131,4 +131,5 @@ def test_the_installed_command_shows_no_traceback_either(tmp_path: Path) -> None
                              str(tmp_path)], capture_output=True, text=True, timeout=60,
                             check=False)
     assert result.returncode == 1 and "Traceback" not in result.stderr
-    assert result.stdout.count("file is not UTF-8 text (byte 0)") == 2
+    # Named on its own and found again inside its folder: checked (and reported) once.
+    assert result.stdout.count("file is not UTF-8 text (byte 0)") == 1

@@ -8,15 +8,18 @@ import json
 import os
 import stat
 import sys
-from typing import TYPE_CHECKING, TextIO
+from typing import TYPE_CHECKING, Any, TextIO
 
 import numpy as np
+import numpy.typing as npt
 
 from ..tables import BehaviourTables
 from ._common import parse_assignments, ruleset_file
 
 if TYPE_CHECKING:
     import _csv
+
+Array = npt.NDArray[Any]
 
 MAX_BATCH_BYTES = 64 * 1024 * 1024
 """Refuse larger ``--batch`` files before reading them: every row is held in memory (about
@@ -56,7 +59,7 @@ def _behaviour_tables(args: argparse.Namespace) -> BehaviourTables:
     return compile_ruleset(load(ruleset_file(args.ruleset))).behaviour(args.behaviour)
 
 
-def _input_vector(tables: BehaviourTables, args: argparse.Namespace) -> np.ndarray:
+def _input_vector(tables: BehaviourTables, args: argparse.Namespace) -> Array:
     try:
         given = parse_assignments(args.inputs, "--input")
     except argparse.ArgumentTypeError as exc:
@@ -112,7 +115,7 @@ def _check_batch_file(file: str) -> None:
 
 
 def _read_batch(source: TextIO, input_names: tuple[str, ...], file: str
-                ) -> tuple[list[str], list[list[str]], np.ndarray]:
+                ) -> tuple[list[str], list[list[str]], Array]:
     reader = csv.reader(source)
     try:
         return _parse_batch(reader, input_names, file)
@@ -125,7 +128,7 @@ def _read_batch(source: TextIO, input_names: tuple[str, ...], file: str
 
 
 def _parse_batch(reader: _csv.Reader, input_names: tuple[str, ...], file: str
-                 ) -> tuple[list[str], list[list[str]], np.ndarray]:
+                 ) -> tuple[list[str], list[list[str]], Array]:
     header = next(reader, None)
     if header is None:
         raise SystemExit(f"fuzzyengine infer: error: {file} is empty (expected a header row)")
@@ -151,7 +154,7 @@ def _parse_batch(reader: _csv.Reader, input_names: tuple[str, ...], file: str
 
 
 def _write_batch(sink: TextIO, header: list[str], rows: list[list[str]],
-                 output_names: tuple[str, ...], outputs: np.ndarray) -> None:
+                 output_names: tuple[str, ...], outputs: Array) -> None:
     writer = csv.writer(sink, lineterminator="\n")
     writer.writerow([*header, *output_names])
     for row, values in zip(rows, outputs):

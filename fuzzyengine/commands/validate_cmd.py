@@ -14,9 +14,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
     parser = subparsers.add_parser(
         "validate", help="check rulesets and worlds (folders are walked)",
         description="Check configs; exit 0 if valid, 1 if any error, 2 if a path is unusable.")
-    parser.add_argument("paths", nargs="+", metavar="PATH")
+    parser.add_argument("paths", nargs="+", metavar="PATH",
+                        help="a config file, or a folder (walked for *.yaml and *.yml)")
     parser.add_argument("--format", choices=("text", "json", "github"), default="text",
-                        help="text for people, json (stable shape, see docs), github annotations")
+                        help="text for people, json (a list of diagnostics, docs/cli.md), "
+                             "github (workflow annotations)")
+    parser.add_argument("--skip-without-kind", action="store_true",
+                        help="skip files with no top-level 'kind:' line (YAML that is not a "
+                             "fuzzyengine config); an unknown kind is still an error")
     parser.set_defaults(handler=run)
 
 
@@ -29,7 +34,7 @@ def run(args: argparse.Namespace) -> int:
         print(f"fuzzyengine validate: error: no such file or folder: {', '.join(missing)}",
               file=sys.stderr)
         return 2
-    diagnostics = validate(*args.paths)
+    diagnostics = validate(*args.paths, skip_without_kind=args.skip_without_kind)
     errors = sum(d.severity == "error" for d in diagnostics)
     warnings = len(diagnostics) - errors
     if diagnostics or args.format == "json":
