@@ -21,10 +21,11 @@ spread over seeds (median [min, max]):
 - the navigator (issue 5, "what it must show"): both behaviours trained as the navigator is
   (variant_fine_steering.yaml: ``fuzzyengine train``, full budgets), then, from the start to
   the goal of worlds/local_minimum.yaml and worlds/new_environment.yaml, the navigator of
-  selector.yaml, the same without its hit-point memory (``plain``: eq. 29's switch alone, with
-  Gamma floored and the in-range gate) and the force field (tuned on paper_training.yaml), each
-  ``fuzzyengine run --json``; and the learned (and untrained) avoidance from 20 random starts of
-  500 steps in the new environment (``--random-starts --seed SEED``).  One table row per seed.
+  selector.yaml, the same without its blocked-way memory (``plain``: eq. 29's switch alone, with
+  Gamma floored and the gate on obstacles in range and nearer than the goal) and the force
+  field (tuned on paper_training.yaml), each ``fuzzyengine run --json``; and the learned (and
+  untrained) avoidance from 20 random starts of 500 steps in the new environment
+  (``--random-starts --seed SEED``).  One table row per seed.
 
 Measured on this machine (seeds 0-4, 650 s with 2 processes), median [min, max]: failures
 per 1,000 steps over the first / last 5,000 steps - seeds 1.2 [0.8, 1.2] / 0.4 [0, 0.6],
@@ -35,17 +36,20 @@ exploration.  Goal seeking F2=pi/2: 80/80 for every seed, noise-free path 5.3 [1
 the straight line (circling or zig-zag); F2=pi/8: 80/80 for 4 seeds (one stuck at a wall,
 30/80), path 1.04 [1.04, 1.34].
 
-The navigator (``--only navigator``, 346 s with 1 process, numpy 1.26), seeds 0-4: avoidance
+The navigator (``--only navigator``, 285 s with 1 process, numpy 1.26), seeds 0-4: avoidance
 failures per 1,000 steps over the last 5,000 steps 0.4, 0, 0.6, 0.4, 0 (the <= 0.3 bar missed
 by seeds 0, 2, 3: 2, 3 and 2 failures, in the 0.9 m corridor and at pillar and wall ends, with
 sigma_theta = 0.3 still exploring; sigma_theta = 0.2 gives 0.2, 0.2, 0, 0.8 for seeds 0-3).
-local_minimum: the navigator reaches the goal with no collision for every seed (381, 588, 204,
-276, 167 steps); without the memory 4 of 5 (seed 2 loops at the U's mouth); the force field
-stalls in the U (86 steps).  new_environment: the navigator reaches the goal for no seed (it
-wanders in avoidance, or dithers beside the goal's shelf; in seed 2 the learned avoidance
-itself runs into a block and then into the alcove's tip, 35 collisions, stalled); without the
-memory seeds 1 and 4 reach it; the force field stalls (131 steps).  Random starts, learned avoidance: 1/1, 0/0, 2/2, 3/2, 0/0 of 20 failed/collided
-(bar: <= 4 / <= 2); untrained 20/20 for every seed.
+local_minimum: the navigator reaches the goal with no collision for every seed (381, 411, 205,
+386, 254 steps); without the memory 4 of 5 (seed 2 loops at the U's mouth); the force field
+stalls in the U (86 steps).  new_environment: the navigator reaches the goal for seed 4 only
+(985 steps), with no collision for any seed (the earlier hit-point memory: no seed, seed 2 with
+35 collisions); seeds 0-2 reach the strip west of the goal's shelf and turn back there (the
+shelf's tip lies on the straight line to the goal, and neither behaviour's one-step choice
+climbs the 0.4 m to pass it), seed 3 is led round the alcove to the south-east; without the
+memory seeds 1 and 4 reach it (1421, 483 steps); the force field stalls (131 steps).  Random
+starts, learned avoidance: 1/1, 0/0, 2/2, 3/2, 0/0 of 20 failed/collided (bar: <= 4 / <= 2);
+untrained 20/20 for every seed.
 
     /work/venv/bin/python benchmarks/bench_navigator_training.py [--seeds 0 1 2 3 4]
         [--steps 35000] [--jobs 2] [--json results.json] [--only training|navigator]
@@ -90,7 +94,7 @@ NAVIGATOR_RULES = NAVIGATOR / "variant_fine_steering.yaml"   # both behaviours, 
 NAVIGATOR_WORLDS = {"local_minimum": ROOT / "worlds" / "local_minimum.yaml",
                     "new_environment": NEW_WORLD}
 CONTROLLERS = {"nav": "navigator", "plain": "navigator", "ff": "force_field"}
-"""Per world: the navigator, the navigator without selector.yaml's hit-point memory (eq. 29's
+"""Per world: the navigator, the navigator without selector.yaml's blocked-way memory (eq. 29's
 switch alone, Gamma floored), and the force field."""
 PLAIN = "kind: ruleset\nname: plain\ninclude: [learned.yaml]\nselector:\n  terms: {held: '0'}\n"
 EVALUATION_STEPS = 5000
@@ -271,7 +275,7 @@ def _job(task: tuple[str, str, int, int]) -> dict[str, Any]:
 
 def navigator_table(results: list[dict[str, Any]]) -> str:
     """One row per seed: the avoidance failures per 1,000 steps over the first and last 5,000
-    steps, each world's end / collisions / steps (navigator, navigator without the hit-point
+    steps, each world's end / collisions / steps (navigator, navigator without the blocked-way
     memory, force field), random-start failures and collisions of the learned (and untrained)
     avoidance."""
     head = ["seed", "fail/1k first 5k", "fail/1k last 5k"] + [f"{w} {c}" for w in NAVIGATOR_WORLDS for c in CONTROLLERS] + [

@@ -48,9 +48,9 @@ def fixed(avoidance: tuple[float, float], goal_seeking: tuple[float, float]):
 
 
 def state(gamma: float, speed: float = 0.3, **memory: float) -> dict[str, np.ndarray]:
-    """The navigator selector's state: Gamma, the last speed, and the hit-point memory (by
-    default: not avoiding, no hit point, no latch)."""
-    values = {"Gamma": gamma, "last_v": speed, "was_avoiding": 0.0, "z_hit": 1e9, "latch": 0.0}
+    """The navigator selector's state: Gamma, the last speed, and the blocked-way memory (by
+    default: not avoiding, no latch)."""
+    values = {"Gamma": gamma, "last_v": speed, "was_avoiding": 0.0, "latch": 0.0}
     return {name: np.array([value]) for name, value in {**values, **memory}.items()}
 
 
@@ -59,6 +59,14 @@ def side_seen() -> np.ndarray:
     range, so the navigator may avoid, and behind the robot's motion, so E_rep is still 0."""
     readings = np.full(18, 1.6)
     readings[0] = 1.5
+    return readings
+
+
+def goal_line_blocked(distance: float = 1.2) -> np.ndarray:
+    """Open space but for an obstacle ``distance`` ahead of the two middle sensors (9, 10, at
+    -+5.6 degrees): across the straight line to a goal ahead (psi = 0)."""
+    readings = np.full(18, 1.6)
+    readings[8:10] = distance
     return readings
 
 
@@ -93,8 +101,8 @@ def test_the_navigator_selector_is_declared_not_coded() -> None:
     assert spec.candidates == (("c_a", "avoidance"), ("c_g", "goal_seeking"))
     assert spec.behaviours == ("avoidance", "goal_seeking")
     assert spec.actions == ("v", "dtheta")
-    assert [s.name for s in spec.state] == ["Gamma", "last_v", "was_avoiding", "z_hit", "latch"]
-    assert [s.initial for s in spec.state] == [0.5, 0.0, 0.0, 1e9, 0.0]
+    assert [s.name for s in spec.state] == ["Gamma", "last_v", "was_avoiding", "latch"]
+    assert [s.initial for s in spec.state] == [0.5, 0.0, 0.0, 0.0]
     assert spec.potential is not None
     assert {n for n, _ in spec.potential.variables} <= {n for n, _ in spec.potential.prediction}
     assert [r.behaviour for r in spec.choose] == ["avoidance", "goal_seeking"]
@@ -214,12 +222,12 @@ def test_gamma_is_bistable_so_the_choice_is_sticky() -> None:
 def test_a_latched_behaviour_still_gives_way_to_a_much_better_one() -> None:
     chooser = selector(NAVIGATOR)
     gammas, _ = _run(chooser, 0.45, 40)         # latched on avoidance, Gamma ~ 0.13
-    # 0.4 m nearer the goal than where avoidance began: the hit-point memory lets go (Bug2)
-    nearer = robot_inputs(side_seen(), z=4.6)
-    current = state(gammas[-1], was_avoiding=1.0, z_hit=5.0, latch=40.0)
+    # the way to the goal is free (the obstacle is aside): the blocked-way memory lets go
+    free = robot_inputs(side_seen())
+    current = state(gammas[-1], was_avoiding=1.0, latch=40.0)
     choices = []
     for _ in range(3):                          # avoidance would now slow down and turn away
-        choice = chooser.step(nearer, current, fixed(AVOID, CRUISE))
+        choice = chooser.step(free, current, fixed(AVOID, CRUISE))
         choices.append(int(choice.chosen[0]))
         current = choice.state
     assert choices[-1] == 1
@@ -242,32 +250,35 @@ def test_nothing_in_range_means_goal_seeking_whatever_eq_29_says() -> None:
     assert choice.state["was_avoiding"][0] == 0
 
 
-def _held(z: float, latch: float) -> int:
-    """The choice in open space (something in range aside, equal actions, Gamma at its
-    upper floor, so eq. 29 alone picks goal seeking) after avoidance began at z = 5 m."""
-    choice = selector(NAVIGATOR).step(robot_inputs(side_seen(), z=z),
-                                      state(0.9, was_avoiding=1.0, z_hit=5.0, latch=latch),
+def _held(readings: np.ndarray, psi: float = 0.0, z: float = 5.0, latch: float = 10) -> int:
+    """The choice (equal actions, Gamma at its upper floor, so eq. 29 alone picks goal
+    seeking) after avoidance was chosen for ``latch`` steps."""
+    choice = selector(NAVIGATOR).step(robot_inputs(readings, psi=psi, z=z),
+                                      state(0.9, was_avoiding=1.0, latch=latch),
                                       fixed(CRUISE, CRUISE))
     assert choice.record["Pi"][0] > 0
     return int(choice.chosen[0])
 
 
-def test_the_hit_point_memory_holds_avoidance_until_progress_or_its_bound() -> None:
-    assert _held(z=5.5, latch=10) == 0         # farther from the goal than the hit point
-    assert _held(z=4.8, latch=10) == 0         # 0.2 m nearer: less than the 0.3 m margin
-    assert _held(z=4.6, latch=10) == 1         # 0.4 m nearer: Bug2's leave test
-    assert _held(z=5.5, latch=119) == 0
-    assert _held(z=5.5, latch=120) == 1        # max_latch steps in a row: let go
+def test_the_memory_holds_avoidance_while_the_way_to_the_goal_is_blocked() -> None:
+    assert _held(goal_line_blocked()) == 0             # an obstacle on the line to the goal
+    assert _held(goal_line_blocked(), psi=0.25) == 0   # 0.2 m from the line: within 2R
+    assert _held(goal_line_blocked(), psi=0.6) == 1    # 0.67 m from it: the way is free
+    assert _held(side_seen()) == 1                     # the obstacle aside: free
+    assert _held(side_seen(), psi=2.0) == 0            # goal behind, outside the sensors' fan
+    assert _held(goal_line_blocked(), z=1.3) == 1      # the obstacle is beyond the goal
+    assert _held(goal_line_blocked(), latch=119) == 0
+    assert _held(goal_line_blocked(), latch=120) == 1  # max_latch steps in a row: let go
 
 
-def test_the_hit_point_is_the_goal_distance_where_avoidance_begins() -> None:
+def test_an_obstacle_beyond_the_goal_is_not_avoided() -> None:
     chooser = selector(NAVIGATOR)
-    choice = chooser.step(robot_inputs(wall_ahead(0.3), z=3.2), state(0.5, z_hit=7.0),
-                          fixed(AVOID, CRUISE))
-    assert choice.chosen.tolist() == [0]
-    assert (choice.state["z_hit"][0], choice.state["latch"][0]) == (3.2, 1.0)
-    again = chooser.step(robot_inputs(wall_ahead(0.3), z=3.0), choice.state, fixed(AVOID, CRUISE))
-    assert (again.state["z_hit"][0], again.state["latch"][0]) == (3.2, 2.0)
+    # a wall 0.3 m ahead (0.5 m from the centre), the goal 0.4 m ahead: between them
+    choice = chooser.step(robot_inputs(wall_ahead(0.3), z=0.4), state(0.5), fixed(AVOID, CRUISE))
+    assert choice.record["potential.E_rep"][0] == 0.0 and choice.record["near"][0] == 0
+    assert choice.chosen.tolist() == [1]
+    again = chooser.step(robot_inputs(wall_ahead(0.3), z=3.0), state(0.5), fixed(AVOID, CRUISE))
+    assert again.chosen.tolist() == [0]                # the same wall before the goal
 
 
 def test_the_papers_constants_make_obstacles_irrelevant_and_gamma_memoryless() -> None:

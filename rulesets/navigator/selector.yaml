@@ -6,8 +6,8 @@
 # (--controller navigator, the default; or --controller force-field).
 # The paper's constants do not work (model.md, "Scale trap"); selector_paper.yaml keeps them so
 # the failure can be measured. The constants below are derived in the comments; beyond the
-# paper, Gamma is floored and a hit-point memory (Bug2's leave test) keeps avoidance chosen
-# round a trap (constants Gamma_min, margin, max_latch).
+# paper, Gamma is floored, obstacles beyond the goal are ignored, and a memory keeps avoidance
+# chosen while the way to the goal is blocked (constants Gamma_min, clearance, max_latch).
 # The trained navigator: train both behaviours with the goal-seeking steering fix, then run
 #   fuzzyengine train rulesets/navigator/variant_fine_steering.yaml --seed S --out runs/nav
 #   fuzzyengine run runs/nav/learned.yaml --world worlds/local_minimum.yaml --json
@@ -58,21 +58,30 @@ constants:
   # heading at the goal and 75 degrees off it), which eq. 29 alone never allows after a long
   # latch. The stable Gammas of the chi comment (0.87, 0.13) lie inside the floor.
   Gamma_min: 0.1
-  # The hit-point memory (decide; beyond the paper, Lumelsky & Stepanov's Bug2 leave test):
-  # the one-step prediction of eqs. 27-29 cannot see a trap, so out of a U the goal-seeking
-  # action always looks better (E_att falls, E_rep is 0 behind the robot) and the navigator
-  # re-entered the U at once. Once avoidance is chosen at goal distance z_hit it stays
-  # chosen, while an obstacle is in the sensors' range, until the robot is `margin` closer to
-  # the goal than z_hit, or for at most `max_latch` steps. margin: 0.3 m, 1.5 R, beyond the
-  # few centimetres a turn on the spot changes z. max_latch: 120 steps = 30 s = 9 m at
-  # 0.3 m/s, about the path round the local-minimum world's U (9.6 m outside) - a bound so
-  # that an avoider that circles or loses the wall gives goal seeking a chance again.
-  # Measured with learned behaviours (variant_fine_steering.yaml, seeds 0-4, numpy 1.26;
-  # benchmarks/bench_navigator_training.py): with the memory every seed reaches the goal of
-  # local_minimum.yaml (max_latch 60, 120, 200 or 400 alike); without it (Gamma floored, the
-  # in-range gate kept) seed 2 loops at the U's mouth, and with neither 2 of 5 loop. Its cost:
-  # in new_environment.yaml no seed reaches the goal with it, seeds 1 and 4 without it.
-  margin: 0.3       # m (Bug2 leave test)
+  # The blocked-way memory (decide; beyond the paper: leave when the way to the goal is seen
+  # to be free, rather than by Lumelsky & Stepanov's Bug2 hit-point test): the one-step
+  # prediction of eqs. 27-29 cannot see a trap, so out of a U the goal-seeking action always
+  # looks better (E_att falls, E_rep is 0 behind the robot) and the navigator re-entered the
+  # U at once. Once avoidance is chosen it stays chosen while an obstacle is in range and the
+  # way to the goal is blocked - an obstacle point within `clearance` of the straight line to
+  # the goal and nearer than the goal, or the goal outside the sensors' fan (nothing can be
+  # seen to be free there) - for at most `max_latch` steps. clearance: 2R = 0.4 m, the robot's
+  # radius and as much again (the swept disc touches points within R). max_latch: 120 steps =
+  # 30 s = 9 m at 0.3 m/s, about the path round the local-minimum world's U (9.6 m outside) -
+  # a bound so that an avoider that circles or loses the wall gives goal seeking a chance
+  # again.
+  # It replaced a Bug2 hit-point memory (hold until 0.3 m nearer the goal than where avoidance
+  # began), which kept avoidance chosen for 120 steps beside the new environment's shelf,
+  # where something is always in range. Measured with learned behaviours
+  # (variant_fine_steering.yaml, seeds 0-4, numpy 1.26; benchmarks/bench_navigator_training.py
+  # --only navigator): in local_minimum.yaml both memories reach the goal on every seed with no
+  # collision, eq. 29 alone (Gamma floored) on 4 of 5 (seed 2 loops at the U's mouth). In
+  # new_environment.yaml the hit-point memory reached it on no seed (seed 2: 35 collisions),
+  # this one on 1 of 5 (seed 4) with no collision on any seed, eq. 29 alone on 2 of 5 (seeds
+  # 1, 4): the issue's "every seed" is not met. Seeds 0-2 reach the strip west of the shelf
+  # and turn back there: the shelf's tip (8.0, 9.0) lies on the straight line to the goal,
+  # and neither behaviour's one-step choice climbs the 0.4 m north needed to pass it.
+  clearance: 0.4    # m (2R)
   max_latch: 120    # steps
 selector:
   name: navigator
@@ -86,7 +95,10 @@ selector:
     variables:
       gap: readings                  # e_j - R = delta_j, m (eq. 27)
       bearing: sensor_angles         # phi_j, rad from the heading
-      seen: "1 when readings < max_range else 0"   # a max-range reading sees no obstacle
+      # an obstacle counts when in range and nearer than the goal (decide, eq. 27): one beyond
+      # the goal is not on the way to it, and a goal 0.6 m from a wall (the new environment's
+      # shelf) could otherwise never be approached (at z = 5 m a wall 0.7 m ahead outweighs E_att).
+      seen: "1 when readings < max_range and readings + robot_radius < z else 0"
       speed: last_v * time_unit      # v, m/u: the speed of the action last applied
       heading_error: psi             # psi (eq. 28)
       distance: z                    # ||X - X_g||, m (eq. 28)
@@ -117,20 +129,27 @@ selector:
     # eq. 29's recursion, Gamma kept in [Gamma_min, 1 - Gamma_min] (the floor above)
     Gamma: {initial: 0.5, update: "clip(1 / (1 + exp(-chi * Pi)), Gamma_min, 1 - Gamma_min)"}
     last_v: {initial: 0.0, update: v}                           # the chosen action's speed
-    # The hit-point memory (constants above): whether avoidance was chosen at the last step,
-    # the goal distance z when it was last chosen after goal seeking (Bug2's hit point), and
-    # for how many steps in a row it has been chosen.
+    # The blocked-way memory (constants above): whether avoidance was chosen at the last step,
+    # and for how many steps in a row it has been chosen.
     was_avoiding: {initial: 0.0, update: avoid}
-    z_hit: {initial: 1.0e9, update: "z when avoid > 0 and was_avoiding == 0 else z_hit"}
     latch: {initial: 0.0, update: "latch + 1 when avoid > 0 else 0"}
   terms:
     Pi: Gamma * exp(0.5 * c_a) - (1 - Gamma) * exp(0.5 * c_g)   # eq. 29, f(x) = e^(0.5 x)
-    # decide (which sensors count): with no obstacle in any sensor's range there is nothing to
-    # avoid, and goal seeking is chosen whatever eq. 29 says (a learned avoider circles in open
-    # space, and eq. 28 alone sometimes prefers its turn: E_att depends on the heading).
-    near: "1 when min_over(readings) < max_range else 0"
-    # the hit-point memory: avoidance stays chosen until the Bug2 leave test or the bound
-    held: "1 when near > 0 and was_avoiding > 0 and z > z_hit - margin and latch < max_latch else 0"
+    # decide (which sensors count): with no obstacle in range and nearer than the goal (as
+    # `seen` above) there is nothing to avoid, and goal seeking is chosen whatever eq. 29 says
+    # (a learned avoider circles in open space, and eq. 28 alone sometimes prefers its turn:
+    # E_att depends on the heading).
+    near: "1 when min_over(readings) < min(max_range, z - robot_radius) else 0"
+    # each reading's obstacle point along and across the straight line to the goal (eq. 1)
+    along_goal: (readings + robot_radius) * cos(sensor_angles - psi)
+    across_goal: abs((readings + robot_radius) * sin(sensor_angles - psi))
+    blocked: >-
+      1 when abs(psi) > max_over(sensor_angles)
+        or any(readings < max_range and along_goal > 0 and along_goal < z
+               and across_goal < clearance)
+      else 0
+    # the blocked-way memory: avoidance stays chosen while the way is blocked, up to the bound
+    held: "1 when near > 0 and was_avoiding > 0 and blocked > 0 and latch < max_latch else 0"
     avoid: "1 when near > 0 and (Pi < 0 or held > 0) else 0"
   choose:
     - {behaviour: avoidance, when: "avoid > 0"}   # Pi < 0 selects avoidance (III-F), or held
