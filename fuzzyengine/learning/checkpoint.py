@@ -4,29 +4,24 @@ The file holds plain numeric arrays (read back with ``allow_pickle=False``) plus
 ``metadata``: UTF-8 JSON (ruleset name, fingerprint of the compiled tables, counters, every
 generator's ``bit_generator.state``).  One file, so arrays and metadata can never disagree.
 
-Writing is atomic: a temporary file in the same directory, flushed and fsync'ed, renamed over
-the target with ``os.replace``, then the directory fsync'ed, so a crash leaves either the old
-checkpoint or the new one, never a torn file.  A process killed while writing leaves its
-temporary file (``.NAME.XXXXXXXX.tmp``) behind; nothing ever reads one, and
-:func:`remove_stale_temporaries` deletes them when the next run starts.
+Writing is atomic (:mod:`fuzzyengine.atomic`): a crash leaves either the old checkpoint or the
+new one, never a torn file.
 """
 
 from __future__ import annotations
 
 import dataclasses
-import glob
 import hashlib
 import json
-import os
-import tempfile
 import zipfile
-from collections.abc import Iterable, Mapping
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
+from ..atomic import write_atomic
 from ..errors import CheckpointError
 
 FORMAT = "fuzzyengine-checkpoint/1"
@@ -42,32 +37,7 @@ def save_checkpoint(path: str | Path, arrays: Mapping[str, NDArray[Any]],
         raise ValueError(f"checkpoint arrays must be numeric and not named {_METADATA!r}: {bad}")
     text = json.dumps({"format": FORMAT, **metadata}, sort_keys=True)
     payload = {**arrays, _METADATA: np.frombuffer(text.encode("utf-8"), dtype=np.uint8)}
-    temporary: Path | None = None
-    try:
-        with tempfile.NamedTemporaryFile(dir=path.parent, prefix=f".{path.name}.",
-                                         suffix=".tmp", delete=False) as handle:
-            temporary = Path(handle.name)
-            np.savez(handle, **payload)
-            handle.flush()
-            os.fsync(handle.fileno())
-        os.replace(temporary, path)
-    except BaseException:
-        if temporary is not None:
-            temporary.unlink(missing_ok=True)
-        raise
-    directory = os.open(path.parent, os.O_RDONLY)
-    try:
-        os.fsync(directory)
-    finally:
-        os.close(directory)
-
-
-def remove_stale_temporaries(folder: Path, names: Iterable[str]) -> None:
-    """Delete the temporary files that writers of ``names`` in ``folder`` killed mid-write
-    left behind (one process trains into a folder at a time)."""
-    for name in names:
-        for stale in folder.glob(f".{glob.escape(name)}.*.tmp"):
-            stale.unlink(missing_ok=True)
+    write_atomic(path, lambda handle: np.savez(handle, **payload))
 
 
 def load_checkpoint(path: str | Path) -> tuple[dict[str, NDArray[Any]], dict[str, Any]]:

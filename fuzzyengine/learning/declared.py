@@ -33,11 +33,10 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from ..atomic import remove_stale_temporaries, write_text_atomic
 from ..errors import ConfigError
 from ..source import Document, load_document
 from ..validate import load
-from .checkpoint import remove_stale_temporaries
-from .export import write_text_atomic
 from .loop import Progress, prepare
 from .protocol import BehaviourTraining, Episodic, build_training
 from .session import Context, Session, TrialRecord

@@ -40,14 +40,9 @@ from typing import Any
 
 import numpy as np
 
-from .checkpoint import (
-    check_match,
-    fingerprint,
-    load_checkpoint,
-    remove_stale_temporaries,
-    save_checkpoint,
-)
-from .export import export_ruleset, learned_rules, write_text_atomic
+from ..atomic import remove_stale_temporaries, write_text_atomic
+from .checkpoint import check_match, fingerprint, load_checkpoint, save_checkpoint
+from .export import export_ruleset, learned_rules
 from .learner import learned_centres
 from .loop import Progress, prepare, run, running
 from .plant import World
@@ -247,9 +242,11 @@ def metrics_csv(records: list[TrialRecord]) -> str:
 
 
 def _identity(context: Context, agents: list[int]) -> dict[str, Any]:
-    """What a checkpoint must agree on with the run resuming it."""
+    """What a checkpoint must agree on with the run resuming it (the exploration schedules
+    live in the spec, not the tables, so they are fingerprinted beside them)."""
+    schedules = tuple(action.schedule for action in context.spec.actions)
     return {"ruleset": context.ruleset.name, "behaviour": context.behaviour.name,
-            "tables_sha256": fingerprint(context.tables, context.learning),
+            "tables_sha256": fingerprint(context.tables, context.learning, schedules),
             "world": context.world.name, "world_sha256": fingerprint(context.world),
             "seed": context.seed, "agents": agents}
 

@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..learning.export import write_text_atomic
+from ..atomic import write_text_atomic
 from ..validate import register_kind
 from .figures import figure_names, write_figures
 from .report import report_markdown

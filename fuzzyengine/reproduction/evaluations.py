@@ -17,6 +17,7 @@ from typing import Any
 
 import numpy as np
 
+from ..atomic import write_text_atomic
 from ..compiler import compile_behaviour
 from ..controllers import Controller, load_controller
 from ..episodes import (
@@ -29,7 +30,6 @@ from ..episodes import (
 )
 from ..errors import InputError
 from ..inference import infer_one
-from ..learning.export import write_text_atomic
 from ..source import parse_yaml, read_text
 from ..validate import load
 from ..world import Goal, World, load_world

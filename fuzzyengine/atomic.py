@@ -1,0 +1,62 @@
+"""Atomic file writes, for everything a user would hate to lose half-written.
+
+A file is written to a temporary file in the same folder (``.NAME.XXXXXXXX.tmp``), flushed and
+fsync'ed, renamed over the target with ``os.replace``, then the folder is fsync'ed: a crash
+leaves either the old file or the new one, never a torn one.  The file gets the permissions a
+plain ``open(path, "w")`` would give under the process's umask, not ``tempfile``'s private
+0600.  A process killed while writing leaves its temporary file behind; nothing reads one, and
+:func:`remove_stale_temporaries` deletes them when the next run starts.
+"""
+
+from __future__ import annotations
+
+import glob
+import os
+import tempfile
+from collections.abc import Callable, Iterable
+from pathlib import Path
+from typing import IO
+
+
+def write_atomic(path: str | Path, write: Callable[[IO[bytes]], object]) -> None:
+    """Call ``write`` on a binary handle whose content replaces ``path`` atomically."""
+    path = Path(path)
+    temporary: Path | None = None
+    try:
+        with tempfile.NamedTemporaryFile(dir=path.parent, prefix=f".{path.name}.",
+                                         suffix=".tmp", delete=False) as handle:
+            temporary = Path(handle.name)
+            write(handle)
+            handle.flush()
+            os.fsync(handle.fileno())
+        os.chmod(temporary, 0o666 & ~_umask())
+        os.replace(temporary, path)
+    except BaseException:
+        if temporary is not None:
+            temporary.unlink(missing_ok=True)
+        raise
+    folder = os.open(path.parent, os.O_RDONLY)
+    try:
+        os.fsync(folder)
+    finally:
+        os.close(folder)
+
+
+def write_text_atomic(path: str | Path, text: str) -> None:
+    """Write ``text`` (UTF-8) to ``path`` atomically."""
+    write_atomic(path, lambda handle: handle.write(text.encode("utf-8")))
+
+
+def remove_stale_temporaries(folder: Path, names: Iterable[str]) -> None:
+    """Delete the temporary files that writers of ``names`` in ``folder`` killed mid-write
+    left behind (one process trains into a folder at a time)."""
+    for name in names:
+        for stale in folder.glob(f".{glob.escape(name)}.*.tmp"):
+            stale.unlink(missing_ok=True)
+
+
+def _umask() -> int:
+    """The process's umask (read by setting it, then restoring it at once)."""
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask

@@ -1,0 +1,43 @@
+"""Atomic writes: the old file or the new one, never a torn one, with the umask's permissions."""
+
+from __future__ import annotations
+
+import os
+import stat
+from pathlib import Path
+
+import pytest
+
+from fuzzyengine.atomic import remove_stale_temporaries, write_atomic, write_text_atomic
+
+
+def test_a_written_file_has_the_permissions_of_a_plain_open(tmp_path: Path) -> None:
+    old = os.umask(0o027)
+    try:
+        write_text_atomic(tmp_path / "learned.yaml", "a: 1\n")
+        (tmp_path / "plain.yaml").write_text("a: 1\n")
+    finally:
+        os.umask(old)
+    mode = stat.S_IMODE((tmp_path / "learned.yaml").stat().st_mode)
+    assert mode == stat.S_IMODE((tmp_path / "plain.yaml").stat().st_mode) == 0o640
+    assert (tmp_path / "learned.yaml").read_text() == "a: 1\n"
+
+
+def test_a_writer_that_fails_leaves_the_old_file_and_no_temporary(tmp_path: Path) -> None:
+    target = tmp_path / "checkpoint.npz"
+    target.write_bytes(b"old")
+
+    def broken(handle: object) -> None:
+        raise RuntimeError("disk full")
+
+    with pytest.raises(RuntimeError, match="disk full"):
+        write_atomic(target, broken)
+    assert target.read_bytes() == b"old"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["checkpoint.npz"]
+
+
+def test_stale_temporaries_of_the_named_files_only_are_removed(tmp_path: Path) -> None:
+    for name in (".metrics.csv.abc123.tmp", ".learned.yaml.x1.tmp", ".other.txt.q.tmp"):
+        (tmp_path / name).write_text("torn")
+    remove_stale_temporaries(tmp_path, ["metrics.csv", "learned.yaml"])
+    assert sorted(p.name for p in tmp_path.iterdir()) == [".other.txt.q.tmp"]
