@@ -8,6 +8,7 @@ traces, the action, eligibilities).  Between them the caller decides which agent
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
@@ -15,9 +16,11 @@ from numpy.typing import NDArray
 
 from ..inference import apply_range_policy, defuzzify, firing, infer_one
 from ..tables import BehaviourTables
+from .spec import ActionSpec
 from .state import Array, LearnerState
 from .tables import LearningTables
 from .updates import (
+    SCHEDULES,
     actor_step,
     clip_centres,
     critic_step,
@@ -58,11 +61,25 @@ def critique(tables: LearningTables, state: LearnerState, mu: Array, reinforceme
                         state.first), td
 
 
+def exploration_scale(actions: Sequence[ActionSpec], steps: NDArray[np.int64]) -> Array:
+    """σ(k)/σ(0) ``(N, M)`` of each action at each agent's learning step k (``steps``, the
+    agents' step counters: saved state, so a resumed run follows the same schedule); 1 for an
+    action without a schedule."""
+    scale = np.ones((len(steps), len(actions)))
+    for m, action in enumerate(actions):
+        schedule = action.schedule
+        if schedule is not None and action.sigma > 0.0:
+            fraction = np.minimum(steps / schedule.over_steps, 1.0)
+            scale[:, m] = SCHEDULES[schedule.kind](schedule.final / action.sigma, fraction)
+    return scale
+
+
 def act(tables: LearningTables, behaviour: BehaviourTables, state: LearnerState, mu: Array,
         noise: Array, inputs: Array | None = None) -> tuple[Array, LearnerState]:
     """Eqs. 14, 26 (or Barto's threshold unit), 25 at time t: the actions u(t) ``(N, M)`` and
-    the new state.  ``noise`` is ``(N, M)`` standard normals, scaled by each action's σ;
-    ``inputs`` ``(N, I)``, if given, lets :func:`outputs` take inference's fast path."""
+    the new state.  ``noise`` is ``(N, M)`` normals, each scaled by its action's σ(0): standard
+    normals times :func:`exploration_scale`; ``inputs`` ``(N, I)``, if given, lets
+    :func:`outputs` take inference's fast path."""
     if tables.mapping == "threshold":
         activation = snap_to_zero(weighted_sums(state.actor, mu), tables.zero_tolerance)
         signal = threshold_signal(activation, tables.noise_sigma * noise)

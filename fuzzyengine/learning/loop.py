@@ -34,7 +34,7 @@ from ..errors import ConfigError, Diagnostic
 from ..model import Behaviour
 from ..source import Document, load_document
 from ..validate import load
-from .learner import act, critique, outputs, strengths
+from .learner import act, critique, exploration_scale, outputs, strengths
 from .plant import EndingPlant, PlantState, World, load_world
 from .session import Context, Rows, Session, TrialRecord, assign_rows
 from .spec import ROOT, BehaviourLearning, LearningSpec, build_learning
@@ -185,8 +185,9 @@ def _step(context: Context, s: Session) -> list[TrialRecord]:
     ended = failed | (ending > 0)
     if limit is not None:
         ended = ended | (steps >= limit)
-    action, learner = act(learning, context.tables, learner, mu, s.noise.draw(learning.actions),
-                          inputs)
+    noise = exploration_scale(spec.actions, s.counters["total_steps"]) \
+        * s.noise.draw(learning.actions)
+    action, learner = act(learning, context.tables, learner, mu, noise, inputs)
     _check_finite(context, s, learner, {"reinforcement": reinforcement, "td": td})
     actions = {name: action[:, m] for m, name in enumerate(learning.action_names)}
     if context.passthrough:

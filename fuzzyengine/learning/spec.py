@@ -27,8 +27,19 @@ ROOT: JsonPath = ("learning", "behaviours")
 
 
 @dataclass(frozen=True)
+class ExplorationSchedule:
+    """How an action's exploration σ goes from its declared value to ``final`` over an agent's
+    first ``over_steps`` learning steps (``kind``: a curve of :data:`~.updates.SCHEDULES`)."""
+
+    kind: str
+    final: float
+    over_steps: int
+
+
+@dataclass(frozen=True)
 class ActionSpec:
-    """One learned output: eq. 26's F, K, g, the exploration noise σ (0: none), and r_m."""
+    """One learned output: eq. 26's F, K, g, the exploration noise σ (0: none) at the first
+    step and its schedule (None: constant), and r_m."""
 
     output: str
     F: float
@@ -37,6 +48,7 @@ class ActionSpec:
     sigma: float
     reinforcement: Expression
     loc: Location = field(default=UNKNOWN, compare=False, repr=False)
+    schedule: ExplorationSchedule | None = None
 
 
 @dataclass(frozen=True)
@@ -210,7 +222,24 @@ class _Reader:
         sigma = float(exploration["sigma"]) if exploration["noise"] == "gaussian" else 0.0
         return ActionSpec(output.name, float(data["F"]), float(data.get("K", 0.0)),
                           float(data["g"]), sigma, reinforcement,
-                          loc=self.document.locate(path, key=True))
+                          loc=self.document.locate(path, key=True),
+                          schedule=self.schedule((*path, "exploration", "schedule"),
+                                                 exploration.get("schedule")))
+
+    def schedule(self, path: JsonPath, data: dict[str, Any] | None
+                 ) -> ExplorationSchedule | None:
+        """E514: an exponential schedule never reaches 0 (the schema has checked the keys and
+        bounds).  A schedule on σ = 0 is allowed and has no effect: σ = 0 switches the noise
+        off, so an ablation can do that by merging ``sigma: 0`` over a scheduled action."""
+        if data is None:
+            return None
+        schedule = ExplorationSchedule(data["kind"], float(data["final"]),
+                                       int(data["over_steps"]))
+        if schedule.kind == "exponential" and schedule.final <= 0.0:
+            self.report((*path, "final"), "E514", "an 'exponential' schedule multiplies sigma "
+                        "by a constant factor per step, so it never reaches 0; give final > 0 "
+                        f"or use kind 'linear'; found final {data['final']!r}", key=False)
+        return schedule
 
     def check_reach(self, path: JsonPath, universe: tuple[float, float], data: dict[str, Any],
                     mapping: str) -> None:

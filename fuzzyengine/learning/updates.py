@@ -30,6 +30,8 @@ So the action at x(t) already uses the weights corrected by r̂(t), as in pole.c
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 from numpy.typing import NDArray
 
@@ -137,3 +139,21 @@ def snap_to_zero(values: Array, tolerance: float) -> Array:
 def threshold_signal(activation: Array, noise: Array) -> Array:
     """Barto's ASE output y = f(Σ ω μ + noise), f(s) = +1 for s ≥ 0, −1 otherwise."""
     return np.where(activation + noise >= 0.0, 1.0, -1.0)
+
+
+def linear_schedule(ratio: float, fraction: Array) -> Array:
+    """σ(k)/σ(0) = 1 + (ratio − 1) f: a straight line to ``ratio`` = final/σ(0) at f = 1."""
+    scale: Array = 1.0 + (ratio - 1.0) * fraction
+    return scale
+
+
+def exponential_schedule(ratio: float, fraction: Array) -> Array:
+    """σ(k)/σ(0) = ratio^f: the same factor every step, reaching ``ratio`` at f = 1."""
+    scale: Array = np.power(ratio, fraction)
+    return scale
+
+
+SCHEDULES: dict[str, Callable[[float, Array], Array]] = {
+    "linear": linear_schedule, "exponential": exponential_schedule}
+"""Exploration schedules by their declared ``kind``: (final/σ(0), f = min(k/over_steps, 1)) →
+σ(k)/σ(0)."""
