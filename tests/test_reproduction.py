@@ -220,3 +220,17 @@ def test_the_shipped_reproduction_is_valid_and_its_quick_block_applies() -> None
 def test_a_learning_curve_reads_a_declared_curve_window(tmp_path: Path) -> None:
     text = TINY.replace("    window: 1000\n", "    window: 700\n")
     assert located(text, tmp_path) == [("E585", line_of(text, "window: 700"))]
+
+
+def test_the_readme_table_is_the_committed_reports() -> None:
+    """README's reproduction table is the claims table of docs/reproduction/report.md, the
+    committed output of the full `fuzzyengine reproduce` (so neither is edited by hand)."""
+    root = Path(__file__).resolve().parent.parent
+
+    def claims(text: str) -> str:
+        start = text.index("<!-- reproduction-claims:start -->")
+        return text[start:text.index("<!-- reproduction-claims:end -->", start)]
+
+    report = (root / "docs" / "reproduction" / "report.md").read_text(encoding="utf-8")
+    readme = (root / "README.md").read_text(encoding="utf-8")
+    assert "| claim |" in claims(report) and claims(readme) == claims(report)
