@@ -67,7 +67,6 @@ import tempfile
 import time
 from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor
-from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -75,13 +74,12 @@ import numpy as np
 
 from fuzzyengine.cli import main as cli
 from fuzzyengine.inference import infer_one
-from fuzzyengine.learning.declared import Trained, curve_rows, train_declared
+from fuzzyengine.learning.declared import curve_rows, train_declared
 from fuzzyengine.learning.learner import learned_centres
-from fuzzyengine.learning.loop import prepare, run
 from fuzzyengine.learning.protocol import Episodic
-from fuzzyengine.learning.session import Context, Session
-from fuzzyengine.world import Simulator
-from fuzzyengine.world.plant import RobotPlant, robot_world
+from fuzzyengine.learning.session import Context
+from fuzzyengine.reproduction.measures import noise_free_failures, rollout
+from fuzzyengine.world.plant import RobotPlant
 
 ROOT = Path(__file__).resolve().parent.parent
 NAVIGATOR = ROOT / "rulesets" / "navigator"
@@ -100,21 +98,6 @@ PLAIN = "kind: ruleset\nname: plain\ninclude: [learned.yaml]\nselector:\n  terms
 EVALUATION_STEPS = 5000
 PSI = (0.0, math.pi / 4, -math.pi / 4, math.pi / 2, -math.pi / 2, 3 * math.pi / 4,
        -3 * math.pi / 4)
-
-
-def noise_free_failures(trained: Trained, world: Path | None) -> float:
-    """Failures per 1,000 steps of the learned rules run without noise or learning, in the
-    training world or in ``world``, under the same protocol."""
-    training = trained.training.with_overrides(world=world) if world else trained.training
-    document, seed = trained.context.document, trained.context.seed
-    context = prepare(document.path, robot_world(training, document), seed, training.behaviour)
-    learning = replace(context.learning, alpha=0.0, beta=0.0,
-                       noise_sigma=np.zeros_like(context.learning.noise_sigma))
-    context = replace(context, learning=learning)
-    session = Session.start(context, [0])
-    session.learner = replace(session.learner, actor=trained.session.learner.actor.copy())
-    records = run(context, session, 2**62, steps=EVALUATION_STEPS)
-    return 1000 * sum(r.failed for r in records) / EVALUATION_STEPS
 
 
 def avoidance_run(variant: str, seed: int, steps: int) -> dict[str, Any]:
@@ -136,8 +119,8 @@ def avoidance_run(variant: str, seed: int, steps: int) -> dict[str, Any]:
         "free_cells": windows[0]["free_cells"],
         "trapped": sum(r.cause == "trapped" for r in trained.records),
         "omega2_max": float(np.abs(trained.session.learner.actor[:, steering]).max()),
-        "eval_training": noise_free_failures(trained, None),
-        "eval_new_world": noise_free_failures(trained, NEW_WORLD),
+        "eval_training": noise_free_failures(trained, None, EVALUATION_STEPS),
+        "eval_new_world": noise_free_failures(trained, NEW_WORLD, EVALUATION_STEPS),
         "curve": [w["failures"] for w in curve_rows(trained, 1000)],
     }
 
@@ -149,35 +132,8 @@ def robot_plant(context: Context) -> RobotPlant:
     return plant
 
 
-def rollout(context: Context, centres: np.ndarray, start: str) -> dict[str, float]:
-    """The learned goal-seeking rules from ``start``, noise-free, to the goal (or the limit)."""
-    plant = robot_plant(context)
-    protocol = plant.protocol
-    assert isinstance(protocol, Episodic)
-    simulator: Simulator = plant.simulator
-    state = simulator.start_state(start, goal=protocol.goal)
-    observation = simulator.observe(state)
-    x0, y0 = state.x[0], state.y[0]
-    path, flips, near, turns, previous = 0.0, 0, 0, [], 0.0
-    names = context.tables.input_names
-    steps = protocol.max_steps
-    for step in range(protocol.max_steps):
-        if observation["z"][0] <= state.goal_tolerance[0]:
-            steps = step
-            break
-        v, dtheta = infer_one(context.tables, np.array([observation[n][0] for n in names]),
-                              centres)
-        if abs(observation["psi"][0]) < math.pi / 8:
-            near += 1
-            turns.append(abs(dtheta))
-            flips += dtheta * previous < 0
-        previous = dtheta
-        result = simulator.step(state, np.array([[v, dtheta]]))
-        path += float(np.hypot(result.state.x[0] - state.x[0], result.state.y[0] - state.y[0]))
-        state, observation = result.state, result.observation
-    straight = float(np.hypot(state.goal_x[0] - x0, state.goal_y[0] - y0))
-    return {"steps": steps, "path_ratio": path / straight, "flip_share": flips / max(near, 1),
-            "turn_near": float(np.mean(turns)) if turns else 0.0}
+REVERSAL = {"input": "psi", "output": "dtheta", "band": math.pi / 8}
+"""The zig-zag measure: steering sign reversals while the goal lies within pi/8 of the heading."""
 
 
 def goal_run(variant: str, seed: int, steps: int) -> dict[str, Any]:
@@ -191,7 +147,7 @@ def goal_run(variant: str, seed: int, steps: int) -> dict[str, Any]:
     centres = learned_centres(context.learning, trained.session.learner.actor)[0]
     protocol = robot_plant(context).protocol
     assert isinstance(protocol, Episodic)
-    rolls = [rollout(context, centres, s) for s in protocol.starts]
+    rolls = [rollout(context, centres, s, REVERSAL) for s in protocol.starts]
     first = [r.steps for r in trained.records if r.trial <= 10]
     surface = [infer_one(context.tables, np.array([psi, 5.0]), centres) for psi in PSI]
     return {
@@ -201,7 +157,7 @@ def goal_run(variant: str, seed: int, steps: int) -> dict[str, Any]:
         "s1_trial1": first[0], "s1_trial10": first[-1],
         "eval_steps": float(np.mean([r["steps"] for r in rolls])),
         "eval_path_ratio": float(np.mean([r["path_ratio"] for r in rolls])),
-        "eval_flip_share": float(np.mean([r["flip_share"] for r in rolls])),
+        "eval_flip_share": float(np.mean([r["reversal_share"] for r in rolls])),
         "eval_turn_near": float(np.mean([r["turn_near"] for r in rolls])),
         "v_at_psi": [round(float(s[0]), 3) for s in surface],
         "dtheta_at_psi": [round(float(s[1]), 2) for s in surface],
