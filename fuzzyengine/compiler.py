@@ -14,7 +14,7 @@ import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 from types import MappingProxyType
-from typing import Any
+from typing import Any, overload
 
 import numpy as np
 import numpy.typing as npt
@@ -273,14 +273,45 @@ class Engine:
             raise InputError(f"no behaviour '{name}'; expected one of {', '.join(self.tables)}")
         return self.tables[name]
 
-    def infer(self, inputs: Mapping[str, float] | Array, behaviour: str | None = None
-              ) -> dict[str, float] | Array:
-        """Crisp outputs for ``inputs``: a {name: value} dict gives a dict; an array (I,) gives
-        (O,), an array (N, I) gives (N, O)."""
+    @overload
+    def infer(self, inputs: Mapping[str, float], behaviour: str | None = None  # type: ignore[overload-overlap]
+              ) -> dict[str, float]: ...
+
+    @overload
+    def infer(self, inputs: Mapping[str, npt.ArrayLike], behaviour: str | None = None
+              ) -> dict[str, Array]: ...
+
+    @overload
+    def infer(self, inputs: npt.ArrayLike, behaviour: str | None = None) -> Array: ...
+
+    def infer(self, inputs: Mapping[str, Any] | npt.ArrayLike, behaviour: str | None = None
+              ) -> dict[str, float] | dict[str, Array] | Array:
+        """Crisp outputs of ``behaviour`` (which may be omitted when there is only one).
+
+        A ``{input: number}`` dict gives ``{output: float}``; a dict of arrays (N,) gives
+        ``{output: array (N,)}``; an array (I,) in input order (``behaviour().input_names``)
+        gives (O,), and (N, I) gives (N, O), in one batched evaluation.
+
+        >>> from fuzzyengine import load
+        >>> engine = compile_ruleset(load("rulesets/examples/tipper.yaml"))
+        >>> engine.infer({"service": 3.0, "food": 8.0})
+        {'tip': 18.79347...}
+        >>> engine.infer({"service": [3.0, 9.0], "food": [8.0, 1.0]})["tip"].round(2)
+        array([18.79, 14.8 ])
+        >>> engine.infer(np.array([[3.0, 8.0], [9.0, 1.0]])).round(2)
+        array([[18.79],
+               [14.8 ]])
+        """
         tables = self.behaviour(behaviour)
         if isinstance(inputs, Mapping):
-            values = inference.infer_one(tables, inference.inputs_from_mapping(tables, inputs))
-            return dict(zip(tables.output_names, (float(v) for v in values)))
+            if all(np.ndim(value) == 0 for value in inputs.values()):
+                values = inference.infer_one(tables, inference.inputs_from_mapping(tables, inputs))
+                return dict(zip(tables.output_names, (float(v) for v in values)))
+            inference.inputs_from_mapping(tables, dict.fromkeys(inputs, 0.0))  # names checked
+            columns = np.broadcast_arrays(*(np.asarray(inputs[n], dtype=float)
+                                            for n in tables.input_names))
+            outputs = inference.evaluate(tables, np.stack(columns, axis=-1)).outputs
+            return dict(zip(tables.output_names, outputs.T))
         array = np.asarray(inputs, dtype=float)
         if array.ndim == 1:
             return inference.infer_one(tables, array)

@@ -389,9 +389,7 @@ def test_docstring_examples_run(module: str, monkeypatch: pytest.MonkeyPatch) ->
     monkeypatch.chdir(ROOT)
     result = doctest.testmod(importlib.import_module(module), optionflags=doctest.ELLIPSIS
                              | doctest.NORMALIZE_WHITESPACE)
-    assert result.failed == 0
-    if module != "fuzzyengine.compiler":   # compiler.py's examples are H5's to add
-        assert result.attempted > 0
+    assert result.failed == 0 and result.attempted > 0
 
 
 if __name__ == "__main__":

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -313,3 +314,19 @@ def test_tsukamoto_weighs_where_each_monotonic_set_reaches_its_degree():
     got = evaluate(tables, np.array([[0.25], [1.0]])).outputs[:, 0]
     np.testing.assert_allclose(got, [1.9375, 1.0])
     assert infer_one(tables, np.array([0.25]))[0] == pytest.approx(1.9375)
+
+
+def test_the_engine_takes_a_dict_of_arrays_and_gives_each_row_s_single_result() -> None:
+    from fuzzyengine import InputError, compile_ruleset, load
+
+    root = Path(__file__).resolve().parent.parent
+    engine = compile_ruleset(load(root / "rulesets" / "examples" / "tipper.yaml"))
+    service, food = np.array([0.0, 3.0, 7.5, 10.0]), np.array([9.0, 8.0, 2.0, 0.0])
+    batched = engine.infer({"service": service, "food": food})
+    singles = [engine.infer({"service": s, "food": f}) for s, f in zip(service, food)]
+    assert batched["tip"].shape == (4,)
+    assert batched["tip"].tolist() == [s["tip"] for s in singles]
+    broadcast = engine.infer({"service": service, "food": 8.0})["tip"]
+    assert broadcast[1] == singles[1]["tip"] and broadcast.shape == (4,)
+    with pytest.raises(InputError, match="missing food; unknown fod"):
+        engine.infer({"service": service, "fod": food})
