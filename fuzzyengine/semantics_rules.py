@@ -21,6 +21,8 @@ __all__ = ["MAX_LISTED", "atoms", "capped", "duplicates", "incomplete_grids", "u
 
 MAX_LISTED = 10
 """At most this many diagnostics of one kind per behaviour, then one "and N more"."""
+MAX_COMBINATIONS = 100_000
+"""Groups of hand-written rules over more term combinations than this are not enumerated."""
 
 
 def atoms(premise: Premise) -> Iterator[Atom]:
@@ -112,15 +114,20 @@ def capped(diagnostics: list[Diagnostic], what: str) -> list[Diagnostic]:
 
 def incomplete_grids(behaviour: Behaviour) -> list[Diagnostic]:
     """Hand-written conjunctive rules over the same inputs that miss some of the terms'
-    combinations (warning, up to 5 listed).  Rules expanded from a ``grid`` are complete."""
+    combinations (warning, up to 5 listed).  Rules expanded from a ``grid`` are complete; a
+    combination is also covered by a rule over fewer of the inputs that it agrees with
+    (``if psi is left`` covers ``psi is left`` with every term of ``z``)."""
     groups: dict[frozenset[str], list[tuple[Rule, dict[str, str]]]] = {}
+    cells: list[dict[str, str]] = []  # the premise of every single-cell rule
     gridded: dict[Location, frozenset[str]] = {}  # the inputs of each grid statement
     for rule in behaviour.rules:
+        key = cell_key(rule.premise)
+        if key is not None:
+            cells.append(dict(key))
         if rule.tag == "grid":  # every rule of one grid sits at the grid statement
             if rule.loc not in gridded:
                 gridded[rule.loc] = frozenset(a.variable for a in atoms(rule.premise))
             continue
-        key = cell_key(rule.premise)
         if key is not None and len(key) >= 2:
             groups.setdefault(frozenset(v for v, _ in key), []).append((rule, dict(key)))
     problems = []
@@ -128,18 +135,28 @@ def incomplete_grids(behaviour: Behaviour) -> list[Diagnostic]:
         if names in gridded.values():
             continue
         order = [v for v in behaviour.inputs if v.name in names]
-        present = {tuple(cell[v.name] for v in order) for _, cell in members}
         total = math.prod(len(v.terms) for v in order)
-        if not 2 <= len(present) < total:
+        if total > MAX_COMBINATIONS:
             continue
+        covering = [cell for cell in cells if cell.keys() <= names]
         combinations = itertools.product(*([t.name for t in v.terms] for v in order))
-        missing = list(itertools.islice((c for c in combinations if c not in present), 5))
+        uncovered = [c for c in combinations if not _covered(dict(zip(
+            (v.name for v in order), c, strict=True)), covering)]
+        present = total - len(uncovered)
+        if len({tuple(cell[v.name] for v in order) for _, cell in members}) < 2 or not uncovered:
+            continue
+        missing = uncovered[:5]
         listed = "; ".join(" and ".join(f"{v.name} is {t}"
                                         for v, t in zip(order, combination, strict=True))
                            for combination in missing)
-        more = total - len(present) - len(missing)
+        more = len(uncovered) - len(missing)
         problems.append(Diagnostic(
             members[0][0].loc, "W423", f"the rules over {', '.join(v.name for v in order)} "
-            f"cover {len(present)} of their {total} term combinations; missing: {listed}"
+            f"cover {present} of their {total} term combinations; missing: {listed}"
             + (f" and {more} more" if more else ""), "warning"))
     return problems
+
+
+def _covered(combination: dict[str, str], cells: list[dict[str, str]]) -> bool:
+    """Whether some single-cell rule's premise agrees with ``combination`` on its inputs."""
+    return any(all(combination[v] == term for v, term in cell.items()) for cell in cells)

@@ -262,6 +262,15 @@ def test_contradictions_duplicates_and_dead_rules() -> None:
         "this rule repeats the rule at line 24"]
 
 
+def test_a_rule_over_fewer_inputs_covers_every_combination_it_agrees_with() -> None:
+    partial = ("      if x is lo then y is s\n"
+               "      if x is hi and z is lo then y is s\n")
+    assert semantic(TWO_INPUTS + partial + "      if x is hi and z is hi then y is s\n") == []
+    assert semantic(TWO_INPUTS + partial + "      if x is lo and z is hi then y is s\n") == [
+        "the rules over x, z cover 3 of their 4 term combinations; missing: x is hi and z is hi",
+        "no rule of behaviour 'b' can fire when x in [0.6, 1] and z in [0.6, 1]"]
+
+
 def test_a_rule_base_that_never_fires_says_so_once() -> None:
     disjoint = TWO_INPUTS.replace("params: [0.2, 0.6]", "params: [0.1, 0.3]")
     assert semantic(disjoint + "      if x is lo and x is hi and z is lo then y is s\n")[-2:] == [

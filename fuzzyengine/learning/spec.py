@@ -267,11 +267,12 @@ class _Reader:
                                 f"'{output}' to the term '{consequent.term}'; learned outputs "
                                 "take per-rule sets: write a centre or '?'")
                 elif rule.tag not in seeds:
-                    tag = f"its tag '{rule.tag}'" if rule.tag else "it has no tag"
+                    where = ".".join(map(str, (*path, "seeds")))
+                    why = (f"its tag '{rule.tag}' is not one of {where}" if rule.tag else
+                           f"it has no tag (only rules tagged in {where} may fix it)")
                     self.report(rule.loc, "E506", f"this rule fixes the learned output "
-                                f"'{output}' at {consequent.centre!r} but {tag} is not one of "
-                                f"{'.'.join(map(str, (*path, 'seeds')))}; write '{output} is "
-                                "?' or declare the tag frozen or initial")
+                                f"'{output}' at {consequent.centre!r} but {why}; write "
+                                f"'{output} is ?' or declare the tag frozen or initial")
 
     def check_seed_tags(self, path: JsonPath, behaviour: Behaviour, seeds: dict[str, str]
                         ) -> None:
