@@ -107,7 +107,8 @@ class Progress:
                  f"{_number(self.done)}/{_number(self.total)} {self.unit}"
                  + (f" ({100 * self.done / self.total:.0f}%)" if self.total > 0 else "")]
         if rate is not None:
-            parts.append(f"{rate:,.0f} {self.unit}/s")
+            parts.append(f"{rate:,.0f} {self.unit}/s" if rate >= 1 or rate == 0
+                         else f"{rate * 60:,.1f} {self.unit}/min")
             if self.total is not None and rate > 0:
                 parts.append(f"ETA {max(self.total - self.done, 0) / rate:.0f} s")
         parts += [f"{name}={_number(value)}" for name, value in self.fields.items()]

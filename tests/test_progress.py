@@ -58,7 +58,7 @@ def test_without_a_total_there_is_no_eta(clock: list[float]) -> None:
         bar.update(0)
         clock[0] += 4.0
         bar.update(2.5, mean=0.125)
-    assert stream.getvalue() == "reproduce: 2.5 runs, 1 runs/s, mean=0.125\n"
+    assert stream.getvalue() == "reproduce: 2.5 runs, 37.5 runs/min, mean=0.125\n"  # < 1/s
 
 
 def test_quiet_shows_nothing_even_on_a_terminal(clock: list[float]) -> None:

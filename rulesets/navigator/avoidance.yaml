@@ -20,6 +20,7 @@ behaviours:
       # d1 = right suit (sensors 1-3), d2 front-right (4-7), d3 front (8-11), d4 front-left
       # (12-15), d5 left (16-18); metres from the robot's centre.
       d1: &suit
+        description: The suit's reading, R + the nearest of its sensors' ranges, m (eq. 2).
         universe: [0.2, 1.8]
         terms:
           VN: {shape: left_shoulder, params: [0.6, 1.0]}
