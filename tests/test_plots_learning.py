@@ -134,7 +134,7 @@ def test_surface_grid_draws_each_panel_from_surface_values() -> None:
     v_panel, v_bar, steer_panel, _ = figure.axes
     assert figure.get_suptitle() == "Figs. 10, 11"
     assert v_panel.get_title() == "v, seeds\nd2 = 0.6, d4 = 1, d5 = 1.4"
-    assert (v_panel.get_xlabel(), steer_panel.get_ylabel()) == ("d1", "d5")
+    assert (v_panel.get_xlabel(), steer_panel.get_ylabel()) == ("d1 (m)", "d5 (m)")
     assert v_bar.get_ylabel() == "v (m/s)"
     expected = surface_values(tables, "d1", "d3", fixed, 9, centres=centres)[2]["v"]
     assert np.asarray(v_panel.collections[0].get_array()).reshape(9, 9) == \
