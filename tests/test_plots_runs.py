@@ -173,10 +173,21 @@ def test_the_world_is_found_beside_the_trajectory_or_given(capsys, tmp_path: Pat
     assert code == 0 and (tmp_path / "b.png").exists()
 
 
+def test_plot_run_of_a_folder_draws_one_panel_per_trajectory(capsys, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+    for name in ("a", "b", "c"):
+        (tmp_path / f"{name}.json").write_text(json.dumps(document(["avoid"] * 6)),
+                                               encoding="utf-8")
+    code, _, err = run(capsys, "plot", "run", str(tmp_path), "-o", str(tmp_path / "all.png"))
+    assert code == 0, err
+    assert (tmp_path / "all.png").stat().st_size > 0
+    code, _, err = run(capsys, "plot", "run", str(tmp_path), "--gif", str(tmp_path / "a.gif"))
+    assert code == 2 and "--gif animates one run" in err and not (tmp_path / "a.gif").exists()
+
+
 def test_plot_run_errors(capsys, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
     out = str(tmp_path / "x.png")
     code, _, err = run(capsys, "plot", "run", str(tmp_path), "-o", out)
-    assert code == 2 and "is a folder; expected a trajectory file" in err
+    assert code == 2 and "holds no trajectory files" in err
     code, _, err = run(capsys, "plot", "run", str(tmp_path / "none.json"), "-o", out)
     assert code == 2 and "No such file or directory" in err
     bad = tmp_path / "bad.json"

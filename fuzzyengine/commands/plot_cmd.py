@@ -72,8 +72,9 @@ def _register_run(figures: argparse._SubParsersAction) -> None:  # type: ignore[
         description="The episodes of a trajectory file over their world: obstacles, bounds, "
                     "starts, the goal and its tolerance, each path coloured by the active "
                     "behaviour, collisions marked; --gif animates it.")
-    run.add_argument("trajectory", metavar="RUN_JSON",
-                     help="a file written by fuzzyengine run --trajectory")
+    run.add_argument("trajectory", metavar="RUN_JSON_OR_DIR",
+                     help="a file written by fuzzyengine run --trajectory, or a folder of them "
+                          "(one panel each)")
     run.add_argument("--world", metavar="WORLD",
                      help="the world file (default: the one the trajectory names)")
     run.add_argument("-o", "--output", type=_figure_path, metavar="OUT" + "|".join(FORMATS),
@@ -236,19 +237,28 @@ def run_run(args: argparse.Namespace) -> int:
               file=sys.stderr)
         return 2
     trajectory = Path(args.trajectory)
-    if trajectory.is_dir():
-        raise IsADirectoryError(f"'{trajectory}' is a folder; expected a trajectory file "
-                                "written by fuzzyengine run --trajectory")
-    document = read_trajectory(trajectory)
-    world = _run_world(args.world, document, trajectory)
-    panel = RunPanel(world, document, args.title or world.name)
+    files = sorted(trajectory.glob("*.json")) if trajectory.is_dir() else [trajectory]
+    if not files:
+        raise FileNotFoundError(f"'{trajectory}' holds no trajectory files (*.json written by "
+                                "fuzzyengine run --trajectory)")
+    if len(files) > 1 and args.gif is not None:
+        print(f"fuzzyengine plot run: error: --gif animates one run; '{trajectory}' holds "
+              f"{len(files)}: give one of its files", file=sys.stderr)
+        return 2
+    documents = [read_trajectory(file) for file in files]
+    panels = []
+    for file, document in zip(files, documents, strict=True):
+        world = _run_world(args.world, document, file)
+        title = args.title or (world.name if len(files) == 1 else f"{file.stem} ({world.name})")
+        panels.append(RunPanel(world, document, title))
     if args.output is not None:
+        title = run_title(documents[0]) if len(files) == 1 else f"Runs in {trajectory}"
         code = _drawn(lambda: save_figure(
-            figure_runs([panel], title=run_title(document), columns=1), args.output))
+            figure_runs(panels, title=title, columns=min(len(panels), 2)), args.output))
         if code:
             return code
     if args.gif is not None:
-        return _drawn(lambda: save_run_gif(panel, args.gif, max_frames=args.frames))
+        return _drawn(lambda: save_run_gif(panels[0], args.gif, max_frames=args.frames))
     return 0
 
 
