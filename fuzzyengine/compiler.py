@@ -174,8 +174,7 @@ def _compile_output(behaviour: Behaviour, o: int, input_names: tuple[str, ...]) 
     if problem:
         raise fail(d.loc, "E302", f"output '{variable.name}': {problem}")
     for term in variable.terms:
-        params = term.params if term.shape != "linear" else ()
-        message = check_params(term.shape, params) if term.shape != "linear" else None
+        message = None if term.shape == "linear" else check_params(term.shape, term.params)
         if message:
             raise fail(term.loc, "E301", f"output term '{variable.name}.{term.name}': {message}")
     low, high = variable.universe

@@ -116,6 +116,7 @@ def compile_rules(behaviour: Behaviour, cols: Columns) -> dict[str, object]:
     program_rules, starts = [], [0]
     counts = [len(v.terms) for v in behaviour.inputs]
     strides = [math.prod(counts[i + 1:]) for i in range(n_in)]
+    keyed = math.prod(counts) < 2**62  # cell keys fit in int64
     cells: dict[int, int] = {}
     for r, rule in enumerate(behaviour.rules):
         atoms = _conjuncts(rule.premise)
@@ -124,13 +125,14 @@ def compile_rules(behaviour: Behaviour, cols: Columns) -> dict[str, object]:
             conjunctive[r] = True
             for a, i in zip(atoms, used):
                 premise[r, i] = cols.column(a)
-            if len(used) == n_in and not any(a.hedges for a in atoms) and strides[0] * counts[0] < 2**62:
+            if len(used) == n_in and not any(a.hedges for a in atoms) and keyed:
                 key = sum(cols.term(a)[1] * strides[i] for a, i in zip(atoms, used))
                 cells.setdefault(key, r)
             continue
         _emit(rule.premise, cols, code)
         program_rules.append(r)
         starts.append(len(code))
+    premise[premise < 0] = cols.offsets[-1] + len(cols.derived)  # the ones column
     in_cells = set(cells.values())
     keys = sorted(cells)
     return {
@@ -141,7 +143,7 @@ def compile_rules(behaviour: Behaviour, cols: Columns) -> dict[str, object]:
         "cell_keys": frozen_array(keys, np.int64),
         "cell_lookup": frozen_array(_lookup(keys, [cells[k] for k in keys], math.prod(counts)), np.int64),
         "cell_rules": frozen_array([cells[k] for k in keys], np.int64),
-        "strides": frozen_array(strides if strides[0] * counts[0] < 2**62 else [0] * n_in, np.int64),
+        "strides": frozen_array(strides if keyed else [0] * n_in, np.int64),
         "other_rules": frozen_array([r for r in range(len(behaviour.rules))
                                      if conjunctive[r] and r not in in_cells], np.int64),
     }

@@ -200,10 +200,11 @@ class _Tracker:
         poses = np.stack(self.poses)
         active = np.stack(self.active) if self.active else np.zeros((0, len(self.done)), np.intp)
         bounds = (world.bounds.x[0], world.bounds.y[0])
+        stacked = {name: np.stack(values) for name, values in self.records.items()}
         result = []
         for row, end_step in enumerate(self.length):
-            records = {name: [float(v) for v in np.stack(values)[:end_step, row]]
-                       for name, values in self.records.items()}
+            records = {name: [float(v) for v in values[:end_step, row]]
+                       for name, values in stacked.items()}
             result.append(Episode(
                 poses[:end_step + 1, row], tuple(behaviours[i] for i in active[:end_step, row]),
                 tuple(self.collisions[row]), int(self.near[row]), float(self.clearance[row]),
@@ -223,11 +224,12 @@ def run_episodes(controller: Controller, world: World, starts: Array, goal: Goal
     tracker = _Tracker(state, limits)
     memory = {name: value.copy() for name, value in controller.start(state.size).items()}
     columns = [controller.outputs.index(a) for a in ACTIONS]
+    facts = world_inputs(world, {}, state.size)  # the same every step
     for _ in range(limits.max_steps):
         rows = np.flatnonzero(~tracker.done)
         if not rows.size:
             break
-        inputs = world_inputs(world, observation, state.size)
+        inputs = {**observation, **facts}
         decision = controller.act({n: v[rows] for n, v in inputs.items()},
                                   _rows(memory, rows))
         for name, value in decision.state.items():

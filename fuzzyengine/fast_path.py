@@ -18,7 +18,7 @@ import numpy.typing as npt
 
 from .aggregation import rule_rows
 from .defuzzifiers import DEFUZZIFIERS
-from .norms import SNORMS, TNORMS
+from .norms import TNORMS, aggregate
 from .tables import BehaviourTables
 
 __all__ = ["inside_universes", "single_firing", "single_outputs"]
@@ -75,8 +75,7 @@ def single_outputs(tables: BehaviourTables, rules: Array, strength: Array,
             sets[:, tables.grid_offsets[o]:tables.grid_offsets[o + 1]] = \
                 rule_rows(tables, o, rules, np.asarray(centres, dtype=float))
     implied = TNORMS[tables.implication].binary(strength[:, None], sets)
-    aggregated = SNORMS[tables.aggregation].reduce(implied, axis=0) if len(rules) else \
-        np.zeros(sets.shape[1])
+    aggregated = aggregate(tables.aggregation, implied)
     moment = aggregated * tables.grids
     bounds = tables.grid_offsets.tolist()
     values = []

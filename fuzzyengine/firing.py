@@ -77,8 +77,7 @@ def _program_degrees(tables: BehaviourTables, m: Array) -> Array:
 
 def _dense_degrees(tables: BehaviourTables, m: Array, rules: Array) -> Array:
     """Degrees (N, len(rules)) of conjunctive rules read straight from the premise matrix."""
-    cols = np.where(tables.premise[rules] < 0, tables.ones_column, tables.premise[rules])
-    return TNORMS[tables.conjunction].reduce(m[:, cols], axis=2)
+    return TNORMS[tables.conjunction].reduce(m[:, tables.premise[rules]], axis=2)
 
 
 DENSE_ITEMS = 8192

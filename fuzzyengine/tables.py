@@ -11,10 +11,9 @@ final column of ones that an unused premise slot points at (T(a, 1) = a for ever
 
 from __future__ import annotations
 
-from typing import Any
-
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -104,8 +103,9 @@ class BehaviourTables:
     (Mamdani grid outputs, max or sum aggregation, every rule in the cell lookup table).
 
     Rules: ``premise`` (R, I) the membership column each conjunctive rule reads per input
-    (-1: input not used; all -1 for program rules); ``conjunctive`` (R,) bool; ``program``
-    (L, 2) postfix (opcode, argument) for the other rules, ``program_rules`` (Rp,) and
+    (``ones_column`` where the input is not used, and throughout for program rules);
+    ``conjunctive`` (R,) bool; ``program`` (L, 2) postfix (opcode, argument) for the other
+    rules, ``program_rules`` (Rp,) and
     ``program_starts`` (Rp + 1,) their slices.  ``cell_keys`` (Rc,) sorted int64 keys
     sum_i term_i * strides[i] of the rules that conjoin one plain atom of *every* input (the
     common grid case), ``cell_rules`` (Rc,) their rule indices, ``cell_lookup`` (prod T_i,) the

@@ -95,6 +95,19 @@ def test_programs_hedges_and_weights():
     np.testing.assert_allclose(strengths, [[0.25, 0.5, 0.8, 0.25, 0.5]], atol=1e-15)
 
 
+def test_unused_premise_slots_read_the_ones_column():
+    # the premise matrix points an input a rule does not use at the ones column (after the
+    # derived hedged columns), so the dense path reads it without rewriting it per call
+    rules = [rule(Atom("x1", "up", ("very",)), ("y", "A")),
+             rule(And((Atom("x1", "up"), Atom("x2", "down"))), ("y", "B")),
+             rule(Not(Atom("x2", "up")), ("y", "A"))]
+    tables = compile_behaviour(behaviour([unit("x1"), unit("x2")], [output(terms=(A, B))], rules))
+    assert tables.ones_column == 5  # 4 base terms, 1 derived column
+    np.testing.assert_array_equal(tables.premise, [[4, 5], [0, 3], [5, 5]])
+    strengths = evaluate(tables, np.array([0.5, 0.8])).strengths
+    np.testing.assert_allclose(strengths, [[0.25, 0.2, 0.2]], atol=1e-15)
+
+
 def test_activation_threshold_drops_weak_rules():
     tables = compile_behaviour(behaviour([unit("x1"), unit("x2"), unit("x3")], [output(terms=(A, B))],
                                          SAME_CONSEQUENT, activation_threshold=0.55))
