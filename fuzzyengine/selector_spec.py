@@ -36,10 +36,6 @@ ROOT: JsonPath = ("selector",)
 Bindings = tuple[tuple[str, Expression], ...]
 
 
-def _loc() -> Any:
-    return field(default=UNKNOWN, compare=False, repr=False)
-
-
 @dataclass(frozen=True)
 class StateVariable:
     """Per-robot state: its value at a run's start, and its value at the next step."""
@@ -47,7 +43,7 @@ class StateVariable:
     name: str
     initial: float
     update: Expression
-    loc: Location = _loc()
+    loc: Location = field(default=UNKNOWN, compare=False, repr=False)
 
 
 @dataclass(frozen=True)
@@ -56,7 +52,7 @@ class ChoiceRule:
 
     behaviour: str
     when: Expression | None
-    loc: Location = _loc()
+    loc: Location = field(default=UNKNOWN, compare=False, repr=False)
 
 
 @dataclass(frozen=True)
@@ -83,7 +79,7 @@ class SelectorSpec:
     terms: Bindings
     choose: tuple[ChoiceRule, ...]
     constants: tuple[tuple[str, float], ...] = ()
-    loc: Location = _loc()
+    loc: Location = field(default=UNKNOWN, compare=False, repr=False)
 
     @property
     def behaviours(self) -> tuple[str, ...]:

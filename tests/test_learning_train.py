@@ -8,7 +8,7 @@ The right answer is to push back: the 'neg' rule's centre > 0 > the 'pos' rule's
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -248,3 +248,56 @@ def test_a_bootstrapping_failure_is_a_declared_choice(tmp_path: Path) -> None:
         run(context, session, trials=1)
         runs.append(session.learner.critic)
     assert runs[0].tobytes() != runs[1].tobytes()
+
+
+@dataclass(frozen=True)
+class DriftWithW(Drift):
+    """Drift that also takes an action 'w' the behaviour outputs but does not learn (a
+    pass-through action), logging each step's (x, w)."""
+
+    actions = ("v", "w")
+    log: list[tuple[float, float]] = field(default_factory=list)
+
+    def step(self, state: PlantState, actions: Mapping[str, np.ndarray]) -> PlantState:
+        self.log.extend(zip(state["x"].tolist(), actions["w"].tolist(), strict=True))
+        return super().step(state, actions)
+
+
+W_OUTPUT = """\
+      w:
+        universe: [-1.0, 1.0]
+        rule_sets: {shape: triangle, half_width: 0.2, initial_centre: 0.0}
+        defuzzifier: {method: centroid, points: 101}
+        no_rule_fired: {action: error}
+      v:
+        universe"""
+W_RULES = "\n".join(f'      - "if x is {term} then v is ?, w is {w}"'
+                    for term, w in (("neg", 0.5), ("zero", 0.0), ("pos", -0.5)))
+PASS_THROUGH = (("      v:\n        universe", W_OUTPUT),
+                ('      - "grid x then v is ?"', W_RULES))
+
+
+def test_an_output_not_learned_passes_through(tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+                                              ) -> None:
+    """The plant gets the behaviour's noise-free 'w' under its declared centres, and handing
+    act() those outputs gives the same run as letting it infer them again."""
+    from fuzzyengine.inference import infer_one
+    from fuzzyengine.learning import loop
+
+    def run_with(plant: DriftWithW) -> tuple[Session, list[TrialRecord]]:
+        context = prepare(ruleset(tmp_path, *PASS_THROUGH), World("drift", plant, 100, False), 4)
+        session = Session.start(context, range(2))
+        return session, run(context, session, trials=4)
+
+    plant = DriftWithW()
+    session, records = run_with(plant)
+    context = prepare(ruleset(tmp_path, *PASS_THROUGH), World("drift", plant, 100, False), 4)
+    w = context.tables.output_names.index("w")
+    assert len(plant.log) > 20 and {round(w_, 6) for _, w_ in plant.log} != {0.0}
+    for x, applied in plant.log:
+        assert applied == infer_one(context.tables, np.array([x]))[w]
+    original = loop.act
+    monkeypatch.setattr(loop, "act", lambda *args: original(*args[:6]))  # infer again
+    again, records_again = run_with(DriftWithW())
+    assert records_again == records
+    assert again.learner.actor.tobytes() == session.learner.actor.tobytes()

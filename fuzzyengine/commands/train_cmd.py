@@ -82,7 +82,7 @@ def run(args: argparse.Namespace) -> int:
 def _train(args: argparse.Namespace, monitor: TrainingProgress | None
            ) -> Sequence[Path] | None:
     """Train; the files written, or None (after saying why) if the arguments do not say how."""
-    from ..learning.declared import declared_trainings, train_declared
+    from ..learning.declared import NO_TRIAL_LIMIT, declared_trainings, train_declared
     from ..learning.train import train
 
     path = ruleset_file(args.ruleset)
@@ -99,7 +99,7 @@ def _train(args: argparse.Namespace, monitor: TrainingProgress | None
         print(f"fuzzyengine train: error: {what}: give --world and --trials (or --steps)",
               file=sys.stderr)
         return None
-    return train(path, args.world, args.trials or 2**62, args.seed, args.out,
+    return train(path, args.world, args.trials or NO_TRIAL_LIMIT, args.seed, args.out,
                  behaviour=args.behaviour, checkpoint_every=args.checkpoint_every,
                  steps=args.steps, monitor=monitor).files
 

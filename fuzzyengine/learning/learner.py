@@ -75,17 +75,21 @@ def exploration_scale(actions: Sequence[ActionSpec], steps: NDArray[np.int64]) -
 
 
 def act(tables: LearningTables, behaviour: BehaviourTables, state: LearnerState, mu: Array,
-        noise: Array, inputs: Array | None = None) -> tuple[Array, LearnerState]:
+        noise: Array, inputs: Array | None = None, given: Array | None = None
+        ) -> tuple[Array, LearnerState]:
     """Eqs. 14, 26 (or Barto's threshold unit), 25 at time t: the actions u(t) ``(N, M)`` and
     the new state.  ``noise`` is ``(N, M)`` normals, each scaled by its action's σ(0): standard
     normals times :func:`exploration_scale`; ``inputs`` ``(N, I)``, if given, lets
-    :func:`outputs` take inference's fast path."""
+    :func:`outputs` take inference's fast path; ``given``, if the caller already has them, is
+    :func:`outputs` of ``state`` (so they are not inferred twice)."""
     if tables.mapping == "threshold":
         activation = snap_to_zero(weighted_sums(state.actor, mu), tables.zero_tolerance)
         signal = threshold_signal(activation, tables.noise_sigma * noise)
         action = tables.action_offset + tables.scale * signal
     else:
-        crisp = outputs(tables, behaviour, state, mu, inputs)[:, tables.action_outputs]
+        if given is None:
+            given = outputs(tables, behaviour, state, mu, inputs)
+        crisp = given[:, tables.action_outputs]
         action = snap_to_zero(crisp, tables.zero_tolerance) + tables.noise_sigma * noise
         signal = action
     trace = rule_traces(state.trace, mu, tables.lam)

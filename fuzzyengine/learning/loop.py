@@ -187,11 +187,12 @@ def _step(context: Context, s: Session) -> list[TrialRecord]:
         ended = ended | (steps >= limit)
     noise = exploration_scale(spec.actions, s.counters["total_steps"]) \
         * s.noise.draw(learning.actions)
-    action, learner = act(learning, context.tables, learner, mu, noise, inputs)
+    given = outputs(learning, context.tables, learner, mu, inputs) if context.passthrough \
+        else None
+    action, learner = act(learning, context.tables, learner, mu, noise, inputs, given)
     _check_finite(context, s, learner, {"reinforcement": reinforcement, "td": td})
     actions = {name: action[:, m] for m, name in enumerate(learning.action_names)}
-    if context.passthrough:
-        given = outputs(learning, context.tables, learner, mu, inputs)
+    if given is not None:
         actions.update({name: given[:, o] for name, o in context.passthrough})
     before = s.plant
     s.plant = plant.step(before, actions)

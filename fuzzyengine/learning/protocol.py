@@ -30,10 +30,6 @@ from ..source import Document, JsonPath
 ROOT: JsonPath = ("training", "behaviours")
 
 
-def _loc() -> Any:
-    return field(default=UNKNOWN, compare=False, repr=False)
-
-
 @dataclass(frozen=True)
 class Confined:
     """Trapped when the last ``steps`` positions lie within ``radius`` (m) of their mean (the
@@ -135,7 +131,7 @@ class BehaviourTraining:
     world: Path
     protocol: TrialProtocol
     curve: Curve | None
-    loc: Location = _loc()
+    loc: Location = field(default=UNKNOWN, compare=False, repr=False)
 
     def with_overrides(self, *, world: Path | None = None, steps: int | None = None,
                        trials: int | None = None) -> BehaviourTraining:

@@ -30,6 +30,7 @@ from ..episodes import (
 )
 from ..errors import InputError
 from ..inference import infer_one
+from ..model import Behaviour
 from ..source import parse_yaml, read_text
 from ..validate import load
 from ..world import Goal, World, load_world
@@ -82,10 +83,15 @@ def _place(run: Mapping[str, Any]) -> tuple[World, np.ndarray, Goal]:
         names = ", ".join(p.name for p in world.starts) or "none"
         raise InputError(f"world '{world.name}' needs a start named in the reproduction "
                          f"(it has: {names}); found '{run.get('start', '')}'")
-    goal = world.goal(run["goal"]) if "goal" in run else NO_GOAL
+    return world, np.array([[pose.x, pose.y, pose.heading]]), _goal(world, run)
+
+
+def _goal(world: World, declaration: Mapping[str, Any]) -> Goal:
+    """The goal of ``world`` that a run or experiment names (:data:`NO_GOAL` if none)."""
+    goal = world.goal(declaration["goal"]) if "goal" in declaration else NO_GOAL
     if goal is None:
-        raise InputError(f"world '{world.name}' has no goal '{run['goal']}'")
-    return world, np.array([[pose.x, pose.y, pose.heading]]), goal
+        raise InputError(f"world '{world.name}' has no goal '{declaration['goal']}'")
+    return goal
 
 
 def _episode(controller: Controller, source: str, run: Mapping[str, Any], max_steps: int,
@@ -151,9 +157,7 @@ def comparison(experiment: Mapping[str, Any], seed: int, learned: Learned) -> Ev
 def random_start_runs(experiment: Mapping[str, Any], seed: int, learned: Learned) -> Evaluated:
     """Each controller from the same random free poses (schema: ``random_starts``)."""
     world = load_world(experiment["world"])
-    goal = world.goal(experiment["goal"]) if "goal" in experiment else NO_GOAL
-    if goal is None:
-        raise InputError(f"world '{world.name}' has no goal '{experiment['goal']}'")
+    goal = _goal(world, experiment)
     rng = np.random.default_rng(np.random.SeedSequence(seed).spawn(1)[0])
     starts = random_starts(world, experiment["episodes"], rng, goal,
                            clearance=experiment["clearance"],
@@ -171,10 +175,8 @@ def random_start_runs(experiment: Mapping[str, Any], seed: int, learned: Learned
 def surfaces(experiment: Mapping[str, Any], seed: int, learned: Learned) -> Evaluated:
     """The declared profiles of a learned behaviour (schema: ``surfaces``); the figure draws
     the panels from the learned ruleset itself."""
-    model = load(learned(experiment["variant"])).behaviour(experiment["behaviour"])
-    if model is None:
-        raise InputError(f"the learned ruleset has no behaviour '{experiment['behaviour']}'")
-    tables = compile_behaviour(model)
+    tables = compile_behaviour(learned_behaviour(learned(experiment["variant"]),
+                                                 experiment["behaviour"]))
     scalars: dict[str, float] = {}
     series = {}
     for name, profile in experiment.get("profiles", {}).items():
@@ -182,6 +184,14 @@ def surfaces(experiment: Mapping[str, Any], seed: int, learned: Learned) -> Eval
         series[name] = values
         scalars.update(profile_metrics(name, profile["values"], values))
     return Evaluated({"profiles": scalars}, series)
+
+
+def learned_behaviour(path: Path, name: str) -> Behaviour:
+    """Behaviour ``name`` of the learned ruleset at ``path`` (InputError if it has none)."""
+    behaviour = load(path).behaviour(name)
+    if behaviour is None:
+        raise InputError(f"the learned ruleset has no behaviour '{name}'")
+    return behaviour
 
 
 def profile_values(tables: Any, profile: Mapping[str, Any]) -> list[float]:

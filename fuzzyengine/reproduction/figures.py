@@ -13,9 +13,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..errors import InputError
-from ..validate import load
 from ..world import load_world
+from .evaluations import learned_behaviour
 from .runner import Gathered, learned_path
 from .spec import Experiment, Spec
 
@@ -74,9 +73,8 @@ def _surfaces(experiment: Experiment, gathered: Gathered, seeds: Sequence[int], 
     from ..plots.learning import SurfacePanel, figure_surface_grid
 
     data = experiment.data
-    behaviour = load(learned_path(out, data["variant"], seeds[0])).behaviour(data["behaviour"])
-    if behaviour is None:
-        raise InputError(f"the learned ruleset has no behaviour '{data['behaviour']}'")
+    behaviour = learned_behaviour(learned_path(out, data["variant"], seeds[0]),
+                                  data["behaviour"])
     panels = [SurfacePanel(p["output"], p["x"], p["y"], p["fixed"],
                            p.get("title", f"{p['output']} over {p['x']}, {p['y']}"))
               for p in data["panels"]]

@@ -151,8 +151,9 @@ def run_all(spec: Spec, seeds: Sequence[int], out: Path, workers: int,
         if progress is not None:
             progress(finished[0], total)
 
-    # Longest first (goal seeking and long budgets), so that the pool ends together.
-    order = sorted(range(len(trainings)), key=lambda i: -_cost(trainings[i].variant))
+    # Longest first, so that the pool ends together (a stable sort: ties keep their order).
+    order = sorted(range(len(trainings)), key=lambda i: _cost(trainings[i].variant),
+                   reverse=True)
     trained = _pooled(run_training, [trainings[i] for i in order], workers, done)
     by_job = dict(zip(order, trained))
     evaluated = _pooled(run_evaluation, evaluations, workers, done)
@@ -160,9 +161,12 @@ def run_all(spec: Spec, seeds: Sequence[int], out: Path, workers: int,
                    list(zip(evaluations, evaluated)))
 
 
-def _cost(variant: Variant) -> float:
-    """A rough order of a training's length, for scheduling only."""
-    return (variant.steps or 35_000) * (len(variant.behaviours) or 2)
+def _cost(variant: Variant) -> tuple[bool, int, bool, int]:
+    """A rough order of a training's length, for scheduling only: the declared budgets (no
+    ``steps`` given) before any shortened one, then more steps, then every declared behaviour
+    before a named few."""
+    return (variant.steps is None, variant.steps or 0, not variant.behaviours,
+            len(variant.behaviours))
 
 
 def _gather(spec: Spec, seeds: Sequence[int],
