@@ -146,7 +146,6 @@ class Literals:
                 return [{}]
         return product
 
-
     def _conjunction(self, atoms: Sequence[Atom]) -> list[Clause]:
         clause: Clause = {}
         for atom in atoms:

@@ -120,14 +120,14 @@ def _loc(file: str, node: yaml.Node) -> Location:
 class _Builder:
     """Turns a composed YAML node tree into data, recording locations and problems."""
 
-    def __init__(self, file: str, text: str) -> None:
+    def __init__(self, file: str, lines: list[str]) -> None:
         self.file = file
         self.locations: dict[JsonPath, Location] = {}
         self.key_locations: dict[JsonPath, Location] = {}
         self.problems: list[Diagnostic] = []
         self.text_origins: dict[JsonPath, tuple[Location, int | None]] = {}
         self._scalars = _Loader("")
-        self._lines = text.splitlines()
+        self._lines = lines
 
     def build(self, node: yaml.Node, path: JsonPath) -> Any:
         self.locations[path] = _loc(self.file, node)
@@ -244,12 +244,12 @@ def parse_yaml(text: str, file: str) -> Document:
         context = lines[line - 1] if 0 < line <= len(lines) else None
         raise ConfigError([Diagnostic(Location(file, line, column), "E001",
                                       f"invalid YAML: {problem}", context=context)])
-    builder = _Builder(file, text)
+    builder = _Builder(file, lines)
     data = builder.build(node, ()) if node is not None else None
     if builder.problems:
         raise ConfigError(builder.problems)
     return Document(file, data, builder.locations, builder.key_locations,
-                    {file: text.splitlines()}, builder.text_origins)
+                    {file: lines}, builder.text_origins)
 
 
 def _syntax_problem(exc: yaml.MarkedYAMLError) -> str:

@@ -27,7 +27,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from ..dsl import format_rule
-from ..dsl_words import KEYWORDS, is_name
+from ..dsl_words import IDENTIFIER, KEYWORDS, is_name
 from ..errors import ConfigError, Location
 from ..shapes import SHAPES
 from .records import (
@@ -57,7 +57,6 @@ INTEGRAL = {"Centroid": "centroid_midpoint", "Bisector": "bisector",
             "MeanOfMaximum": "mean_of_maximum", "SmallestOfMaximum": "smallest_of_maximum",
             "LargestOfMaximum": "largest_of_maximum"}
 WEIGHTED = {"WeightedAverage": "weighted_average", "WeightedSum": "weighted_sum"}
-_NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
 
 Mapping = dict[str, Any]
 Path = tuple[str, ...]
@@ -179,12 +178,12 @@ class _Converter:
         return per_block
 
     def behaviour_name(self, block: BlockDef, index: int) -> str:
-        if block.name and _NAME.match(block.name):
+        if block.name and IDENTIFIER.match(block.name):
             return block.name
         if block.name:
             self.engine.report(block.loc, INVALID, f"'{block.name}' cannot be a behaviour name")
         base = re.sub(r"\W", "", self.engine.name) or "engine"
-        base = base if _NAME.match(base) else f"_{base}"
+        base = base if IDENTIFIER.match(base) else f"_{base}"
         return base if len(self.engine.blocks) == 1 else f"{base}_{index + 1}"
 
     def behaviour(self, block: BlockDef, outputs: list[VariableDef], variables: Mapping,

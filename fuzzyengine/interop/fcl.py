@@ -12,10 +12,8 @@ from __future__ import annotations
 import re
 
 from lark import Token, Tree
-from lark.exceptions import UnexpectedInput
 
 from ..errors import Location
-from ..resources import lalr_parser
 from .records import (
     INVALID,
     REFERENCE,
@@ -27,9 +25,9 @@ from .records import (
     RuleDef,
     TermDef,
     VariableDef,
+    parse_line,
     parse_number,
     split_args,
-    syntax_message,
 )
 
 TNORMS = {"MIN": "Minimum", "PROD": "AlgebraicProduct", "BDIF": "BoundedDifference",
@@ -65,11 +63,8 @@ def read_fcl(text: str, file: str) -> EngineDef:
         if not line.strip() or line.lstrip().startswith("%"):
             reader.pending.extend(notes)
             continue
-        try:
-            tree = lalr_parser("fcl").parse(line)
-        except UnexpectedInput as err:
-            engine.report(Location(file, number, err.column), SYNTAX,
-                          syntax_message(err, line, _WORDS))
+        tree = parse_line(engine, "fcl", number, line, _WORDS)
+        if tree is None:
             continue
         reader.number = number
         note = Notes(reader.pending, " ".join(notes) or None)
@@ -141,7 +136,7 @@ class _Reader:
         engine, where = self.engine, self.at(tokens[-1])
         if word == "FUNCTION_BLOCK":
             engine.name = name
-            engine.header.extend(notes.leading + ([notes.trailing] if notes.trailing else []))
+            engine.header.extend(notes.lines())
             return
         if self.block:
             engine.report(self.at(tokens[0]), SYNTAX,
@@ -202,7 +197,7 @@ class _Reader:
             text = _KEYWORDS.sub(lambda m: m.group().lower(), str(tokens[-1]))
             target.rules.append(RuleDef(text, self.at(tokens[-1]), notes))
             return
-        target.notes.leading.extend(notes.leading + ([notes.trailing] if notes.trailing else []))
+        target.notes.leading.extend(notes.lines())
         word = str(tokens[0]).upper()
         where = self.at(tokens[1] if len(tokens) > 1 else tokens[0])
         target.where[word.lower()] = where

@@ -18,10 +18,8 @@ import math
 import re
 
 from lark import Token, Tree
-from lark.exceptions import UnexpectedInput
 
 from ..errors import Location
-from ..resources import lalr_parser
 from .records import (
     INVALID,
     REFERENCE,
@@ -33,7 +31,7 @@ from .records import (
     RuleDef,
     TermDef,
     VariableDef,
-    syntax_message,
+    parse_line,
 )
 
 _CLASSES = {"trimf": "Triangle", "trapmf": "Trapezoid", "gaussmf": "Gaussian",
@@ -82,11 +80,8 @@ def read_fis(text: str, file: str) -> EngineDef:
         if not code.strip():
             reader.pending += [comment] if comment else []
             continue
-        try:
-            tree = lalr_parser("fis").parse(code)
-        except UnexpectedInput as err:
-            engine.report(Location(file, number, err.column), SYNTAX,
-                          syntax_message(err, code, _WORDS))
+        tree = parse_line(engine, "fis", number, code, _WORDS)
+        if tree is None:
             continue
         reader.number = number
         node = tree.children[0]
@@ -151,7 +146,7 @@ class _Reader:
             self.variable = VariableDef("", kind == "Output", self.at(name), notes=notes)
             (self.engine.outputs if kind == "Output" else self.engine.inputs).append(self.variable)
         elif kind == "System":
-            self.engine.header += notes.leading + ([notes.trailing] if notes.trailing else [])
+            self.engine.header += notes.lines()
 
     def entry(self, node: Tree[Token], tokens: list[Token], notes: Notes) -> None:
         """A key of an [InputN] or [OutputN] section."""

@@ -11,10 +11,8 @@ key by key; what they mean (and whether we support it) is decided by
 from __future__ import annotations
 
 from lark import Token, Tree
-from lark.exceptions import UnexpectedInput
 
 from ..errors import Location
-from ..resources import lalr_parser
 from .records import (
     INVALID,
     SYNTAX,
@@ -24,9 +22,9 @@ from .records import (
     RuleDef,
     TermDef,
     VariableDef,
+    parse_line,
     parse_number,
     split_args,
-    syntax_message,
 )
 
 _KEYS = {
@@ -56,11 +54,8 @@ def read_fll(text: str, file: str) -> EngineDef:
                 reader.pending.append(comment.strip())
             continue
         reader.number = number
-        try:
-            tree = lalr_parser("fll").parse(code)
-        except UnexpectedInput as err:
-            engine.report(Location(file, number, err.column), SYNTAX,
-                          syntax_message(err, code, _WORDS))
+        tree = parse_line(engine, "fll", number, code, _WORDS)
+        if tree is None:
             continue
         notes = Notes(reader.pending, comment.strip() if hash_sign else None)
         reader.pending = []
@@ -103,7 +98,7 @@ class _Reader:
         engine = self.engine
         if kind == "Engine":
             engine.name, self.section = name, engine
-            engine.header.extend([*notes.leading, *([notes.trailing] if notes.trailing else [])])
+            engine.header.extend(notes.lines())
             return
         if kind == "RuleBlock":
             block = BlockDef(name, where, notes=notes)
@@ -139,7 +134,7 @@ class _Reader:
             section.rules.append(RuleDef(text, where, notes))
             return
         owner = self.engine.header if isinstance(section, EngineDef) else section.notes.leading
-        _merge_notes(owner, notes)
+        owner.extend(notes.lines())
         if name == "description":
             section.description = text
         elif not isinstance(section, EngineDef):
@@ -186,10 +181,3 @@ def _kind(section: Section) -> str:
 def _not_a_key(key: str, section: Section | None) -> str:
     kind = _kind(section) if section is not None else "Engine"
     return f"'{key}' is not a key of {kind}; expected one of {', '.join(_KEYS[kind])}"
-
-
-def _merge_notes(target: list[str], notes: Notes) -> None:
-    """Comments of an entry that has no place of its own in the YAML go to its section."""
-    target.extend(notes.leading)
-    if notes.trailing:
-        target.append(notes.trailing)

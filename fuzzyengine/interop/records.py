@@ -13,9 +13,11 @@ import re
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 
+from lark import Token, Tree
 from lark.exceptions import UnexpectedCharacters, UnexpectedInput, UnexpectedToken
 
 from ..errors import Diagnostic, Location
+from ..resources import lalr_parser
 
 _NUMBER = re.compile(r"[+-]?(?:(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?|nan|inf)\Z",
                      re.IGNORECASE)
@@ -27,6 +29,11 @@ class Notes:
 
     leading: list[str] = field(default_factory=list)
     trailing: str | None = None
+
+    def lines(self) -> list[str]:
+        """Every comment, the leading lines then the trailing one: for an entry whose comments
+        go to its section (the YAML has no place of their own for them)."""
+        return [*self.leading, *([self.trailing] if self.trailing else [])]
 
 
 @dataclass
@@ -139,6 +146,18 @@ def split_args(text: str, start: Location) -> tuple[tuple[str, Location], ...]:
     """The space-separated words of ``text`` (which starts at ``start``), each located."""
     return tuple((m.group(), Location(start.file, start.line, start.column + m.start()))
                  for m in re.finditer(r"\S+", text))
+
+
+def parse_line(engine: EngineDef, grammar: str, number: int, code: str,
+               words: Mapping[str, str]) -> Tree[Token] | None:
+    """Line ``number``'s ``code`` parsed with the line grammar ``grammar``, or None after
+    reporting why it does not parse (E080, at the column lark stopped)."""
+    try:
+        return lalr_parser(grammar).parse(code)
+    except UnexpectedInput as err:
+        engine.report(Location(engine.file, number, err.column), SYNTAX,
+                      syntax_message(err, code, words))
+        return None
 
 
 def syntax_message(err: UnexpectedInput, code: str, words: Mapping[str, str]) -> str:

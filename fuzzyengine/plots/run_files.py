@@ -131,10 +131,12 @@ def trained_behaviours(run_dirs: Sequence[str | Path]) -> dict[str, str]:
     have starts)."""
     found: dict[str, str] = {}
     for run_dir in map(Path, run_dirs):
-        path = _metrics(run_dir)
-        for _, row in _rows(path, METRIC_COLUMNS):
+        rows = [row for _, row in _rows(_metrics(run_dir), METRIC_COLUMNS)]
+        curves = {name: bool(curve_windows(run_dir, name))  # one glob per behaviour, not row
+                  for name in {row["behaviour"] for row in rows}}
+        for row in rows:
             name = row["behaviour"]
-            if curve_windows(run_dir, name):
+            if curves[name]:
                 found[name] = "curve"
             elif row["start"] and found.get(name) != "curve":
                 found[name] = "trials"
