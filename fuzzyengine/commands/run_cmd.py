@@ -28,8 +28,6 @@ from ..errors import InputError
 from ..world import Goal, World
 from ._common import ruleset_file
 
-START_CLEARANCE = 0.2
-"""Random starts leave at least this much (m, = R) between the robot's rim and any obstacle."""
 START_GOAL_DISTANCE = 1.0
 """Random starts lie at least this far (m) from the goal."""
 
@@ -68,7 +66,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
                         help="run K episodes at once (default 1)")
     parser.add_argument("--random-starts", action="store_true",
                         help=f"start each episode at a random free pose (rim >= "
-                             f"{START_CLEARANCE} m from obstacles, >= {START_GOAL_DISTANCE} m "
+                             f"the robot's radius from obstacles, >= {START_GOAL_DISTANCE} m "
                              "from the goal, uniform heading)")
     defaults = Limits(max_steps=1)
     parser.add_argument("--stall-window", type=int, default=defaults.stall_window, metavar="W",
@@ -142,7 +140,7 @@ def _starts(world: World, args: argparse.Namespace, goal: Goal) -> NDArray[np.fl
     if args.random_starts:
         seed = np.random.SeedSequence(args.seed if args.seed is not None else 0)
         rng = np.random.default_rng(seed.spawn(1)[0])  # apart from the noise stream
-        return random_starts(world, args.episodes, rng, goal, clearance=START_CLEARANCE,
+        return random_starts(world, args.episodes, rng, goal, clearance=world.robot.radius,
                              goal_distance=START_GOAL_DISTANCE)
     names = ", ".join(p.name for p in world.starts) or "none"
     if args.start is None and len(world.starts) != 1:
