@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-import fuzzyengine.cartpole  # noqa: F401  (registers kind: cartpole)
+import fuzzyengine.plants.cartpole
 from fuzzyengine.learning.loop import prepare, run
 from fuzzyengine.learning.session import Session, TrialRecord
 

@@ -24,8 +24,8 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import systems
 
-from fuzzyengine.compiler import compile_behaviour
-from fuzzyengine.inference import evaluate, infer_one
+from fuzzyengine.compiler.behaviour import compile_behaviour
+from fuzzyengine.inference.evaluation import evaluate, infer_one
 
 BATCH = 10_000
 

@@ -22,10 +22,10 @@ from pathlib import Path
 
 import numpy as np
 
-from fuzzyengine.compiler import compile_ruleset
-from fuzzyengine.inference import evaluate, infer_one
-from fuzzyengine.tables import BehaviourTables
-from fuzzyengine.validate import load
+from fuzzyengine.compiler.behaviour import compile_ruleset
+from fuzzyengine.inference.evaluation import evaluate, infer_one
+from fuzzyengine.compiler.tables import BehaviourTables
+from fuzzyengine.config.validation import load
 
 NAVIGATOR = Path(__file__).resolve().parent.parent / "rulesets" / "navigator" / "ruleset.yaml"
 SEED = 20260613

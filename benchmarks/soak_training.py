@@ -3,7 +3,7 @@
 Run ``nice python benchmarks/soak_training.py`` (not part of the test suite; ``--steps N`` for
 a shorter run).  The Barto-Sutton-Anderson cart-pole (``rulesets/cartpole`` in
 ``worlds/cartpole.yaml``) trains as ``fuzzyengine train`` trains it, through
-:func:`fuzzyengine.learning.train.train` with checkpoints, metrics.jsonl and the divergence
+:func:`fuzzyengine.training.train.train` with checkpoints, metrics.jsonl and the divergence
 check, for a budget of N steps; a trial that balances for the world's 100,000 steps is cut
 and the run goes on (``stop_at_max_steps`` off), so all N steps are trained.  Memory is
 reported as peak RSS at the start and the end and as current RSS at every tenth of the run
@@ -25,10 +25,10 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from soak_inference import current_rss_mb, peak_rss_mb
 
-import fuzzyengine.cartpole  # noqa: F401  (registers kind: cartpole)
+import fuzzyengine.plants.cartpole
 from fuzzyengine.learning.plant import load_world
 from fuzzyengine.learning.session import Context, Session, TrialRecord
-from fuzzyengine.learning.train import Limits, train
+from fuzzyengine.training.train import Limits, train
 
 ROOT = Path(__file__).resolve().parent.parent
 RULESET = ROOT / "rulesets" / "cartpole" / "cartpole.yaml"

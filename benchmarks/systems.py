@@ -17,8 +17,20 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from fuzzyengine.model import (And, Atom, Behaviour, Consequent, Defuzzifier, NoFirePolicy,
-                               Operators, OutputVariable, Rule, RuleSetShape, Term, Variable)
+from fuzzyengine.model.declarations import (
+    And,
+    Atom,
+    Behaviour,
+    Consequent,
+    Defuzzifier,
+    NoFirePolicy,
+    Operators,
+    OutputVariable,
+    Rule,
+    RuleSetShape,
+    Term,
+    Variable,
+)
 
 R = 0.2
 

@@ -22,9 +22,9 @@ order (``engine.behaviour().input_names``)::
 
 from __future__ import annotations
 
-from .compiler import Engine, compile_ruleset
+from .compiler.behaviour import Engine, compile_ruleset
 from .errors import ConfigError, Diagnostic, FuzzyEngineError, InputError, Location
-from .validate import load, validate
+from .config.validation import load, validate
 
 __all__ = ["ConfigError", "Diagnostic", "Engine", "FuzzyEngineError", "InputError", "Location",
            "compile_ruleset", "load", "validate"]

@@ -7,10 +7,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fuzzyengine.build import build_ruleset
-from fuzzyengine.compiler import compile_ruleset
+from fuzzyengine.model.build import build_ruleset
+from fuzzyengine.compiler.behaviour import compile_ruleset
 from fuzzyengine.errors import Diagnostic, Location
-from fuzzyengine.model import (
+from fuzzyengine.model.declarations import (
     And,
     Atom,
     Behaviour,
@@ -23,8 +23,8 @@ from fuzzyengine.model import (
     Ruleset,
     RuleSetShape,
 )
-from fuzzyengine.schema import check_schema
-from fuzzyengine.source import load_document, parse_yaml
+from fuzzyengine.config.schema import check_schema
+from fuzzyengine.config.source import load_document, parse_yaml
 
 VALID = Path(__file__).resolve().parent / "fixtures" / "valid"
 

@@ -9,17 +9,17 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fuzzyengine.cartpole import CartPole
-from fuzzyengine.compiler import compile_behaviour, compile_ruleset
+from fuzzyengine.plants.cartpole import CartPole
+from fuzzyengine.compiler.behaviour import compile_behaviour, compile_ruleset
 from fuzzyengine.errors import ConfigError
 from fuzzyengine.learning import streams
 from fuzzyengine.learning.learner import strengths
 from fuzzyengine.learning.loop import prepare, run
 from fuzzyengine.learning.plant import World, load_world
 from fuzzyengine.learning.session import Session
-from fuzzyengine.learning.train import train
-from fuzzyengine.source import load_document
-from fuzzyengine.validate import load, validate
+from fuzzyengine.training.train import train
+from fuzzyengine.config.source import load_document
+from fuzzyengine.config.validation import load, validate
 
 ROOT = Path(__file__).resolve().parent.parent
 RULESET = ROOT / "rulesets" / "cartpole" / "cartpole.yaml"

@@ -31,7 +31,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fuzzyengine.compiler import compile_ruleset
+from fuzzyengine.compiler.behaviour import compile_ruleset
 from fuzzyengine.errors import ConfigError
 from fuzzyengine.interop import export_ruleset, import_ruleset
 

@@ -9,12 +9,17 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fuzzyengine import InputError, validate
-from fuzzyengine.compiler import compile_behaviour
-from fuzzyengine.controllers import (BehaviourController, ExpressionController, SelectorController,
-                                     load_controller)
-from fuzzyengine.inference import evaluate
-from fuzzyengine.validate import load
+from fuzzyengine import InputError
+from fuzzyengine import validate
+from fuzzyengine.compiler.behaviour import compile_behaviour
+from fuzzyengine.control.controllers import (
+    BehaviourController,
+    ExpressionController,
+    SelectorController,
+    load_controller,
+)
+from fuzzyengine.inference.evaluation import evaluate
+from fuzzyengine.config.validation import load
 
 ROOT = Path(__file__).resolve().parent.parent
 NAVIGATOR = ROOT / "rulesets" / "navigator" / "selector.yaml"

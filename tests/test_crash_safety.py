@@ -19,9 +19,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import fuzzyengine.cartpole  # noqa: F401  (registers kind: cartpole)
+import fuzzyengine.plants.cartpole
 from fuzzyengine.learning.checkpoint import load_checkpoint
-from fuzzyengine.learning.train import TrainingInterrupted, train
+from fuzzyengine.training.train import TrainingInterrupted, train
 
 ROOT = Path(__file__).resolve().parent.parent
 RULESET = ROOT / "rulesets" / "cartpole" / "cartpole.yaml"

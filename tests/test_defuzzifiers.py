@@ -7,11 +7,22 @@ import math
 import numpy as np
 import pytest
 
-from fuzzyengine.defuzzifiers import (DEFUZZIFIERS, bisector, centroid, centroid_exact,
-                                      check_method, grid_points, implicate, largest_of_maximum,
-                                      mean_of_maximum, set_segments, smallest_of_maximum,
-                                      weighted_average, weighted_sum)
-from fuzzyengine.shapes import SHAPES
+from fuzzyengine.fuzzy.defuzzifiers import (
+    DEFUZZIFIERS,
+    bisector,
+    centroid,
+    centroid_exact,
+    check_method,
+    grid_points,
+    implicate,
+    largest_of_maximum,
+    mean_of_maximum,
+    set_segments,
+    smallest_of_maximum,
+    weighted_average,
+    weighted_sum,
+)
+from fuzzyengine.fuzzy.shapes import SHAPES
 
 GRID = np.arange(5.0)  # 0, 1, 2, 3, 4
 

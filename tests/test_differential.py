@@ -14,10 +14,23 @@ import itertools
 import numpy as np
 import pytest
 
-from fuzzyengine.compiler import compile_behaviour
-from fuzzyengine.inference import evaluate
-from fuzzyengine.model import (And, Atom, Behaviour, Consequent, Defuzzifier, NoFirePolicy,
-                               Operators, Or, OutputVariable, RangePolicy, Rule, Term, Variable)
+from fuzzyengine.compiler.behaviour import compile_behaviour
+from fuzzyengine.inference.evaluation import evaluate
+from fuzzyengine.model.declarations import (
+    And,
+    Atom,
+    Behaviour,
+    Consequent,
+    Defuzzifier,
+    NoFirePolicy,
+    Operators,
+    Or,
+    OutputVariable,
+    RangePolicy,
+    Rule,
+    Term,
+    Variable,
+)
 
 fl = pytest.importorskip("fuzzylite")
 

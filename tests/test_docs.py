@@ -197,13 +197,13 @@ def check_yaml(block: Block, sandbox: Sandbox) -> None:
 
 
 def check_rules(block: Block, sandbox: Sandbox) -> None:
-    from fuzzyengine.dsl import parse_rules
+    from fuzzyengine.dsl.parser import parse_rules
 
     assert parse_rules(block.text), f"{block.where}: no statement"
 
 
 def check_expr(block: Block, sandbox: Sandbox) -> None:
-    from fuzzyengine.expressions import parse_expression
+    from fuzzyengine.expressions.expression import parse_expression
 
     vectors = [v.strip() for v in block.directives.get("vectors", "").split(",") if v.strip()]
     paragraphs = re.split(r"\n\s*\n", block.text)
@@ -382,7 +382,7 @@ def test_every_command_is_in_the_cli_reference() -> None:
 
 # --- the public API's docstring examples ---------------------------------------------------
 
-@pytest.mark.parametrize("module", ["fuzzyengine", "fuzzyengine.validate", "fuzzyengine.compiler"])
+@pytest.mark.parametrize("module", ["fuzzyengine", "fuzzyengine.config.validation", "fuzzyengine.compiler.behaviour"])
 def test_docstring_examples_run(module: str, monkeypatch: pytest.MonkeyPatch) -> None:
     import importlib
 

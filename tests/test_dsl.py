@@ -11,9 +11,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from fuzzyengine.dsl import KEYWORDS, format_rule, format_statement, parse_rules
+from fuzzyengine.dsl.parser import KEYWORDS, format_rule, format_statement, parse_rules
 from fuzzyengine.errors import ConfigError, Location
-from fuzzyengine.model import (
+from fuzzyengine.model.declarations import (
     HEDGES,
     And,
     Atom,
@@ -26,7 +26,7 @@ from fuzzyengine.model import (
     Rule,
     Statement,
 )
-from fuzzyengine.source import parse_yaml
+from fuzzyengine.config.source import parse_yaml
 
 ROOT = Path(__file__).resolve().parent.parent
 

@@ -10,9 +10,17 @@ import numpy as np
 import pytest
 
 from fuzzyengine import InputError
-from fuzzyengine.controllers import load_controller
-from fuzzyengine.episodes import (Limits, check_inputs, random_starts, render_trajectory,
-                                  run_episodes, save_trajectory, summarize, trajectory_document)
+from fuzzyengine.control.controllers import load_controller
+from fuzzyengine.runs.episodes import (
+    Limits,
+    check_inputs,
+    random_starts,
+    render_trajectory,
+    run_episodes,
+    save_trajectory,
+    summarize,
+    trajectory_document,
+)
 from fuzzyengine.world import Goal, load_world
 from fuzzyengine.world.geometry import obstacle_clearances
 

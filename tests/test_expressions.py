@@ -17,9 +17,9 @@ from types import ModuleType
 import numpy as np
 import pytest
 
-from fuzzyengine import expressions, expressions_eval
+from fuzzyengine.expressions import expression as expressions, evaluation as expressions_eval
 from fuzzyengine.errors import ConfigError, InputError, Location
-from fuzzyengine.expressions import check_names, parse_expression
+from fuzzyengine.expressions.expression import check_names, parse_expression
 
 
 def value(text: str, **env: object) -> object:

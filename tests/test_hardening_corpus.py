@@ -19,7 +19,7 @@ import pytest
 
 from fuzzyengine.cli import main
 
-validate_module = importlib.import_module("fuzzyengine.validate")
+validate_module = importlib.import_module("fuzzyengine.config.validation")
 REPO = Path(__file__).resolve().parent.parent
 CORPUS = REPO / "tests" / "fixtures" / "invalid"
 FIXTURES = sorted(CORPUS.glob("*.yaml"))
@@ -66,7 +66,7 @@ def test_only_the_declared_fixtures_are_warnings_alone() -> None:
 ONLY_RULESETS = """
 import importlib
 import sys
-v = importlib.import_module("fuzzyengine.validate")
+v = importlib.import_module("fuzzyengine.config.validation")
 v.KINDS = {"ruleset": v.KINDS["ruleset"]}
 v.register_kind = lambda *args, **kwargs: None
 from fuzzyengine.cli import main

@@ -33,12 +33,12 @@ import yaml
 from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
-from fuzzyengine.compiler import compile_ruleset
+from fuzzyengine.compiler.behaviour import compile_ruleset
 from fuzzyengine.errors import ConfigError, Diagnostic, InputError, NoRuleFiredError
-from fuzzyengine.expressions import parse_expression
-from fuzzyengine.inference import evaluate, infer_one, memberships
-from fuzzyengine.norms import SNORMS, TNORMS
-from fuzzyengine.validate import load, validate
+from fuzzyengine.expressions.expression import parse_expression
+from fuzzyengine.inference.evaluation import evaluate, infer_one, memberships
+from fuzzyengine.fuzzy.norms import SNORMS, TNORMS
+from fuzzyengine.config.validation import load, validate
 
 REPO = Path(__file__).resolve().parent.parent
 pytestmark = pytest.mark.filterwarnings("error")
@@ -234,7 +234,7 @@ def rulesets(draw: st.DrawFn) -> Spec:
 
 def _coverage_is_exact(behaviour: dict[str, Any]) -> bool:
     """Whether the semantic pass's "some rule can fire everywhere" is exact for this behaviour
-    (fuzzyengine.coverage): min/max or product/probabilistic sum, no activation threshold,
+    (fuzzyengine.semantics.partitions): min/max or product/probabilistic sum, no activation threshold,
     inputs inside their universes, and memberships whose zeros are exact (no curved tails that
     underflow to 0)."""
     ops = behaviour["operators"]

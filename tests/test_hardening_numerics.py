@@ -15,12 +15,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fuzzyengine.compiler import Engine, compile_ruleset
-from fuzzyengine.defuzzifiers import bisector
+from fuzzyengine.compiler.behaviour import Engine, compile_ruleset
+from fuzzyengine.fuzzy.defuzzifiers import bisector
 from fuzzyengine.errors import InputError, NoRuleFiredError
-from fuzzyengine.inference import evaluate
-from fuzzyengine.shapes import MAX_MAGNITUDE, SHAPES, membership
-from fuzzyengine.validate import load, validate
+from fuzzyengine.inference.evaluation import evaluate
+from fuzzyengine.fuzzy.shapes import MAX_MAGNITUDE, SHAPES, membership
+from fuzzyengine.config.validation import load, validate
 
 pytestmark = pytest.mark.filterwarnings("error")
 

@@ -19,18 +19,18 @@ import pytest
 import yaml
 
 import fuzzyengine
-import fuzzyengine.build as build_module
-import fuzzyengine.dsl as dsl_module
-import fuzzyengine.source as source_module
+import fuzzyengine.model.build as build_module
+import fuzzyengine.dsl.parser as dsl_module
+import fuzzyengine.config.source as source_module
 from fuzzyengine.cli import main
 from fuzzyengine.commands import inference_cmds
-from fuzzyengine.compiler import compile_ruleset
-from fuzzyengine.dsl import MAX_NESTING, MAX_RULES, parse_rules
+from fuzzyengine.compiler.behaviour import compile_ruleset
+from fuzzyengine.dsl.parser import MAX_NESTING, MAX_RULES, parse_rules
 from fuzzyengine.errors import ConfigError
-from fuzzyengine.explain import explain
-from fuzzyengine.expressions import parse_expression
-from fuzzyengine.source import MAX_DEPTH, MAX_FILE_BYTES, load_document, parse_yaml
-from fuzzyengine.validate import load, validate
+from fuzzyengine.inference.explain import explain
+from fuzzyengine.expressions.expression import parse_expression
+from fuzzyengine.config.source import MAX_DEPTH, MAX_FILE_BYTES, load_document, parse_yaml
+from fuzzyengine.config.validation import load, validate
 
 PACKAGE = Path(fuzzyengine.__file__).resolve().parent
 TIPPER = Path(__file__).resolve().parent.parent / "rulesets" / "examples" / "tipper.yaml"
@@ -151,7 +151,7 @@ def test_no_module_of_the_package_can_run_code_from_a_file() -> None:
                     isinstance(keywords.get("allow_pickle"), ast.Constant)
                     and keywords["allow_pickle"].value is False):
                 problems.append(f"{where}:{call.lineno}: np.load without allow_pickle=False")
-            if name == "importlib.import_module" and str(where) != "validate.py":
+            if name == "importlib.import_module" and str(where) != "config/validation.py":
                 problems.append(f"{where}:{call.lineno}: imports a module by name")
     assert problems == []
     assert issubclass(source_module._Loader, yaml.SafeLoader)

@@ -8,11 +8,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fuzzyengine.compiler import compile_behaviour, compile_ruleset
+from fuzzyengine.compiler.behaviour import compile_behaviour, compile_ruleset
 from fuzzyengine.errors import ConfigError, InputError, Location, NoRuleFiredError
-from fuzzyengine.explain import explain
-from fuzzyengine.inference import defuzzify, evaluate, infer_one
-from fuzzyengine.model import (
+from fuzzyengine.inference.explain import explain
+from fuzzyengine.inference.evaluation import defuzzify, evaluate, infer_one
+from fuzzyengine.model.declarations import (
     And,
     Atom,
     Behaviour,

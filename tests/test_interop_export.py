@@ -10,11 +10,11 @@ from typing import TypeVar
 import numpy as np
 import pytest
 
-from fuzzyengine.compiler import compile_ruleset
+from fuzzyengine.compiler.behaviour import compile_ruleset
 from fuzzyengine.errors import ConfigError
 from fuzzyengine.interop import export_ruleset, import_ruleset
-from fuzzyengine.model import Ruleset, Variable
-from fuzzyengine.validate import load
+from fuzzyengine.model.declarations import Ruleset, Variable
+from fuzzyengine.config.validation import load
 
 fl = pytest.importorskip("fuzzylite")
 V = TypeVar("V", bound=Variable)

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 import yaml
 
-from fuzzyengine.compiler import compile_ruleset
+from fuzzyengine.compiler.behaviour import compile_ruleset
 from fuzzyengine.errors import ConfigError
 from fuzzyengine.interop import import_file, import_ruleset, import_text
 

@@ -11,17 +11,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import fuzzyengine.cartpole  # noqa: F401  (registers kind: cartpole)
+import fuzzyengine.plants.cartpole
 from fuzzyengine.errors import CheckpointError
-from fuzzyengine.learning.checkpoint import (
-    fingerprint,
-    load_checkpoint,
-    save_checkpoint,
-)
+from fuzzyengine.learning.checkpoint import fingerprint, load_checkpoint, save_checkpoint
 from fuzzyengine.learning.loop import prepare, run
 from fuzzyengine.learning.plant import World, load_world
 from fuzzyengine.learning.session import Session
-from fuzzyengine.learning.train import restore_session, save_session, train
+from fuzzyengine.training.train import restore_session, save_session, train
 
 ROOT = Path(__file__).resolve().parent.parent
 RULESET = ROOT / "rulesets" / "cartpole" / "cartpole.yaml"
@@ -123,10 +119,10 @@ def test_fingerprint_ignores_source_locations_but_not_numbers(world: World) -> N
 
 
 def test_fingerprint_is_the_same_in_every_process() -> None:
-    code = ("from fuzzyengine.build import build_ruleset\n"
-            "from fuzzyengine.compiler import compile_behaviour\n"
+    code = ("from fuzzyengine.model.build import build_ruleset\n"
+            "from fuzzyengine.compiler.behaviour import compile_behaviour\n"
             "from fuzzyengine.learning.checkpoint import fingerprint\n"
-            "from fuzzyengine.source import load_document\n"
+            "from fuzzyengine.config.source import load_document\n"
             f"ruleset = build_ruleset(load_document({str(RULESET)!r}))[0]\n"
             "print(fingerprint(compile_behaviour(ruleset.behaviours[0])))\n")
     found = {subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,

@@ -9,13 +9,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import fuzzyengine.cartpole  # noqa: F401  (registers kind: cartpole)
+import fuzzyengine.plants.cartpole
 from fuzzyengine.cli import main
 from fuzzyengine.errors import ConfigError
 from fuzzyengine.learning.checkpoint import load_checkpoint
 from fuzzyengine.learning.plant import World, load_world
-from fuzzyengine.learning.train import train
-from fuzzyengine.validate import validate
+from fuzzyengine.training.train import train
+from fuzzyengine.config.validation import validate
 
 ROOT = Path(__file__).resolve().parent.parent
 RULESET = ROOT / "rulesets" / "cartpole" / "cartpole.yaml"

@@ -23,8 +23,8 @@ from fuzzyengine.learning.loop import prepare, run
 from fuzzyengine.learning.session import Session
 from fuzzyengine.learning.spec import ExplorationSchedule
 from fuzzyengine.learning.streams import NOISE, generator
-from fuzzyengine.learning.train import train
-from fuzzyengine.resources import load_schema
+from fuzzyengine.training.train import train
+from fuzzyengine.config.resources import load_schema
 
 CONSTANT = "exploration: {noise: gaussian, sigma: 0.1}"
 

@@ -14,16 +14,16 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fuzzyengine.compiler import compile_ruleset
+from fuzzyengine.compiler.behaviour import compile_ruleset
 from fuzzyengine.errors import ConfigError
-from fuzzyengine.inference import defuzzify
+from fuzzyengine.inference.evaluation import defuzzify
 from fuzzyengine.learning.learner import learned_centres, strengths
 from fuzzyengine.learning.loop import prepare, run
 from fuzzyengine.learning.plant import PlantState, World
 from fuzzyengine.learning.session import Session, TrialRecord
-from fuzzyengine.learning.train import train
-from fuzzyengine.source import load_document
-from fuzzyengine.validate import load
+from fuzzyengine.training.train import train
+from fuzzyengine.config.source import load_document
+from fuzzyengine.config.validation import load
 
 POINT = """\
 kind: ruleset
@@ -217,7 +217,7 @@ def test_the_exported_ruleset_runs_without_learning(tmp_path: Path) -> None:
 
 
 def test_mismatched_ruleset_and_world(tmp_path: Path) -> None:
-    import fuzzyengine.cartpole  # noqa: F401  (registers kind: cartpole)
+    import fuzzyengine.plants.cartpole
     root = Path(__file__).resolve().parent.parent
     cartpole_world = root / "worlds" / "cartpole.yaml"
     with pytest.raises(ConfigError) as caught:
@@ -281,7 +281,7 @@ def test_an_output_not_learned_passes_through(tmp_path: Path, monkeypatch: pytes
                                               ) -> None:
     """The plant gets the behaviour's noise-free 'w' under its declared centres, and handing
     act() those outputs gives the same run as letting it infer them again."""
-    from fuzzyengine.inference import infer_one
+    from fuzzyengine.inference.evaluation import infer_one
     from fuzzyengine.learning import loop
 
     def run_with(plant: DriftWithW) -> tuple[Session, list[TrialRecord]]:

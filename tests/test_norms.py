@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from fuzzyengine.model import HEDGES as DECLARED_HEDGES
-from fuzzyengine.norms import HEDGES, SNORMS, TNORMS, aggregate, apply_hedges
+from fuzzyengine.model.declarations import HEDGES as DECLARED_HEDGES
+from fuzzyengine.fuzzy.norms import HEDGES, SNORMS, TNORMS, aggregate, apply_hedges
 
 A, B = 0.6, 0.7
 # (name, expected norm(0.6, 0.7)) -- arithmetic in the comments

@@ -46,8 +46,8 @@ def test_the_wheel_carries_grammars_and_schemas(tmp_path: Path) -> None:
     assert "fuzzyengine/py.typed" in names
 
 
-TYPED_PUBLIC_API = ["fuzzyengine/__init__.py", "fuzzyengine/compiler.py", "fuzzyengine/errors.py",
-                    "fuzzyengine/validate.py", "fuzzyengine/explain.py"]
+TYPED_PUBLIC_API = ["fuzzyengine/__init__.py", "fuzzyengine/compiler/behaviour.py", "fuzzyengine/errors.py",
+                    "fuzzyengine/config/validation.py", "fuzzyengine/inference/explain.py"]
 """The modules of the public API, checked with ``mypy --strict``; the modules they import are
 followed for their types but not reported on here (the whole package is CI's mypy run)."""
 

@@ -12,7 +12,7 @@ import pytest
 from fuzzyengine import compile_ruleset, load
 from fuzzyengine.cli import main
 from fuzzyengine.errors import InputError
-from fuzzyengine.inference import infer_one
+from fuzzyengine.inference.evaluation import infer_one
 from fuzzyengine.plots import (
     PlottingUnavailable,
     plot_surface,

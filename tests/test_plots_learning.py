@@ -12,7 +12,7 @@ import pytest
 from fuzzyengine import compile_ruleset, load
 from fuzzyengine.cli import main
 from fuzzyengine.errors import ConfigError, InputError
-from fuzzyengine.learning.declared import COLUMNS, train_declared
+from fuzzyengine.training.declared import COLUMNS, train_declared
 from fuzzyengine.plots import (
     PlottingUnavailable,
     SurfacePanel,

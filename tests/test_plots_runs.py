@@ -11,12 +11,7 @@ import pytest
 
 from fuzzyengine.cli import main
 from fuzzyengine.errors import ConfigError
-from fuzzyengine.plots import (
-    PlottingUnavailable,
-    RunPanel,
-    figure_runs,
-    read_trajectory,
-)
+from fuzzyengine.plots import PlottingUnavailable, RunPanel, figure_runs, read_trajectory
 from fuzzyengine.plots.animation import frame_steps
 from fuzzyengine.world import load_world
 
@@ -215,7 +210,7 @@ def test_missing_matplotlib_gives_the_install_hint(monkeypatch, capsys, tmp_path
 
 def test_render_trajectory_draws_the_run_figure(tmp_path: Path) -> None:
     pytest.importorskip("matplotlib")
-    from fuzzyengine.episodes import render_trajectory
+    from fuzzyengine.runs.episodes import render_trajectory
 
     out = render_trajectory(load_world(WORLD), document(["a", "b"] * 3), tmp_path / "r.svg")
     text = out.read_text(encoding="utf-8")

@@ -18,7 +18,7 @@ from fuzzyengine.cli import main
 from fuzzyengine.errors import ConfigError
 from fuzzyengine.reproduction import load_spec, reproduce
 from fuzzyengine.reproduction.results import BARS
-from fuzzyengine.validate import validate
+from fuzzyengine.config.validation import validate
 
 ROOT = Path(__file__).resolve().parent.parent
 NAVIGATOR = ROOT / "rulesets" / "navigator"

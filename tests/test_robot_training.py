@@ -1,6 +1,6 @@
 """Training the navigator's behaviours in robot worlds: the protocols, and that learning happens.
 
-The protocol tests drive :class:`~fuzzyengine.world.plant.RobotPlant` by hand in the empty
+The protocol tests drive :class:`~fuzzyengine.training.robot_plant.RobotPlant` by hand in the empty
 10 m x 10 m arena (R = 0.2 m, dt = 0.25 s: v = 0.2 m/s moves 0.05 m per step); the learning
 tests train the shipped navigator (rulesets/navigator) on short runs with fixed seeds.
 """
@@ -15,9 +15,9 @@ import numpy as np
 import pytest
 
 from fuzzyengine.errors import ConfigError
-from fuzzyengine.learning.declared import curve_rows, train_declared
+from fuzzyengine.training.declared import curve_rows, train_declared
 from fuzzyengine.learning.loop import prepare, run
-from fuzzyengine.learning.protocol import (
+from fuzzyengine.training.protocol import (
     BehaviourTraining,
     Confined,
     Continuing,
@@ -28,10 +28,10 @@ from fuzzyengine.learning.protocol import (
     build_training,
 )
 from fuzzyengine.learning.session import Session, assign_rows
-from fuzzyengine.source import load_document
-from fuzzyengine.validate import load
+from fuzzyengine.config.source import load_document
+from fuzzyengine.config.validation import load
 from fuzzyengine.world import load_world
-from fuzzyengine.world.plant import RobotPlant, robot_world
+from fuzzyengine.training.robot_plant import RobotPlant, robot_world
 
 ROOT = Path(__file__).resolve().parent.parent
 NAVIGATOR = ROOT / "rulesets" / "navigator"

@@ -10,8 +10,8 @@ from typing import Any
 import jsonschema
 import pytest
 
-from fuzzyengine import model
-from fuzzyengine.resources import grammar_path, load_schema
+from fuzzyengine.model import declarations as model
+from fuzzyengine.config.resources import grammar_path, load_schema
 
 SCHEMA = load_schema("ruleset")
 DEFS = SCHEMA["$defs"]
@@ -78,17 +78,17 @@ def test_objects_are_closed_everywhere() -> None:
 
 
 def test_shape_enums_equal_the_shape_registry() -> None:
-    shapes = registry("shapes", "SHAPES")
+    shapes = registry("fuzzy.shapes", "SHAPES")
     assert enum_at("term", "properties", "shape") == list(shapes) == list(model.SHAPES)
     value_shapes = {name for name, shape in shapes.items() if shape.value}
     refused_on_inputs = DEFS["inputTerms"]["additionalProperties"]["properties"]["shape"]
     assert set(refused_on_inputs["not"]["enum"]) == value_shapes == {"constant", "linear"}
     assert enum_at("ruleSets", "properties", "shape") == list(
-        registry("shapes", "RULE_SET_SHAPES"))
+        registry("fuzzy.shapes", "RULE_SET_SHAPES"))
 
 
 def test_parameter_counts_and_names_follow_the_shapes() -> None:
-    shapes = registry("shapes", "SHAPES")
+    shapes = registry("fuzzy.shapes", "SHAPES")
     rules = {rule["if"]["properties"]["shape"]["const"]: rule["then"]
              for rule in DEFS["term"]["allOf"]}
     assert set(rules) == set(shapes)
@@ -103,7 +103,7 @@ def test_parameter_counts_and_names_follow_the_shapes() -> None:
 
 
 def test_norm_enums_equal_the_norm_registries() -> None:
-    tnorms, snorms = list(registry("norms", "TNORMS")), list(registry("norms", "SNORMS"))
+    tnorms, snorms = list(registry("fuzzy.norms", "TNORMS")), list(registry("fuzzy.norms", "SNORMS"))
     for key in ("conjunction", "implication"):
         assert enum_at("operators", "properties", key) == tnorms
     for key in ("disjunction", "aggregation"):
@@ -112,7 +112,7 @@ def test_norm_enums_equal_the_norm_registries() -> None:
 
 def test_defuzzifier_enum_equals_the_defuzzifier_registry() -> None:
     assert enum_at("defuzzifier", "properties", "method") == list(
-        registry("defuzzifiers", "DEFUZZIFIERS"))
+        registry("fuzzy.defuzzifiers", "DEFUZZIFIERS"))
 
 
 def test_hedges_agree_between_model_norms_grammar_and_reserved_names() -> None:
@@ -121,7 +121,7 @@ def test_hedges_agree_between_model_norms_grammar_and_reserved_names() -> None:
     assert hedge_rule is not None, "rules.lark has no 'hedge' rule"
     words = {(quoted or terminal).lower()
              for quoted, terminal in re.findall(r'"(\w+)"|\b([A-Z]+)\b', hedge_rule.group(1))}
-    assert set(model.HEDGES) == set(registry("norms", "HEDGES")) == set(words)
+    assert set(model.HEDGES) == set(registry("fuzzy.norms", "HEDGES")) == set(words)
     reserved = DEFS["dslNames"]["not"]["enum"]
-    assert reserved == list(registry("dsl", "KEYWORDS"))
+    assert reserved == list(registry("dsl.parser", "KEYWORDS"))
     assert set(model.HEDGES) <= set(reserved)

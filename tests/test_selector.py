@@ -11,10 +11,10 @@ import numpy as np
 import pytest
 
 from fuzzyengine import validate
-from fuzzyengine.selector import Selector
-from fuzzyengine.selector_spec import build_selector
-from fuzzyengine.source import load_document
-from fuzzyengine.validate import load
+from fuzzyengine.control.selector import Selector
+from fuzzyengine.control.selector_spec import build_selector
+from fuzzyengine.config.source import load_document
+from fuzzyengine.config.validation import load
 
 ROOT = Path(__file__).resolve().parent.parent
 NAVIGATOR = ROOT / "rulesets" / "navigator" / "selector.yaml"
@@ -29,7 +29,7 @@ def selector(path: Path) -> Selector:
 
 
 def robot_inputs(readings: np.ndarray, psi: float = 0.0, z: float = 5.0) -> dict[str, np.ndarray]:
-    """One paper robot's inputs (what fuzzyengine.episodes.world_inputs gives)."""
+    """One paper robot's inputs (what fuzzyengine.runs.episodes.world_inputs gives)."""
     return {"readings": readings[None], "sensor_angles": ANGLES[None], "psi": np.array([psi]),
             "z": np.array([z]), "time_step": np.array([0.25]), "robot_radius": np.array([0.2]),
             "max_range": np.array([1.6])}

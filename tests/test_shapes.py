@@ -7,8 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from fuzzyengine.model import SHAPES as DECLARED_SHAPES
-from fuzzyengine.shapes import (
+from fuzzyengine.model.declarations import SHAPES as DECLARED_SHAPES
+from fuzzyengine.fuzzy.shapes import (
     SHAPES,
     check_params,
     check_rule_sets,

@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 
 from fuzzyengine.errors import ConfigError, Location
-from fuzzyengine.source import load_document, parse_yaml
+from fuzzyengine.config.source import load_document, parse_yaml
 
 
 def test_every_value_and_key_keeps_its_line_and_column() -> None:
@@ -95,7 +95,7 @@ def test_include_may_not_leave_the_directory_or_cycle(tmp_path: Path) -> None:
 
 
 def test_oversized_and_non_utf8_files_are_refused(tmp_path: Path, monkeypatch) -> None:
-    import fuzzyengine.source as source
+    import fuzzyengine.config.source as source
 
     big = _write(tmp_path, "big.yaml", "a: " + "x" * 100 + "\n")
     monkeypatch.setattr(source, "MAX_FILE_BYTES", 50)

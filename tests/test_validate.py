@@ -17,15 +17,15 @@ from pathlib import Path
 import pytest
 
 import fuzzyengine
-from fuzzyengine.build import build_ruleset
-from fuzzyengine.coverage import Partition, support_and_core
+from fuzzyengine.model.build import build_ruleset
+from fuzzyengine.semantics.partitions import Partition, support_and_core
 from fuzzyengine.errors import ConfigError, Diagnostic, Location
-from fuzzyengine.model import Term, Variable
-from fuzzyengine.semantics import check_ruleset
-from fuzzyengine.source import Document, parse_yaml
-from fuzzyengine.validate import load, load_with_diagnostics, register_kind, validate
+from fuzzyengine.model.declarations import Term, Variable
+from fuzzyengine.semantics.checks import check_ruleset
+from fuzzyengine.config.source import Document, parse_yaml
+from fuzzyengine.config.validation import load, load_with_diagnostics, register_kind, validate
 
-validate_module = importlib.import_module("fuzzyengine.validate")  # the package exports a
+validate_module = importlib.import_module("fuzzyengine.config.validation")  # the package exports a
 # function of the same name
 REPO = Path(__file__).resolve().parent.parent
 FIXTURES = REPO / "tests" / "fixtures"
@@ -144,7 +144,7 @@ def test_a_kind_package_registers_itself_when_first_needed(
     monkeypatch.setattr(fuzzyengine, "__path__", [*fuzzyengine.__path__, str(tmp_path)])
     monkeypatch.delitem(sys.modules, "fuzzyengine.widget", raising=False)
     (tmp_path / "widget.py").write_text(
-        "from fuzzyengine.validate import register_kind\n"
+        "from fuzzyengine.config.validation import register_kind\n"
         "register_kind('widget', lambda d: [d.diagnostic(('kind',), 'E601', 'checked')])\n",
         encoding="utf-8")
     config = tmp_path / "w.yaml"

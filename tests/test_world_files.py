@@ -11,8 +11,8 @@ import pytest
 from test_world_helpers import REPO, WORLDS, make_world
 
 from fuzzyengine.errors import ConfigError
-from fuzzyengine.source import load_document, parse_yaml, read_text
-from fuzzyengine.validate import KINDS, validate
+from fuzzyengine.config.source import load_document, parse_yaml, read_text
+from fuzzyengine.config.validation import KINDS, validate
 from fuzzyengine.world import Polygon, Simulator, check_world_document, load_world
 from fuzzyengine.world.model import KINEMATICS
 

@@ -12,7 +12,7 @@ from test_world_helpers import WORLDS
 pytest.importorskip("matplotlib")
 
 from fuzzyengine.world import Simulator, load_world
-from fuzzyengine.world.render import Trajectory, render_world
+from fuzzyengine.plots.world import Trajectory, render_world
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 
@@ -49,7 +49,7 @@ def test_shipped_worlds_render(tmp_path, name):
 
 
 def test_behaviour_colours_are_stable_and_apart_from_start_goal_and_collision():
-    from fuzzyengine.world.render import behaviour_colours
+    from fuzzyengine.plots.world import behaviour_colours
 
     colours = behaviour_colours(["avoid", "seek", "avoid", "force"])
     assert list(colours) == ["avoid", "seek", "force"]

@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING, Any, TextIO
 import numpy as np
 import numpy.typing as npt
 
-from ..tables import BehaviourTables
+from ..compiler.tables import BehaviourTables
 from ._common import parse_assignments, ruleset_file
 
 if TYPE_CHECKING:
@@ -53,8 +53,8 @@ def _common_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def _behaviour_tables(args: argparse.Namespace) -> BehaviourTables:
-    from ..compiler import compile_ruleset
-    from ..validate import load
+    from ..compiler.behaviour import compile_ruleset
+    from ..config.validation import load
 
     return compile_ruleset(load(ruleset_file(args.ruleset))).behaviour(args.behaviour)
 
@@ -80,7 +80,7 @@ def _input_vector(tables: BehaviourTables, args: argparse.Namespace) -> Array:
 
 def run_infer(args: argparse.Namespace) -> int:
     """Print the outputs for one input vector, or append outputs to every row of a CSV."""
-    from ..inference import evaluate, infer_one
+    from ..inference.evaluation import evaluate, infer_one
 
     tables = _behaviour_tables(args)
     if args.batch:
@@ -163,7 +163,7 @@ def _write_batch(sink: TextIO, header: list[str], rows: list[list[str]],
 
 def run_explain(args: argparse.Namespace) -> int:
     """Print the rules that fired, their degrees, and each output's formation."""
-    from ..explain import explain
+    from ..inference.explain import explain
 
     tables = _behaviour_tables(args)
     explanation = explain(tables, _input_vector(tables, args))

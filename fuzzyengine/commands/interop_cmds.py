@@ -50,7 +50,7 @@ def run_import(args: argparse.Namespace) -> int:
 def run_export(args: argparse.Namespace) -> int:
     """Print or write the ruleset as FLL or FCL text."""
     from ..interop import export_ruleset
-    from ..validate import load
+    from ..config.validation import load
 
     _emit(export_ruleset(load(ruleset_file(args.ruleset)), args.fmt, args.behaviour), args.output)
     return 0

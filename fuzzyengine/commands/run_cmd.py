@@ -3,7 +3,7 @@
 One episode from a start pose (``--start``), or ``--episodes K`` at once (``--random-starts``:
 drawn over the free space from ``--seed``), batched through the simulator; results as text or
 ``--json``, the trajectories optionally saved (``--trajectory``) for ``plot run``.  What
-"stalled" and "failed" mean is in :mod:`fuzzyengine.episodes` and printed with the results.
+"stalled" and "failed" mean is in :mod:`fuzzyengine.runs.episodes` and printed with the results.
 """
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ..episodes import (
+from ..runs.episodes import (
     Episode,
     Limits,
     limits_dict,
@@ -85,7 +85,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
 
 def run_run(args: argparse.Namespace) -> int:
     """Run the episodes and print their results (and a summary when there are several)."""
-    from ..controllers import load_controller
+    from ..control.controllers import load_controller
     from ..world import load_world
 
     _check_counts(args)

@@ -1,12 +1,12 @@
 """``fuzzyengine train RULESET --out DIR``: learn rule bases by reinforcement, resumably.
 
 A ruleset with a ``training:`` section trains each declared behaviour in its declared world
-and protocol (:func:`fuzzyengine.learning.declared.train_declared`); ``--world`` replaces the
+and protocol (:func:`fuzzyengine.training.declared.train_declared`); ``--world`` replaces the
 world of ``--behaviour`` (without it, of the first declared behaviour), ``--steps`` the step
 budget of continuing protocols, ``--trials`` the trials per start of episodic ones.  A ruleset
 without one (or a ``--behaviour`` it does not declare) trains in ``--world``, a world that
 declares its own trial protocol, e.g. the cart-pole, for ``--trials`` trials
-(:func:`fuzzyengine.learning.train.train`).  Running the same command again resumes from the
+(:func:`fuzzyengine.training.train.train`).  Running the same command again resumes from the
 checkpoints in DIR.  Progress goes to stderr (``--quiet``: none), one bar per behaviour on a
 terminal, a line every few seconds elsewhere (:mod:`fuzzyengine.progress`); the files written
 are listed on stdout.  Ctrl-C (SIGINT) or SIGTERM saves a checkpoint at the current step, says
@@ -28,7 +28,7 @@ from ._common import positive_int, ruleset_file
 
 if TYPE_CHECKING:
     from ..learning.session import Context, Session, TrialRecord
-    from ..learning.train import Limits
+    from ..training.train import Limits
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
@@ -58,7 +58,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
 
 def run(args: argparse.Namespace) -> int:
     """Train as declared (or in ``--world``), then list the files written."""
-    from ..learning.train import TrainingInterrupted
+    from ..training.train import TrainingInterrupted
 
     monitor = None if args.quiet else TrainingProgress()
     try:
@@ -82,8 +82,8 @@ def run(args: argparse.Namespace) -> int:
 def _train(args: argparse.Namespace, monitor: TrainingProgress | None
            ) -> Sequence[Path] | None:
     """Train; the files written, or None (after saying why) if the arguments do not say how."""
-    from ..learning.declared import NO_TRIAL_LIMIT, declared_trainings, train_declared
-    from ..learning.train import train
+    from ..training.declared import NO_TRIAL_LIMIT, declared_trainings, train_declared
+    from ..training.train import train
 
     path = ruleset_file(args.ruleset)
     declared = [t.behaviour for t in declared_trainings(path)]

@@ -27,7 +27,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
 
 def run(args: argparse.Namespace) -> int:
     """Validate every path; print all diagnostics; the exit code says if any error was found."""
-    from ..validate import validate
+    from ..config.validation import validate
 
     missing = [p for p in args.paths if not Path(p).exists()]
     if missing:

@@ -9,7 +9,7 @@ YAML; export back to FLL and FCL.
 Importing reads the file into a fuzzylite-shaped record (:mod:`.fll`, :mod:`.fcl`,
 :mod:`.fis`), converts it to a ruleset document (:mod:`.convert`: every unsupported feature is
 a diagnostic naming it) and writes the YAML with the source's comments (:mod:`.yamlout`).
-Exporting (:mod:`.plan`, :mod:`.export`) writes a model :class:`~fuzzyengine.model.Ruleset`
+Exporting (:mod:`.plan`, :mod:`.export`) writes a model :class:`~fuzzyengine.model.declarations.Ruleset`
 as FLL or FCL, exactly or not at all.  Diagnostic codes: E080 syntax, E081 unsupported
 feature, E082 invalid value, E083 unknown or repeated name, E084 cannot export.
 """
@@ -18,11 +18,11 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..build import build_ruleset
+from ..model.build import build_ruleset
 from ..errors import ConfigError, Diagnostic, Location
-from ..model import Ruleset
-from ..schema import check_schema
-from ..source import parse_yaml, read_text
+from ..model.declarations import Ruleset
+from ..config.schema import check_schema
+from ..config.source import parse_yaml, read_text
 from .convert import ImportOptions, to_document
 from .export import export_ruleset
 from .fcl import read_fcl

@@ -14,7 +14,7 @@ them) and the outputs the block's rules conclude.  The mapping, feature by featu
 - ``General`` activation (``threshold`` from the import options: fuzzylite C++ fires a rule
   only if its degree >= 1e-6) and ``Threshold >= t``.
 
-Rules are parsed by our own DSL parser (:func:`fuzzyengine.dsl.parse_rules`), placed in the
+Rules are parsed by our own DSL parser (:func:`fuzzyengine.dsl.parser.parse_rules`), placed in the
 source file, then checked against the engine's names.  Anything else is a diagnostic naming the
 feature and the line.
 """
@@ -26,10 +26,10 @@ import re
 from dataclasses import dataclass
 from typing import Any
 
-from ..dsl import format_rule
-from ..dsl_words import IDENTIFIER, KEYWORDS, is_name
+from ..dsl.parser import format_rule
+from ..dsl.words import IDENTIFIER, KEYWORDS, is_name
 from ..errors import ConfigError, Location
-from ..shapes import SHAPES
+from ..fuzzy.shapes import SHAPES
 from .records import (
     INVALID,
     REFERENCE,

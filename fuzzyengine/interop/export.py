@@ -1,4 +1,4 @@
-"""Write a model :class:`~fuzzyengine.model.Ruleset` as FuzzyLite Language or IEC 61131-7 FCL.
+"""Write a model :class:`~fuzzyengine.model.declarations.Ruleset` as FuzzyLite Language or IEC 61131-7 FCL.
 
     fll = export_ruleset(ruleset, "fll")                       # fl.FllImporter().from_string(fll)
     fcl = export_ruleset(ruleset, "fcl", behaviour="tipping")  # a PLC tool chain, or fuzzylite
@@ -17,7 +17,7 @@ from collections.abc import Callable
 from itertools import pairwise
 
 from ..errors import Location
-from ..model import Behaviour, NoFirePolicy, Ruleset, Variable
+from ..model.declarations import Behaviour, NoFirePolicy, Ruleset, Variable
 from .fcl import METHODS, SNORMS, TNORMS
 from .plan import (
     FLL_METHODS,

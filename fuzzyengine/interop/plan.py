@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import ConfigError, Diagnostic, Location
-from ..model import (
+from ..model.declarations import (
     And,
     Atom,
     Behaviour,
@@ -37,7 +37,7 @@ from ..model import (
     RuleSetShape,
     Term,
 )
-from ..shapes import SHAPES, rule_set_params
+from ..fuzzy.shapes import SHAPES, rule_set_params
 from .convert import INTEGRAL, SNORMS, TNORMS, WEIGHTED
 from .terms import FLL_SHAPES
 

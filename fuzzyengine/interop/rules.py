@@ -12,19 +12,11 @@ import dataclasses
 import re
 from itertools import pairwise
 
-from ..build import suggest
-from ..dsl import parse_rules
+from ..model.build import suggest
+from ..dsl.parser import parse_rules
 from ..errors import ConfigError, Location
-from ..model import And, Atom, Consequent, Not, Premise, Rule
-from .records import (
-    INVALID,
-    REFERENCE,
-    UNSUPPORTED,
-    BlockDef,
-    EngineDef,
-    RuleDef,
-    VariableDef,
-)
+from ..model.declarations import And, Atom, Consequent, Not, Premise, Rule
+from .records import INVALID, REFERENCE, UNSUPPORTED, BlockDef, EngineDef, RuleDef, VariableDef
 
 _HEDGE_WORDS = ("not", "very", "somewhat", "extremely", "any", "seldom")
 

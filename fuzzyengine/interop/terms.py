@@ -13,7 +13,7 @@ from itertools import pairwise
 from typing import Any
 
 from ..errors import Location
-from ..shapes import check_params
+from ..fuzzy.shapes import check_params
 from .records import INVALID, UNSUPPORTED, EngineDef, TermDef, parse_number
 
 FLL_SHAPES = {

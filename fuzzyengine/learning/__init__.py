@@ -8,7 +8,7 @@
 - :mod:`.plant`: what a world provides (the cart-pole and the robot simulator);
   :mod:`.loop`: the batched training loop; :mod:`.train`: training in one world, resumable;
 - :mod:`.protocol`: the ``training:`` section (continuing and episodic trial protocols), run
-  by the robot plant (:mod:`fuzzyengine.world.plant`); :mod:`.declared`: ``fuzzyengine train``
+  by the robot plant (:mod:`fuzzyengine.training.robot_plant`); :mod:`.declared`: ``fuzzyengine train``
   for a ruleset that declares its training, behaviour after behaviour;
 - :mod:`.checkpoint`, :mod:`.export`, :mod:`.streams`: files and randomness.
 

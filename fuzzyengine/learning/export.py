@@ -19,9 +19,9 @@ import numpy as np
 import yaml
 from numpy.typing import NDArray
 
-from ..dsl import format_rule
-from ..model import Behaviour, Consequent, Rule, Ruleset
-from ..source import Document
+from ..dsl.parser import format_rule
+from ..model.declarations import Behaviour, Consequent, Rule, Ruleset
+from ..config.source import Document
 
 
 def learned_rules(behaviour: Behaviour, centres: NDArray[np.float64], outputs: tuple[str, ...]

@@ -14,8 +14,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ..inference import apply_range_policy, defuzzify, firing, infer_one
-from ..tables import BehaviourTables
+from ..inference.evaluation import apply_range_policy, defuzzify, firing, infer_one
+from ..compiler.tables import BehaviourTables
 from .spec import ActionSpec
 from .state import Array, LearnerState
 from .tables import LearningTables
@@ -103,8 +103,8 @@ def outputs(tables: LearningTables, behaviour: BehaviourTables, state: LearnerSt
     """The behaviour's noise-free outputs ``(N, O)`` under each agent's learned centres.
 
     Inference takes one set of centres ``(R, O)``, so agents are done one by one: from the
-    strengths ``mu`` (:func:`~fuzzyengine.inference.defuzzify`), or, given the ``inputs`` they
-    came from, by the single-sample fast path (:func:`~fuzzyengine.inference.infer_one`, the
+    strengths ``mu`` (:func:`~fuzzyengine.inference.evaluation.defuzzify`), or, given the ``inputs`` they
+    came from, by the single-sample fast path (:func:`~fuzzyengine.inference.evaluation.infer_one`, the
     same numbers several times faster).
     """
     if not len(mu):

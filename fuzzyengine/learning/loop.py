@@ -29,11 +29,11 @@ from typing import Any, cast
 import numpy as np
 from numpy.typing import NDArray
 
-from ..compiler import compile_behaviour
+from ..compiler.behaviour import compile_behaviour
 from ..errors import ConfigError, Diagnostic
-from ..model import Behaviour
-from ..source import Document, load_document
-from ..validate import load
+from ..model.declarations import Behaviour
+from ..config.source import Document, load_document
+from ..config.validation import load
 from .learner import act, critique, exploration_scale, outputs, strengths
 from .plant import EndingPlant, PlantState, World, load_world
 from .session import Context, Rows, Session, TrialRecord, assign_rows

@@ -3,7 +3,7 @@
 A plant simulates N independent copies of a system.  Its state is a mapping of named arrays
 (batch axis first) passed in and out, like gymnasium's functional environments, so it can be
 checkpointed with the learner and reset one agent at a time.  The cart-pole implements it; so
-does the robot simulator (:mod:`fuzzyengine.world.plant`), which also implements
+does the robot simulator (:mod:`fuzzyengine.training.robot_plant`), which also implements
 :class:`EndingPlant`: its trials can end without a failure (a goal reached, a robot trapped).
 """
 
@@ -18,8 +18,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..errors import ConfigError
-from ..source import Document, load_document
-from ..validate import validate
+from ..config.source import Document, load_document
+from ..config.validation import validate
 
 Array = NDArray[np.float64]
 PlantState = dict[str, NDArray[Any]]

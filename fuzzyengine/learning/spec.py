@@ -2,7 +2,7 @@
 
 The schema (``schemas/learning.schema.json``) has checked types and keys; this pass checks what
 needs the ruleset: behaviour and output names, per-rule output sets, seed tags, and the
-reinforcement and failure expressions (parsed with :mod:`fuzzyengine.expressions`, their names
+reinforcement and failure expressions (parsed with :mod:`fuzzyengine.expressions.expression`, their names
 checked against the behaviour's inputs and the ruleset's constants), and that every number is
 finite and not absurdly large (JSON Schema's ``minimum`` lets NaN through, and a rate of 1e200
 can only overflow the weights; training checks the weights it computes, :mod:`.loop`).  Codes
@@ -15,13 +15,13 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 
-from ..build import suggest
+from ..model.build import suggest
 from ..errors import UNKNOWN, ConfigError, Diagnostic, Location
-from ..expressions import Expression, check_names, parse_expression
-from ..model import Behaviour, Ruleset
-from ..shapes import MAX_MAGNITUDE
-from ..source import Document, JsonPath
-from .protocol import check_training
+from ..expressions.expression import Expression, check_names, parse_expression
+from ..model.declarations import Behaviour, Ruleset
+from ..fuzzy.shapes import MAX_MAGNITUDE
+from ..config.source import Document, JsonPath
+from ..training.protocol import check_training
 
 ROOT: JsonPath = ("learning", "behaviours")
 
@@ -166,7 +166,7 @@ class _Reader:
     def check_numbers(self, path: JsonPath, data: Any) -> None:
         """E511: every number of a behaviour's learning (rates, decays, F, K, g, σ, ξ, the
         critic's initial range, the zero tolerance) is finite; E512: and within
-        ±:data:`~fuzzyengine.shapes.MAX_MAGNITUDE`, beyond which eqs. 21-26 overflow."""
+        ±:data:`~fuzzyengine.fuzzy.shapes.MAX_MAGNITUDE`, beyond which eqs. 21-26 overflow."""
         if isinstance(data, dict):
             for key, value in data.items():
                 self.check_numbers((*path, key), value)

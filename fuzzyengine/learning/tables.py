@@ -13,8 +13,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ..model import Behaviour
-from ..tables import BehaviourTables, frozen_array
+from ..model.declarations import Behaviour
+from ..compiler.tables import BehaviourTables, frozen_array
 from .spec import BehaviourLearning
 
 Array = NDArray[Any]

@@ -16,15 +16,8 @@ from typing import Any
 
 import numpy as np
 
-from ..world.render import path_segments
-from .runs import (
-    RunPanel,
-    draw_run,
-    panel_colours,
-    run_title,
-    shared_legend,
-    trajectories_of,
-)
+from .world import path_segments
+from .runs import RunPanel, draw_run, panel_colours, run_title, shared_legend, trajectories_of
 from .style import new_figure
 
 __all__ = ["frame_steps", "save_run_gif"]

@@ -21,9 +21,9 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..compiler import compile_behaviour
+from ..compiler.behaviour import compile_behaviour
 from ..errors import InputError
-from ..model import Behaviour
+from ..model.declarations import Behaviour
 from .style import new_figure
 from .surface import draw_surface_panel, output_variables, surface_values
 
@@ -150,7 +150,7 @@ def figure_surface_grid(behaviour: Behaviour, panels: Sequence[SurfacePanel], *,
     """One heat map with contours and a colour bar per panel (``columns`` per row, default
     up to three), titled with the panel's title and the inputs it holds fixed, on the
     behaviour's rules with ``centres`` (R, O) as their output centres (e.g. learned ones, as
-    :func:`~fuzzyengine.inference.evaluate` takes them; default: the compiled ones)."""
+    :func:`~fuzzyengine.inference.evaluation.evaluate` takes them; default: the compiled ones)."""
     if not panels:
         raise InputError("figure_surface_grid needs at least one panel")
     tables = compile_behaviour(behaviour)

@@ -1,9 +1,9 @@
 """Reading what runs wrote, for figures: trajectory files and training folders (no matplotlib).
 
 - :func:`read_trajectory`: a file written by ``fuzzyengine run --trajectory`` (the document of
-  :func:`fuzzyengine.episodes.trajectory_document`), checked episode by episode;
+  :func:`fuzzyengine.runs.episodes.trajectory_document`), checked episode by episode;
 - :func:`trained_behaviours`, :func:`curve_counts`, :func:`trial_steps`: a folder written by
-  ``fuzzyengine train`` (:mod:`fuzzyengine.learning.declared`: ``metrics.csv`` and
+  ``fuzzyengine train`` (:mod:`fuzzyengine.training.declared`: ``metrics.csv`` and
   ``curve-BEHAVIOUR-W.csv``), one series per (folder, agent), e.g. one per seed.
 
 Problems in a file are diagnostics: E620 a trajectory file that is not JSON, E621 not a
@@ -24,9 +24,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ..episodes import TRAJECTORY_FORMAT
+from ..runs.episodes import TRAJECTORY_FORMAT
 from ..errors import ConfigError, Diagnostic, InputError, Location
-from ..learning.declared import METRICS
+from ..training.declared import METRICS
 
 Counts = NDArray[np.int64]
 CURVE_COLUMNS = ("agent", "window", "first_step", "last_step", "failures")

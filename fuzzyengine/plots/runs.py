@@ -1,8 +1,8 @@
 """Runs in their worlds: the trajectory documents of ``fuzzyengine run --trajectory`` drawn.
 
 :func:`figure_runs` draws one panel per :class:`RunPanel` (a world and a trajectory document,
-as :func:`fuzzyengine.episodes.trajectory_document` returns) with the world's obstacles,
-bounds, starts and goals (:mod:`fuzzyengine.world.render`), the run's goal and tolerance, each
+as :func:`fuzzyengine.runs.episodes.trajectory_document` returns) with the world's obstacles,
+bounds, starts and goals (:mod:`fuzzyengine.plots.world`), the run's goal and tolerance, each
 episode's path coloured by the behaviour active at each step, its collisions marked, and one
 legend shared by the panels, so that a behaviour has the same colour in every panel (the
 paper's Figs. 9b, 12, 16, 17).  ``plot run`` uses it with one panel.
@@ -16,13 +16,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 from ..world import Goal, World
-from ..world.render import (
-    Trajectory,
-    behaviour_colours,
-    draw_goal,
-    draw_paths,
-    draw_world,
-)
+from .world import Trajectory, behaviour_colours, draw_goal, draw_paths, draw_world
 from .style import new_figure
 
 if TYPE_CHECKING:

@@ -13,7 +13,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from ..errors import FuzzyEngineError
-from ..model import Variable
+from ..model.declarations import Variable
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure

@@ -2,7 +2,7 @@
 
 As the paper's Figs. 10, 11 and 15 (the avoidance behaviour's v and dtheta over (d1, d3) with the
 other suits at 3R, 5R, 7R).  :func:`surface_values` computes the grid with one batched
-:func:`~fuzzyengine.inference.evaluate` call and needs no matplotlib; :func:`plot_surface` draws
+:func:`~fuzzyengine.inference.evaluation.evaluate` call and needs no matplotlib; :func:`plot_surface` draws
 it as a 3-D surface or a heatmap.  Every input off the axes must be given a value: the middle of
 its universe is used only when asked for (``rest_at_middle``), never silently.
 """
@@ -15,11 +15,11 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import numpy.typing as npt
 
-from ..compiler import compile_behaviour
+from ..compiler.behaviour import compile_behaviour
 from ..errors import InputError
-from ..inference import evaluate
-from ..model import Behaviour, Variable
-from ..tables import BehaviourTables
+from ..inference.evaluation import evaluate
+from ..model.declarations import Behaviour, Variable
+from ..compiler.tables import BehaviourTables
 from .style import axis_label, new_figure
 
 if TYPE_CHECKING:
@@ -88,7 +88,7 @@ def surface_values(tables: BehaviourTables, x: str, y: str, fixed: Mapping[str, 
     """The grid X, Y (points, points) over the universes of inputs ``x`` and ``y``
     (``X[j, i]`` = i-th x, ``Y[j, i]`` = j-th y) and every output Z[name] on it.
 
-    One batched :func:`~fuzzyengine.inference.evaluate` over all points x points rows; the
+    One batched :func:`~fuzzyengine.inference.evaluation.evaluate` over all points x points rows; the
     other inputs as :func:`surface_inputs` resolves them; ``centres`` (R, O) as in ``evaluate``.
     """
     if isinstance(points, bool) or not isinstance(points, int) or points < 2:

@@ -1,7 +1,7 @@
 """Membership functions of a behaviour's variables, drawn with the engine's own shape kernels.
 
-Input terms are evaluated by :func:`fuzzyengine.inference.memberships` on the compiled tables,
-output terms by the :data:`fuzzyengine.shapes.SHAPES` kernels from the tables' term parameters,
+Input terms are evaluated by :func:`fuzzyengine.inference.evaluation.memberships` on the compiled tables,
+output terms by the :data:`fuzzyengine.fuzzy.shapes.SHAPES` kernels from the tables' term parameters,
 so a figure shows exactly what inference uses.  Each variable gets one panel: its terms (named
 in the legend) over its universe plus a margin, the region outside the universe shaded.  An
 output with per-rule sets (``rule_sets``) shows the set's shape at its initial centre and a tick
@@ -17,12 +17,12 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import numpy.typing as npt
 
-from ..compiler import compile_behaviour
+from ..compiler.behaviour import compile_behaviour
 from ..errors import InputError
-from ..inference import memberships
-from ..model import Behaviour, OutputVariable, RuleSetShape, Variable
-from ..shapes import SHAPES, membership, rule_set_params
-from ..tables import RULE_SET, BehaviourTables, OutputTables
+from ..inference.evaluation import memberships
+from ..model.declarations import Behaviour, OutputVariable, RuleSetShape, Variable
+from ..fuzzy.shapes import SHAPES, membership, rule_set_params
+from ..compiler.tables import RULE_SET, BehaviourTables, OutputTables
 from .style import axis_label, new_figure
 
 if TYPE_CHECKING:

@@ -7,7 +7,7 @@ variants to train, experiments of a few generic kinds (:mod:`.kinds`) and claims
 ``report.md`` (:mod:`.report`), a figure per experiment as PNG and SVG (:mod:`.figures`;
 matplotlib optional), the trajectories (``trajectories/EXPERIMENT/GROUP-seed-S.json``, for
 ``fuzzyengine plot run``) and the learned rulesets (``learned/VARIANT/seed-S/``).  Importing
-this package registers the ``reproduction`` kind with :mod:`fuzzyengine.validate`.
+this package registers the ``reproduction`` kind with :mod:`fuzzyengine.config.validation`.
 """
 
 from __future__ import annotations
@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from ..atomic import write_text_atomic
-from ..validate import register_kind
+from ..config.validation import register_kind
 from .figures import figure_names, write_figures
 from .report import report_markdown
 from .results import results_document

@@ -3,8 +3,8 @@
 Each function takes an experiment's declaration, the seed and a :data:`Learned` lookup (the
 learned ruleset of a variant for that seed) and returns a :class:`Evaluated`: scalars by group
 (summarised over seeds in the report), per-seed series, and trajectory documents
-(:func:`fuzzyengine.episodes.trajectory_document`) for the figures and for ``plot run``.
-Runs use :func:`fuzzyengine.episodes.run_episodes`: no exploration, no learning.
+(:func:`fuzzyengine.runs.episodes.trajectory_document`) for the figures and for ``plot run``.
+Runs use :func:`fuzzyengine.runs.episodes.run_episodes`: no exploration, no learning.
 """
 
 from __future__ import annotations
@@ -18,9 +18,9 @@ from typing import Any
 import numpy as np
 
 from ..atomic import write_text_atomic
-from ..compiler import compile_behaviour
-from ..controllers import Controller, load_controller
-from ..episodes import (
+from ..compiler.behaviour import compile_behaviour
+from ..control.controllers import Controller, load_controller
+from ..runs.episodes import (
     Limits,
     limits_dict,
     random_starts,
@@ -29,10 +29,10 @@ from ..episodes import (
     trajectory_document,
 )
 from ..errors import InputError
-from ..inference import infer_one
-from ..model import Behaviour
-from ..source import parse_yaml, read_text
-from ..validate import load
+from ..inference.evaluation import infer_one
+from ..model.declarations import Behaviour
+from ..config.source import parse_yaml, read_text
+from ..config.validation import load
 from ..world import Goal, World, load_world
 
 Learned = Callable[[str], Path]

@@ -1,6 +1,6 @@
 """Measures of one training run (a variant's behaviour trained for one seed).
 
-Run in the training job itself, on the :class:`~fuzzyengine.learning.declared.Trained` it
+Run in the training job itself, on the :class:`~fuzzyengine.training.declared.Trained` it
 produced: the learning curve of a continuing protocol (:func:`curve_measures`) and the trials
 of an episodic one (:func:`trial_measures`).  Each returns ``(scalars, series)``: the numbers
 the report summarises over seeds, and what the figures draw for this seed (the failures per
@@ -16,13 +16,13 @@ from typing import Any
 
 import numpy as np
 
-from ..inference import infer_one
-from ..learning.declared import NO_TRIAL_LIMIT, Trained, curve_rows
+from ..inference.evaluation import infer_one
+from ..training.declared import NO_TRIAL_LIMIT, Trained, curve_rows
 from ..learning.learner import learned_centres
 from ..learning.loop import prepare, run
-from ..learning.protocol import Episodic
+from ..training.protocol import Episodic
 from ..learning.session import Context, Session
-from ..world.plant import RobotPlant, robot_world
+from ..training.robot_plant import RobotPlant, robot_world
 
 Measured = tuple[dict[str, float], Any]
 PER = 1000

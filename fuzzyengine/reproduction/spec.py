@@ -17,9 +17,9 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import UNKNOWN, ConfigError, Diagnostic, Location
-from ..schema import check_schema
-from ..source import Document, JsonPath, load_document
-from .kinds import EXPERIMENTS
+from ..config.schema import check_schema
+from ..config.source import Document, JsonPath, load_document
+from .experiments import EXPERIMENTS
 
 KIND = "reproduction"
 PATH_KEYS = ("ruleset", "world", "overlay")
@@ -92,7 +92,7 @@ def load_spec(path: str | Path, *, quick: bool = False) -> Spec:
 
 def check_reproduction(document: Document) -> list[Diagnostic]:
     """The problems of a schema-valid reproduction document (registered for ``kind:
-    reproduction`` with :mod:`fuzzyengine.validate`)."""
+    reproduction`` with :mod:`fuzzyengine.config.validation`)."""
     data = document.data
     base = Path(document.path).parent
     problems = _missing_files(document, base)
@@ -208,7 +208,7 @@ def _claim_problems(document: Document) -> list[Diagnostic]:
 def _variant_problems(document: Document, base: Path) -> list[Diagnostic]:
     """Each variant's ruleset loads and declares the behaviours it is to train, and the
     training experiments read behaviours (and curve windows) their variants train."""
-    from ..learning.declared import declared_trainings
+    from ..training.declared import declared_trainings
 
     problems: list[Diagnostic] = []
     trains: dict[str, dict[str, tuple[int, ...]]] = {}

@@ -15,8 +15,8 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import ConfigError, Diagnostic
-from ..schema import check_schema
-from ..source import Document, JsonPath, load_document
+from ..config.schema import check_schema
+from ..config.source import Document, JsonPath, load_document
 from .checks import check_geometry
 from .model import (
     OBSERVATION_NAMES,
@@ -180,7 +180,7 @@ def build_world(document: Document) -> tuple[World, list[Diagnostic]]:
 
 def check_world(document: Document) -> list[Diagnostic]:
     """The build and semantic diagnostics of a document whose schema pass is clean (the checker
-    registered for ``kind: world`` in :mod:`fuzzyengine.validate`)."""
+    registered for ``kind: world`` in :mod:`fuzzyengine.config.validation`)."""
     return build_world(document)[1]
 
 

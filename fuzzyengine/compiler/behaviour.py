@@ -1,0 +1,315 @@
+"""Compile the frozen model into read-only tables, and the Engine that infers with them.
+
+:func:`compile_behaviour` turns a :class:`~fuzzyengine.model.declarations.Behaviour` into
+:class:`~fuzzyengine.compiler.tables.BehaviourTables`; :func:`compile_ruleset` gives an :class:`Engine`
+holding the tables of every behaviour.  The compiler assumes a validated model; what it still
+cannot compile (a shape a defuzzifier cannot handle...) is a ``ConfigError`` at the source.
+The premise side (membership columns, premise matrix and programs, the cell table) is
+:mod:`fuzzyengine.compiler.premises`; this module adds the output tables and the Engine.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+from types import MappingProxyType
+from typing import Any, overload
+
+import numpy as np
+import numpy.typing as npt
+
+from ..inference import evaluation as inference
+from .premises import (
+    MAX_COMBOS,
+    Columns,
+    combo_select,
+    compile_rules,
+    fail,
+    input_slots,
+    scalar_terms,
+)
+from ..fuzzy.defuzzifiers import DEFUZZIFIERS, check_method, grid_points
+from ..errors import InputError
+from ..model.declarations import (
+    And,
+    Atom,
+    Behaviour,
+    Consequent,
+    Not,
+    OutputVariable,
+    Premise,
+    Rule,
+    Ruleset,
+)
+from ..fuzzy.shapes import SHAPES, check_params, padded, rule_set_params
+from .tables import NOT_SET, RULE_SET, BehaviourTables, OutputTables, ShapeGroup, frozen_array
+
+__all__ = ["Engine", "compile_behaviour", "compile_ruleset", "rule_label"]
+
+Array = npt.NDArray[Any]
+
+MAX_TABLE_ENTRIES = 25_000_000
+"""The most entries ``rules x grid points`` (summed over a behaviour's grid outputs) the
+compiled set tables may hold, about 200 MB each (the semantic pass refuses more)."""
+
+
+def _premise_text(p: Premise, parent: str = "") -> str:
+    if isinstance(p, Atom):
+        return " ".join((p.variable, "is", *p.hedges, p.term))
+    if isinstance(p, Not):
+        return f"not ({_premise_text(p.operand)})"
+    word = "and" if isinstance(p, And) else "or"
+    text = f" {word} ".join(_premise_text(q, word) for q in p.operands)
+    return f"({text})" if parent and parent != word else text
+
+
+def _consequent_text(c: Consequent) -> str:
+    what = "?" if c.learned else (f"{c.centre:g}" if c.term is None else " ".join((*c.hedges, c.term)))
+    return f"{c.variable} is {what}"
+
+
+def rule_label(rule: Rule) -> str:
+    """The rule in DSL form: ``if d1 is VN and d2 is NR then v is 0.1 [with 0.5]``."""
+    text = f"if {_premise_text(rule.premise)} then " + ", ".join(map(_consequent_text, rule.consequents))
+    return text if rule.weight == 1.0 else f"{text} with {rule.weight:g}"
+
+
+def _groups(behaviour: Behaviour, offsets: list[int]) -> tuple[ShapeGroup, ...]:
+    found: dict[str, list[tuple[int, int, tuple[float, ...], float]]] = {}
+    for i, variable in enumerate(behaviour.inputs):
+        for t, term in enumerate(variable.terms):
+            problem = check_params(term.shape, term.params)
+            if problem or SHAPES[term.shape].value:
+                raise fail(term.loc, "E301", f"input term '{variable.name}.{term.name}': "
+                            f"{problem or 'Takagi-Sugeno values are for outputs only'}")
+            found.setdefault(term.shape, []).append((offsets[i] + t, i, term.params, term.height))
+    return tuple(ShapeGroup(shape, frozen_array([m[0] for m in members], np.int64),
+                            frozen_array([m[1] for m in members], np.int64),
+                            frozen_array(padded([m[2] for m in members])),
+                            frozen_array([m[3] for m in members]))
+                 for shape, members in found.items())
+
+
+def _term_values(variable: OutputVariable, input_names: tuple[str, ...]) -> Array:
+    rows = []
+    for term in variable.terms:
+        coefficients = dict(term.coefficients)
+        rows.append([coefficients.get(n, 0.0) for n in input_names] + [term.params[0] if term.params else 0.0])
+    return np.array(rows, dtype=float).reshape(len(variable.terms), len(input_names) + 1)
+
+
+def _rule_terms(behaviour: Behaviour, o: int) -> tuple[Array, Array, tuple[tuple[int, tuple[str, ...]], ...]]:
+    variable = behaviour.outputs[o]
+    names = [t.name for t in variable.terms]
+    rule_term = np.full(len(behaviour.rules), NOT_SET, dtype=np.int64)
+    centres = np.full(len(behaviour.rules), np.nan)
+    hedges = []
+    for r, rule in enumerate(behaviour.rules):
+        for c in rule.consequents:
+            if c.variable != variable.name:
+                continue
+            if c.term is not None:
+                if c.term not in names:
+                    raise fail(c.loc, "E202", f"output '{variable.name}' has no term '{c.term}'")
+                rule_term[r] = names.index(c.term)
+            else:
+                if variable.rule_sets is None and behaviour.kind != "takagi_sugeno":
+                    raise fail(c.loc, "E203", f"'{_consequent_text(c)}' needs "
+                                f"'outputs.{variable.name}.rule_sets' to place per-rule sets")
+                rule_term[r] = RULE_SET
+                centres[r] = variable.rule_sets.initial_centre if c.learned and variable.rule_sets else \
+                    (c.centre if c.centre is not None else np.nan)
+            if c.hedges:
+                hedges.append((r, c.hedges))
+    return rule_term, centres, tuple(hedges)
+
+
+def _set_grid(variable: OutputVariable, grid: Array, rule_term: Array,
+              centres: Array) -> Array:
+    """Each rule's output set on ``grid`` (R, P); zero rows for rules not setting the output."""
+    rows = np.zeros((len(rule_term), len(grid)))
+    for t, term in enumerate(variable.terms):
+        mu = SHAPES[term.shape].kernel(grid[:, None], np.array([term.params], dtype=float),
+                                       np.array([term.height]))[:, 0]
+        rows[rule_term == t] = mu
+    own = rule_term == RULE_SET
+    if own.any() and variable.rule_sets is not None:
+        shape = variable.rule_sets.shape
+        params = rule_set_params(shape, centres[own], variable.rule_sets.half_width)
+        rows[own] = SHAPES[shape].kernel(grid[:, None], params, np.ones(len(params))).T
+    return rows
+
+
+def _windows(rows: Array, variable: OutputVariable, grid: Array) -> tuple[Array, Array]:
+    """Start (R,) and values (R, W) of each rule's support on the grid; W also covers any
+    placement of a per-rule set (so learned centres may move)."""
+    nonzero = rows > 0
+    any_nz = nonzero.any(axis=1)
+    first = np.where(any_nz, nonzero.argmax(axis=1), 0)
+    last = np.where(any_nz, len(grid) - 1 - nonzero[:, ::-1].argmax(axis=1), 0)
+    width = int((last - first + 1).max(initial=1))
+    sets = variable.rule_sets
+    if sets is not None and len(grid) > 1:
+        dx = grid[1] - grid[0]
+        span = len(grid) if sets.shape == "gaussian" else int(2 * sets.half_width / dx) + 3
+        width = max(width, min(span, len(grid)))
+    extended = np.concatenate([rows, np.zeros((len(rows), width))], axis=1)
+    index = first[:, None] + np.arange(width)
+    return first, np.take_along_axis(extended, index, axis=1)
+
+
+def _compile_output(behaviour: Behaviour, o: int, input_names: tuple[str, ...]) -> tuple[OutputTables, Array, Array]:
+    variable = behaviour.outputs[o]
+    d = variable.defuzzifier
+    shapes = tuple(t.shape for t in variable.terms) + ((variable.rule_sets.shape,) if variable.rule_sets else ())
+    problem = check_method(d.method, behaviour.operators.implication, behaviour.operators.aggregation, shapes)
+    if problem:
+        raise fail(d.loc, "E302", f"output '{variable.name}': {problem}")
+    for term in variable.terms:
+        message = None if term.shape == "linear" else check_params(term.shape, term.params)
+        if message:
+            raise fail(term.loc, "E301", f"output term '{variable.name}.{term.name}': {message}")
+    low, high = variable.universe
+    kind = DEFUZZIFIERS[d.method].kind
+    grid = grid_points(d.method, low, high, d.points, d.resolution) if kind == "grid" else np.zeros(0)
+    rule_term, centres, hedges = _rule_terms(behaviour, o)
+    rows = _set_grid(variable, grid, rule_term, centres) if kind == "grid" else \
+        np.zeros((len(rule_term), 0))
+    start, window = _windows(rows, variable, grid) if kind == "grid" else \
+        (np.zeros(len(rule_term), np.int64), np.zeros((len(rule_term), 0)))
+    centre_of = [SHAPES[t.shape].centre for t in variable.terms]
+    policy = variable.no_rule_fired
+    table = OutputTables(
+        name=variable.name, universe=(float(low), float(high)), method=d.method,
+        grid=frozen_array(grid), term_names=tuple(t.name for t in variable.terms),
+        term_shapes=tuple(t.shape for t in variable.terms),
+        term_params=tuple(tuple(t.params) for t in variable.terms),
+        term_heights=frozen_array([t.height for t in variable.terms]),
+        term_values=frozen_array(_term_values(variable, input_names)),
+        term_centres=frozen_array([f(t.params) if f else np.nan for f, t in zip(centre_of, variable.terms)]),
+        rule_term=frozen_array(rule_term, np.int64), rule_hedges=hedges,
+        set_shape=variable.rule_sets.shape if variable.rule_sets else None,
+        half_width=float(variable.rule_sets.half_width) if variable.rule_sets else 0.0,
+        window_start=frozen_array(start, np.int64), window=frozen_array(window),
+        no_fire_action=policy.action,
+        no_fire_value=float(policy.value) if policy.value is not None else math.nan,
+        no_fire_warn=policy.warn)
+    return table, centres, rows
+
+
+def compile_behaviour(behaviour: Behaviour) -> BehaviourTables:
+    """The read-only tables of ``behaviour`` (see :class:`~fuzzyengine.compiler.tables.BehaviourTables`)."""
+    cols = Columns(behaviour)
+    rules = compile_rules(behaviour, cols)
+    input_names = tuple(v.name for v in behaviour.inputs)
+    compiled = [_compile_output(behaviour, o, input_names) for o in range(len(behaviour.outputs))]
+    grids = [c[2] for c in compiled]
+    ops = behaviour.operators
+    derived = sorted(cols.derived.items(), key=lambda item: item[1])
+    slots = input_slots(behaviour)
+    combos = combo_select(np.array(slots)) if math.prod(slots) <= MAX_COMBOS else np.zeros((len(slots), 0))
+    return BehaviourTables(
+        name=behaviour.name, kind=behaviour.kind, input_names=input_names,
+        output_names=tuple(v.name for v in behaviour.outputs),
+        term_names=tuple(tuple(t.name for t in v.terms) for v in behaviour.inputs),
+        rule_labels=tuple(rule_label(r) for r in behaviour.rules),
+        universes=frozen_array([v.universe for v in behaviour.inputs]).reshape(-1, 2),
+        range_action=behaviour.out_of_range.action, range_warn=behaviour.out_of_range.warn,
+        groups=_groups(behaviour, cols.offsets), term_offsets=frozen_array(cols.offsets, np.int64),
+        derived_base=frozen_array([key[0] for key, _ in derived], np.int64),
+        derived_hedges=tuple(key[1] for key, _ in derived),
+        ones_column=cols.offsets[-1] + len(derived),
+        slots=frozen_array(slots, np.int64), combos=frozen_array(combos, np.int64),
+        slot_width=max(slots, default=1),
+        scalar_terms=scalar_terms(behaviour, rules["strides"]),  # type: ignore[arg-type]
+        universe_list=tuple((float(v.universe[0]), float(v.universe[1])) for v in behaviour.inputs),
+        fast_single=_fast_single(behaviour, rules, len(combos[0]) if combos.size else 0),
+        weights=frozen_array([r.weight for r in behaviour.rules]),
+        unit_weights=all(r.weight == 1.0 for r in behaviour.rules),
+        threshold=float(ops.activation_threshold), conjunction=ops.conjunction,
+        disjunction=ops.disjunction, implication=ops.implication, aggregation=ops.aggregation,
+        centres=frozen_array(np.stack([c[1] for c in compiled], axis=1).reshape(len(behaviour.rules), -1)),
+        outputs=tuple(c[0] for c in compiled),
+        rule_grid=frozen_array(np.concatenate(grids, axis=1) if grids else np.zeros((len(behaviour.rules), 0))),
+        grid_offsets=frozen_array(np.cumsum([0] + [g.shape[1] for g in grids]), np.int64),
+        grids=frozen_array(np.concatenate([c[0].grid for c in compiled]) if compiled else []),
+        **rules)  # type: ignore[arg-type]
+
+
+def _fast_single(behaviour: Behaviour, rules: dict[str, object], n_combos: int) -> bool:
+    """Whether :func:`~fuzzyengine.inference.evaluation.infer_one` may take its sparse path: Mamdani grid
+    outputs aggregated by max or sum, every rule in the cell table, few slot combinations."""
+    grid_only = all(DEFUZZIFIERS[v.defuzzifier.method].kind == "grid" for v in behaviour.outputs)
+    hedged = any(c.hedges for r in behaviour.rules for c in r.consequents)
+    n_cells = len(rules["cell_rules"])  # type: ignore[arg-type]
+    return (behaviour.kind == "mamdani" and grid_only and not hedged and n_combos > 0
+            and behaviour.operators.aggregation in ("max", "unbounded_sum")
+            and n_cells == len(behaviour.rules) and len(rules["cell_lookup"]) > 0)  # type: ignore[arg-type]
+
+
+@dataclass(frozen=True)
+class Engine:
+    """The compiled ruleset: tables per behaviour (read-only mapping), and inference on them."""
+
+    tables: Mapping[str, BehaviourTables]
+
+    def behaviour(self, name: str | None = None) -> BehaviourTables:
+        """The tables of behaviour ``name`` (may be omitted when there is only one)."""
+        if name is None:
+            if len(self.tables) != 1:
+                raise InputError(f"this ruleset has {len(self.tables)} behaviours "
+                                 f"({', '.join(self.tables)}); say which with behaviour=...")
+            return next(iter(self.tables.values()))
+        if name not in self.tables:
+            raise InputError(f"no behaviour '{name}'; expected one of {', '.join(self.tables)}")
+        return self.tables[name]
+
+    @overload
+    def infer(self, inputs: Mapping[str, float], behaviour: str | None = None  # type: ignore[overload-overlap]
+              ) -> dict[str, float]: ...
+
+    @overload
+    def infer(self, inputs: Mapping[str, npt.ArrayLike], behaviour: str | None = None
+              ) -> dict[str, Array]: ...
+
+    @overload
+    def infer(self, inputs: npt.ArrayLike, behaviour: str | None = None) -> Array: ...
+
+    def infer(self, inputs: Mapping[str, Any] | npt.ArrayLike, behaviour: str | None = None
+              ) -> dict[str, float] | dict[str, Array] | Array:
+        """Crisp outputs of ``behaviour`` (which may be omitted when there is only one).
+
+        A ``{input: number}`` dict gives ``{output: float}``; a dict of arrays (N,) gives
+        ``{output: array (N,)}``; an array (I,) in input order (``behaviour().input_names``)
+        gives (O,), and (N, I) gives (N, O), in one batched evaluation.
+
+        >>> from fuzzyengine import load
+        >>> engine = compile_ruleset(load("rulesets/examples/tipper.yaml"))
+        >>> engine.infer({"service": 3.0, "food": 8.0})
+        {'tip': 18.79347...}
+        >>> engine.infer({"service": [3.0, 9.0], "food": [8.0, 1.0]})["tip"].round(2)
+        array([18.79, 14.8 ])
+        >>> engine.infer(np.array([[3.0, 8.0], [9.0, 1.0]])).round(2)
+        array([[18.79],
+               [14.8 ]])
+        """
+        tables = self.behaviour(behaviour)
+        if isinstance(inputs, Mapping):
+            if all(np.ndim(value) == 0 for value in inputs.values()):
+                values = inference.infer_one(tables, inference.inputs_from_mapping(tables, inputs))
+                return dict(zip(tables.output_names, (float(v) for v in values)))
+            inference.inputs_from_mapping(tables, dict.fromkeys(inputs, 0.0))  # names checked
+            columns = np.broadcast_arrays(*(np.asarray(inputs[n], dtype=float)
+                                            for n in tables.input_names))
+            outputs = inference.evaluate(tables, np.stack(columns, axis=-1)).outputs
+            return dict(zip(tables.output_names, outputs.T))
+        array = np.asarray(inputs, dtype=float)
+        if array.ndim == 1:
+            return inference.infer_one(tables, array)
+        return inference.evaluate(tables, array).outputs
+
+
+def compile_ruleset(ruleset: Ruleset) -> Engine:
+    """An :class:`Engine` with the compiled tables of every behaviour of ``ruleset``."""
+    return Engine(MappingProxyType({b.name: compile_behaviour(b) for b in ruleset.behaviours}))

@@ -1,0 +1,169 @@
+"""Compiled tables of a behaviour: read-only numpy arrays with documented shapes.
+
+Produced only by :func:`fuzzyengine.compiler.behaviour.compile_behaviour`; consumed by the pure functions
+of :mod:`fuzzyengine.inference.evaluation`.  Shapes use I = inputs, O = outputs, R = rules, C = membership
+columns, P = grid points of an output, T = terms of an output.
+
+Membership columns: the base terms of every input in declaration order (input 0's terms, then
+input 1's...), then one *derived* column per distinct hedged atom (``x is very low``), then a
+final column of ones that an unused premise slot points at (T(a, 1) = a for every T-norm).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+Array = npt.NDArray[Any]
+
+# Opcodes of the premise program (postfix): PUSH column, NOT, AND n operands, OR n operands.
+PUSH, NOT, AND, OR = 0, 1, 2, 3
+
+NOT_SET = -2
+"""``OutputTables.rule_term`` of a rule that does not set the output."""
+RULE_SET = -1
+"""``OutputTables.rule_term`` of a rule with its own per-rule set (or TS per-rule constant)."""
+
+
+def frozen_array(values: object, dtype: type = float) -> Array:
+    """A read-only copy of ``values`` as an array of ``dtype``."""
+    array: Array = np.array(values, dtype=dtype)
+    array.flags.writeable = False
+    return array
+
+
+@dataclass(frozen=True, eq=False)
+class ShapeGroup:
+    """Every input term of one shape, evaluated by one kernel call.
+
+    ``columns`` (k,) membership column of each term; ``inputs`` (k,) its input index;
+    ``params`` (k, arity); ``heights`` (k,).
+    """
+
+    shape: str
+    columns: Array
+    inputs: Array
+    params: Array
+    heights: Array
+
+
+@dataclass(frozen=True, eq=False)
+class OutputTables:
+    """One output variable: its sets, how it is defuzzified, what happens when nothing fires.
+
+    ``grid`` (P,) the points the aggregated set is sampled at (empty for ``centroid_exact`` and
+    the weighted methods).  ``term_shapes``/``term_params``/``term_heights`` (T,) describe the
+    named output terms; Takagi-Sugeno value terms have ``term_values`` (T, I + 1): coefficients
+    then constant.  ``term_centres`` (T,) the centre a weighted method uses (NaN if none).
+    ``rule_term`` (R,) index of each rule's named term, :data:`RULE_SET` for a per-rule set
+    centred at ``BehaviourTables.centres[:, o]``, :data:`NOT_SET` when the rule says nothing
+    about this output.  ``rule_hedges`` ((rule, hedges), ...) hedges on consequents (applied to
+    the rule's degree, as fuzzylite).  ``window_start`` (R,) and ``window`` (R, W): each rule's
+    set on the grid restricted to W points from its start (its support), for the compiled
+    centres; zero rows for rules not setting this output.
+    """
+
+    name: str
+    universe: tuple[float, float]
+    method: str
+    grid: Array
+    term_names: tuple[str, ...]
+    term_shapes: tuple[str, ...]
+    term_params: tuple[tuple[float, ...], ...]
+    term_heights: Array
+    term_values: Array
+    term_centres: Array
+    rule_term: Array
+    rule_hedges: tuple[tuple[int, tuple[str, ...]], ...]
+    set_shape: str | None
+    half_width: float
+    window_start: Array
+    window: Array
+    no_fire_action: str
+    no_fire_value: float
+    no_fire_warn: bool
+
+
+@dataclass(frozen=True, eq=False)
+class BehaviourTables:
+    """Everything inference needs about one behaviour, as read-only arrays.
+
+    Inputs: ``universes`` (I, 2); ``groups`` shape groups of the base terms;
+    ``term_offsets`` (I + 1,) first base column of each input; ``derived_base`` (D,) and
+    ``derived_hedges`` the derived columns (base column, hedges); ``ones_column`` = C - 1;
+    ``slots`` (I,) the most terms of each input that can be non-zero at once (from supports);
+    ``combos`` (I, C) flat indices into an (I, max slot) array for each of the C combinations
+    of slots (empty when C is too large), ``slot_width`` = max slot; ``scalar_terms`` per input,
+    per term, the (cell key part, plain-Python function, params, height) of the single-sample
+    path, ``universe_list`` the universes as floats; ``fast_single`` whether that path applies
+    (Mamdani grid outputs, max or sum aggregation, every rule in the cell lookup table).
+
+    Rules: ``premise`` (R, I) the membership column each conjunctive rule reads per input
+    (``ones_column`` where the input is not used, and throughout for program rules);
+    ``conjunctive`` (R,) bool; ``program`` (L, 2) postfix (opcode, argument) for the other
+    rules, ``program_rules`` (Rp,) and
+    ``program_starts`` (Rp + 1,) their slices.  ``cell_keys`` (Rc,) sorted int64 keys
+    sum_i term_i * strides[i] of the rules that conjoin one plain atom of *every* input (the
+    common grid case), ``cell_rules`` (Rc,) their rule indices, ``cell_lookup`` (prod T_i,) the
+    rule of every key or -1 (empty when there are too many keys), ``strides`` (I,);
+    ``other_rules`` the remaining conjunctive rules.  ``weights`` (R,) (``unit_weights`` if all
+    are 1), ``threshold``.
+
+    Outputs: ``outputs`` (O,) :class:`OutputTables`; ``centres`` (R, O) per-rule set centres
+    (NaN where a rule does not set a per-rule set of that output); ``rule_grid`` (R, sum P)
+    every rule's output set on each output's grid (compiled centres), concatenated at
+    ``grid_offsets`` (O + 1,), as are the grids themselves in ``grids`` (sum P,).
+    """
+
+    name: str
+    kind: str
+    input_names: tuple[str, ...]
+    output_names: tuple[str, ...]
+    term_names: tuple[tuple[str, ...], ...]
+    rule_labels: tuple[str, ...]
+    universes: Array
+    range_action: str
+    range_warn: bool
+    groups: tuple[ShapeGroup, ...]
+    term_offsets: Array
+    derived_base: Array
+    derived_hedges: tuple[tuple[str, ...], ...]
+    ones_column: int
+    slots: Array
+    combos: Array
+    slot_width: int
+    scalar_terms: tuple[tuple[tuple[int, Callable[[float, Sequence[float], float], float],
+                                    tuple[float, ...], float], ...], ...]
+    universe_list: tuple[tuple[float, float], ...]
+    fast_single: bool
+    premise: Array
+    conjunctive: Array
+    program: Array
+    program_rules: Array
+    program_starts: Array
+    cell_keys: Array
+    cell_rules: Array
+    cell_lookup: Array
+    strides: Array
+    other_rules: Array
+    weights: Array
+    unit_weights: bool
+    threshold: float
+    conjunction: str
+    disjunction: str
+    implication: str
+    aggregation: str
+    centres: Array
+    outputs: tuple[OutputTables, ...]
+    rule_grid: Array
+    grid_offsets: Array
+    grids: Array
+
+    @property
+    def n_rules(self) -> int:
+        """Number of rules R."""
+        return len(self.rule_labels)

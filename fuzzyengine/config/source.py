@@ -1,0 +1,400 @@
+"""Load YAML documents safely, keeping the source position of every node.
+
+PyYAML's composer gives nodes with marks; we construct plain Python data from them ourselves so
+that (1) every value and every mapping key keeps its ``Location``, (2) only the YAML core
+schema's tags are accepted (``!!python/object`` and friends are refused with our error, never
+constructed), and (3) duplicate keys are reported instead of silently overwritten.
+
+Documents may ``include:`` other documents of the same kind; the includer's values override the
+included ones by deep merge (mappings merged key by key, everything else replaced).  Each value
+keeps the location of the file it came from.
+"""
+
+from __future__ import annotations
+
+import re
+import stat
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from ..errors import ConfigError, Diagnostic, Location
+
+JsonPath = tuple[str | int, ...]
+
+MAX_FILE_BYTES = 16 * 1024 * 1024
+"""Refuse larger config files outright: no ruleset or world needs more, and a huge file must
+give a clear message rather than exhaust memory."""
+MAX_NODES = 100_000
+"""Refuse documents of more nodes (scalars, lists, mappings), each alias counted as the size of
+what it repeats: aliases let a small file expand exponentially ("billion laughs"), and the
+largest shipped config has a few hundred nodes."""
+MAX_DEPTH = 64
+"""Refuse lists and mappings nested deeper: composing a document recurses once per level."""
+
+_SAFE_TAGS = {
+    "tag:yaml.org,2002:str",
+    "tag:yaml.org,2002:int",
+    "tag:yaml.org,2002:float",
+    "tag:yaml.org,2002:bool",
+    "tag:yaml.org,2002:null",
+    "tag:yaml.org,2002:seq",
+    "tag:yaml.org,2002:map",
+}
+
+
+@dataclass
+class Document:
+    """A loaded YAML document: plain data plus the location of every node, by JSON path."""
+
+    path: str
+    data: Any
+    locations: dict[JsonPath, Location] = field(default_factory=dict)
+    key_locations: dict[JsonPath, Location] = field(default_factory=dict)
+    lines: dict[str, list[str]] = field(default_factory=dict)
+    text_origins: dict[JsonPath, tuple[Location, int | None]] = field(default_factory=dict)
+    """Where the text of each string scalar starts, and for block scalars (``|``, ``>``) the
+    indentation that every one of its lines carries in the file (None for inline scalars)."""
+
+    def text_location(self, path: JsonPath, line: int, column: int) -> Location:
+        """The file location of (``line``, ``column``), 1-based, inside the string at ``path``.
+
+        Used to place positions found by a parser of embedded text (a DSL block) in the file.
+        """
+        origin, indent = self.text_origins.get(tuple(path), (self.locate(path), None))
+        if indent is None:
+            return origin.shifted(line, column)
+        return Location(origin.file, origin.line + line - 1, indent + column)
+
+    def locate(self, path: JsonPath, *, key: bool = False) -> Location:
+        """Location of the node at ``path`` (its key if ``key``), else of its nearest ancestor."""
+        path = tuple(path)
+        if key and path in self.key_locations:
+            return self.key_locations[path]
+        while path not in self.locations and path:
+            path = path[:-1]
+        return self.locations.get(path, Location(self.path, 1, 1))
+
+    def source_line(self, location: Location) -> str | None:
+        """The text of the line at ``location``, for caret context in messages."""
+        lines = self.lines.get(location.file)
+        if lines and 1 <= location.line <= len(lines):
+            return lines[location.line - 1]
+        return None
+
+    def diagnostic(self, path: JsonPath, code: str, message: str, *, key: bool = False,
+                   severity: str = "error") -> Diagnostic:
+        """A diagnostic placed at the node at ``path``."""
+        return Diagnostic(self.locate(path, key=key), code, message, severity)
+
+
+class _Loader(yaml.SafeLoader):
+    """The safe loader, reading numbers with an exponent as YAML 1.2 does (and editors checking
+    a config against its JSON Schema): ``1e-9`` and ``2.5E3`` are floats, where YAML 1.1 asks
+    for a dot and a signed exponent (``1.0e-9``, ``2.5E+3``) and reads them as text."""
+
+
+_Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:\.[0-9]+|[0-9]+(?:\.[0-9]*)?)[eE][-+]?[0-9]+$"), list("-+.0123456789"))
+
+
+def _tag_problem(node: yaml.Node, implicit: bool) -> str:
+    """Why a node with a tag outside the core schema is refused: an explicit tag
+    (``!!python/object``...), or (``implicit``) a plain scalar YAML 1.1 reads as something
+    else, such as a date."""
+    if implicit:
+        kind = node.tag.rsplit(":", 1)[-1]
+        return (f"the plain value '{node.value}' reads as a YAML {kind}, which configs do not "
+                "use: quote it to mean the text")
+    return (f"YAML tag '{node.tag}' is not allowed: configs may only use plain mappings, "
+            "lists, strings, numbers, booleans and null")
+
+
+def _loc(file: str, node: yaml.Node) -> Location:
+    return Location(file, node.start_mark.line + 1, node.start_mark.column + 1)
+
+
+class _Builder:
+    """Turns a composed YAML node tree into data, recording locations and problems."""
+
+    def __init__(self, file: str, lines: list[str]) -> None:
+        self.file = file
+        self.locations: dict[JsonPath, Location] = {}
+        self.key_locations: dict[JsonPath, Location] = {}
+        self.problems: list[Diagnostic] = []
+        self.text_origins: dict[JsonPath, tuple[Location, int | None]] = {}
+        self._scalars = _Loader("")
+        self._lines = lines
+
+    def build(self, node: yaml.Node, path: JsonPath) -> Any:
+        self.locations[path] = _loc(self.file, node)
+        if node.tag not in _SAFE_TAGS:
+            self._refuse(node)
+            return None
+        if isinstance(node, yaml.MappingNode):
+            return self._mapping(node, path)
+        if isinstance(node, yaml.SequenceNode):
+            return [self.build(item, (*path, i)) for i, item in enumerate(node.value)]
+        value = self._scalars.construct_object(node)
+        if isinstance(value, str) and isinstance(node, yaml.ScalarNode):
+            self.text_origins[path] = self._text_origin(node)
+        return value
+
+    def _refuse(self, node: yaml.Node) -> None:
+        """Report a node whose tag is outside the core schema (once, if aliased)."""
+        mark = node.start_mark
+        line = self._lines[mark.line] if mark.line < len(self._lines) else ""
+        implicit = isinstance(node, yaml.ScalarNode) and line[mark.column:][:1] != "!" \
+            and node.tag == self._scalars.resolve(yaml.ScalarNode, node.value, (True, False))
+        problem = Diagnostic(_loc(self.file, node), "E002", _tag_problem(node, implicit))
+        if problem not in self.problems:
+            self.problems.append(problem)
+
+    def _text_origin(self, node: yaml.ScalarNode) -> tuple[Location, int | None]:
+        """Where a string's text starts; for block scalars, also the indentation of its lines."""
+        start = _loc(self.file, node)
+        if node.style not in ("|", ">"):
+            quoted = 1 if node.style in ("'", '"') else 0
+            return Location(self.file, start.line, start.column + quoted), None
+        for number in range(start.line, len(self._lines)):  # lines after the indicator
+            text = self._lines[number]
+            if text.strip():
+                return Location(self.file, number + 1, 1), len(text) - len(text.lstrip(" "))
+        return Location(self.file, start.line + 1, 1), 0
+
+    def _mapping(self, node: yaml.MappingNode, path: JsonPath) -> dict[str, Any]:
+        result: dict[str, Any] = {}
+        for key_node, value_node in node.value:
+            if key_node.tag == "tag:yaml.org,2002:merge":
+                self.problems.append(Diagnostic(
+                    _loc(self.file, key_node), "E003",
+                    "YAML merge keys ('<<') are not supported: use 'include' to share content"))
+                continue
+            if not isinstance(key_node, yaml.ScalarNode) or key_node.tag not in _SAFE_TAGS:
+                self.problems.append(Diagnostic(
+                    _loc(self.file, key_node), "E003", "mapping keys must be plain scalars"))
+                continue
+            key = str(self._scalars.construct_object(key_node))
+            if key in result:
+                first = self.key_locations[(*path, key)]
+                self.problems.append(Diagnostic(
+                    _loc(self.file, key_node), "E004",
+                    f"duplicate key '{key}' (first given at line {first.line})"))
+                continue
+            self.key_locations[(*path, key)] = _loc(self.file, key_node)
+            result[key] = self.build(value_node, (*path, key))
+        return result
+
+
+def read_text(path: str | Path) -> str:
+    """Read a config file as UTF-8, refusing oversized, unreadable or special files (devices,
+    pipes: they could block or never end) with our error."""
+    path = Path(path)
+    where = Location(str(path), 1, 1)
+    try:
+        status = path.stat()
+    except OSError as exc:
+        raise ConfigError([Diagnostic(where, "E001",
+                                      f"cannot read file: {exc.strerror}")]) from None
+    size = status.st_size
+    if not (stat.S_ISREG(status.st_mode) or stat.S_ISDIR(status.st_mode)):  # dirs: OSError below
+        raise ConfigError([Diagnostic(where, "E001", "not a regular file (a device, pipe or "
+                                      "socket); configs are read from plain files")])
+    if size > MAX_FILE_BYTES:
+        raise ConfigError([Diagnostic(where, "E001",
+                                      f"file is {size} bytes; config files are limited to "
+                                      f"{MAX_FILE_BYTES} bytes")])
+    try:
+        data = path.read_bytes()
+    except OSError as exc:
+        raise ConfigError([Diagnostic(where, "E001",
+                                      f"cannot read file: {exc.strerror}")]) from None
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line_start = data.rfind(b"\n", 0, exc.start) + 1
+        where = Location(str(path), data.count(b"\n", 0, exc.start) + 1, exc.start - line_start + 1)
+        raise ConfigError([Diagnostic(where, "E001",
+                                      f"file is not UTF-8 text (byte {exc.start})")]) from None
+    return text.replace("\r\n", "\n").replace("\r", "\n")  # as text mode reads newlines
+
+
+def parse_yaml(text: str, file: str) -> Document:
+    """Parse one YAML document from ``text``; raise ConfigError on syntax or tag problems, and
+    on documents too deep or too large (:data:`MAX_DEPTH`, :data:`MAX_NODES`) before composing
+    them."""
+    lines = text.splitlines()
+    try:
+        _check_size(text, file)
+        node = yaml.compose(text, Loader=_Loader)
+    except yaml.MarkedYAMLError as exc:
+        mark = exc.problem_mark or exc.context_mark
+        line, column = (mark.line + 1, mark.column + 1) if mark else (1, 1)
+        problem = _syntax_problem(exc)
+    except yaml.reader.ReaderError as exc:  # a character YAML does not allow, anywhere
+        line = text.count("\n", 0, exc.position) + 1
+        column = exc.position - text.rfind("\n", 0, exc.position)
+        problem = f"unacceptable character #x{exc.character:04x}: {exc.reason}"
+    else:
+        problem = ""
+    if problem:
+        context = lines[line - 1] if 0 < line <= len(lines) else None
+        raise ConfigError([Diagnostic(Location(file, line, column), "E001",
+                                      f"invalid YAML: {problem}", context=context)])
+    builder = _Builder(file, lines)
+    data = builder.build(node, ()) if node is not None else None
+    if builder.problems:
+        raise ConfigError(builder.problems)
+    return Document(file, data, builder.locations, builder.key_locations,
+                    {file: lines}, builder.text_origins)
+
+
+def _syntax_problem(exc: yaml.MarkedYAMLError) -> str:
+    """PyYAML's problem, and where the construct it was found in starts: an unclosed quote or
+    bracket is only noticed where the next one starts, or at the end of the file."""
+    start = exc.context_mark
+    if not exc.context or start is None:
+        return str(exc.problem)
+    at = f"line {start.line + 1}, column {start.column + 1}"
+    for prefix in ("while scanning ", "while parsing "):
+        if exc.context.startswith(prefix):
+            return f"{exc.problem} (in {exc.context.removeprefix(prefix)} that starts at {at})"
+    return f"{exc.context} ({at}), {exc.problem}"
+
+
+def _check_size(text: str, file: str) -> None:
+    """Refuse, from the parser's events and before anything is built, a document nested deeper
+    than MAX_DEPTH, expanding to more than MAX_NODES nodes, or with an alias inside its own
+    anchor (a cycle).  Undefined aliases are left to the composer, which reports them."""
+    counter = _NodeCounter()
+    for event in yaml.parse(text, Loader=yaml.SafeLoader):
+        problem = counter.add(event)
+        if problem is None and counter.count > MAX_NODES:
+            problem = (f"the document has more than {MAX_NODES} nodes (counting what each "
+                       "alias repeats); configs are limited to that many")
+        if problem:
+            mark = event.start_mark  # the parser marks every event it makes
+            line, column = (mark.line + 1, mark.column + 1) if mark is not None else (1, 1)
+            raise ConfigError([Diagnostic(Location(file, line, column), "E005", problem)])
+
+
+class _NodeCounter:
+    """Counts the nodes a stream of parser events builds, each alias as what it repeats."""
+
+    def __init__(self) -> None:
+        self.count = 0
+        self.sizes: dict[str, int] = {}  # anchor -> nodes it stands for
+        self.opened: list[tuple[str | None, int]] = []  # open collections: anchor, count then
+
+    def add(self, event: yaml.Event) -> str | None:
+        """Count ``event``; what is wrong with the document so far, if anything."""
+        if isinstance(event, yaml.AliasEvent):
+            self.count += self.sizes.get(event.anchor, 1) if event.anchor else 1
+            if any(anchor == event.anchor for anchor, _ in self.opened):
+                return f"alias '*{event.anchor}' refers to a node that contains it (a cycle)"
+        elif isinstance(event, yaml.ScalarEvent):
+            self.count += 1
+            if event.anchor:
+                self.sizes[event.anchor] = 1
+        elif isinstance(event, yaml.CollectionStartEvent):
+            self.opened.append((event.anchor, self.count))
+            self.count += 1
+            if len(self.opened) > MAX_DEPTH:
+                return f"lists and mappings are nested more than {MAX_DEPTH} levels deep"
+        elif isinstance(event, yaml.CollectionEndEvent):
+            anchor, start = self.opened.pop()
+            if anchor:
+                self.sizes[anchor] = self.count - start
+        return None
+
+
+def resolved(path: Path) -> Path | None:
+    """``path`` with symlinks resolved, or None if that fails (a symlink loop)."""
+    try:
+        return path.resolve()
+    except (OSError, RuntimeError):  # RuntimeError: Python < 3.13 on a symlink loop
+        return None
+
+
+def load_document(path: str | Path, *, allow_outside: bool = False,
+                  _seen: tuple[Path, ...] = ()) -> Document:
+    """Load ``path`` and every document it ``include``s, merged (the includer wins).
+
+    Includes are resolved relative to the including file and may not leave the top document's
+    directory unless ``allow_outside``; include cycles are reported.
+    """
+    path = Path(path)
+    document = parse_yaml(read_text(path), str(path))
+    data = document.data
+    if not isinstance(data, dict) or "include" not in data:
+        return document
+    includes = data["include"]
+    if not isinstance(includes, list) or not all(isinstance(i, str) for i in includes):
+        raise ConfigError([document.diagnostic(("include",), "E101",
+                                               "'include' must be a list of file paths")])
+    root = _seen[0].parent if _seen else path.resolve().parent
+    merged = Document(document.path, {}, {}, {}, {}, {})
+    problems: list[Diagnostic] = []
+    seen = (*_seen, path.resolve())
+    for index, name in enumerate(includes):
+        target = resolved(path.parent / name)
+        problem = _include_problem(name, target, None if allow_outside else root, seen)
+        if problem is not None:
+            problems.append(document.diagnostic(("include", index), *problem))
+            continue
+        assert target is not None  # one that does not resolve is a problem above
+        try:
+            _merge_into(merged, load_document(target, allow_outside=allow_outside, _seen=seen))
+        except ConfigError as exc:
+            problems.extend(exc.diagnostics)
+    if problems:
+        raise ConfigError(problems)
+    without_include = {k: v for k, v in data.items() if k != "include"}
+    _merge_into(merged, Document(document.path, without_include, document.locations,
+                                 document.key_locations, document.lines, document.text_origins))
+    merged.path = document.path
+    return merged
+
+
+def _include_problem(name: str, target: Path | None, root: Path | None,
+                     seen: tuple[Path, ...]) -> tuple[str, str] | None:
+    """(code, message) if the include ``name`` (resolved: ``target``) cannot be loaded: a
+    symlink loop, outside ``root`` (None: anywhere allowed), a cycle through ``seen``, not a
+    file."""
+    if target is None:
+        return "E104", f"included file '{name}' is a symlink loop"
+    if root is not None and not target.is_relative_to(root):
+        return "E102", f"include '{name}' leaves the directory {root}"
+    if target in seen:
+        return "E103", f"include cycle through '{name}'"
+    if target.is_dir():
+        return "E104", f"included file '{name}' is a folder"
+    if not target.is_file():
+        return "E104", f"included file '{name}' not found"
+    return None
+
+
+def _merge_into(target: Document, source: Document) -> None:
+    """Deep-merge ``source`` into ``target`` (source wins), carrying locations along."""
+    target.data = _merge_value(target.data, source.data, (), target, source)
+    target.lines.update(source.lines)
+
+
+def _merge_value(old: Any, new: Any, path: JsonPath, target: Document, source: Document) -> Any:
+    if isinstance(old, dict) and isinstance(new, dict):
+        result = dict(old)
+        for key, value in new.items():
+            result[key] = _merge_value(old.get(key), value, (*path, key), target, source)
+        target.locations.setdefault(path, source.locations.get(path, Location(source.path, 1, 1)))
+        return result
+    for table_name in ("locations", "key_locations", "text_origins"):
+        table = getattr(target, table_name)
+        for stale in [p for p in table if p[:len(path)] == path and len(p) > len(path)]:
+            del table[stale]
+        for p, loc in getattr(source, table_name).items():
+            if p[:len(path)] == path:
+                table[p] = loc
+    return new

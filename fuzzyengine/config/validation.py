@@ -1,0 +1,263 @@
+"""The front door for config files: ``validate(paths)`` for people and CI, ``load(path)`` for code.
+
+Every file goes through the same passes, each reporting *all* its problems at once:
+
+1. loading (YAML syntax, safe tags, duplicate keys, includes: :mod:`fuzzyengine.config.source`);
+2. the schema pass for the document's ``kind`` (:mod:`fuzzyengine.config.schema`);
+3. only if the schema pass is clean, the kind's own checks — for ``kind: ruleset`` the model
+   build (:mod:`fuzzyengine.model.build`: names, grids) and, if that is clean, the semantic pass
+   (:mod:`fuzzyengine.semantics.checks`: coverage, no-fire regions, duplicates...).
+
+Kinds live in the :data:`KINDS` registry.  Another package adds its kind at import time::
+
+    from fuzzyengine.validate import register_kind
+    register_kind("world", check_world)          # schema: schemas/world.schema.json
+
+A kind ``K`` not registered yet is looked up once by importing the package ``fuzzyengine.K``
+(so ``fuzzyengine/world/__init__.py`` registering ``world`` is all it takes).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import difflib
+import importlib
+import re
+from collections.abc import Callable, Iterable, Iterator
+from dataclasses import dataclass
+from pathlib import Path
+
+from ..model.build import build_ruleset
+from ..errors import ConfigError, Diagnostic
+from ..model.declarations import Ruleset
+from .schema import check_schema
+from ..semantics.checks import check_ruleset
+from .source import Document, load_document, parse_yaml, read_text, resolved
+
+Checker = Callable[[Document], list[Diagnostic]]
+CONFIG_SUFFIXES = (".yaml", ".yml")
+
+
+@dataclass(frozen=True)
+class DocumentKind:
+    """How documents of one ``kind:`` are checked: their JSON Schema (the name in
+    ``schemas/NAME.schema.json``), then, once that pass is clean, ``check``."""
+
+    name: str
+    schema: str
+    check: Checker
+
+
+KINDS: dict[str, DocumentKind] = {}
+"""Registered document kinds by their ``kind:`` value."""
+
+
+def register_kind(name: str, check: Checker, schema: str | None = None) -> None:
+    """Register (or replace) the document kind ``name``; its schema defaults to ``name``."""
+    KINDS[name] = DocumentKind(name, schema or name, check)
+
+
+def _ruleset_passes(document: Document) -> tuple[Ruleset, list[Diagnostic]]:
+    """Build, then (if the build found no error) the semantic pass and the checks of the
+    sections in :data:`SECTION_CHECKS`; the schema pass is done."""
+    ruleset, diagnostics = build_ruleset(document)
+    if not _errors(diagnostics):
+        diagnostics += check_ruleset(ruleset) + _check_sections(document, ruleset)
+    return ruleset, sorted(diagnostics, key=lambda d: (d.location.file, d.location.line,
+                                                       d.location.column))
+
+
+SECTION_CHECKS: dict[str, tuple[str, str]] = {
+    "learning": ("fuzzyengine.learning", "check_learning"),
+    "controllers": ("fuzzyengine.control.controllers", "check_controllers"),
+    "selector": ("fuzzyengine.control.selector_spec", "check_selector"),
+}
+"""Top-level ruleset sections whose checks need the built ruleset (names, expressions...):
+section -> (module of this package, function(document, ruleset) -> diagnostics).  A module is
+imported only when a ruleset has its section: these are layers above this one."""
+
+
+def _check_sections(document: Document, ruleset: Ruleset) -> list[Diagnostic]:
+    """The problems of the ruleset's sections in :data:`SECTION_CHECKS` (e.g. the
+    ``learning`` section's behaviour and output names, seed tags, signal expressions)."""
+    problems: list[Diagnostic] = []
+    for section, (module, function) in SECTION_CHECKS.items():
+        if section in document.data:
+            check = getattr(importlib.import_module(module), function)
+            problems += check(document, ruleset)
+    return problems
+
+
+register_kind("ruleset", lambda document: _ruleset_passes(document)[1])
+
+
+def validate(*paths: str | Path, skip_without_kind: bool = False) -> list[Diagnostic]:
+    """Every diagnostic of every config file under ``paths`` (files, or folders walked for
+    ``*.yaml``/``*.yml``), each reported once.  Never raises on a bad config.
+
+    A file ``include``d by another file being checked is checked as part of its includer only
+    (like ``.rules`` files, which are checked as part of their ruleset); named alone, it is
+    checked on its own.  With ``skip_without_kind``, files with no top-level ``kind:`` line are
+    not fuzzyengine configs and are skipped (for pre-commit hooks over every YAML file of a
+    repository); a ``kind`` that is present but unknown is still an error.
+
+    >>> validate("rulesets/examples/tipper.yaml")
+    []
+    >>> broken = "tests/fixtures/invalid/dsl_block_scalar.yaml"
+    >>> [(d.code, d.location.line) for d in validate(broken)]
+    [('E401', 21), ('E401', 23)]
+    """
+    files = _config_files([Path(path) for path in paths])
+    if skip_without_kind:
+        files = [file for file in files if not _without_kind(file)]
+    return list(dict.fromkeys(d for file in files for d in _check_file(file)))
+
+
+_TOP_LEVEL_KIND = re.compile(r"^kind[ \t]*:", re.MULTILINE)
+
+
+def _without_kind(file: Path) -> bool:
+    """Whether a readable ``file`` has no top-level ``kind:`` line (unreadable files are
+    reported, not skipped)."""
+    try:
+        return _TOP_LEVEL_KIND.search(read_text(file)) is None
+    except ConfigError:
+        return False
+
+
+def load_with_diagnostics(path: str | Path) -> tuple[Ruleset, list[Diagnostic]]:
+    """The ruleset at ``path`` and its warnings; raises ConfigError with every diagnostic
+    (errors and warnings) of the first pass that found an error."""
+    document = _load(path)
+    problems = _dispatch(document, "ruleset") or check_schema(document, "ruleset")
+    if problems:
+        raise ConfigError(_with_context(problems, document))
+    ruleset, diagnostics = _ruleset_passes(document)
+    diagnostics = _with_context(diagnostics, document)
+    if _errors(diagnostics):
+        raise ConfigError(diagnostics)
+    return ruleset, diagnostics
+
+
+def load(path: str | Path) -> Ruleset:
+    """The ruleset at ``path`` (a frozen :class:`~fuzzyengine.model.declarations.Ruleset`); raises
+    ConfigError carrying every diagnostic of the first pass that found an error.
+
+    >>> [b.name for b in load("rulesets/examples/tipper.yaml").behaviours]
+    ['tipping']
+    >>> load("tests/fixtures/invalid/dsl_block_scalar.yaml")
+    Traceback (most recent call last):
+    ...
+    fuzzyengine.errors.ConfigError: tests/fixtures/invalid/dsl_block_scalar.yaml:21:27: ...
+    """
+    return load_with_diagnostics(path)[0]
+
+
+def _errors(diagnostics: Iterable[Diagnostic]) -> list[Diagnostic]:
+    return [d for d in diagnostics if d.severity == "error"]
+
+
+def _load(path: str | Path) -> Document:
+    try:
+        return load_document(path)
+    except ConfigError as exc:
+        raise ConfigError(_with_context(exc.diagnostics, None)) from None
+
+
+def _check_file(file: Path) -> list[Diagnostic]:
+    try:
+        document = _load(file)
+    except ConfigError as exc:
+        return exc.diagnostics
+    problems = _dispatch(document)
+    if problems:
+        return _with_context(problems, document)
+    kind = KINDS[document.data["kind"]]
+    diagnostics = check_schema(document, kind.schema)
+    if not _errors(diagnostics):
+        diagnostics += kind.check(document)
+    return _with_context(diagnostics, document)
+
+
+_KIND_NAME = re.compile(r"[a-z][a-z_]*\Z")
+
+
+def _known_kind(name: str) -> DocumentKind | None:
+    """The registered kind ``name``, importing ``fuzzyengine.NAME`` once to let it register."""
+    if name not in KINDS and _KIND_NAME.match(name):
+        module = {"cartpole": "fuzzyengine.plants.cartpole"}.get(name, f"fuzzyengine.{name}")
+        try:
+            importlib.import_module(module)
+        except ModuleNotFoundError as exc:
+            if exc.name != module:
+                raise
+    return KINDS.get(name)
+
+
+def _dispatch(document: Document, expected: str | None = None) -> list[Diagnostic]:
+    """Problems with the document's ``kind`` (missing, unknown, or not ``expected``)."""
+    data = document.data
+    kind = data.get("kind") if isinstance(data, dict) else None
+    registered = isinstance(kind, str) and _known_kind(kind) is not None
+    known = sorted(KINDS) if expected is None else [expected]
+    listed = ", ".join(f"'{k}'" for k in known)
+    if kind is None:
+        found = "the document is empty" if data is None else "the document has no 'kind'"
+        return [document.diagnostic((), "E010", f"{found}; expected a mapping with 'kind' set "
+                                    f"to one of {listed}")]
+    if registered and kind in known:
+        return []
+    close = difflib.get_close_matches(kind, known, n=1) if isinstance(kind, str) else []
+    hint = f"; did you mean '{close[0]}'?" if close else ""
+    return [document.diagnostic(("kind",), "E012",
+                                f"'kind' must be one of {listed}; found {kind!r}{hint}")]
+
+
+def _config_files(paths: list[Path]) -> list[Path]:
+    """The files named in ``paths`` and the config files of its folders, in order, without the
+    ones another of them includes (those are checked as part of their includer)."""
+    files = list(dict.fromkeys(file for path in paths for file in _walk(path)))
+    included = {target for file in files for target in _includes(file)}
+    return [file for file in files if not file.is_file() or file.resolve() not in included]
+
+
+def _walk(path: Path) -> Iterator[Path]:
+    """``path`` itself, or the config files under a folder, sorted."""
+    if not path.is_dir():
+        yield path
+        return
+    yield from sorted(p for p in path.rglob("*") if p.suffix in CONFIG_SUFFIXES and p.is_file())
+
+
+def _includes(file: Path) -> list[Path]:
+    """The files ``file`` includes (resolved); none if it cannot be read (reported later)."""
+    try:
+        data = parse_yaml(read_text(file), str(file)).data
+    except ConfigError:
+        return []
+    names = data.get("include") if isinstance(data, dict) else None
+    if not isinstance(names, list):
+        return []
+    targets = (resolved(file.parent / name) for name in names if isinstance(name, str))
+    return [target for target in targets if target is not None]
+
+
+def _with_context(diagnostics: list[Diagnostic], document: Document | None) -> list[Diagnostic]:
+    """The diagnostics, each with the line of the file it points at as ``context`` (for the
+    caret), if that file can be read; else with the context it came with."""
+    cache: dict[str, list[str] | None] = {}
+
+    def line_of(diagnostic: Diagnostic) -> str | None:
+        loc = diagnostic.location
+        text = document.source_line(loc) if document is not None else None
+        if text is None:
+            if loc.file not in cache:
+                try:
+                    cache[loc.file] = read_text(loc.file).splitlines()
+                except ConfigError:
+                    cache[loc.file] = None
+            lines = cache[loc.file]
+            text = lines[loc.line - 1] if lines and 1 <= loc.line <= len(lines) else None
+        return text
+
+    return [dataclasses.replace(d, context=line_of(d) or d.context) for d in diagnostics]

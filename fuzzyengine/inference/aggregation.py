@@ -1,0 +1,184 @@
+"""Aggregation and defuzzification: firings → crisp outputs, NaN where no rule fired.
+
+Mamdani outputs aggregate each firing rule's implicated output set with the aggregation S-norm
+on the output's grid and defuzzify it (eqs. 12-13); each firing touches only the grid points
+of its set's support.  Weighted methods (Takagi-Sugeno, singletons, per-rule sets, Tsukamoto)
+take weighted means of the fired values; ``centroid_exact`` integrates the clipped segments.
+Per-rule set centres may be replaced by the caller's (a learner, eq. 26) without recompiling.
+The policies (``no_rule_fired``) are applied by :mod:`fuzzyengine.inference.evaluation`.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from ..fuzzy.defuzzifiers import DEFUZZIFIERS, centroid_exact, implicate, set_segments
+from ..errors import InputError
+from .firing import Firing
+from ..fuzzy.norms import SNORMS, TNORMS, apply_hedges
+from ..fuzzy.shapes import SHAPES, rule_set_params, support
+from ..compiler.tables import RULE_SET, BehaviourTables, OutputTables
+
+__all__ = ["aggregate_grid", "fired_entries", "raw_outputs", "rule_rows"]
+
+Array = npt.NDArray[Any]
+
+
+def _own_sets(tables: BehaviourTables, o: int, rules: Array, centres: Array) -> Array:
+    out = tables.outputs[o]
+    return rule_set_params(str(out.set_shape), centres[rules, o], out.half_width)
+
+
+def _windows(tables: BehaviourTables, o: int, rules: Array, centres: Array | None
+             ) -> tuple[Array, Array]:
+    """Start (F,) and values (F, W) of each firing rule's set on the grid of output ``o``
+    (recomputed for per-rule sets when the caller gives its own ``centres``)."""
+    out = tables.outputs[o]
+    starts, window = out.window_start[rules], out.window[rules]
+    own = out.rule_term[rules] == RULE_SET
+    if centres is None or out.set_shape is None or not own.any():
+        return starts, window
+    params = _own_sets(tables, o, rules[own], centres)
+    grid, width = out.grid, window.shape[1]
+    dx = grid[1] - grid[0] if len(grid) > 1 else 1.0
+    low = support(out.set_shape, params)[0]
+    first = np.clip(np.floor((low - grid[0]) / dx), 0, len(grid) - 1)
+    first = np.where(np.isfinite(first), first, 0).astype(np.int64)
+    index = first[:, None] + np.arange(width)
+    xs = np.append(grid, np.full(width, grid[-1]))[index]
+    values = SHAPES[out.set_shape].kernel(xs.T, params, np.ones(len(params))).T
+    values[index >= len(grid)] = 0.0
+    starts, window = starts.copy(), window.copy()
+    starts[own], window[own] = first, values
+    return starts, window
+
+
+def rule_rows(tables: BehaviourTables, o: int, rules: Array, centres: Array | None) -> Array:
+    """Each listed rule's set on the grid of output ``o``, (len(rules), P)."""
+    lo, hi = tables.grid_offsets[o], tables.grid_offsets[o + 1]
+    rows = tables.rule_grid[rules, lo:hi]
+    out = tables.outputs[o]
+    own = out.rule_term[rules] == RULE_SET
+    if centres is not None and out.set_shape is not None and own.any():
+        params = _own_sets(tables, o, rules[own], centres)
+        rows[own] = SHAPES[out.set_shape].kernel(out.grid[:, None], params, np.ones(len(params))).T
+    return rows
+
+
+def fired_entries(tables: BehaviourTables, o: int, f: Firing) -> tuple[Array, Array, Array]:
+    """The firings of rules that set output ``o``, consequent hedges applied to the degree."""
+    out = tables.outputs[o]
+    mine = out.rule_term[f.rules] >= RULE_SET
+    rows, rules, degrees = f.rows[mine], f.rules[mine], f.degrees[mine]
+    for rule, hedges in out.rule_hedges:
+        at = rules == rule
+        degrees[at] = apply_hedges(hedges, degrees[at])
+    return rows, rules, degrees
+
+
+def aggregate_grid(tables: BehaviourTables, o: int, f: Firing, centres: Array | None) -> Array:
+    """The aggregated set of output ``o`` on its grid, (N, P): S-fold of T(degree, set)."""
+    rows, rules, degrees = fired_entries(tables, o, f)
+    implication = TNORMS[tables.implication].binary
+    grid = tables.outputs[o].grid
+    if tables.aggregation in ("max", "unbounded_sum"):
+        starts, window = _windows(tables, o, rules, centres)
+        width = len(grid) + window.shape[1]
+        acc = np.zeros(f.n_rows * width)
+        flat = (rows * width + starts)[:, None] + np.arange(window.shape[1])
+        at = np.maximum.at if tables.aggregation == "max" else np.add.at
+        at(acc, flat.ravel(), implication(degrees[:, None], window).ravel())
+        return acc.reshape(f.n_rows, width)[:, :len(grid)]
+    snorm = SNORMS[tables.aggregation].binary
+    acc = np.zeros((f.n_rows, len(grid)))
+    for rule in np.unique(rules):
+        at = rules == rule
+        sets = rule_rows(tables, o, np.array([rule]), centres)
+        acc[rows[at]] = snorm(acc[rows[at]], implication(degrees[at, None], sets))
+    return acc
+
+
+def _weighted(tables: BehaviourTables, o: int, f: Firing, centres: Array, x: Array) -> Array:
+    """Weighted average/sum of output ``o``: firings of the same named term merge by the
+    aggregation S-norm (fuzzylite 8); per-rule sets count one by one at their centres."""
+    out = tables.outputs[o]
+    rows, rules, degrees = fired_entries(tables, o, f)
+    term = out.rule_term[rules]
+    named = term >= 0
+    merged = np.zeros((f.n_rows, len(out.term_names)))
+    if tables.aggregation in ("max", "unbounded_sum"):
+        at = np.maximum.at if tables.aggregation == "max" else np.add.at
+        at(merged, (rows[named], term[named]), degrees[named])
+    else:
+        snorm = SNORMS[tables.aggregation].binary
+        for rule in np.unique(rules[named]):
+            k = np.flatnonzero(rules == rule)
+            merged[rows[k], term[k]] = snorm(merged[rows[k], term[k]], degrees[k])
+    g_rows, g_terms = np.nonzero(merged > 0)
+    if out.method == "tsukamoto":
+        z = _tsukamoto(out, g_terms, merged[g_rows, g_terms])
+    elif tables.kind == "takagi_sugeno":
+        z = SHAPES["linear"].kernel(x, out.term_values, out.term_heights)[g_rows, g_terms]
+    else:
+        z = out.term_centres[g_terms]
+    own = ~named
+    kernel = DEFUZZIFIERS[out.method].kernel
+    assert kernel is not None
+    return kernel(np.concatenate([g_rows, rows[own]]),
+                  np.concatenate([merged[g_rows, g_terms], degrees[own]]),
+                  np.concatenate([z, centres[rules[own], o]]), f.n_rows)
+
+
+def _tsukamoto(out: OutputTables, terms: Array, degrees: Array) -> Array:
+    """Tsukamoto's values (M,): where each fired term (``terms`` (M,)) reaches its degree."""
+    z = np.empty(len(terms))
+    for t in np.unique(terms):
+        at = terms == t
+        inverse = SHAPES[out.term_shapes[t]].inverse
+        assert inverse is not None  # the compiler admits monotonic shapes only
+        params = np.array([out.term_params[t]] * int(at.sum()), dtype=float).reshape(at.sum(), -1)
+        z[at] = inverse(params, degrees[at], np.full(int(at.sum()), out.term_heights[t]))
+    return z
+
+
+def _exact(tables: BehaviourTables, o: int, f: Firing, centres: Array) -> Array:
+    """``centroid_exact`` of output ``o``, row by row."""
+    out = tables.outputs[o]
+    rows, rules, degrees = fired_entries(tables, o, f)
+    result = np.full(f.n_rows, np.nan)
+    low, high = out.universe
+    for row in np.unique(rows):
+        at = np.flatnonzero(rows == row)
+        pieces = []
+        for k, rule in enumerate(rules[at]):
+            t = out.rule_term[rule]
+            shape, params, height = (out.term_shapes[t], out.term_params[t], out.term_heights[t]) if t >= 0 \
+                else (str(out.set_shape), tuple(_own_sets(tables, o, np.array([rule]), centres)[0]), 1.0)
+            pieces.append((k, set_segments(shape, params, float(height), low, high)))
+        owner = np.concatenate([np.full(len(s[0]), k) for k, s in pieces])
+        segments = tuple(np.concatenate([s[j] for _, s in pieces]) for j in range(4))
+        clipped, source = implicate(segments, degrees[at][owner], tables.implication)  # type: ignore[arg-type]
+        result[row] = centroid_exact(clipped, owner[source], len(at), tables.aggregation)
+    return result
+
+
+def raw_outputs(tables: BehaviourTables, f: Firing, centres: Array | None, x: Array | None) -> Array:
+    """Raw outputs (N, O): NaN where no rule fired (policies are applied by the caller)."""
+    result = np.empty((f.n_rows, len(tables.outputs)))
+    used = tables.centres if centres is None else np.asarray(centres, dtype=float)
+    for o, out in enumerate(tables.outputs):
+        kind = DEFUZZIFIERS[out.method].kind
+        if kind == "grid":
+            kernel = DEFUZZIFIERS[out.method].kernel
+            assert kernel is not None
+            result[:, o] = kernel(out.grid, aggregate_grid(tables, o, f, centres))
+        elif kind == "weighted":
+            if x is None and tables.kind == "takagi_sugeno":
+                raise InputError(f"behaviour '{tables.name}': Takagi-Sugeno outputs need the inputs")
+            result[:, o] = _weighted(tables, o, f, used, x if x is not None else np.zeros((f.n_rows, 0)))
+        else:
+            result[:, o] = _exact(tables, o, f, used)
+    return result

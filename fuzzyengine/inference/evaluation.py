@@ -1,0 +1,187 @@
+"""Inference: pure functions of (tables, inputs) giving firing strengths and crisp outputs.
+
+The front door of the three stages behind it: :mod:`fuzzyengine.inference.firing` (memberships and
+sparse firing strengths, eqs. 8-11, 15, 16), :mod:`fuzzyengine.inference.aggregation` (aggregation and
+defuzzification, eqs. 12-13) and :mod:`fuzzyengine.inference.one_sample` (one sample).  This module
+checks inputs, applies the ``out_of_range`` policy first and the ``no_rule_fired`` policy
+last, and processes large batches in chunks.  :func:`infer_one` is the single-sample fast path
+a simulator calls every step; it equals ``evaluate`` on one row.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from .aggregation import aggregate_grid, fired_entries, raw_outputs
+from ..errors import InputError, NoRuleFiredError
+from .one_sample import inside_universes, single_firing, single_outputs
+from .firing import Firing, cells_apply, firing, memberships
+from ..compiler.tables import BehaviourTables
+
+__all__ = ["Evaluation", "Firing", "aggregate_grid", "apply_no_fire_policy",
+           "apply_range_policy", "as_batch", "defuzzify", "evaluate", "fired_entries", "firing",
+           "infer_one", "inputs_from_mapping", "memberships"]
+
+Array = npt.NDArray[Any]
+ROW_BUDGET = 1 << 21
+"""Rows are processed in chunks so that no intermediate array exceeds about this many items."""
+
+
+@dataclass(frozen=True, eq=False)
+class Evaluation:
+    """Outputs (N, O) of a batch, and the firing that produced them."""
+
+    outputs: Array
+    firing: Firing
+
+    @property
+    def strengths(self) -> Array:
+        """Rule firing degrees after weight and threshold, (N, R)."""
+        return self.firing.dense()
+
+
+def inputs_from_mapping(tables: BehaviourTables, values: Mapping[str, float]) -> Array:
+    """The input vector (I,) from a {name: value} mapping; every input, nothing else."""
+    missing = [n for n in tables.input_names if n not in values]
+    unknown = [n for n in values if n not in tables.input_names]
+    if missing or unknown:
+        raise InputError(f"behaviour '{tables.name}' takes inputs {', '.join(tables.input_names)}; "
+                         + (f"missing {', '.join(missing)}" if missing else "")
+                         + ("; " if missing and unknown else "")
+                         + (f"unknown {', '.join(unknown)}" if unknown else ""))
+    return np.array([float(values[n]) for n in tables.input_names])
+
+
+def as_batch(tables: BehaviourTables, inputs: Array) -> Array:
+    """Inputs as a float batch (N, I); a single vector (I,) becomes one row."""
+    x = np.asarray(inputs, dtype=float)
+    if x.ndim == 1:
+        x = x[None, :]
+    if x.ndim != 2 or x.shape[1] != len(tables.input_names):
+        raise InputError(f"behaviour '{tables.name}' takes arrays of shape (N, "
+                         f"{len(tables.input_names)}) ({', '.join(tables.input_names)}); "
+                         f"found shape {np.shape(inputs)}")
+    return x
+
+
+def apply_range_policy(tables: BehaviourTables, x: Array) -> Array:
+    """Inputs (N, I) under the behaviour's ``out_of_range`` policy (InputError naming the input,
+    value and universe for ``error``; clipped for ``clamp``; as given for ``evaluate``)."""
+    low, high = tables.universes[:, 0], tables.universes[:, 1]
+    action = tables.range_action
+    if action != "evaluate" and np.isnan(x).any():
+        row, col = np.argwhere(np.isnan(x))[0]
+        raise InputError(f"behaviour '{tables.name}': input '{tables.input_names[col]}' is NaN "
+                         f"(row {row}); NaN inputs are only allowed with out_of_range: evaluate")
+    outside = (x < low) | (x > high)
+    if not outside.any():
+        return x
+    row, col = np.argwhere(outside)[0]
+    where = (f"input '{tables.input_names[col]}' = {x[row, col]:g} is outside its universe "
+             f"[{low[col]:g}, {high[col]:g}]")
+    if action == "error":
+        raise InputError(f"behaviour '{tables.name}': {where} (row {row}; out_of_range: error)")
+    if tables.range_warn:
+        warnings.warn(f"behaviour '{tables.name}': {where} ({int(outside.sum())} value(s) out of "
+                      f"range; out_of_range: {action})", stacklevel=3)
+    return np.clip(x, low, high) if action == "clamp" else x
+
+
+def _describe(tables: BehaviourTables, x: Array) -> str:
+    return ", ".join(f"{n}={v:g}" for n, v in zip(tables.input_names, x))
+
+
+def apply_no_fire_policy(tables: BehaviourTables, outputs: Array, x: Array) -> Array:
+    """Outputs with each NaN (no rule fired) replaced under the output's ``no_rule_fired``
+    policy: NoRuleFiredError for ``error``, else the declared default (warning if asked)."""
+    for o, out in enumerate(tables.outputs):
+        missing = np.isnan(outputs[:, o])
+        if not missing.any():
+            continue
+        row = int(np.flatnonzero(missing)[0])
+        where = (f"behaviour '{tables.name}': no rule fired for output '{out.name}' at inputs "
+                 f"{_describe(tables, x[row])}")
+        count = f"{int(missing.sum())} of {len(outputs)} evaluation(s)"
+        if out.no_fire_action == "error":
+            raise NoRuleFiredError(f"{where} ({count}; no_rule_fired: error)")
+        outputs[missing, o] = out.no_fire_value
+        if out.no_fire_warn:
+            warnings.warn(f"{where} ({count}); using its declared default {out.no_fire_value:g}",
+                          stacklevel=3)
+    return outputs
+
+
+def defuzzify(tables: BehaviourTables, strengths: Array, centres: Array | None = None,
+              inputs: Array | None = None) -> Array:
+    """Outputs (N, O) from rule strengths (N, R), with the no-fire policy applied.
+
+    ``centres`` (R, O) replaces the per-rule set centres (entries of named-term consequents are
+    ignored): how a learner moves the output sets (eq. 26) without recompiling.  ``inputs``
+    (N, I) are needed by Takagi-Sugeno linear outputs.
+    """
+    s = np.atleast_2d(np.asarray(strengths, dtype=float))
+    rows, rules = np.nonzero(s > 0)
+    f = Firing(rows, rules, s[rows, rules], len(s), tables.n_rules)
+    x = None if inputs is None else as_batch(tables, inputs)
+    raw = raw_outputs(tables, f, centres, x)
+    return apply_no_fire_policy(tables, raw, x if x is not None else np.full((len(s), 0), np.nan))
+
+
+def _chunk_rows(tables: BehaviourTables) -> int:
+    """Rows per chunk, so that combinations, dense degrees and windows stay within budget."""
+    cells = cells_apply(tables)
+    combos = math.prod(tables.slots) if cells else 0
+    dense = len(tables.other_rules) if cells else int(tables.conjunctive.sum())
+    window = max((out.window.shape[1] for out in tables.outputs), default=1)
+    fired = combos + dense + len(tables.program_rules)
+    width = max(combos * len(tables.slots), dense * len(tables.input_names), fired * window, 1)
+    return max(1, min(8192, ROW_BUDGET // width))
+
+
+def _evaluate_raw(tables: BehaviourTables, x: Array, centres: Array | None) -> tuple[Array, Firing]:
+    f = firing(tables, x)
+    raw = raw_outputs(tables, f, centres, x)
+    raw[np.isnan(x).any(axis=1)] = np.nan
+    return raw, f
+
+
+def evaluate(tables: BehaviourTables, inputs: Array, centres: Array | None = None) -> Evaluation:
+    """Outputs and firing strengths for a batch of inputs (N, I) (or one row (I,)).
+
+    Applies the ``out_of_range`` policy first and the ``no_rule_fired`` policy last.  A row
+    with a NaN input (only under ``evaluate``) gives NaN outputs before that policy, as
+    fuzzylite.  ``centres`` (R, O) as in :func:`defuzzify`.
+    """
+    x = apply_range_policy(tables, as_batch(tables, inputs))
+    step = _chunk_rows(tables)
+    parts = [_evaluate_raw(tables, x[i:i + step], centres) for i in range(0, len(x), step)] or \
+        [_evaluate_raw(tables, x, centres)]
+    raw = np.concatenate([p[0] for p in parts])
+    offsets = np.cumsum([0] + [p[1].n_rows for p in parts])
+    f = Firing(np.concatenate([p[1].rows + off for p, off in zip(parts, offsets)]),
+               np.concatenate([p[1].rules for p in parts]),
+               np.concatenate([p[1].degrees for p in parts]), len(x), tables.n_rules)
+    return Evaluation(apply_no_fire_policy(tables, raw, x), f)
+
+
+def infer_one(tables: BehaviourTables, x: Array, centres: Array | None = None) -> Array:
+    """Outputs (O,) for one input vector (I,): the single-sample fast path.
+
+    Finds the few non-zero terms of each input, touches only rules whose premises are all
+    active, and aggregates only their sets.  Equals ``evaluate(tables, x[None]).outputs[0]``.
+    """
+    row = as_batch(tables, x)
+    values = inside_universes(tables, row[0]) if tables.fast_single else None
+    fired = single_firing(tables, values) if values is not None else None
+    if fired is None:
+        out: Array = evaluate(tables, row, centres).outputs[0]
+        return out
+    raw = single_outputs(tables, fired[0], fired[1], centres)
+    return raw if not np.isnan(raw).any() else apply_no_fire_policy(tables, raw[None, :], row)[0]

@@ -1,0 +1,159 @@
+"""Firing: the membership columns of a batch and each rule's firing strength, kept sparse.
+
+A rule's firing strength is its premise under the block's conjunction/disjunction (eqs. 8-11,
+15, 16: min over the premises in the paper) times its weight, kept only if it reaches the
+activation threshold.  Three paths find the strengths, with identical results: conjunctive
+rules read the premise matrix densely (few rows), or, for grid rule bases, the combinations of
+each input's few non-zero terms are looked up in the cell table (many rows); rules with ``or``
+or ``not`` run their compiled premise program.  Used by :mod:`fuzzyengine.inference.evaluation`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from ..fuzzy.norms import SNORMS, TNORMS, apply_hedges
+from ..fuzzy.shapes import SHAPES
+from ..compiler.tables import AND, NOT, PUSH, BehaviourTables
+
+__all__ = ["DENSE_ITEMS", "Firing", "cells_apply", "firing", "memberships"]
+
+Array = npt.NDArray[Any]
+
+
+@dataclass(frozen=True, eq=False)
+class Firing:
+    """Firing strengths in sparse form: ``degrees[k]`` of rule ``rules[k]`` on row ``rows[k]``
+    (only strengths > 0; a row with a NaN input under ``evaluate`` fires nothing)."""
+
+    rows: Array
+    rules: Array
+    degrees: Array
+    n_rows: int
+    n_rules: int
+
+    def dense(self) -> Array:
+        """The strengths as an (N, R) array."""
+        out = np.zeros((self.n_rows, self.n_rules))
+        out[self.rows, self.rules] = self.degrees
+        return out
+
+
+def memberships(tables: BehaviourTables, x: Array) -> Array:
+    """Membership columns (N, C): base terms, derived (hedged) atoms, then a column of ones."""
+    m = np.empty((len(x), tables.ones_column + 1))
+    for g in tables.groups:
+        m[:, g.columns] = SHAPES[g.shape].kernel(x[:, g.inputs], g.params, g.heights)
+    first = int(tables.term_offsets[-1])
+    for j, (base, hedges) in enumerate(zip(tables.derived_base, tables.derived_hedges)):
+        m[:, first + j] = apply_hedges(hedges, m[:, base])
+    m[:, -1] = 1.0
+    return m
+
+
+def _program_degrees(tables: BehaviourTables, m: Array) -> Array:
+    """Degrees (N, Rp) of the rules compiled to premise programs (stack machine)."""
+    out = np.empty((len(m), len(tables.program_rules)))
+    conj, disj = TNORMS[tables.conjunction], SNORMS[tables.disjunction]
+    for j in range(len(tables.program_rules)):
+        stack: list[Array] = []
+        for op, arg in tables.program[tables.program_starts[j]:tables.program_starts[j + 1]]:
+            if op == PUSH:
+                stack.append(m[:, arg])
+            elif op == NOT:
+                stack.append(1.0 - stack.pop())
+            else:
+                operands = np.stack(stack[-arg:])
+                del stack[-arg:]
+                stack.append((conj if op == AND else disj).reduce(operands, axis=0))
+        out[:, j] = stack.pop()
+    return out
+
+
+def _dense_degrees(tables: BehaviourTables, m: Array, rules: Array) -> Array:
+    """Degrees (N, len(rules)) of conjunctive rules read straight from the premise matrix."""
+    return TNORMS[tables.conjunction].reduce(m[:, tables.premise[rules]], axis=2)
+
+
+DENSE_ITEMS = 8192
+"""Below this many (row, rule) pairs, reading the premise matrix densely costs fewer numpy calls
+than enumerating active cells (a learner stepping a few agents); the results are identical."""
+
+
+def cells_apply(tables: BehaviourTables) -> bool:
+    """Whether the rules have a cell table worth enumerating (few combinations per rule)."""
+    return len(tables.cell_rules) > 0 and math.prod(tables.slots) <= 4 * len(tables.cell_rules)
+
+
+def _use_cells(tables: BehaviourTables, rows: int) -> bool:
+    return rows * tables.n_rules > DENSE_ITEMS and cells_apply(tables)
+
+
+def _active_terms(block: Array) -> tuple[Array, Array] | None:
+    """Per row, the indices (N, k) and memberships (N, k) of the k non-zero terms of one input
+    (k = the most in any row; rows with fewer are padded with membership 0)."""
+    active = block > 0
+    k = int(active.sum(axis=1).max(initial=0))
+    if k == 0:
+        return None
+    if k <= 2:
+        first = active.argmax(axis=1)
+        last = block.shape[1] - 1 - active[:, ::-1].argmax(axis=1)
+        order = np.stack([first, last], axis=1)[:, :k]
+        taken = np.take_along_axis(block, order, axis=1)
+        if k == 2:
+            taken[first == last, 1] = 0.0
+        return order, taken
+    order = np.argsort(~active, axis=1, kind="stable")[:, :k]
+    return order, np.where(np.take_along_axis(active, order, axis=1),
+                           np.take_along_axis(block, order, axis=1), 0.0)
+
+
+def _cell_firing(tables: BehaviourTables, m: Array) -> tuple[Array, Array, Array]:
+    """(rows, rules, degrees) of the cell-table rules: the combinations of each input's
+    non-zero terms, looked up among the rules' keys (nothing else is touched)."""
+    found = [_active_terms(m[:, tables.term_offsets[i]:tables.term_offsets[i + 1]])
+             for i in range(len(tables.strides))]
+    if any(f is None for f in found):
+        return np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros(0)
+    n_in = len(found)
+    cells: Array = np.zeros((len(m),) + (1,) * n_in, np.int64)
+    degree: Array | None = None
+    conj = TNORMS[tables.conjunction].binary
+    for i, (order, values) in enumerate(f for f in found if f):
+        shape = (len(m),) + (1,) * i + (order.shape[1],) + (1,) * (n_in - 1 - i)
+        cells = cells + (order * tables.strides[i]).reshape(shape)
+        degree = values.reshape(shape) if degree is None else conj(degree, values.reshape(shape))
+    assert degree is not None
+    cells, degree = cells.reshape(len(m), -1), degree.reshape(len(m), -1)
+    if len(tables.cell_lookup):
+        rule = tables.cell_lookup[cells]
+        hit = (rule >= 0) & (degree > 0)
+        return np.nonzero(hit)[0], rule[hit], degree[hit]
+    pos = np.minimum(np.searchsorted(tables.cell_keys, cells), len(tables.cell_keys) - 1)
+    hit = (tables.cell_keys[pos] == cells) & (degree > 0)
+    return np.nonzero(hit)[0], tables.cell_rules[pos[hit]], degree[hit]
+
+
+def firing(tables: BehaviourTables, x: Array) -> Firing:
+    """Sparse firing strengths of every rule on the (policy-applied) inputs (N, I)."""
+    m = memberships(tables, x)
+    parts = []
+    dense = tables.other_rules
+    if _use_cells(tables, len(x)):
+        parts.append(_cell_firing(tables, m))
+    else:
+        dense = np.flatnonzero(tables.conjunctive)
+    for rules, degrees in ((dense, _dense_degrees(tables, m, dense)),
+                           (tables.program_rules, _program_degrees(tables, m))):
+        rows, cols = np.nonzero(degrees > 0)
+        parts.append((rows, rules[cols], degrees[rows, cols]))
+    rows, rules, degrees = (np.concatenate(p) for p in zip(*parts))
+    degrees = degrees * tables.weights[rules]
+    keep = (degrees > 0) & (degrees >= tables.threshold)
+    return Firing(rows[keep], rules[keep], degrees[keep], len(x), tables.n_rules)

@@ -1,0 +1,273 @@
+"""Training as a ruleset declares it: each behaviour of its ``training:`` section in turn.
+
+:func:`train_declared` trains every declared behaviour (or the one named) in the world and
+under the protocol its training declares (:mod:`.protocol`; the robot plant of
+:mod:`fuzzyengine.training.robot_plant` runs it), one after the other, each resumable from its own
+checkpoint, and writes into ``out_dir``:
+
+- ``checkpoint-BEHAVIOUR.npz``: that behaviour's session (:func:`~.train.run_resumable`);
+  running the same call again continues from it (and skips a behaviour already done);
+- ``learned.yaml`` (``learned-agentK.yaml`` for several agents): the whole ruleset with every
+  trained behaviour's learned centres written into its rules (:mod:`.export`), including
+  behaviours trained into the same folder by an earlier call (from their checkpoints);
+- ``metrics.csv``: one row per ended trial: behaviour, agent, trial, start (episodic), steps,
+  failed, cause, total_steps;
+- ``metrics.jsonl``: the same trials as JSON lines (:data:`~.train.TRIAL_KEYS`), appended as
+  training goes (:func:`~.train.run_resumable`): first the behaviours not trained by this call
+  (from their checkpoints), then each trained one in turn;
+- ``curve-BEHAVIOUR-W.csv`` for each declared curve window W: per agent and window of W
+  steps, the failures, the ends without failure (e.g. ``trapped``), the distance travelled,
+  the cells visited and the world's free cells (:class:`~fuzzyengine.training.robot_plant.RobotPlant`).
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from functools import partial
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..atomic import remove_stale_temporaries, write_text_atomic
+from ..errors import ConfigError
+from ..config.source import Document, load_document
+from ..config.validation import load
+from ..learning.loop import Progress, prepare
+from .protocol import BehaviourTraining, Episodic, build_training
+from ..learning.session import Context, Session, TrialRecord
+from .train import (
+    TRIAL_LOG,
+    Limits,
+    Log,
+    Monitor,
+    TrialLog,
+    export_agents,
+    restore_session,
+    run_resumable,
+)
+
+NO_TRIAL_LIMIT = 2**62
+"""The trial limit of a continuing protocol, whose runs end at their step budget."""
+METRICS = "metrics.csv"
+COLUMNS = ("behaviour", "agent", "trial", "start", "steps", "failed", "cause", "total_steps")
+
+
+@dataclass(frozen=True)
+class Trained:
+    """One behaviour's training: what was declared, the run's constants and final session, and
+    every trial record (by agent and trial)."""
+
+    training: BehaviourTraining
+    context: Context
+    session: Session
+    records: tuple[TrialRecord, ...]
+
+    @property
+    def limits(self) -> Limits:
+        """When its agents' runs are over."""
+        return limits_of(self.training)
+
+
+@dataclass(frozen=True)
+class DeclaredResult:
+    """Every behaviour trained, in training order, and the files written."""
+
+    trained: tuple[Trained, ...]
+    files: tuple[Path, ...]
+
+
+def limits_of(training: BehaviourTraining) -> Limits:
+    """When a run under ``training``'s protocol is over: after all its trials (episodic) or its
+    step budget (continuing)."""
+    protocol = training.protocol
+    if isinstance(protocol, Episodic):
+        return Limits(protocol.trials)
+    return Limits(NO_TRIAL_LIMIT, protocol.steps)
+
+
+def declared_trainings(ruleset_path: str | Path) -> tuple[BehaviourTraining, ...]:
+    """The trainings ``ruleset_path`` declares (empty without a ``training:`` section)."""
+    document = load_document(ruleset_path)
+    return build_training(document, load(ruleset_path))
+
+
+def train_declared(ruleset_path: str | Path, out_dir: str | Path, seed: int = 0, *,
+                   behaviour: str | None = None, world: str | Path | None = None,
+                   steps: int | None = None, trials: int | None = None, agents: int = 1,
+                   progress: Progress | None = None, monitor: Monitor | None = None,
+                   checkpoint_every: int | None = None) -> DeclaredResult:
+    """Train the declared behaviours (module docstring); ConfigError for bad configs.
+
+    ``behaviour``: only that one.  ``world`` replaces the world of ``behaviour`` (or, without
+    it, of the first declared behaviour).  ``steps`` replaces continuing protocols' step
+    budget, ``trials`` episodic protocols' trials per start.
+    """
+    document = load_document(ruleset_path)
+    everything = build_training(document, load(ruleset_path))
+    chosen = _chosen(document, everything, behaviour)
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    names = [t.behaviour for t in chosen]
+    log = TrialLog(out / TRIAL_LOG)
+    kept = [_restored(ruleset_path, document, t, seed, out / _checkpoint(t), agents, log)
+            for t in everything if t.behaviour not in names and (out / _checkpoint(t)).exists()]
+    trained = []
+    for number, declared in enumerate(chosen):
+        training = declared.with_overrides(world=Path(world) if world and not number else None,
+                                           steps=steps, trials=trials)
+        trained.append(_train_one(ruleset_path, document, training, seed, out, agents,
+                                  (progress, monitor, checkpoint_every, log)))
+    files = [out / _checkpoint(t.training) for t in trained]
+    order = [t.behaviour for t in everything]
+    files += _write_results(sorted([*trained, *kept],
+                                   key=lambda t: order.index(t.training.behaviour)), out)
+    return DeclaredResult(tuple(trained), tuple(files))
+
+
+def _checkpoint(training: BehaviourTraining) -> str:
+    """The checkpoint file name of ``training``'s behaviour."""
+    return f"checkpoint-{training.behaviour}.npz"
+
+
+def _start_of(training: BehaviourTraining) -> Callable[[int], str] | None:
+    """The start pose of a trial (from 0) under ``training``'s protocol, if episodic."""
+    protocol = training.protocol
+    return protocol.start_of if isinstance(protocol, Episodic) else None
+
+
+def _chosen(document: Document, trainings: tuple[BehaviourTraining, ...], behaviour: str | None
+            ) -> tuple[BehaviourTraining, ...]:
+    """All trainings, or the one of ``behaviour`` (E523 if the ruleset declares none)."""
+    names = [t.behaviour for t in trainings]
+    if behaviour is None and trainings:
+        return trainings
+    if behaviour in names:
+        return tuple(t for t in trainings if t.behaviour == behaviour)
+    wanted = f"no training for behaviour '{behaviour}'" if behaviour else "no training"
+    given = f"; it trains {', '.join(names)}" if names else (
+        "; declare a 'training' section, or give a world that declares its own protocol")
+    raise ConfigError([document.diagnostic(("training",), "E523",
+                                           f"the ruleset declares {wanted}{given}")])
+
+
+def _train_one(ruleset_path: str | Path, document: Document, training: BehaviourTraining,
+               seed: int, out: Path, agents: int,
+               reporting: tuple[Progress | None, Monitor | None, int | None, TrialLog]
+               ) -> Trained:
+    """Train one behaviour in its world, resuming from its checkpoint."""
+    from .robot_plant import robot_world
+
+    context = prepare(ruleset_path, robot_world(training, document), seed, training.behaviour)
+    progress, monitor, checkpoint_every, log = reporting
+    trial_log: Log = partial(log.write, context, start_of=_start_of(training))
+    session, records = run_resumable(context, out / _checkpoint(training), limits_of(training),
+                                     agents=agents, progress=progress,
+                                     checkpoint_every=checkpoint_every, monitor=monitor,
+                                     log=trial_log)
+    return Trained(training, context, session,
+                   tuple(sorted(records, key=lambda r: (r.agent, r.trial))))
+
+
+def _restored(ruleset_path: str | Path, document: Document, training: BehaviourTraining,
+              seed: int, checkpoint: Path, agents: int, log: TrialLog) -> Trained:
+    """A behaviour trained earlier into the same folder, as its checkpoint left it (so that
+    learned.yaml keeps its centres), its records given to ``log``; CheckpointError if it is
+    not this run's."""
+    from .robot_plant import robot_world
+
+    context = prepare(ruleset_path, robot_world(training, document), seed, training.behaviour)
+    session, records = restore_session(checkpoint, context, agents)
+    log.write(context, records, _start_of(training))
+    return Trained(training, context, session,
+                   tuple(sorted(records, key=lambda r: (r.agent, r.trial))))
+
+
+def _write_results(trained: Sequence[Trained], out: Path) -> list[Path]:
+    """learned.yaml, metrics.csv and the curves (module docstring); the paths written."""
+    files = []
+    agents = trained[0].session.agents
+    for row, agent in enumerate(agents):
+        name = "learned.yaml" if len(agents) == 1 else f"learned-agent{agent}.yaml"
+        files.append(_written(out / name, export_agents([(t.context, t.session)
+                                                         for t in trained], row)))
+    files += [_written(out / METRICS, metrics_csv(trained)), out / TRIAL_LOG]
+    for item in trained:
+        curve = item.training.curve
+        for window in curve.windows if curve is not None else ():
+            files.append(_written(out / f"curve-{item.training.behaviour}-{window}.csv",
+                                  curve_csv(item, window)))
+    return files
+
+
+def _written(path: Path, text: str) -> Path:
+    """``path``, written atomically with ``text`` (after removing a killed writer's leftovers)."""
+    remove_stale_temporaries(path.parent, [path.name])
+    write_text_atomic(path, text)
+    return path
+
+
+def metrics_csv(trained: Sequence[Trained]) -> str:
+    """Every trial record of every behaviour as CSV text (columns :data:`COLUMNS`)."""
+    text = io.StringIO()
+    writer = csv.writer(text, lineterminator="\n")
+    writer.writerow(COLUMNS)
+    for item in trained:
+        start_of = _start_of(item.training)
+        for r in item.records:
+            start = start_of(r.trial - 1) if start_of is not None else ""
+            writer.writerow([item.training.behaviour, r.agent, r.trial, start, r.steps,
+                             int(r.failed), r.cause, r.total_steps])
+    return text.getvalue()
+
+
+def curve_rows(item: Trained, window: int) -> list[dict[str, float]]:
+    """The learning curve of ``item`` over windows of ``window`` steps (one of its declared
+    curve windows), one row per agent and window: failures and each ending, counted in the
+    window of the step they happened after, the distance travelled (m), the cells visited and
+    the world's free cells."""
+    from .robot_plant import RobotPlant
+
+    plant = item.context.world.plant
+    free = plant.free_cells() if isinstance(plant, RobotPlant) else 0
+    causes = ("failures", *item.context.endings)
+    rows = []
+    for row, agent in enumerate(item.session.agents.tolist()):
+        count = -(-int(item.session.counters["total_steps"][row]) // window)
+        tallies = {cause: np.zeros(count, dtype=np.int64) for cause in causes}
+        for r in item.records:
+            cause = "failures" if r.failed else r.cause
+            if r.agent == agent and cause in tallies and count:
+                tallies[cause][min(max(r.total_steps - 1, 0) // window, count - 1)] += 1
+        travel = _columns(item.session.plant[f"travel.{window}"][row], count)
+        cells = _columns(item.session.plant[f"cells.{window}"][row], count)
+        done = int(item.session.counters["total_steps"][row])
+        rows += [{"agent": agent, "window": k + 1, "first_step": k * window + 1,
+                  "last_step": min((k + 1) * window, done),
+                  **{cause: int(tallies[cause][k]) for cause in causes},
+                  "travel_m": round(float(travel[k]), 3), "cells": int(cells[k]),
+                  "free_cells": free} for k in range(count)]
+    return rows
+
+
+def _columns(values: NDArray[Any], count: int) -> NDArray[Any]:
+    """``values`` cut or zero-padded to ``count`` entries."""
+    return np.pad(values[:count], (0, max(count - len(values), 0)))
+
+
+def curve_csv(item: Trained, window: int) -> str:
+    """:func:`curve_rows` as CSV text."""
+    rows = curve_rows(item, window)
+    text = io.StringIO()
+    columns = ["agent", "window", "first_step", "last_step", "failures",
+               *item.context.endings, "travel_m", "cells", "free_cells"]
+    writer = csv.DictWriter(text, columns, lineterminator="\n")
+    writer.writeheader()
+    writer.writerows(rows)
+    return text.getvalue()
+
+

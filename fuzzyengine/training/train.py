@@ -1,0 +1,280 @@
+"""``fuzzyengine train``: learn a behaviour in a world, writing results to a folder, resumable.
+
+:func:`train` writes into ``out_dir``:
+
+- ``checkpoint.npz``: the whole session (every agent's learner, plant, random streams and
+  counters) and the trial records so far, with JSON metadata (:mod:`.checkpoint`); saved every
+  ``checkpoint_every`` batched steps, at the end, and when SIGINT (Ctrl-C) or SIGTERM stops
+  training (at the step it arrived in; :class:`TrainingInterrupted`).  If it exists, training
+  resumes from it (it must have been written for the same ruleset, world, seed and agents); a
+  larger budget of trials or steps then extends a finished run.
+- ``metrics.csv``: one row per ended trial: agent, trial, steps, failed, cause, total_steps.
+- ``metrics.jsonl``: the same trials as JSON lines (keys :data:`TRIAL_KEYS`), appended as
+  training goes; on resuming it is rewritten from the checkpoint's records first, so a crash
+  loses no row and a resumed run duplicates none (a kill may leave a torn last line, which
+  that rewrite removes).  Rows come in the order trials ended, except that a resumed run's
+  restored rows come by agent and trial (the same order for one agent).  Load it with
+  ``pandas.read_json(path, lines=True)``, or ``[json.loads(line) for line in open(path)]``.
+- ``learned.yaml`` (``learned-agentK.yaml`` for several agents): the learned behaviour as a
+  plain ruleset (:mod:`.export`).
+
+:func:`run_resumable` is the part shared with :mod:`.declared` (rulesets that declare their
+training): resume or start, step in chunks, checkpoint, log, report.  A killed run (SIGKILL,
+a power cut) resumes from its last checkpoint; the resumed run equals an uninterrupted one bit
+for bit (:mod:`.loop`).
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import signal
+import threading
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
+from dataclasses import dataclass
+from functools import partial
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..atomic import remove_stale_temporaries, write_text_atomic
+from ..learning.checkpoint import check_match, fingerprint, load_checkpoint, save_checkpoint
+from ..learning.export import export_ruleset, learned_rules
+from ..learning.learner import learned_centres
+from ..learning.loop import Progress, prepare, run, running
+from ..learning.plant import World
+from ..learning.session import Context, Session, TrialRecord
+
+CHECKPOINT, METRICS, TRIAL_LOG = "checkpoint.npz", "metrics.csv", "metrics.jsonl"
+COLUMNS = ("agent", "trial", "steps", "failed", "cause", "total_steps")
+TRIAL_KEYS = ("behaviour", "agent", "trial", "start", "steps", "failed", "cause", "total_steps")
+"""Keys of a ``metrics.jsonl`` row: the behaviour; the agent (from 0); the trial (from 1); its
+start pose (episodic protocols; else null); its length in steps; whether it failed (true or
+false); the failure's condition or the ending (``world``, ``trapped``, ``goal``...; "" for a
+trial cut at the world's ``max_steps``); the agent's steps in all when it ended."""
+STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
+
+
+@dataclass(frozen=True)
+class Limits:
+    """When an agent's run is over: after ``trials`` trials, or ``steps`` steps (if given)."""
+
+    trials: int
+    steps: int | None = None
+
+
+Log = Callable[[Sequence[TrialRecord]], None]
+"""Given the records restored from a checkpoint, then each chunk's new ones (metrics.jsonl)."""
+Monitor = Callable[[Context, Session, Sequence[TrialRecord], Limits], None]
+"""Called every :data:`MONITOR_CHUNK` batched steps with the run so far (progress lines)."""
+MONITOR_CHUNK = 250
+"""Batched steps between calls of a monitor."""
+
+
+class TrainingInterrupted(KeyboardInterrupt):
+    """SIGINT or SIGTERM stopped training; the session was checkpointed at the step it
+    stopped at (running again resumes from there)."""
+
+    def __init__(self, signal_number: int, checkpoint: Path, steps: int) -> None:
+        self.signal_number, self.checkpoint, self.steps = signal_number, checkpoint, steps
+        super().__init__(f"{signal.Signals(signal_number).name} after {steps:,} steps; "
+                         f"checkpoint saved to {checkpoint}")
+
+
+@dataclass(frozen=True)
+class TrainingResult:
+    """What :func:`train` did: every trial record (resumed ones included), the final session,
+    its context, and the files written."""
+
+    records: tuple[TrialRecord, ...]
+    session: Session
+    context: Context
+    files: tuple[Path, ...]
+
+
+def train(ruleset_path: str | Path, world_path: str | Path | World, trials: int, seed: int,
+          out_dir: str | Path, progress: Progress | None = None, *, agents: int = 1,
+          behaviour: str | None = None, checkpoint_every: int | None = None,
+          steps: int | None = None, monitor: Monitor | None = None) -> TrainingResult:
+    """Train ``agents`` independent agents for up to ``trials`` trials (and ``steps`` steps)
+    each (module docstring).
+
+    Raises ConfigError for bad configs (and for training that diverges, E513),
+    CheckpointError for a checkpoint of another run, and TrainingInterrupted on SIGINT or
+    SIGTERM.
+    """
+    context = prepare(ruleset_path, world_path, seed, behaviour)
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    checkpoint = out / CHECKPOINT
+    log = TrialLog(out / TRIAL_LOG)
+    session, records = run_resumable(context, checkpoint, Limits(trials, steps), agents=agents,
+                                     progress=progress, checkpoint_every=checkpoint_every,
+                                     monitor=monitor, log=partial(log.write, context))
+    names = ["learned.yaml"] if len(session.agents) == 1 else [
+        f"learned-agent{agent}.yaml" for agent in session.agents]
+    remove_stale_temporaries(out, [METRICS, *names])
+    write_text_atomic(out / METRICS, metrics_csv(records))
+    for row, name in enumerate(names):
+        write_text_atomic(out / name, export_agents([(context, session)], row))
+    return TrainingResult(tuple(sorted(records, key=lambda r: (r.agent, r.trial))), session,
+                          context, (checkpoint, out / METRICS, out / TRIAL_LOG,
+                                    *(out / n for n in names)))
+
+
+def run_resumable(context: Context, checkpoint: Path, limits: Limits, *, agents: int = 1,
+                  progress: Progress | None = None, checkpoint_every: int | None = None,
+                  monitor: Monitor | None = None, log: Log | None = None
+                  ) -> tuple[Session, list[TrialRecord]]:
+    """Resume from ``checkpoint`` (or start ``agents`` fresh agents) and run until every run
+    is over, saving ``checkpoint`` every ``checkpoint_every`` batched steps and at the end;
+    on SIGINT or SIGTERM, save it at the current step and raise TrainingInterrupted.  Records
+    are given to ``log``: the restored ones (by agent and trial), then each chunk's new ones
+    in the order their trials ended (the same for one agent)."""
+    remove_stale_temporaries(checkpoint.parent, [checkpoint.name])
+    if checkpoint.exists():
+        session, records = restore_session(checkpoint, context, agents)
+    else:
+        session, records = Session.start(context, range(agents)), []
+    if log is not None:
+        log(records)
+    chunk = checkpoint_every if monitor is None else min(checkpoint_every or MONITOR_CHUNK,
+                                                         MONITOR_CHUNK)
+    unsaved = 0
+    with _signals_noted() as received:
+        while running(session, limits.trials, limits.steps).size and not received:
+            new = run(context, session, limits.trials, progress, chunk, limits.steps,
+                      stop=lambda: bool(received))
+            records += new
+            if log is not None:
+                log(new)
+            unsaved += chunk or 0
+            if monitor is not None:
+                monitor(context, session, records, limits)
+            if checkpoint_every is not None and unsaved >= checkpoint_every and not received:
+                save_session(checkpoint, context, session, records)
+                unsaved = 0
+        save_session(checkpoint, context, session, records)
+    if received:
+        raise TrainingInterrupted(received[0], checkpoint,
+                                  int(session.counters["total_steps"].sum()))
+    return session, records
+
+
+@contextmanager
+def _signals_noted() -> Iterator[list[int]]:
+    """Within, SIGINT and SIGTERM are noted in the list given instead of interrupting, so
+    that training stops between two steps with a consistent session to save.  Only the main
+    thread can handle signals: elsewhere they keep their handlers."""
+    received: list[int] = []
+    if threading.current_thread() is not threading.main_thread():
+        yield received
+        return
+    previous = {number: signal.signal(number, lambda got, _frame: received.append(got))
+                for number in STOP_SIGNALS}
+    try:
+        yield received
+    finally:
+        for number, handler in previous.items():
+            signal.signal(number, handler if handler is not None else signal.SIG_DFL)
+
+
+class TrialLog:
+    """``metrics.jsonl`` (module docstring): rewritten by the first :meth:`write` of a run
+    (with the records restored from checkpoints, so nothing is written before a checkpoint
+    has been accepted), appended to by the others."""
+
+    def __init__(self, path: Path) -> None:
+        self.path, self.started = path, False
+
+    def write(self, context: Context, records: Sequence[TrialRecord],
+              start_of: Callable[[int], str] | None = None) -> None:
+        """Write one row per record (:func:`trial_rows`)."""
+        text = "".join(json.dumps(row) + "\n" for row in trial_rows(context, records, start_of))
+        if not self.started:
+            remove_stale_temporaries(self.path.parent, [self.path.name])
+            write_text_atomic(self.path, text)
+            self.started = True
+        elif text:
+            with self.path.open("a", encoding="utf-8") as handle:
+                handle.write(text)
+
+
+def trial_rows(context: Context, records: Sequence[TrialRecord],
+               start_of: Callable[[int], str] | None = None) -> list[dict[str, Any]]:
+    """``records`` as metrics.jsonl rows (:data:`TRIAL_KEYS`); ``start_of(k)`` names the start
+    pose of the k-th trial (from 0) of an episodic protocol."""
+    return [{"behaviour": context.behaviour.name, "agent": r.agent, "trial": r.trial,
+             "start": start_of(r.trial - 1) if start_of is not None else None,
+             "steps": r.steps, "failed": r.failed, "cause": r.cause,
+             "total_steps": r.total_steps} for r in records]
+
+
+def export_agents(trained: Sequence[tuple[Context, Session]], row: int) -> str:
+    """The ruleset (YAML text) with the centres learned by the agent at ``row`` of each
+    session written into its behaviour's rules (every context is of the same ruleset)."""
+    learned = {}
+    notes = []
+    for context, session in trained:
+        centres = learned_centres(context.learning, session.learner.actor[row:row + 1])[0]
+        learned[context.behaviour.name] = learned_rules(context.behaviour, centres,
+                                                        context.learning.action_names)
+        counters = session.counters
+        notes.append(f"behaviour '{context.behaviour.name}' in world '{context.world.name}', "
+                     f"{counters['trials'][row]} trials, {counters['total_steps'][row]} steps")
+    first, agent = trained[0][0], trained[0][1].agents[row]
+    note = (f"Learned by fuzzyengine train from ruleset '{first.ruleset.name}', seed "
+            f"{first.seed}, agent {agent}: " + "; ".join(notes) + ".")
+    return export_ruleset(first.document, first.ruleset, learned, note)
+
+
+def metrics_csv(records: list[TrialRecord]) -> str:
+    """The records as CSV text, sorted by agent and trial."""
+    text = io.StringIO()
+    writer = csv.writer(text, lineterminator="\n")
+    writer.writerow(COLUMNS)
+    for r in sorted(records, key=lambda r: (r.agent, r.trial)):
+        writer.writerow([r.agent, r.trial, r.steps, int(r.failed), r.cause, r.total_steps])
+    return text.getvalue()
+
+
+def _identity(context: Context, agents: list[int]) -> dict[str, Any]:
+    """What a checkpoint must agree on with the run resuming it (the exploration schedules
+    live in the spec, not the tables, so they are fingerprinted beside them)."""
+    schedules = tuple(action.schedule for action in context.spec.actions)
+    return {"ruleset": context.ruleset.name, "behaviour": context.behaviour.name,
+            "tables_sha256": fingerprint(context.tables, context.learning, schedules),
+            "world": context.world.name, "world_sha256": fingerprint(context.world),
+            "seed": context.seed, "agents": agents}
+
+
+def save_session(path: Path, context: Context, session: Session,
+                 records: list[TrialRecord]) -> None:
+    """Checkpoint ``session`` and ``records`` (by agent and trial, so that extending a run's
+    budget gives the checkpoint of a run given the larger budget from the start) atomically
+    at ``path``."""
+    causes = ["", "world", *(f.name for f in context.spec.failures), *context.endings]
+    records = sorted(records, key=lambda r: (r.agent, r.trial))
+    arrays = session.arrays()
+    arrays.update({f"records.{name}": np.array([getattr(r, name) for r in records],
+                                               dtype=np.int64)
+                   for name in ("agent", "trial", "steps", "failed", "total_steps")})
+    arrays["records.cause"] = np.array([causes.index(r.cause) for r in records], dtype=np.int64)
+    counters = session.counters
+    save_checkpoint(path, arrays, {
+        **_identity(context, session.agents.tolist()), **session.metadata(), "causes": causes,
+        "trials": counters["trials"].tolist(), "total_steps": counters["total_steps"].tolist()})
+
+
+def restore_session(path: Path, context: Context, agents: int
+                    ) -> tuple[Session, list[TrialRecord]]:
+    """The session and records saved at ``path``; CheckpointError if it is not this run's."""
+    arrays, metadata = load_checkpoint(path)
+    check_match(path, metadata, _identity(context, list(range(agents))))
+    records = [TrialRecord(int(a), int(t), int(s), bool(f), metadata["causes"][c], int(n))
+               for a, t, s, f, c, n in zip(*(arrays.pop(f"records.{k}") for k in (
+                   "agent", "trial", "steps", "failed", "cause", "total_steps")), strict=True)]
+    return Session.restore(arrays, metadata), records
