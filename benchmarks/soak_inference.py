@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from fuzzyengine.compiler.behaviour import compile_ruleset
+from fuzzyengine.inference.engine import compile_ruleset
 from fuzzyengine.inference.evaluation import evaluate, infer_one
 from fuzzyengine.compiler.tables import BehaviourTables
 from fuzzyengine.config.validation import load

@@ -26,7 +26,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from soak_inference import current_rss_mb, peak_rss_mb
 
 import fuzzyengine.plants.cartpole
-from fuzzyengine.learning.plant import load_world
+from fuzzyengine.training.worlds import load_world
 from fuzzyengine.learning.session import Context, Session, TrialRecord
 from fuzzyengine.training.train import Limits, train
 

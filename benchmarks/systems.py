@@ -17,16 +17,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from fuzzyengine.dsl.statements import And, Atom, Consequent, Rule
 from fuzzyengine.model.declarations import (
-    And,
-    Atom,
     Behaviour,
-    Consequent,
     Defuzzifier,
     NoFirePolicy,
     Operators,
     OutputVariable,
-    Rule,
     RuleSetShape,
     Term,
     Variable,

@@ -22,7 +22,7 @@ order (``engine.behaviour().input_names``)::
 
 from __future__ import annotations
 
-from .compiler.behaviour import Engine, compile_ruleset
+from .inference.engine import Engine, compile_ruleset
 from .errors import ConfigError, Diagnostic, FuzzyEngineError, InputError, Location
 from .config.validation import load, validate
 

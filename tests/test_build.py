@@ -8,18 +8,15 @@ import numpy as np
 import pytest
 
 from fuzzyengine.model.build import build_ruleset
-from fuzzyengine.compiler.behaviour import compile_ruleset
+from fuzzyengine.inference.engine import compile_ruleset
 from fuzzyengine.errors import Diagnostic, Location
+from fuzzyengine.dsl.statements import And, Atom, Consequent, Rule
 from fuzzyengine.model.declarations import (
-    And,
-    Atom,
     Behaviour,
-    Consequent,
     Defuzzifier,
     NoFirePolicy,
     Operators,
     RangePolicy,
-    Rule,
     Ruleset,
     RuleSetShape,
 )

@@ -10,12 +10,14 @@ import numpy as np
 import pytest
 
 from fuzzyengine.plants.cartpole import CartPole
-from fuzzyengine.compiler.behaviour import compile_behaviour, compile_ruleset
+from fuzzyengine.compiler.behaviour import compile_behaviour
+from fuzzyengine.inference.engine import compile_ruleset
 from fuzzyengine.errors import ConfigError
 from fuzzyengine.learning import streams
 from fuzzyengine.learning.learner import strengths
 from fuzzyengine.learning.loop import prepare, run
-from fuzzyengine.learning.plant import World, load_world
+from fuzzyengine.learning.plant import World
+from fuzzyengine.training.worlds import load_world
 from fuzzyengine.learning.session import Session
 from fuzzyengine.training.train import train
 from fuzzyengine.config.source import load_document

@@ -31,7 +31,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fuzzyengine.compiler.behaviour import compile_ruleset
+from fuzzyengine.inference.engine import compile_ruleset
 from fuzzyengine.errors import ConfigError
 from fuzzyengine.interop import export_ruleset, import_ruleset
 

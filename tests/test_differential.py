@@ -16,18 +16,14 @@ import pytest
 
 from fuzzyengine.compiler.behaviour import compile_behaviour
 from fuzzyengine.inference.evaluation import evaluate
+from fuzzyengine.dsl.statements import And, Atom, Consequent, Or, Rule
 from fuzzyengine.model.declarations import (
-    And,
-    Atom,
     Behaviour,
-    Consequent,
     Defuzzifier,
     NoFirePolicy,
     Operators,
-    Or,
     OutputVariable,
     RangePolicy,
-    Rule,
     Term,
     Variable,
 )

@@ -13,7 +13,7 @@ from hypothesis import strategies as st
 
 from fuzzyengine.dsl.parser import KEYWORDS, format_rule, format_statement, parse_rules
 from fuzzyengine.errors import ConfigError, Location
-from fuzzyengine.model.declarations import (
+from fuzzyengine.dsl.statements import (
     HEDGES,
     And,
     Atom,

@@ -33,7 +33,7 @@ import yaml
 from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
-from fuzzyengine.compiler.behaviour import compile_ruleset
+from fuzzyengine.inference.engine import compile_ruleset
 from fuzzyengine.errors import ConfigError, Diagnostic, InputError, NoRuleFiredError
 from fuzzyengine.expressions.expression import parse_expression
 from fuzzyengine.inference.evaluation import evaluate, infer_one, memberships

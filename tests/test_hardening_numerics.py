@@ -15,11 +15,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fuzzyengine.compiler.behaviour import Engine, compile_ruleset
+from fuzzyengine.inference.engine import Engine, compile_ruleset
 from fuzzyengine.fuzzy.defuzzifiers import bisector
 from fuzzyengine.errors import InputError, NoRuleFiredError
 from fuzzyengine.inference.evaluation import evaluate
-from fuzzyengine.fuzzy.shapes import MAX_MAGNITUDE, SHAPES, membership
+from fuzzyengine.limits import MAX_MAGNITUDE
+from fuzzyengine.fuzzy.shapes import SHAPES, membership
 from fuzzyengine.config.validation import load, validate
 
 pytestmark = pytest.mark.filterwarnings("error")

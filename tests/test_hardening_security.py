@@ -24,12 +24,14 @@ import fuzzyengine.dsl.parser as dsl_module
 import fuzzyengine.config.source as source_module
 from fuzzyengine.cli import main
 from fuzzyengine.commands import inference_cmds
-from fuzzyengine.compiler.behaviour import compile_ruleset
-from fuzzyengine.dsl.parser import MAX_NESTING, MAX_RULES, parse_rules
+from fuzzyengine.inference.engine import compile_ruleset
+from fuzzyengine.limits import MAX_NESTING, MAX_RULES
+from fuzzyengine.dsl.parser import parse_rules
 from fuzzyengine.errors import ConfigError
 from fuzzyengine.inference.explain import explain
 from fuzzyengine.expressions.expression import parse_expression
-from fuzzyengine.config.source import MAX_DEPTH, MAX_FILE_BYTES, load_document, parse_yaml
+from fuzzyengine.limits import MAX_DEPTH, MAX_FILE_BYTES
+from fuzzyengine.config.source import load_document, parse_yaml
 from fuzzyengine.config.validation import load, validate
 
 PACKAGE = Path(fuzzyengine.__file__).resolve().parent

@@ -10,7 +10,7 @@ from typing import TypeVar
 import numpy as np
 import pytest
 
-from fuzzyengine.compiler.behaviour import compile_ruleset
+from fuzzyengine.inference.engine import compile_ruleset
 from fuzzyengine.errors import ConfigError
 from fuzzyengine.interop import export_ruleset, import_ruleset
 from fuzzyengine.model.declarations import Ruleset, Variable

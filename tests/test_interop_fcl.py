@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 import yaml
 
-from fuzzyengine.compiler.behaviour import compile_ruleset
+from fuzzyengine.inference.engine import compile_ruleset
 from fuzzyengine.errors import ConfigError
 from fuzzyengine.interop import import_file, import_ruleset, import_text
 

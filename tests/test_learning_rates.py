@@ -13,7 +13,8 @@ import fuzzyengine.plants.cartpole
 from fuzzyengine.cli import main
 from fuzzyengine.errors import ConfigError
 from fuzzyengine.learning.checkpoint import load_checkpoint
-from fuzzyengine.learning.plant import World, load_world
+from fuzzyengine.learning.plant import World
+from fuzzyengine.training.worlds import load_world
 from fuzzyengine.training.train import train
 from fuzzyengine.config.validation import validate
 

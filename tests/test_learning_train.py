@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fuzzyengine.compiler.behaviour import compile_ruleset
+from fuzzyengine.inference.engine import compile_ruleset
 from fuzzyengine.errors import ConfigError
 from fuzzyengine.inference.evaluation import defuzzify
 from fuzzyengine.learning.learner import learned_centres, strengths

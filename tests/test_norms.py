@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from fuzzyengine.model.declarations import HEDGES as DECLARED_HEDGES
+from fuzzyengine.dsl.statements import HEDGES as DECLARED_HEDGES
 from fuzzyengine.fuzzy.norms import HEDGES, SNORMS, TNORMS, aggregate, apply_hedges
 
 A, B = 0.6, 0.7

@@ -10,6 +10,7 @@ from typing import Any
 import jsonschema
 import pytest
 
+from fuzzyengine.dsl.statements import HEDGES
 from fuzzyengine.model import declarations as model
 from fuzzyengine.config.resources import grammar_path, load_schema
 
@@ -121,7 +122,7 @@ def test_hedges_agree_between_model_norms_grammar_and_reserved_names() -> None:
     assert hedge_rule is not None, "rules.lark has no 'hedge' rule"
     words = {(quoted or terminal).lower()
              for quoted, terminal in re.findall(r'"(\w+)"|\b([A-Z]+)\b', hedge_rule.group(1))}
-    assert set(model.HEDGES) == set(registry("fuzzy.norms", "HEDGES")) == set(words)
+    assert set(HEDGES) == set(registry("fuzzy.norms", "HEDGES")) == set(words)
     reserved = DEFS["dslNames"]["not"]["enum"]
     assert reserved == list(registry("dsl.parser", "KEYWORDS"))
-    assert set(model.HEDGES) <= set(reserved)
+    assert set(HEDGES) <= set(reserved)

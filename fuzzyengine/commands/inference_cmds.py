@@ -15,15 +15,13 @@ import numpy.typing as npt
 
 from ..compiler.tables import BehaviourTables
 from ._common import parse_assignments, ruleset_file
+from ..limits import MAX_BATCH_BYTES
 
 if TYPE_CHECKING:
     import _csv
 
 Array = npt.NDArray[Any]
 
-MAX_BATCH_BYTES = 64 * 1024 * 1024
-"""Refuse larger ``--batch`` files before reading them: every row is held in memory (about
-twenty times its size in Python objects); split bigger batches."""
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
@@ -53,7 +51,7 @@ def _common_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def _behaviour_tables(args: argparse.Namespace) -> BehaviourTables:
-    from ..compiler.behaviour import compile_ruleset
+    from ..inference.engine import compile_ruleset
     from ..config.validation import load
 
     return compile_ruleset(load(ruleset_file(args.ruleset))).behaviour(args.behaviour)

@@ -150,7 +150,7 @@ _points = _whole_at_least(2)
 
 def _behaviour(args: argparse.Namespace) -> tuple[Behaviour, BehaviourTables]:
     """The chosen behaviour's model (for descriptions) and its compiled tables."""
-    from ..compiler.behaviour import compile_ruleset
+    from ..inference.engine import compile_ruleset
     from ..config.validation import load
 
     ruleset = load(ruleset_file(args.ruleset))

@@ -1,25 +1,20 @@
-"""Compile the frozen model into read-only tables, and the Engine that infers with them.
+"""Compile a behaviour of the frozen model into read-only tables.
 
 :func:`compile_behaviour` turns a :class:`~fuzzyengine.model.declarations.Behaviour` into
-:class:`~fuzzyengine.compiler.tables.BehaviourTables`; :func:`compile_ruleset` gives an :class:`Engine`
-holding the tables of every behaviour.  The compiler assumes a validated model; what it still
-cannot compile (a shape a defuzzifier cannot handle...) is a ``ConfigError`` at the source.
-The premise side (membership columns, premise matrix and programs, the cell table) is
-:mod:`fuzzyengine.compiler.premises`; this module adds the output tables and the Engine.
+:class:`~fuzzyengine.compiler.tables.BehaviourTables` (the :class:`~fuzzyengine.inference.engine.Engine`
+holds one per behaviour).  The compiler assumes a validated model; what it still cannot compile
+(a shape a defuzzifier cannot handle...) is a ``ConfigError`` at the source.  The premise side
+(membership columns, premise matrix and programs, the cell table) is
+:mod:`fuzzyengine.compiler.premises`; this module adds the output tables.
 """
-
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
-from dataclasses import dataclass
-from types import MappingProxyType
-from typing import Any, overload
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 
-from ..inference import evaluation as inference
 from .premises import (
     MAX_COMBOS,
     Columns,
@@ -30,28 +25,15 @@ from .premises import (
     scalar_terms,
 )
 from ..fuzzy.defuzzifiers import DEFUZZIFIERS, check_method, grid_points
-from ..errors import InputError
-from ..model.declarations import (
-    And,
-    Atom,
-    Behaviour,
-    Consequent,
-    Not,
-    OutputVariable,
-    Premise,
-    Rule,
-    Ruleset,
-)
+from ..dsl.statements import And, Atom, Consequent, Not, Premise, Rule
+from ..model.declarations import Behaviour, OutputVariable
 from ..fuzzy.shapes import SHAPES, check_params, padded, rule_set_params
 from .tables import NOT_SET, RULE_SET, BehaviourTables, OutputTables, ShapeGroup, frozen_array
 
-__all__ = ["Engine", "compile_behaviour", "compile_ruleset", "rule_label"]
+__all__ = ["compile_behaviour", "rule_label"]
 
 Array = npt.NDArray[Any]
 
-MAX_TABLE_ENTRIES = 25_000_000
-"""The most entries ``rules x grid points`` (summed over a behaviour's grid outputs) the
-compiled set tables may hold, about 200 MB each (the semantic pass refuses more)."""
 
 
 def _premise_text(p: Premise, parent: str = "") -> str:
@@ -246,70 +228,3 @@ def _fast_single(behaviour: Behaviour, rules: dict[str, object], n_combos: int) 
     return (behaviour.kind == "mamdani" and grid_only and not hedged and n_combos > 0
             and behaviour.operators.aggregation in ("max", "unbounded_sum")
             and n_cells == len(behaviour.rules) and len(rules["cell_lookup"]) > 0)  # type: ignore[arg-type]
-
-
-@dataclass(frozen=True)
-class Engine:
-    """The compiled ruleset: tables per behaviour (read-only mapping), and inference on them."""
-
-    tables: Mapping[str, BehaviourTables]
-
-    def behaviour(self, name: str | None = None) -> BehaviourTables:
-        """The tables of behaviour ``name`` (may be omitted when there is only one)."""
-        if name is None:
-            if len(self.tables) != 1:
-                raise InputError(f"this ruleset has {len(self.tables)} behaviours "
-                                 f"({', '.join(self.tables)}); say which with behaviour=...")
-            return next(iter(self.tables.values()))
-        if name not in self.tables:
-            raise InputError(f"no behaviour '{name}'; expected one of {', '.join(self.tables)}")
-        return self.tables[name]
-
-    @overload
-    def infer(self, inputs: Mapping[str, float], behaviour: str | None = None  # type: ignore[overload-overlap]
-              ) -> dict[str, float]: ...
-
-    @overload
-    def infer(self, inputs: Mapping[str, npt.ArrayLike], behaviour: str | None = None
-              ) -> dict[str, Array]: ...
-
-    @overload
-    def infer(self, inputs: npt.ArrayLike, behaviour: str | None = None) -> Array: ...
-
-    def infer(self, inputs: Mapping[str, Any] | npt.ArrayLike, behaviour: str | None = None
-              ) -> dict[str, float] | dict[str, Array] | Array:
-        """Crisp outputs of ``behaviour`` (which may be omitted when there is only one).
-
-        A ``{input: number}`` dict gives ``{output: float}``; a dict of arrays (N,) gives
-        ``{output: array (N,)}``; an array (I,) in input order (``behaviour().input_names``)
-        gives (O,), and (N, I) gives (N, O), in one batched evaluation.
-
-        >>> from fuzzyengine import load
-        >>> engine = compile_ruleset(load("rulesets/examples/tipper.yaml"))
-        >>> engine.infer({"service": 3.0, "food": 8.0})
-        {'tip': 18.79347...}
-        >>> engine.infer({"service": [3.0, 9.0], "food": [8.0, 1.0]})["tip"].round(2)
-        array([18.79, 14.8 ])
-        >>> engine.infer(np.array([[3.0, 8.0], [9.0, 1.0]])).round(2)
-        array([[18.79],
-               [14.8 ]])
-        """
-        tables = self.behaviour(behaviour)
-        if isinstance(inputs, Mapping):
-            if all(np.ndim(value) == 0 for value in inputs.values()):
-                values = inference.infer_one(tables, inference.inputs_from_mapping(tables, inputs))
-                return dict(zip(tables.output_names, (float(v) for v in values)))
-            inference.inputs_from_mapping(tables, dict.fromkeys(inputs, 0.0))  # names checked
-            columns = np.broadcast_arrays(*(np.asarray(inputs[n], dtype=float)
-                                            for n in tables.input_names))
-            outputs = inference.evaluate(tables, np.stack(columns, axis=-1)).outputs
-            return dict(zip(tables.output_names, outputs.T))
-        array = np.asarray(inputs, dtype=float)
-        if array.ndim == 1:
-            return inference.infer_one(tables, array)
-        return inference.evaluate(tables, array).outputs
-
-
-def compile_ruleset(ruleset: Ruleset) -> Engine:
-    """An :class:`Engine` with the compiled tables of every behaviour of ``ruleset``."""
-    return Engine(MappingProxyType({b.name: compile_behaviour(b) for b in ruleset.behaviours}))

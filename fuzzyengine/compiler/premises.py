@@ -20,7 +20,8 @@ import numpy as np
 import numpy.typing as npt
 
 from ..errors import ConfigError, Diagnostic, Location
-from ..model.declarations import And, Atom, Behaviour, Not, Premise
+from ..dsl.statements import And, Atom, Not, Premise
+from ..model.declarations import Behaviour
 from ..fuzzy.shapes import SHAPES, zones
 from .tables import AND, NOT, OR, PUSH, frozen_array
 

@@ -21,18 +21,10 @@ from typing import Any
 import yaml
 
 from ..errors import ConfigError, Diagnostic, Location
+from ..limits import MAX_DEPTH, MAX_FILE_BYTES, MAX_NODES
 
 JsonPath = tuple[str | int, ...]
 
-MAX_FILE_BYTES = 16 * 1024 * 1024
-"""Refuse larger config files outright: no ruleset or world needs more, and a huge file must
-give a clear message rather than exhaust memory."""
-MAX_NODES = 100_000
-"""Refuse documents of more nodes (scalars, lists, mappings), each alias counted as the size of
-what it repeats: aliases let a small file expand exponentially ("billion laughs"), and the
-largest shipped config has a few hundred nodes."""
-MAX_DEPTH = 64
-"""Refuse lists and mappings nested deeper: composing a document recurses once per level."""
 
 _SAFE_TAGS = {
     "tag:yaml.org,2002:str",

@@ -11,18 +11,7 @@ from __future__ import annotations
 import math
 
 from .words import is_name
-from ..model.declarations import (
-    HEDGES,
-    And,
-    Atom,
-    Consequent,
-    GridAxis,
-    Not,
-    Or,
-    Premise,
-    Rule,
-    Statement,
-)
+from .statements import HEDGES, And, Atom, Consequent, GridAxis, Not, Or, Premise, Rule, Statement
 
 __all__ = ["format_rule", "format_statement"]
 

@@ -26,19 +26,13 @@ from .formatter import format_rule, format_statement
 from .transform import ToModel
 from .words import KEYWORDS, STATEMENT_STARTS
 from ..errors import ConfigError, Location
-from ..model.declarations import Statement
+from .statements import Statement
 from ..config.resources import lalr_parser
+from ..limits import MAX_NESTING, MAX_RULES
 
 __all__ = ["KEYWORDS", "MAX_NESTING", "MAX_RULES", "format_rule", "format_statement",
            "parse_rules", "tree_depth"]
 
-MAX_RULES = 100_000
-"""The most rules a behaviour may have (each rule of an expanded grid counted); a text with
-more statements is refused while it is lexed, a grid with more cells before it is expanded."""
-MAX_NESTING = 64
-"""The deepest a premise may nest ``not`` and parentheses (an atom is depth 1); also the
-deepest an expression (:mod:`fuzzyengine.expressions.expression`) may nest.  Every later stage walks
-premises recursively, so deeper ones are refused at the parser."""
 
 
 def _parser() -> Lark:

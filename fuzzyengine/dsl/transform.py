@@ -15,18 +15,7 @@ from lark.tree import Meta
 
 from .syntax_errors import RuleSource
 from ..errors import Location
-from ..model.declarations import (
-    And,
-    Atom,
-    Consequent,
-    Grid,
-    GridAxis,
-    Not,
-    Or,
-    Premise,
-    Rule,
-    Statement,
-)
+from .statements import And, Atom, Consequent, Grid, GridAxis, Not, Or, Premise, Rule, Statement
 
 __all__ = ["ToModel"]
 

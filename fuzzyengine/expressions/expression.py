@@ -30,7 +30,7 @@ Static checks, all reported at parse time as diagnostics with the position and t
 line: syntax (E480), unknown function (E481), number of arguments
 (E482), kinds (E483: number vs condition, e.g. ``A + (x < 1)`` or ``x < 1 and y``), misuse of
 ``prev``/``where`` (E484), reductions that read no vector (E486), nesting deeper than
-:data:`~fuzzyengine.dsl.parser.MAX_NESTING` (E487).  Unknown names (E485) need the
+:data:`~fuzzyengine.limits.MAX_NESTING` (E487).  Unknown names (E485) need the
 ruleset's names: :func:`check_names`.  The stages: :mod:`~fuzzyengine.expressions.syntax` (parse
 tree → nodes, syntax errors), :mod:`~fuzzyengine.expressions.check` (kinds and ranks) and
 :mod:`~fuzzyengine.expressions.evaluation` (the nodes; shapes, numerics and compilation to numpy).
@@ -46,7 +46,8 @@ import numpy as np
 import numpy.typing as npt
 from lark.exceptions import UnexpectedInput
 
-from ..dsl.parser import MAX_NESTING, tree_depth
+from ..limits import MAX_NESTING
+from ..dsl.parser import tree_depth
 from ..errors import ConfigError, Diagnostic, InputError, Location
 from .check import Checker, suggestion
 from .evaluation import BOOLEAN, PREV, Call, Env, Evaluator, Name, Node, build_evaluator, children

@@ -40,8 +40,6 @@ class Defuzzifier:
     kernel: Callable[..., Array] | None
 
 
-MAX_POINTS = 1_000_000
-"""The most points a grid method may sample (the semantic pass refuses more)."""
 
 
 def _midpoints(method: str, points: int | None, resolution: int | None) -> bool:

@@ -25,18 +25,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import ConfigError, Diagnostic, Location
-from ..model.declarations import (
-    And,
-    Atom,
-    Behaviour,
-    Not,
-    OutputVariable,
-    Premise,
-    Rule,
-    Ruleset,
-    RuleSetShape,
-    Term,
-)
+from ..dsl.statements import And, Atom, Not, Premise, Rule
+from ..model.declarations import Behaviour, OutputVariable, Ruleset, RuleSetShape, Term
 from ..fuzzy.shapes import SHAPES, rule_set_params
 from .convert import INTEGRAL, SNORMS, TNORMS, WEIGHTED
 from .terms import FLL_SHAPES

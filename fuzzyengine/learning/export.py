@@ -20,7 +20,8 @@ import yaml
 from numpy.typing import NDArray
 
 from ..dsl.parser import format_rule
-from ..model.declarations import Behaviour, Consequent, Rule, Ruleset
+from ..model.declarations import Behaviour, Ruleset
+from ..dsl.statements import Consequent, Rule
 from ..config.source import Document
 
 

@@ -35,7 +35,8 @@ from ..model.declarations import Behaviour
 from ..config.source import Document, load_document
 from ..config.validation import load
 from .learner import act, critique, exploration_scale, outputs, strengths
-from .plant import EndingPlant, PlantState, World, load_world
+from .plant import EndingPlant, PlantState, World
+from ..training.worlds import load_world
 from .session import Context, Rows, Session, TrialRecord, assign_rows
 from .spec import ROOT, BehaviourLearning, LearningSpec, build_learning
 from .state import LearnerState, reset_trials

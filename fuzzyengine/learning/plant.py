@@ -9,17 +9,13 @@ does the robot simulator (:mod:`fuzzyengine.training.robot_plant`), which also i
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
+from collections.abc import Mapping
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 from numpy.typing import NDArray
 
-from ..errors import ConfigError
-from ..config.source import Document, load_document
-from ..config.validation import validate
 
 Array = NDArray[np.float64]
 PlantState = dict[str, NDArray[Any]]
@@ -85,26 +81,3 @@ class World:
     plant: Plant
     max_steps: int | None
     stop_at_max_steps: bool
-
-
-WORLDS: dict[str, Callable[[Document], World]] = {}
-"""World builders by document ``kind`` (a plant module registers its kind on import)."""
-
-
-def register_world(kind: str, builder: Callable[[Document], World]) -> None:
-    """Let documents of ``kind`` be loaded as worlds by :func:`load_world`."""
-    WORLDS[kind] = builder
-
-
-def load_world(path: str | Path) -> World:
-    """The world at ``path``, checked like any config (ConfigError with every diagnostic)."""
-    diagnostics = validate(path)  # also imports the module of a kind not registered yet
-    if any(d.severity == "error" for d in diagnostics):
-        raise ConfigError(diagnostics)
-    document = load_document(path)
-    kind = document.data["kind"]
-    if kind not in WORLDS:
-        raise ConfigError([document.diagnostic(("kind",), "E603", (
-            f"a '{kind}' document is not a world a training loop can run; expected one of "
-            + ", ".join(f"'{k}'" for k in sorted(WORLDS))))])
-    return WORLDS[kind](document)

@@ -19,7 +19,7 @@ from ..model.build import suggest
 from ..errors import UNKNOWN, ConfigError, Diagnostic, Location
 from ..expressions.expression import Expression, check_names, parse_expression
 from ..model.declarations import Behaviour, Ruleset
-from ..fuzzy.shapes import MAX_MAGNITUDE
+from ..limits import MAX_MAGNITUDE
 from ..config.source import Document, JsonPath
 from ..training.protocol import check_training
 
@@ -166,7 +166,7 @@ class _Reader:
     def check_numbers(self, path: JsonPath, data: Any) -> None:
         """E511: every number of a behaviour's learning (rates, decays, F, K, g, σ, ξ, the
         critic's initial range, the zero tolerance) is finite; E512: and within
-        ±:data:`~fuzzyengine.fuzzy.shapes.MAX_MAGNITUDE`, beyond which eqs. 21-26 overflow."""
+        ±:data:`~fuzzyengine.limits.MAX_MAGNITUDE`, beyond which eqs. 21-26 overflow."""
         if isinstance(data, dict):
             for key, value in data.items():
                 self.check_numbers((*path, key), value)

@@ -24,25 +24,18 @@ from collections.abc import Iterable
 from typing import Any
 
 from .rule_texts import StatementReader
-from ..dsl.parser import MAX_RULES
+from ..limits import MAX_RULES
 from ..errors import Diagnostic, Location
+from ..dsl.statements import And, Atom, Consequent, Grid, Not, Premise, Rule, Statement
 from .declarations import (
-    And,
-    Atom,
     Behaviour,
-    Consequent,
     Defuzzifier,
-    Grid,
     NoFirePolicy,
-    Not,
     Operators,
     OutputVariable,
-    Premise,
     RangePolicy,
-    Rule,
     Ruleset,
     RuleSetShape,
-    Statement,
     Term,
     Variable,
 )

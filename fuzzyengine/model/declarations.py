@@ -13,20 +13,15 @@ its variables and is expanded into plain :class:`Rule` objects when the model is
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Union
 
-from ..errors import UNKNOWN, Location
+from ..dsl.statements import Rule
+from ..errors import Location, located
 
 # Declared names, checked against the JSON Schema's enums in a test.
 SHAPES = ("triangle", "trapezoid", "left_shoulder", "right_shoulder", "gaussian", "bell",
           "sigmoid", "ramp", "rectangle", "singleton", "constant", "linear", "s_shape",
           "z_shape", "pi_shape", "spike", "cosine", "concave", "semi_ellipse", "arc",
           "sigmoid_difference", "sigmoid_product", "gaussian_product", "binary", "discrete")
-HEDGES = ("not", "very", "somewhat", "extremely", "seldom")
-
-
-def _loc() -> Location:
-    return field(default=UNKNOWN, compare=False, repr=False)  # type: ignore[return-value]
 
 
 @dataclass(frozen=True)
@@ -43,7 +38,7 @@ class Term:
     params: tuple[float, ...]
     height: float = 1.0
     coefficients: tuple[tuple[str, float], ...] = ()
-    loc: Location = _loc()
+    loc: Location = located()
 
 
 @dataclass(frozen=True)
@@ -58,7 +53,7 @@ class RuleSetShape:
     shape: str
     half_width: float
     initial_centre: float
-    loc: Location = _loc()
+    loc: Location = located()
 
 
 @dataclass(frozen=True)
@@ -76,7 +71,7 @@ class Defuzzifier:
     method: str
     points: int | None = None
     resolution: int | None = None
-    loc: Location = _loc()
+    loc: Location = located()
 
 
 @dataclass(frozen=True)
@@ -87,7 +82,7 @@ class NoFirePolicy:
     action: str
     value: float | None = None
     warn: bool = False
-    loc: Location = _loc()
+    loc: Location = located()
 
 
 @dataclass(frozen=True)
@@ -98,7 +93,7 @@ class RangePolicy:
 
     action: str
     warn: bool = False
-    loc: Location = _loc()
+    loc: Location = located()
 
 
 @dataclass(frozen=True)
@@ -109,7 +104,7 @@ class Variable:
     universe: tuple[float, float]
     terms: tuple[Term, ...]
     description: str = ""
-    loc: Location = _loc()
+    loc: Location = located()
 
     def term(self, name: str) -> Term | None:
         """The term called ``name``, or None."""
@@ -135,102 +130,9 @@ class Operators:
     aggregation: str = "max"
     activation_threshold: float = 0.0
     """A rule fires only when its degree is >= this (fuzzylite C++ uses 1e-6); 0 = always."""
-    loc: Location = _loc()
+    loc: Location = located()
 
 
-@dataclass(frozen=True)
-class Atom:
-    """``VARIABLE is HEDGE... TERM``; hedges apply right to left (``very not x`` = very(not x))."""
-
-    variable: str
-    term: str
-    hedges: tuple[str, ...] = ()
-    loc: Location = _loc()
-
-
-@dataclass(frozen=True)
-class Not:
-    """``not (EXPR)``: the complement 1 - x."""
-
-    operand: Premise
-    loc: Location = _loc()
-
-
-@dataclass(frozen=True)
-class And:
-    """Conjunction of two or more premises (the block's conjunction T-norm)."""
-
-    operands: tuple[Premise, ...]
-    loc: Location = _loc()
-
-
-@dataclass(frozen=True)
-class Or:
-    """Disjunction of two or more premises (the block's disjunction S-norm)."""
-
-    operands: tuple[Premise, ...]
-    loc: Location = _loc()
-
-
-Premise = Union[Atom, Not, And, Or]
-
-
-@dataclass(frozen=True)
-class Consequent:
-    """``VARIABLE is ...``: a named term (with hedges), a centre for a per-rule set, or ``?``.
-
-    Exactly one of ``term`` and ``centre`` is set, unless ``learned``: then neither is, and the
-    rule's set sits at the variable's ``rule_sets.initial_centre`` until learning moves it.
-    """
-
-    variable: str
-    term: str | None = None
-    centre: float | None = None
-    learned: bool = False
-    hedges: tuple[str, ...] = ()
-    loc: Location = _loc()
-
-
-@dataclass(frozen=True)
-class Rule:
-    """``if PREMISE then CONSEQUENT, ... [with WEIGHT]``.
-
-    ``tag`` names where the rule came from (``grid``, or the tag of the rules item it was
-    written in, e.g. ``seed``), so learning can treat expert seeds apart.
-    """
-
-    premise: Premise
-    consequents: tuple[Consequent, ...]
-    weight: float = 1.0
-    tag: str = ""
-    loc: Location = _loc()
-
-
-@dataclass(frozen=True)
-class GridAxis:
-    """One variable of a grid statement and the terms it ranges over (empty = all terms)."""
-
-    variable: str
-    terms: tuple[str, ...] = ()
-    loc: Location = _loc()
-
-
-@dataclass(frozen=True)
-class Grid:
-    """``grid A, B in [x, y], ... then OUT is ?, ...``: one conjunctive rule per combination.
-
-    Expanded at build time, first axis slowest (row-major), into rules tagged ``grid``.  An
-    explicit rule whose premise is exactly one cell's conjunction replaces that cell's
-    consequents for the outputs it names.
-    """
-
-    axes: tuple[GridAxis, ...]
-    consequents: tuple[Consequent, ...]
-    weight: float = 1.0
-    loc: Location = _loc()
-
-
-Statement = Union[Rule, Grid]
 
 
 @dataclass(frozen=True)
@@ -246,7 +148,7 @@ class Behaviour:
     kind: str = "mamdani"
     """``mamdani`` (fuzzy output sets) or ``takagi_sugeno`` (constant/linear consequents)."""
     description: str = ""
-    loc: Location = _loc()
+    loc: Location = located()
 
     def input(self, name: str) -> Variable | None:
         """The input variable called ``name``, or None."""
@@ -270,7 +172,7 @@ class Ruleset:
     extras: tuple[tuple[str, object], ...] = field(default=(), compare=False, repr=False)
     """Validated top-level sections the core does not interpret (``learning``, ``selector``...),
     as plain data for the layers that do."""
-    loc: Location = _loc()
+    loc: Location = located()
 
     def behaviour(self, name: str) -> Behaviour | None:
         """The behaviour called ``name``, or None."""

@@ -17,7 +17,7 @@ from typing import Any
 
 from ..dsl.parser import parse_rules
 from ..errors import ConfigError, Diagnostic, Location
-from .declarations import Statement
+from ..dsl.statements import Statement
 from ..config.source import Document, JsonPath, read_text, resolved
 
 __all__ = ["StatementReader"]

@@ -23,7 +23,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..errors import Diagnostic
-from ..learning.plant import Array, PlantState, World, register_world
+from ..learning.plant import Array, PlantState, World
+from ..training.worlds import register_world
 from ..config.source import Document
 from ..config.validation import register_kind
 

@@ -16,31 +16,17 @@ import math
 
 import numpy as np
 
-from ..compiler.behaviour import MAX_TABLE_ENTRIES
+from ..limits import MAX_TABLE_ENTRIES
 from .partitions import Partition, support_and_core
-from ..fuzzy.defuzzifiers import DEFUZZIFIERS, MAX_POINTS, check_method, grid_points, grid_size
+from ..fuzzy.defuzzifiers import DEFUZZIFIERS, check_method, grid_points, grid_size
+from ..limits import MAX_POINTS
 from ..errors import Diagnostic
-from ..model.declarations import (
-    Atom,
-    Behaviour,
-    Consequent,
-    Not,
-    Or,
-    OutputVariable,
-    Premise,
-    Ruleset,
-    Variable,
-)
+from ..dsl.statements import Atom, Consequent, Not, Or, Premise
+from ..model.declarations import Behaviour, OutputVariable, Ruleset, Variable
 from .coverage import coverage_problems
 from .rules import duplicates, incomplete_grids, unused
-from ..fuzzy.shapes import (
-    MAX_MAGNITUDE,
-    SHAPES,
-    check_params,
-    check_rule_sets,
-    membership,
-    too_large,
-)
+from ..limits import MAX_MAGNITUDE
+from ..fuzzy.shapes import SHAPES, check_params, check_rule_sets, membership, too_large
 
 __all__ = ["check_ruleset"]
 

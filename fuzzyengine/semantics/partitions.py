@@ -21,7 +21,8 @@ from __future__ import annotations
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
-from ..model.declarations import And, Atom, Not, Or, Premise, Term, Variable
+from ..dsl.statements import And, Atom, Not, Or, Premise
+from ..model.declarations import Term, Variable
 from ..fuzzy.shapes import Interval, zones
 
 Clause = dict[str, int]

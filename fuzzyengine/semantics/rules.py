@@ -15,7 +15,8 @@ from dataclasses import replace
 
 from ..model.build import cell_key
 from ..errors import Diagnostic, Location
-from ..model.declarations import Atom, Behaviour, Consequent, Not, Premise, Rule
+from ..dsl.statements import Atom, Consequent, Not, Premise, Rule
+from ..model.declarations import Behaviour
 
 __all__ = ["MAX_LISTED", "atoms", "capped", "duplicates", "incomplete_grids", "unused"]
 

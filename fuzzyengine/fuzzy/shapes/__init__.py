@@ -24,7 +24,8 @@ import numpy as np
 from . import checks
 from .base import Array, Interval, Shape
 from .basic import BASIC
-from .checks import MAX_MAGNITUDE, too_large
+from ...limits import MAX_MAGNITUDE
+from .checks import too_large
 from .curves import CURVES
 from .discrete import DISCRETE
 

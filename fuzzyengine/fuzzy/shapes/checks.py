@@ -9,12 +9,8 @@ from collections.abc import Callable, Sequence
 
 from .base import Shape
 from .discrete import check_points
+from ...limits import MAX_MAGNITUDE
 
-MAX_MAGNITUDE = 1e150
-"""The largest magnitude of a finite number in a ruleset's universes, parameters,
-coefficients and per-rule set widths: the product of two such numbers (a coefficient times an
-input) and sums of many (a centroid's moments) stay finite, so no step of inference
-overflows."""
 
 Constraint = Callable[[str, Sequence[float]], str | None]
 

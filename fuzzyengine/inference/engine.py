@@ -1,0 +1,93 @@
+"""The Engine: a compiled ruleset and batched inference on its tables, the public front door.
+
+:func:`compile_ruleset` compiles every behaviour (:func:`~fuzzyengine.compiler.behaviour.compile_behaviour`)
+into an :class:`Engine`; :meth:`Engine.infer` takes a dict of numbers or arrays, one input vector
+or a batch, and runs :mod:`fuzzyengine.inference.evaluation` on the behaviour's tables.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+from types import MappingProxyType
+from typing import Any, overload
+
+import numpy as np
+import numpy.typing as npt
+
+from ..compiler.behaviour import compile_behaviour
+from ..compiler.tables import BehaviourTables
+from ..errors import InputError
+from ..model.declarations import Ruleset
+from . import evaluation as inference
+
+__all__ = ["Engine", "compile_ruleset"]
+
+Array = npt.NDArray[Any]
+
+
+@dataclass(frozen=True)
+class Engine:
+    """The compiled ruleset: tables per behaviour (read-only mapping), and inference on them."""
+
+    tables: Mapping[str, BehaviourTables]
+
+    def behaviour(self, name: str | None = None) -> BehaviourTables:
+        """The tables of behaviour ``name`` (may be omitted when there is only one)."""
+        if name is None:
+            if len(self.tables) != 1:
+                raise InputError(f"this ruleset has {len(self.tables)} behaviours "
+                                 f"({', '.join(self.tables)}); say which with behaviour=...")
+            return next(iter(self.tables.values()))
+        if name not in self.tables:
+            raise InputError(f"no behaviour '{name}'; expected one of {', '.join(self.tables)}")
+        return self.tables[name]
+
+    @overload
+    def infer(self, inputs: Mapping[str, float], behaviour: str | None = None  # type: ignore[overload-overlap]
+              ) -> dict[str, float]: ...
+
+    @overload
+    def infer(self, inputs: Mapping[str, npt.ArrayLike], behaviour: str | None = None
+              ) -> dict[str, Array]: ...
+
+    @overload
+    def infer(self, inputs: npt.ArrayLike, behaviour: str | None = None) -> Array: ...
+
+    def infer(self, inputs: Mapping[str, Any] | npt.ArrayLike, behaviour: str | None = None
+              ) -> dict[str, float] | dict[str, Array] | Array:
+        """Crisp outputs of ``behaviour`` (which may be omitted when there is only one).
+
+        A ``{input: number}`` dict gives ``{output: float}``; a dict of arrays (N,) gives
+        ``{output: array (N,)}``; an array (I,) in input order (``behaviour().input_names``)
+        gives (O,), and (N, I) gives (N, O), in one batched evaluation.
+
+        >>> from fuzzyengine import load
+        >>> engine = compile_ruleset(load("rulesets/examples/tipper.yaml"))
+        >>> engine.infer({"service": 3.0, "food": 8.0})
+        {'tip': 18.79347...}
+        >>> engine.infer({"service": [3.0, 9.0], "food": [8.0, 1.0]})["tip"].round(2)
+        array([18.79, 14.8 ])
+        >>> engine.infer(np.array([[3.0, 8.0], [9.0, 1.0]])).round(2)
+        array([[18.79],
+               [14.8 ]])
+        """
+        tables = self.behaviour(behaviour)
+        if isinstance(inputs, Mapping):
+            if all(np.ndim(value) == 0 for value in inputs.values()):
+                values = inference.infer_one(tables, inference.inputs_from_mapping(tables, inputs))
+                return dict(zip(tables.output_names, (float(v) for v in values)))
+            inference.inputs_from_mapping(tables, dict.fromkeys(inputs, 0.0))  # names checked
+            columns = np.broadcast_arrays(*(np.asarray(inputs[n], dtype=float)
+                                            for n in tables.input_names))
+            outputs = inference.evaluate(tables, np.stack(columns, axis=-1)).outputs
+            return dict(zip(tables.output_names, outputs.T))
+        array = np.asarray(inputs, dtype=float)
+        if array.ndim == 1:
+            return inference.infer_one(tables, array)
+        return inference.evaluate(tables, array).outputs
+
+
+def compile_ruleset(ruleset: Ruleset) -> Engine:
+    """An :class:`Engine` with the compiled tables of every behaviour of ``ruleset``."""
+    return Engine(MappingProxyType({b.name: compile_behaviour(b) for b in ruleset.behaviours}))

@@ -1,0 +1,47 @@
+"""The limits on what a user's input may ask for, in one place.
+
+Every stage that refuses an oversized input (a file, a document, a rule base, a table, a batch)
+reads its bound here, so the validator never has to import a later stage to know it, and a
+reader sees every bound at once.  Each is far beyond any real config and well below what would
+exhaust memory or the stack.
+"""
+
+from __future__ import annotations
+
+MAX_FILE_BYTES = 16 * 1024 * 1024
+"""Refuse larger config files outright: no ruleset or world needs more, and a huge file must
+give a clear message rather than exhaust memory."""
+
+MAX_NODES = 100_000
+"""Refuse documents of more nodes (scalars, lists, mappings), each alias counted as the size of
+what it repeats: aliases let a small file expand exponentially ("billion laughs"), and the
+largest shipped config has a few hundred nodes."""
+
+MAX_DEPTH = 64
+"""Refuse lists and mappings nested deeper: composing a document recurses once per level."""
+
+MAX_RULES = 100_000
+"""The most rules a behaviour may have (each rule of an expanded grid counted); a text with
+more statements is refused while it is lexed, a grid with more cells before it is expanded."""
+
+MAX_NESTING = 64
+"""The deepest a premise may nest ``not`` and parentheses (an atom is depth 1); also the
+deepest an expression (:mod:`fuzzyengine.expressions.expression`) may nest.  Every later stage walks
+premises recursively, so deeper ones are refused at the parser."""
+
+MAX_MAGNITUDE = 1e150
+"""The largest magnitude of a finite number in a ruleset's universes, parameters,
+coefficients and per-rule set widths: the product of two such numbers (a coefficient times an
+input) and sums of many (a centroid's moments) stay finite, so no step of inference
+overflows."""
+
+MAX_POINTS = 1_000_000
+"""The most points a grid method may sample (the semantic pass refuses more)."""
+
+MAX_TABLE_ENTRIES = 25_000_000
+"""The most entries ``rules x grid points`` (summed over a behaviour's grid outputs) the
+compiled set tables may hold, about 200 MB each (the semantic pass refuses more)."""
+
+MAX_BATCH_BYTES = 64 * 1024 * 1024
+"""Refuse larger ``--batch`` files before reading them: every row is held in memory (about
+twenty times its size in Python objects); split bigger batches."""
