@@ -22,7 +22,6 @@ from pathlib import Path
 
 import numpy as np
 
-import fuzzyengine.plants.cartpole
 from fuzzyengine.learning.loop import prepare, run
 from fuzzyengine.learning.session import Session, TrialRecord
 

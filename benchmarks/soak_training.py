@@ -25,7 +25,6 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from soak_inference import current_rss_mb, peak_rss_mb
 
-import fuzzyengine.plants.cartpole
 from fuzzyengine.training.worlds import load_world
 from fuzzyengine.learning.session import Context, Session, TrialRecord
 from fuzzyengine.training.train import Limits, train

@@ -19,7 +19,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import fuzzyengine.plants.cartpole
 from fuzzyengine.learning.checkpoint import load_checkpoint
 from fuzzyengine.training.train import TrainingInterrupted, train
 

@@ -9,7 +9,6 @@ exactly its snapshot, exit 1, and never show a Python traceback.
 
 from __future__ import annotations
 
-import importlib
 import os
 import subprocess
 import sys
@@ -19,7 +18,6 @@ import pytest
 
 from fuzzyengine.cli import main
 
-validate_module = importlib.import_module("fuzzyengine.config.validation")
 REPO = Path(__file__).resolve().parent.parent
 CORPUS = REPO / "tests" / "fixtures" / "invalid"
 FIXTURES = sorted(CORPUS.glob("*.yaml"))
@@ -47,7 +45,6 @@ def test_the_corpus_is_large_and_every_fixture_has_a_snapshot() -> None:
 def test_the_cli_prints_the_snapshot_and_exits_1(fixture: Path, monkeypatch: pytest.MonkeyPatch,
                                                  capsys: pytest.CaptureFixture[str]) -> None:
     monkeypatch.chdir(REPO)
-    monkeypatch.setattr(validate_module, "KINDS", {"ruleset": validate_module.KINDS["ruleset"]})
     code = main(["validate", str(fixture.relative_to(REPO))])
     out, err = capsys.readouterr()
     snapshot = fixture.with_suffix(".expected").read_text(encoding="utf-8")
@@ -63,21 +60,8 @@ def test_only_the_declared_fixtures_are_warnings_alone() -> None:
     assert alone == WARNINGS_ONLY
 
 
-ONLY_RULESETS = """
-import importlib
-import sys
-v = importlib.import_module("fuzzyengine.config.validation")
-v.KINDS = {"ruleset": v.KINDS["ruleset"]}
-v.register_kind = lambda *args, **kwargs: None
-from fuzzyengine.cli import main
-sys.exit(main(sys.argv[1:]))
-"""
-"""``fuzzyengine`` with only the ruleset kind, as the snapshots see it (other kinds register
-when their package is first imported, which would change the kinds that messages list)."""
-
-
 def test_one_subprocess_over_the_whole_corpus_prints_every_snapshot_in_order() -> None:
-    result = subprocess.run([sys.executable, "-c", ONLY_RULESETS, "validate",
+    result = subprocess.run([sys.executable, "-m", "fuzzyengine.cli", "validate",
                              str(CORPUS.relative_to(REPO))], cwd=REPO, capture_output=True,
                             text=True, timeout=120, check=False)
     snapshots = "".join(p.with_suffix(".expected").read_text(encoding="utf-8") for p in FIXTURES)

@@ -153,7 +153,7 @@ def test_no_module_of_the_package_can_run_code_from_a_file() -> None:
                     isinstance(keywords.get("allow_pickle"), ast.Constant)
                     and keywords["allow_pickle"].value is False):
                 problems.append(f"{where}:{call.lineno}: np.load without allow_pickle=False")
-            if name == "importlib.import_module" and str(where) != "config/validation.py":
+            if name == "importlib.import_module" and str(where) != "config/kinds.py":
                 problems.append(f"{where}:{call.lineno}: imports a module by name")
     assert problems == []
     assert issubclass(source_module._Loader, yaml.SafeLoader)

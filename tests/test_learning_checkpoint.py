@@ -11,7 +11,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import fuzzyengine.plants.cartpole
 from fuzzyengine.errors import CheckpointError
 from fuzzyengine.learning.checkpoint import fingerprint, load_checkpoint, save_checkpoint
 from fuzzyengine.learning.loop import prepare, run

@@ -9,7 +9,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import fuzzyengine.plants.cartpole
 from fuzzyengine.cli import main
 from fuzzyengine.errors import ConfigError
 from fuzzyengine.learning.checkpoint import load_checkpoint

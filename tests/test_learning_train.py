@@ -217,7 +217,6 @@ def test_the_exported_ruleset_runs_without_learning(tmp_path: Path) -> None:
 
 
 def test_mismatched_ruleset_and_world(tmp_path: Path) -> None:
-    import fuzzyengine.plants.cartpole
     root = Path(__file__).resolve().parent.parent
     cartpole_world = root / "worlds" / "cartpole.yaml"
     with pytest.raises(ConfigError) as caught:

@@ -8,25 +8,24 @@ snapshot by eye before committing it.
 
 from __future__ import annotations
 
-import importlib
+import json
 import os
+import subprocess
 import sys
 import time
 from pathlib import Path
 
 import pytest
 
-import fuzzyengine
 from fuzzyengine.model.build import build_ruleset
 from fuzzyengine.semantics.partitions import Partition, support_and_core
 from fuzzyengine.errors import ConfigError, Diagnostic, Location
 from fuzzyengine.model.declarations import Term, Variable
 from fuzzyengine.semantics.checks import check_ruleset
-from fuzzyengine.config.source import Document, parse_yaml
-from fuzzyengine.config.validation import load, load_with_diagnostics, register_kind, validate
+from fuzzyengine.config.source import parse_yaml
+from fuzzyengine.config.kinds import KINDS, SECTIONS, resolve
+from fuzzyengine.config.validation import load, load_with_diagnostics, validate
 
-validate_module = importlib.import_module("fuzzyengine.config.validation")  # the package exports a
-# function of the same name
 REPO = Path(__file__).resolve().parent.parent
 FIXTURES = REPO / "tests" / "fixtures"
 INVALID = sorted((FIXTURES / "invalid").glob("*.yaml"))
@@ -42,9 +41,6 @@ def rendered(diagnostics: list[Diagnostic]) -> str:
 def test_broken_config_renders_its_golden_diagnostics(fixture: Path,
                                                       monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.chdir(REPO)
-    # Only the ruleset kind, whatever else the test session imported (other kinds register
-    # themselves on import), so messages listing the known kinds are stable.
-    monkeypatch.setattr(validate_module, "KINDS", {"ruleset": validate_module.KINDS["ruleset"]})
     text = rendered(validate(fixture.relative_to(REPO)))
     snapshot = fixture.with_suffix(".expected")
     if os.environ.get("FUZZYENGINE_UPDATE_SNAPSHOTS") == "1":
@@ -98,60 +94,78 @@ def test_load_with_diagnostics_returns_the_warnings() -> None:
     assert diagnostics[0].context == "      d1:"
 
 
-def test_load_refuses_a_document_of_another_kind(tmp_path: Path,
-                                                 monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setattr(validate_module, "KINDS", dict(validate_module.KINDS))
-    register_kind("gadget", lambda document: [])
-    path = tmp_path / "g.yaml"
-    path.write_text("kind: gadget\n", encoding="utf-8")
+def test_load_refuses_a_document_of_another_kind() -> None:
+    world = REPO / "worlds" / "local_minimum.yaml"
     with pytest.raises(ConfigError) as caught:
-        load(path)
+        load(world)
+    line = next(i for i, text in enumerate(world.read_text(encoding="utf-8").splitlines(), 1)
+                if text.startswith("kind:"))
     assert caught.value.diagnostics[0].render().splitlines()[0] == (
-        f"{path}:1:7: error[E012]: 'kind' must be one of 'ruleset'; found 'gadget'")
+        f"{world}:{line}:7: error[E012]: 'kind' must be one of 'ruleset'; found 'world'")
 
 
-def test_registered_kinds_get_their_schema_pass_then_their_checks(
-        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setattr(validate_module, "KINDS", dict(validate_module.KINDS))
-    schemas: list[str] = []
-
-    def schema_pass(document: Document, kind: str) -> list[Diagnostic]:
-        schemas.append(kind)
-        size = document.data.get("size")
-        return [] if size else [document.diagnostic((), "E010", "no size")]
-
-    monkeypatch.setattr(validate_module, "check_schema", schema_pass)
-    checked: list[object] = []
-
-    def check(document: Document) -> list[Diagnostic]:
-        checked.append(document.data)
-        return []
-
-    register_kind("gadget", check, schema="gadget_v1")
-    good, bad = tmp_path / "good.yaml", tmp_path / "bad.yaml"
-    good.write_text("kind: gadget\nsize: 3\n", encoding="utf-8")
-    bad.write_text("kind: gadget\n", encoding="utf-8")
-    assert validate(good) == [] and checked == [{"kind": "gadget", "size": 3}]
-    assert [d.message for d in validate(bad)] == ["no size"]
-    assert checked == [{"kind": "gadget", "size": 3}]  # no check after a failed schema pass
-    assert schemas == ["gadget_v1", "gadget_v1"]
+def test_every_kind_and_section_in_the_table_resolves_and_has_its_schema() -> None:
+    schemas = {p.name.removesuffix(".schema.json") for p in (REPO / "schemas").glob("*.json")}
+    for name, kind in KINDS.items():
+        assert kind.schema in schemas, name
+        assert callable(resolve(kind.check)), name
+        assert kind.plant is None or callable(resolve(kind.plant)), name
+    # A section's schema is named after one of its entries ("controllers" holds "controller"s).
+    section_schemas = {"learning": "learning", "training": "training",
+                       "controllers": "controller", "selector": "selector"}
+    assert set(section_schemas) == set(SECTIONS)
+    for section, check in SECTIONS.items():
+        assert section_schemas[section] in schemas and callable(resolve(check)), section
+    # Every schema is a document kind's or a ruleset section's, so none is left unchecked.
+    assert schemas == set(KINDS) | set(section_schemas.values())
 
 
-def test_a_kind_package_registers_itself_when_first_needed(
-        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setattr(validate_module, "KINDS", dict(validate_module.KINDS))
-    monkeypatch.setattr(validate_module, "check_schema", lambda document, kind: [])
-    monkeypatch.setattr(fuzzyengine, "__path__", [*fuzzyengine.__path__, str(tmp_path)])
-    monkeypatch.delitem(sys.modules, "fuzzyengine.widget", raising=False)
-    (tmp_path / "widget.py").write_text(
-        "from fuzzyengine.config.validation import register_kind\n"
-        "register_kind('widget', lambda d: [d.diagnostic(('kind',), 'E601', 'checked')])\n",
-        encoding="utf-8")
+def test_a_kinds_own_checks_run_only_after_a_clean_schema_pass(tmp_path: Path) -> None:
+    # The start inside the trap's wall is a world check (E6xx); a goal whose tolerance is a
+    # string is a schema error.  Alone, each is found; together, only the schema error is.
+    text = (REPO / "worlds" / "local_minimum.yaml").read_text(encoding="utf-8")
+    inside = text.replace("S: {x: 1.5, y: 5.0", "S: {x: 6.2, y: 5.0")
+    untyped = text.replace("tolerance: 0.2", "tolerance: wide")
+    both = inside.replace("tolerance: 0.2", "tolerance: wide")
+    codes = {}
+    for name, variant in {"inside": inside, "untyped": untyped, "both": both}.items():
+        path = REPO / "worlds" / f".test-{name}.yaml"  # beside the robot file it includes
+        try:
+            path.write_text(variant, encoding="utf-8")
+            codes[name] = {d.code for d in validate(path) if d.severity == "error"}
+        finally:
+            path.unlink()
+    assert codes["inside"] and all(code.startswith("E6") for code in codes["inside"])
+    assert codes["untyped"] and all(code.startswith("E01") for code in codes["untyped"])
+    assert codes["both"] == codes["untyped"]
+
+
+MISSPELT_KIND = """
+import json, sys
+from pathlib import Path
+if sys.argv[1] == "after-imports":
+    import fuzzyengine.cli, fuzzyengine.world, fuzzyengine.plants.cartpole
+    import fuzzyengine.reproduction, fuzzyengine.training.declared, fuzzyengine.runs.episodes
+from fuzzyengine import validate
+print(json.dumps([d.render() for d in validate(sys.argv[2])]))
+"""
+
+
+@pytest.mark.parametrize("order", ["fresh", "after-imports"])
+def test_a_misspelt_kind_lists_every_kind_the_same_way_through_the_api_and_the_cli(
+        order: str, tmp_path: Path) -> None:
     config = tmp_path / "w.yaml"
-    config.write_text("kind: widget\n", encoding="utf-8")
-    assert [d.message for d in validate(config)] == ["checked"]
-    assert validate_module.KINDS["widget"].schema == "widget"
-    monkeypatch.delitem(sys.modules, "fuzzyengine.widget")
+    config.write_text("kind: wrld\n", encoding="utf-8")
+    api = subprocess.run([sys.executable, "-c", MISSPELT_KIND, order, str(config)], cwd=REPO,
+                         capture_output=True, text=True, timeout=120, check=True)
+    [rendered_api] = json.loads(api.stdout)
+    cli = subprocess.run([sys.executable, "-m", "fuzzyengine.cli", "validate", str(config)],
+                         cwd=REPO, capture_output=True, text=True, timeout=120, check=False)
+    assert cli.returncode == 1
+    expected = (f"{config}:1:7: error[E012]: 'kind' must be one of 'cartpole', 'reproduction', "
+                "'ruleset', 'world'; found 'wrld'; did you mean 'world'?")
+    assert rendered_api.splitlines()[0] == expected
+    assert cli.stdout.splitlines()[0] == expected
 
 
 def test_folders_are_walked_and_included_fragments_are_checked_with_their_includer(

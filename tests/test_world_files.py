@@ -12,7 +12,8 @@ from test_world_helpers import REPO, WORLDS, make_world
 
 from fuzzyengine.errors import ConfigError
 from fuzzyengine.config.source import load_document, parse_yaml, read_text
-from fuzzyengine.config.validation import KINDS, validate
+from fuzzyengine.config.kinds import KINDS
+from fuzzyengine.config.validation import validate
 from fuzzyengine.world import Polygon, Simulator, check_world_document, load_world
 from fuzzyengine.world.model import KINEMATICS
 
@@ -23,9 +24,7 @@ WORLD_FILES = sorted(p for p in WORLDS.rglob("*.yaml")
 SHIPPED = ["paper_training", "paper_goal_seeking", "new_environment", "local_minimum"]
 
 
-def test_the_world_kind_is_registered_with_the_validator():
-    import fuzzyengine.world  # noqa: F401  (registers on import)
-
+def test_the_world_kind_is_in_the_table_of_kinds():
     assert KINDS["world"].schema == "world"
 
 

@@ -1,1 +1,1 @@
-"""compiler."""
+"""The compiler: a behaviour of the model into read-only numpy tables (:mod:`.tables`)."""

@@ -8,87 +8,30 @@ Every file goes through the same passes, each reporting *all* its problems at on
    build (:mod:`fuzzyengine.model.build`: names, grids) and, if that is clean, the semantic pass
    (:mod:`fuzzyengine.semantics.checks`: coverage, no-fire regions, duplicates...).
 
-Kinds live in the :data:`KINDS` registry.  Another package adds its kind at import time::
-
-    from fuzzyengine.validate import register_kind
-    register_kind("world", check_world)          # schema: schemas/world.schema.json
-
-A kind ``K`` not registered yet is looked up once by importing the package ``fuzzyengine.K``
-(so ``fuzzyengine/world/__init__.py`` registering ``world`` is all it takes).
+Kinds and the checks of each are listed in :mod:`fuzzyengine.config.kinds`, resolved when a
+document of that kind is first checked.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import difflib
-import importlib
 import re
-from collections.abc import Callable, Iterable, Iterator
-from dataclasses import dataclass
+from collections.abc import Iterable, Iterator
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-from ..model.build import build_ruleset
 from ..errors import ConfigError, Diagnostic
-from ..model.declarations import Ruleset
+from .kinds import KINDS, resolve
 from .schema import check_schema
-from ..semantics.checks import check_ruleset
 from .source import Document, load_document, parse_yaml, read_text, resolved
 
-Checker = Callable[[Document], list[Diagnostic]]
+if TYPE_CHECKING:  # the model is built by a later layer, resolved through RULESET_PASSES
+    from ..model.declarations import Ruleset
+
 CONFIG_SUFFIXES = (".yaml", ".yml")
-
-
-@dataclass(frozen=True)
-class DocumentKind:
-    """How documents of one ``kind:`` are checked: their JSON Schema (the name in
-    ``schemas/NAME.schema.json``), then, once that pass is clean, ``check``."""
-
-    name: str
-    schema: str
-    check: Checker
-
-
-KINDS: dict[str, DocumentKind] = {}
-"""Registered document kinds by their ``kind:`` value."""
-
-
-def register_kind(name: str, check: Checker, schema: str | None = None) -> None:
-    """Register (or replace) the document kind ``name``; its schema defaults to ``name``."""
-    KINDS[name] = DocumentKind(name, schema or name, check)
-
-
-def _ruleset_passes(document: Document) -> tuple[Ruleset, list[Diagnostic]]:
-    """Build, then (if the build found no error) the semantic pass and the checks of the
-    sections in :data:`SECTION_CHECKS`; the schema pass is done."""
-    ruleset, diagnostics = build_ruleset(document)
-    if not _errors(diagnostics):
-        diagnostics += check_ruleset(ruleset) + _check_sections(document, ruleset)
-    return ruleset, sorted(diagnostics, key=lambda d: (d.location.file, d.location.line,
-                                                       d.location.column))
-
-
-SECTION_CHECKS: dict[str, tuple[str, str]] = {
-    "learning": ("fuzzyengine.learning", "check_learning"),
-    "controllers": ("fuzzyengine.control.controllers", "check_controllers"),
-    "selector": ("fuzzyengine.control.selector_spec", "check_selector"),
-}
-"""Top-level ruleset sections whose checks need the built ruleset (names, expressions...):
-section -> (module of this package, function(document, ruleset) -> diagnostics).  A module is
-imported only when a ruleset has its section: these are layers above this one."""
-
-
-def _check_sections(document: Document, ruleset: Ruleset) -> list[Diagnostic]:
-    """The problems of the ruleset's sections in :data:`SECTION_CHECKS` (e.g. the
-    ``learning`` section's behaviour and output names, seed tags, signal expressions)."""
-    problems: list[Diagnostic] = []
-    for section, (module, function) in SECTION_CHECKS.items():
-        if section in document.data:
-            check = getattr(importlib.import_module(module), function)
-            problems += check(document, ruleset)
-    return problems
-
-
-register_kind("ruleset", lambda document: _ruleset_passes(document)[1])
+RULESET_PASSES = "fuzzyengine.semantics.passes:ruleset_passes"
+"""The build and semantic passes of a ruleset, which ``load`` runs to return the model."""
 
 
 def validate(*paths: str | Path, skip_without_kind: bool = False) -> list[Diagnostic]:
@@ -132,7 +75,7 @@ def load_with_diagnostics(path: str | Path) -> tuple[Ruleset, list[Diagnostic]]:
     problems = _dispatch(document, "ruleset") or check_schema(document, "ruleset")
     if problems:
         raise ConfigError(_with_context(problems, document))
-    ruleset, diagnostics = _ruleset_passes(document)
+    ruleset, diagnostics = resolve(RULESET_PASSES)(document)
     diagnostics = _with_context(diagnostics, document)
     if _errors(diagnostics):
         raise ConfigError(diagnostics)
@@ -175,37 +118,21 @@ def _check_file(file: Path) -> list[Diagnostic]:
     kind = KINDS[document.data["kind"]]
     diagnostics = check_schema(document, kind.schema)
     if not _errors(diagnostics):
-        diagnostics += kind.check(document)
+        diagnostics += resolve(kind.check)(document)
     return _with_context(diagnostics, document)
-
-
-_KIND_NAME = re.compile(r"[a-z][a-z_]*\Z")
-
-
-def _known_kind(name: str) -> DocumentKind | None:
-    """The registered kind ``name``, importing ``fuzzyengine.NAME`` once to let it register."""
-    if name not in KINDS and _KIND_NAME.match(name):
-        module = {"cartpole": "fuzzyengine.plants.cartpole"}.get(name, f"fuzzyengine.{name}")
-        try:
-            importlib.import_module(module)
-        except ModuleNotFoundError as exc:
-            if exc.name != module:
-                raise
-    return KINDS.get(name)
 
 
 def _dispatch(document: Document, expected: str | None = None) -> list[Diagnostic]:
     """Problems with the document's ``kind`` (missing, unknown, or not ``expected``)."""
     data = document.data
     kind = data.get("kind") if isinstance(data, dict) else None
-    registered = isinstance(kind, str) and _known_kind(kind) is not None
     known = sorted(KINDS) if expected is None else [expected]
     listed = ", ".join(f"'{k}'" for k in known)
     if kind is None:
         found = "the document is empty" if data is None else "the document has no 'kind'"
         return [document.diagnostic((), "E010", f"{found}; expected a mapping with 'kind' set "
                                     f"to one of {listed}")]
-    if registered and kind in known:
+    if kind in known:
         return []
     close = difflib.get_close_matches(kind, known, n=1) if isinstance(kind, str) else []
     hint = f"; did you mean '{close[0]}'?" if close else ""

@@ -21,7 +21,6 @@ from ..expressions.expression import Expression, check_names, parse_expression
 from ..model.declarations import Behaviour, Ruleset
 from ..limits import MAX_MAGNITUDE
 from ..config.source import Document, JsonPath
-from ..training.protocol import check_training
 
 ROOT: JsonPath = ("learning", "behaviours")
 
@@ -96,9 +95,8 @@ class LearningSpec:
 
 
 def check_learning(document: Document, ruleset: Ruleset) -> list[Diagnostic]:
-    """Every problem of the (schema-valid) ``learning`` section that needs the ruleset, and of
-    the ``training`` section, which trains learning behaviours (:mod:`.protocol`)."""
-    return _Reader(document, ruleset).read()[1] + check_training(document, ruleset)
+    """Every problem of the (schema-valid) ``learning`` section that needs the ruleset."""
+    return _Reader(document, ruleset).read()[1]
 
 
 def build_learning(document: Document, ruleset: Ruleset) -> LearningSpec:

@@ -24,9 +24,7 @@ from numpy.typing import NDArray
 
 from ..errors import Diagnostic
 from ..learning.plant import Array, PlantState, World
-from ..training.worlds import register_world
 from ..config.source import Document
-from ..config.validation import register_kind
 
 STATE = ("x", "x_dot", "theta", "theta_dot")
 """The state variables (m, m/s, rad, rad/s), which are also the observed signals."""
@@ -130,6 +128,3 @@ def check_cartpole(document: Document) -> list[Diagnostic]:
                 "every trial would fail at once")))
     return problems
 
-
-register_kind("cartpole", check_cartpole)
-register_world("cartpole", cartpole_world)

@@ -1,13 +1,12 @@
 """Declared reproductions: train from scratch over seeds, measure, check claims, report.
 
 A ``kind: reproduction`` file (schemas/reproduction.schema.json; :mod:`.spec`) declares ruleset
-variants to train, experiments of a few generic kinds (:mod:`.kinds`) and claims with bars.
+variants to train, experiments of a few generic kinds (:mod:`.experiments`) and claims with bars.
 :func:`reproduce` trains each variant once per seed and evaluates in a process pool
 (:mod:`.runner`), and writes into the output folder ``results.json`` (:mod:`.results`),
 ``report.md`` (:mod:`.report`), a figure per experiment as PNG and SVG (:mod:`.figures`;
 matplotlib optional), the trajectories (``trajectories/EXPERIMENT/GROUP-seed-S.json``, for
-``fuzzyengine plot run``) and the learned rulesets (``learned/VARIANT/seed-S/``).  Importing
-this package registers the ``reproduction`` kind with :mod:`fuzzyengine.config.validation`.
+``fuzzyengine plot run``) and the learned rulesets (``learned/VARIANT/seed-S/``).
 """
 
 from __future__ import annotations
@@ -23,14 +22,12 @@ from pathlib import Path
 import numpy as np
 
 from ..atomic import write_text_atomic
-from ..config.validation import register_kind
 from .figures import figure_names, write_figures
 from .report import report_markdown
 from .results import results_document
 from .runner import Done, Gathered, run_all
 from .spec import Spec, check_reproduction, load_spec
 
-register_kind("reproduction", check_reproduction)
 
 __all__ = ["Reproduced", "Spec", "check_reproduction", "load_spec", "reproduce"]
 

@@ -1,1 +1,1 @@
-"""runs."""
+"""Running controllers in robot worlds: batched episodes, their metrics and trajectories."""

@@ -8,7 +8,7 @@ checkpoint, and writes into ``out_dir``:
 - ``checkpoint-BEHAVIOUR.npz``: that behaviour's session (:func:`~.train.run_resumable`);
   running the same call again continues from it (and skips a behaviour already done);
 - ``learned.yaml`` (``learned-agentK.yaml`` for several agents): the whole ruleset with every
-  trained behaviour's learned centres written into its rules (:mod:`.export`), including
+  trained behaviour's learned centres written into its rules (:mod:`fuzzyengine.learning.export`), including
   behaviours trained into the same folder by an earlier call (from their checkpoints);
 - ``metrics.csv``: one row per ended trial: behaviour, agent, trial, start (episodic), steps,
   failed, cause, total_steps;

@@ -13,7 +13,7 @@ parameterises them, and :mod:`fuzzyengine.training.robot_plant` runs them:
   ending at the goal, at a failure or after ``max_steps``.
 
 Learned weights carry over from trial to trial in both (the learner resets only its traces,
-:func:`~.state.reset_trials`).  Codes E52x.
+:func:`~fuzzyengine.learning.state.reset_trials`).  Codes E52x.
 """
 
 from __future__ import annotations

@@ -1,7 +1,7 @@
 """The robot simulator as a learning plant: N robots in one world, under a declared protocol.
 
 :class:`RobotPlant` implements :class:`~fuzzyengine.learning.plant.EndingPlant` over
-:class:`~.simulator.Simulator`, running the two protocol kinds of
+:class:`~fuzzyengine.world.simulator.Simulator`, running the two protocol kinds of
 :mod:`fuzzyengine.training.protocol`:
 
 - **continuing**: the first trial starts at a named pose or a random free one; the trial after

@@ -3,7 +3,7 @@
 :func:`train` writes into ``out_dir``:
 
 - ``checkpoint.npz``: the whole session (every agent's learner, plant, random streams and
-  counters) and the trial records so far, with JSON metadata (:mod:`.checkpoint`); saved every
+  counters) and the trial records so far, with JSON metadata (:mod:`fuzzyengine.learning.checkpoint`); saved every
   ``checkpoint_every`` batched steps, at the end, and when SIGINT (Ctrl-C) or SIGTERM stops
   training (at the step it arrived in; :class:`TrainingInterrupted`).  If it exists, training
   resumes from it (it must have been written for the same ruleset, world, seed and agents); a
@@ -16,12 +16,12 @@
   restored rows come by agent and trial (the same order for one agent).  Load it with
   ``pandas.read_json(path, lines=True)``, or ``[json.loads(line) for line in open(path)]``.
 - ``learned.yaml`` (``learned-agentK.yaml`` for several agents): the learned behaviour as a
-  plain ruleset (:mod:`.export`).
+  plain ruleset (:mod:`fuzzyengine.learning.export`).
 
 :func:`run_resumable` is the part shared with :mod:`.declared` (rulesets that declare their
 training): resume or start, step in chunks, checkpoint, log, report.  A killed run (SIGKILL,
 a power cut) resumes from its last checkpoint; the resumed run equals an uninterrupted one bit
-for bit (:mod:`.loop`).
+for bit (:mod:`fuzzyengine.learning.loop`).
 """
 
 from __future__ import annotations

@@ -1,37 +1,30 @@
 """Worlds a training loop can run: a config file loaded into a plant and its limits.
 
-A document ``kind`` that describes a plant (``world``, ``cartpole``) has a builder here, from the
-document to a :class:`~fuzzyengine.learning.plant.World`.
+A document kind that describes a plant (``cartpole``) names the builder of its
+:class:`~fuzzyengine.learning.plant.World` in :data:`fuzzyengine.config.kinds.KINDS`.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from pathlib import Path
 
-from ..config.source import Document, load_document
+from ..config.kinds import KINDS, resolve
+from ..config.source import load_document
 from ..config.validation import validate
 from ..errors import ConfigError
 from ..learning.plant import World
 
-WORLDS: dict[str, Callable[[Document], World]] = {}
-"""World builders by document ``kind`` (a plant module registers its kind on import)."""
-
-
-def register_world(kind: str, builder: Callable[[Document], World]) -> None:
-    """Let documents of ``kind`` be loaded as worlds by :func:`load_world`."""
-    WORLDS[kind] = builder
-
-
 def load_world(path: str | Path) -> World:
     """The world at ``path``, checked like any config (ConfigError with every diagnostic)."""
-    diagnostics = validate(path)  # also imports the module of a kind not registered yet
+    diagnostics = validate(path)
     if any(d.severity == "error" for d in diagnostics):
         raise ConfigError(diagnostics)
     document = load_document(path)
-    kind = document.data["kind"]
-    if kind not in WORLDS:
+    kind = KINDS[document.data["kind"]]
+    if kind.plant is None:
+        plants = [name for name, known in KINDS.items() if known.plant is not None]
         raise ConfigError([document.diagnostic(("kind",), "E603", (
-            f"a '{kind}' document is not a world a training loop can run; expected one of "
-            + ", ".join(f"'{k}'" for k in sorted(WORLDS))))])
-    return WORLDS[kind](document)
+            f"a '{document.data['kind']}' document is not a world a training loop can run; "
+            "expected one of " + ", ".join(f"'{k}'" for k in sorted(plants))))])
+    world: World = resolve(kind.plant)(document)
+    return world

@@ -4,13 +4,11 @@
 :class:`World`; :class:`Simulator` steps N robots in one or more worlds as arrays, state passed
 in and out; :mod:`fuzzyengine.world.env` wraps it as a Gymnasium environment (gymnasium is an
 optional dependency, imported only there) and :mod:`fuzzyengine.plots.world` draws worlds and
-paths (matplotlib, imported only when drawing).  Importing this package registers the ``world``
-kind with :mod:`fuzzyengine.config.validation`.
+paths (matplotlib, imported only when drawing).
 """
 
 from __future__ import annotations
 
-from ..config.validation import register_kind
 from .build import build_world, check_world, check_world_document, load_world
 from .model import (
     Bounds,
@@ -27,7 +25,6 @@ from .model import (
 )
 from .simulator import ACTIONS, SimState, Simulator, Step, wrap_angle
 
-register_kind("world", check_world)
 
 __all__ = ["ACTIONS", "Bounds", "Circle", "Goal", "Noise", "Polygon", "Pose", "Robot",
            "SensorGroup", "Sensors", "SimState", "Simulator", "Step", "Wall", "World",
