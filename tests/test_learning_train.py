@@ -22,6 +22,7 @@ from fuzzyengine.learning.loop import prepare, run
 from fuzzyengine.learning.plant import PlantState, World
 from fuzzyengine.learning.session import Session, TrialRecord
 from fuzzyengine.training.train import train
+from fuzzyengine.training.worlds import load_world
 from fuzzyengine.config.source import load_document
 from fuzzyengine.config.validation import load
 
@@ -220,7 +221,7 @@ def test_mismatched_ruleset_and_world(tmp_path: Path) -> None:
     root = Path(__file__).resolve().parent.parent
     cartpole_world = root / "worlds" / "cartpole.yaml"
     with pytest.raises(ConfigError) as caught:
-        prepare(ruleset(tmp_path), cartpole_world, 0)
+        prepare(ruleset(tmp_path), load_world(cartpole_world), 0)
     assert [d.message for d in caught.value.errors] == [
         ("world 'barto1983' takes action 'force', which behaviour 'steer' does not output (its "
         "outputs are v)")]
@@ -230,7 +231,7 @@ def test_mismatched_ruleset_and_world(tmp_path: Path) -> None:
     assert caught.value.errors[0].message == (
         "behaviour 'balance' reads input 'x_dot', which world 'drift' does not give (it gives x)")
     with pytest.raises(ConfigError, match="E603.*a 'ruleset' document is not a world"):
-        prepare(ruleset(tmp_path), ruleset(tmp_path), 0)
+        load_world(ruleset(tmp_path))
     with pytest.raises(ConfigError, match=r"E510.*no behaviour 'walk' learns; choose one of steer"):
         prepare(ruleset(tmp_path), WORLD, 0, behaviour="walk")
 

@@ -36,7 +36,6 @@ from ..config.source import Document, load_document
 from ..config.validation import load
 from .learner import act, critique, exploration_scale, outputs, strengths
 from .plant import EndingPlant, PlantState, World
-from ..training.worlds import load_world
 from .session import Context, Rows, Session, TrialRecord, assign_rows
 from .spec import ROOT, BehaviourLearning, LearningSpec, build_learning
 from .state import LearnerState, reset_trials
@@ -54,17 +53,16 @@ WATCHED = (("reinforcement", "reinforcement r(t)", ()),
 ``reinforcement`` and ``td``), its words, and the rates that feed it."""
 
 
-def prepare(ruleset_path: str | Path, world: str | Path | World, seed: int,
+def prepare(ruleset_path: str | Path, world: World, seed: int,
             behaviour: str | None = None) -> Context:
-    """Load, check and compile a ruleset's learning behaviour, and load ``world`` (a world
-    document's path, or a :class:`~.plant.World` built in code); ConfigError if invalid."""
+    """Load, check and compile a ruleset's learning behaviour for ``world``; ConfigError if
+    invalid."""
     ruleset = load(ruleset_path)
     document = load_document(ruleset_path)
     chosen = _choose(document, build_learning(document, ruleset), behaviour)
     model = ruleset.behaviour(chosen.behaviour)
     assert model is not None  # build_learning checked the name
     tables = compile_behaviour(model)
-    world = world if isinstance(world, World) else load_world(world)
     _check_plant(model, world)
     prev = sorted({n for a in chosen.actions for n in a.reinforcement.uses_prev}
                   | {n for f in chosen.failures for n in f.condition.uses_prev})

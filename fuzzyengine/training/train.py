@@ -46,6 +46,7 @@ from ..learning.export import export_ruleset, learned_rules
 from ..learning.learner import learned_centres
 from ..learning.loop import Progress, prepare, run, running
 from ..learning.plant import World
+from .worlds import load_world
 from ..learning.session import Context, Session, TrialRecord
 
 CHECKPOINT, METRICS, TRIAL_LOG = "checkpoint.npz", "metrics.csv", "metrics.jsonl"
@@ -106,7 +107,8 @@ def train(ruleset_path: str | Path, world_path: str | Path | World, trials: int,
     CheckpointError for a checkpoint of another run, and TrainingInterrupted on SIGINT or
     SIGTERM.
     """
-    context = prepare(ruleset_path, world_path, seed, behaviour)
+    world = world_path if isinstance(world_path, World) else load_world(world_path)
+    context = prepare(ruleset_path, world, seed, behaviour)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     checkpoint = out / CHECKPOINT
