@@ -15,12 +15,12 @@ from fuzzyengine.runs.episodes import (
     Limits,
     check_inputs,
     random_starts,
-    render_trajectory,
     run_episodes,
     save_trajectory,
     summarize,
     trajectory_document,
 )
+from fuzzyengine.plots.runs import render_trajectory
 from fuzzyengine.world import Goal, load_world
 from fuzzyengine.world.geometry import obstacle_clearances
 

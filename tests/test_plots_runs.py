@@ -210,7 +210,7 @@ def test_missing_matplotlib_gives_the_install_hint(monkeypatch, capsys, tmp_path
 
 def test_render_trajectory_draws_the_run_figure(tmp_path: Path) -> None:
     pytest.importorskip("matplotlib")
-    from fuzzyengine.runs.episodes import render_trajectory
+    from fuzzyengine.plots.runs import render_trajectory
 
     out = render_trajectory(load_world(WORLD), document(["a", "b"] * 3), tmp_path / "r.svg")
     text = out.read_text(encoding="utf-8")

@@ -13,11 +13,12 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from ..world import Goal, World
 from .world import Trajectory, behaviour_colours, draw_goal, draw_paths, draw_world
-from .style import new_figure
+from .style import new_figure, save_figure
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -131,3 +132,11 @@ def figure_runs(panels: Sequence[RunPanel], *, title: str, columns: int = 2) -> 
     shared_legend(figure, axes)
     figure.suptitle(title)
     return figure
+
+
+def render_trajectory(world: World, document: Mapping[str, Any], path: str | Path,
+                      title: str | None = None) -> Path:
+    """Draw a trajectory document's episodes in ``world`` to ``path`` (.png, .svg or .pdf):
+    one panel of :func:`figure_runs`, paths coloured by behaviour."""
+    panel = RunPanel(world, document, title if title is not None else world.name)
+    return save_figure(figure_runs([panel], title=run_title(document), columns=1), path)

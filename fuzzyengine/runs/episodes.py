@@ -278,17 +278,6 @@ def save_trajectory(path: str | Path, episodes: Sequence[Episode], **about: Any)
                           encoding="utf-8")
 
 
-def render_trajectory(world: World, document: Mapping[str, Any], path: str | Path,
-                      title: str | None = None) -> Path:
-    """Draw a trajectory document's episodes in ``world`` to ``path`` (.png, .svg or .pdf):
-    one panel of :func:`fuzzyengine.plots.figure_runs`, paths coloured by behaviour."""
-    from ..plots import RunPanel, figure_runs, save_figure
-    from ..plots.runs import run_title
-
-    panel = RunPanel(world, document, title if title is not None else world.name)
-    return save_figure(figure_runs([panel], title=run_title(document), columns=1), path)
-
-
 def limits_dict(limits: Limits) -> dict[str, Any]:
     """The limits as plain data (for results and trajectory files)."""
     return asdict(limits)
