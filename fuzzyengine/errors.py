@@ -40,7 +40,7 @@ UNKNOWN = Location("<unknown>", 0, 0)
 def located() -> Location:
     """The ``loc`` field of a frozen node: where it was written, :data:`UNKNOWN` by default,
     left out of equality and repr (the same content written elsewhere is the same node)."""
-    return field(default=UNKNOWN, compare=False, repr=False)  # type: ignore[no-any-return]
+    return field(default=UNKNOWN, compare=False, repr=False)
 
 
 @dataclass(frozen=True)

@@ -46,19 +46,13 @@ def test_the_wheel_carries_grammars_and_schemas(tmp_path: Path) -> None:
     assert "fuzzyengine/py.typed" in names
 
 
-TYPED_PUBLIC_API = ["fuzzyengine/__init__.py", "fuzzyengine/compiler/behaviour.py", "fuzzyengine/errors.py",
-                    "fuzzyengine/config/validation.py", "fuzzyengine/inference/explain.py"]
-"""The modules of the public API, checked with ``mypy --strict``; the modules they import are
-followed for their types but not reported on here (the whole package is CI's mypy run)."""
-
-
 def test_the_package_is_marked_typed() -> None:
     assert (ROOT / "fuzzyengine" / "py.typed").is_file()
 
 
-def test_the_public_api_is_mypy_strict_clean() -> None:
+def test_the_package_is_mypy_strict_clean() -> None:
     pytest.importorskip("mypy", reason="mypy is in the test extra: pip install -e '.[test]'")
-    done = subprocess.run([sys.executable, "-m", "mypy", "--strict", "--follow-imports=silent",
-                           "--no-error-summary", *TYPED_PUBLIC_API], cwd=ROOT, check=False,
+    done = subprocess.run([sys.executable, "-m", "mypy", "--strict",
+                           "--no-error-summary", "fuzzyengine"], cwd=ROOT, check=False,
                           capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stdout + done.stderr

@@ -140,7 +140,8 @@ class _Builder:
         mark = node.start_mark
         line = self._lines[mark.line] if mark.line < len(self._lines) else ""
         implicit = isinstance(node, yaml.ScalarNode) and line[mark.column:][:1] != "!" \
-            and node.tag == self._scalars.resolve(yaml.ScalarNode, node.value, (True, False))
+            and node.tag == self._scalars.resolve(  # type: ignore[no-untyped-call]
+                yaml.ScalarNode, node.value, (True, False))
         problem = Diagnostic(_loc(self.file, node), "E002", _tag_problem(node, implicit))
         if problem not in self.problems:
             self.problems.append(problem)

@@ -53,7 +53,8 @@ def _drastic_product(a: Array, b: Array) -> Array:
 
 def _einstein_product(a: Array, b: Array) -> Array:
     """(a b) / (2 - (a + b - a b))."""
-    return (a * b) / (2.0 - (a + b - a * b))
+    product: Array = (a * b) / (2.0 - (a + b - a * b))
+    return product
 
 
 def _hamacher_product(a: Array, b: Array) -> Array:
@@ -69,12 +70,14 @@ def _nilpotent_minimum(a: Array, b: Array) -> Array:
 
 def _probabilistic_sum(a: Array, b: Array) -> Array:
     """a + b - a b (algebraic sum)."""
-    return a + b - a * b
+    total: Array = a + b - a * b
+    return total
 
 
 def _bounded_sum(a: Array, b: Array) -> Array:
     """min(1, a + b)."""
-    return np.minimum(1.0, a + b)
+    total: Array = np.minimum(1.0, a + b)
+    return total
 
 
 def _drastic_sum(a: Array, b: Array) -> Array:

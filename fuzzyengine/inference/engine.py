@@ -44,7 +44,7 @@ class Engine:
         return self.tables[name]
 
     @overload
-    def infer(self, inputs: Mapping[str, float], behaviour: str | None = None  # type: ignore[overload-overlap]
+    def infer(self, inputs: Mapping[str, float], behaviour: str | None = None
               ) -> dict[str, float]: ...
 
     @overload

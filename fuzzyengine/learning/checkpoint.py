@@ -36,7 +36,7 @@ def save_checkpoint(path: str | Path, arrays: Mapping[str, NDArray[Any]],
     if bad:
         raise ValueError(f"checkpoint arrays must be numeric and not named {_METADATA!r}: {bad}")
     text = json.dumps({"format": FORMAT, **metadata}, sort_keys=True)
-    payload = {**arrays, _METADATA: np.frombuffer(text.encode("utf-8"), dtype=np.uint8)}
+    payload: dict[str, Any] = {**arrays, _METADATA: np.frombuffer(text.encode("utf-8"), dtype=np.uint8)}
     write_atomic(path, lambda handle: np.savez(handle, **payload))
 
 

@@ -155,7 +155,8 @@ def draw_surface_panel(figure: Figure, slot: tuple[int, int, int], style: str,
     ax.set_title(f"output {vz.name}", fontsize=11)
     figure.colorbar(shown, ax=ax, shrink=0.6 if style == "3d" else 0.9, pad=0.02,
                     label=axis_label(vz))
-    return ax
+    panel: Axes = ax
+    return panel
 
 
 def output_variables(behaviour: Behaviour, names: Sequence[str] | None) -> list[Variable]:

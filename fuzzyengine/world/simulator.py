@@ -177,7 +177,8 @@ class Simulator:
             listed = ", ".join(map(str, bad[:10])) + (", ..." if bad.size > 10 else "")
             raise InputError(f"robots {listed}: the robot's disc (radius {radius:g} m) must lie "
                              "inside the bounds and clear of every obstacle (finite poses)")
-        return np.minimum(clearance, self.sensors.max_range)
+        clipped: Array = np.minimum(clearance, self.sensors.max_range)
+        return clipped
 
     def observe(self, state: SimState, rng: np.random.Generator | None = None) -> Observation:
         """The observations at ``state`` (noise drawn from ``rng`` if the sensors declare it)."""
@@ -302,7 +303,7 @@ class Simulator:
         """The grid cell of one robot at (x, y) in world ``world`` (as :meth:`_gather`)."""
         x0, y0, ny, first = self._grids[world]
         ix, iy = int((x - x0) * self._per_cell), int((y - y0) * self._per_cell)
-        return min(max(ix * ny + (iy + first), 0), self._last_cell)
+        return int(min(max(ix * ny + (iy + first), 0), self._last_cell))
 
     def _sense_one(self, cell: int, x: float, y: float, theta: float, goals: SimState,
                    rng: np.random.Generator | None) -> tuple[Observation, float]:
