@@ -74,11 +74,11 @@ import numpy as np
 
 from fuzzyengine.cli import main as cli
 from fuzzyengine.inference.evaluation import infer_one
-from fuzzyengine.training.declared import curve_rows, train_declared
 from fuzzyengine.learning.learner import learned_centres
-from fuzzyengine.training.protocol import Episodic
 from fuzzyengine.learning.session import Context
 from fuzzyengine.reproduction.measures import noise_free_failures, rollout
+from fuzzyengine.training.declared import curve_rows, train_declared
+from fuzzyengine.training.protocol import Episodic
 from fuzzyengine.training.robot_plant import RobotPlant
 
 ROOT = Path(__file__).resolve().parent.parent

@@ -22,10 +22,10 @@ from pathlib import Path
 
 import numpy as np
 
-from fuzzyengine.inference.engine import compile_ruleset
-from fuzzyengine.inference.evaluation import evaluate, infer_one
 from fuzzyengine.compiler.tables import BehaviourTables
 from fuzzyengine.config.validation import load
+from fuzzyengine.inference.engine import compile_ruleset
+from fuzzyengine.inference.evaluation import evaluate, infer_one
 
 NAVIGATOR = Path(__file__).resolve().parent.parent / "rulesets" / "navigator" / "ruleset.yaml"
 SEED = 20260613

@@ -25,9 +25,9 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from soak_inference import current_rss_mb, peak_rss_mb
 
-from fuzzyengine.training.worlds import load_world
 from fuzzyengine.learning.session import Context, Session, TrialRecord
 from fuzzyengine.training.train import Limits, train
+from fuzzyengine.training.worlds import load_world
 
 ROOT = Path(__file__).resolve().parent.parent
 RULESET = ROOT / "rulesets" / "cartpole" / "cartpole.yaml"

@@ -22,9 +22,9 @@ order (``engine.behaviour().input_names``)::
 
 from __future__ import annotations
 
-from .inference.engine import Engine, compile_ruleset
-from .errors import ConfigError, Diagnostic, FuzzyEngineError, InputError, Location
 from .config.validation import load, validate
+from .errors import ConfigError, Diagnostic, FuzzyEngineError, InputError, Location
+from .inference.engine import Engine, compile_ruleset
 
 __all__ = ["ConfigError", "Diagnostic", "Engine", "FuzzyEngineError", "InputError", "Location",
            "compile_ruleset", "load", "validate"]

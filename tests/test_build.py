@@ -7,10 +7,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fuzzyengine.model.build import build_ruleset
-from fuzzyengine.inference.engine import compile_ruleset
-from fuzzyengine.errors import Diagnostic, Location
+from fuzzyengine.config.schema import check_schema
+from fuzzyengine.config.source import load_document, parse_yaml
 from fuzzyengine.dsl.statements import And, Atom, Consequent, Rule
+from fuzzyengine.errors import Diagnostic, Location
+from fuzzyengine.inference.engine import compile_ruleset
+from fuzzyengine.model.build import build_ruleset
 from fuzzyengine.model.declarations import (
     Behaviour,
     Defuzzifier,
@@ -20,8 +22,6 @@ from fuzzyengine.model.declarations import (
     Ruleset,
     RuleSetShape,
 )
-from fuzzyengine.config.schema import check_schema
-from fuzzyengine.config.source import load_document, parse_yaml
 
 VALID = Path(__file__).resolve().parent / "fixtures" / "valid"
 

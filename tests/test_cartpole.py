@@ -9,19 +9,19 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fuzzyengine.plants.cartpole import CartPole
 from fuzzyengine.compiler.behaviour import compile_behaviour
-from fuzzyengine.inference.engine import compile_ruleset
+from fuzzyengine.config.source import load_document
+from fuzzyengine.config.validation import load, validate
 from fuzzyengine.errors import ConfigError
+from fuzzyengine.inference.engine import compile_ruleset
 from fuzzyengine.learning import streams
 from fuzzyengine.learning.learner import strengths
 from fuzzyengine.learning.loop import prepare, run
 from fuzzyengine.learning.plant import World
-from fuzzyengine.training.worlds import load_world
 from fuzzyengine.learning.session import Session
+from fuzzyengine.plants.cartpole import CartPole
 from fuzzyengine.training.train import train
-from fuzzyengine.config.source import load_document
-from fuzzyengine.config.validation import load, validate
+from fuzzyengine.training.worlds import load_world
 
 ROOT = Path(__file__).resolve().parent.parent
 RULESET = ROOT / "rulesets" / "cartpole" / "cartpole.yaml"

@@ -31,8 +31,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fuzzyengine.inference.engine import compile_ruleset
 from fuzzyengine.errors import ConfigError
+from fuzzyengine.inference.engine import compile_ruleset
 from fuzzyengine.interop import export_ruleset, import_ruleset
 
 TOLERANCE = 1e-6

@@ -9,9 +9,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fuzzyengine import InputError
-from fuzzyengine import validate
+from fuzzyengine import InputError, validate
 from fuzzyengine.compiler.behaviour import compile_behaviour
+from fuzzyengine.config.validation import load
 from fuzzyengine.control.controllers import (
     BehaviourController,
     ExpressionController,
@@ -19,7 +19,6 @@ from fuzzyengine.control.controllers import (
     load_controller,
 )
 from fuzzyengine.inference.evaluation import evaluate
-from fuzzyengine.config.validation import load
 
 ROOT = Path(__file__).resolve().parent.parent
 NAVIGATOR = ROOT / "rulesets" / "navigator" / "selector.yaml"

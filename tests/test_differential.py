@@ -15,8 +15,8 @@ import numpy as np
 import pytest
 
 from fuzzyengine.compiler.behaviour import compile_behaviour
-from fuzzyengine.inference.evaluation import evaluate
 from fuzzyengine.dsl.statements import And, Atom, Consequent, Or, Rule
+from fuzzyengine.inference.evaluation import evaluate
 from fuzzyengine.model.declarations import (
     Behaviour,
     Defuzzifier,

@@ -11,8 +11,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from fuzzyengine.config.source import parse_yaml
 from fuzzyengine.dsl.parser import KEYWORDS, format_rule, format_statement, parse_rules
-from fuzzyengine.errors import ConfigError, Location
 from fuzzyengine.dsl.statements import (
     HEDGES,
     And,
@@ -26,7 +26,7 @@ from fuzzyengine.dsl.statements import (
     Rule,
     Statement,
 )
-from fuzzyengine.config.source import parse_yaml
+from fuzzyengine.errors import ConfigError, Location
 
 ROOT = Path(__file__).resolve().parent.parent
 

@@ -11,6 +11,7 @@ import pytest
 
 from fuzzyengine import InputError
 from fuzzyengine.control.controllers import load_controller
+from fuzzyengine.plots.runs import render_trajectory
 from fuzzyengine.runs.episodes import (
     Limits,
     check_inputs,
@@ -20,7 +21,6 @@ from fuzzyengine.runs.episodes import (
     summarize,
     trajectory_document,
 )
-from fuzzyengine.plots.runs import render_trajectory
 from fuzzyengine.world import Goal, load_world
 from fuzzyengine.world.geometry import obstacle_clearances
 

@@ -17,8 +17,9 @@ from types import ModuleType
 import numpy as np
 import pytest
 
-from fuzzyengine.expressions import expression as expressions, evaluation as expressions_eval
 from fuzzyengine.errors import ConfigError, InputError, Location
+from fuzzyengine.expressions import evaluation as expressions_eval
+from fuzzyengine.expressions import expression as expressions
 from fuzzyengine.expressions.expression import check_names, parse_expression
 
 

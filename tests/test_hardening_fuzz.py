@@ -33,12 +33,12 @@ import yaml
 from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
-from fuzzyengine.inference.engine import compile_ruleset
+from fuzzyengine.config.validation import load, validate
 from fuzzyengine.errors import ConfigError, Diagnostic, InputError, NoRuleFiredError
 from fuzzyengine.expressions.expression import parse_expression
-from fuzzyengine.inference.evaluation import evaluate, infer_one, memberships
 from fuzzyengine.fuzzy.norms import SNORMS, TNORMS
-from fuzzyengine.config.validation import load, validate
+from fuzzyengine.inference.engine import compile_ruleset
+from fuzzyengine.inference.evaluation import evaluate, infer_one, memberships
 
 REPO = Path(__file__).resolve().parent.parent
 pytestmark = pytest.mark.filterwarnings("error")

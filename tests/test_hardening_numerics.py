@@ -15,13 +15,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fuzzyengine.inference.engine import Engine, compile_ruleset
-from fuzzyengine.fuzzy.defuzzifiers import bisector
+from fuzzyengine.config.validation import load, validate
 from fuzzyengine.errors import InputError, NoRuleFiredError
+from fuzzyengine.fuzzy.defuzzifiers import bisector
+from fuzzyengine.fuzzy.shapes import SHAPES, membership
+from fuzzyengine.inference.engine import Engine, compile_ruleset
 from fuzzyengine.inference.evaluation import evaluate
 from fuzzyengine.limits import MAX_MAGNITUDE
-from fuzzyengine.fuzzy.shapes import SHAPES, membership
-from fuzzyengine.config.validation import load, validate
 
 pytestmark = pytest.mark.filterwarnings("error")
 

@@ -19,20 +19,19 @@ import pytest
 import yaml
 
 import fuzzyengine
-import fuzzyengine.model.build as build_module
-import fuzzyengine.dsl.parser as dsl_module
 import fuzzyengine.config.source as source_module
+import fuzzyengine.dsl.parser as dsl_module
+import fuzzyengine.model.build as build_module
 from fuzzyengine.cli import main
 from fuzzyengine.commands import inference_cmds
-from fuzzyengine.inference.engine import compile_ruleset
-from fuzzyengine.limits import MAX_NESTING, MAX_RULES
-from fuzzyengine.dsl.parser import parse_rules
-from fuzzyengine.errors import ConfigError
-from fuzzyengine.inference.explain import explain
-from fuzzyengine.expressions.expression import parse_expression
-from fuzzyengine.limits import MAX_DEPTH, MAX_FILE_BYTES
 from fuzzyengine.config.source import load_document, parse_yaml
 from fuzzyengine.config.validation import load, validate
+from fuzzyengine.dsl.parser import parse_rules
+from fuzzyengine.errors import ConfigError
+from fuzzyengine.expressions.expression import parse_expression
+from fuzzyengine.inference.engine import compile_ruleset
+from fuzzyengine.inference.explain import explain
+from fuzzyengine.limits import MAX_DEPTH, MAX_FILE_BYTES, MAX_NESTING, MAX_RULES
 
 PACKAGE = Path(fuzzyengine.__file__).resolve().parent
 TIPPER = Path(__file__).resolve().parent.parent / "rulesets" / "examples" / "tipper.yaml"

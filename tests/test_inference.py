@@ -9,11 +9,11 @@ import numpy as np
 import pytest
 
 from fuzzyengine.compiler.behaviour import compile_behaviour
-from fuzzyengine.inference.engine import compile_ruleset
-from fuzzyengine.errors import ConfigError, InputError, Location, NoRuleFiredError
-from fuzzyengine.inference.explain import explain
-from fuzzyengine.inference.evaluation import defuzzify, evaluate, infer_one
 from fuzzyengine.dsl.statements import And, Atom, Consequent, Not, Or, Rule
+from fuzzyengine.errors import ConfigError, InputError, Location, NoRuleFiredError
+from fuzzyengine.inference.engine import compile_ruleset
+from fuzzyengine.inference.evaluation import defuzzify, evaluate, infer_one
+from fuzzyengine.inference.explain import explain
 from fuzzyengine.model.declarations import (
     Behaviour,
     Defuzzifier,

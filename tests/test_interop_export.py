@@ -10,11 +10,11 @@ from typing import TypeVar
 import numpy as np
 import pytest
 
-from fuzzyengine.inference.engine import compile_ruleset
+from fuzzyengine.config.validation import load
 from fuzzyengine.errors import ConfigError
+from fuzzyengine.inference.engine import compile_ruleset
 from fuzzyengine.interop import export_ruleset, import_ruleset
 from fuzzyengine.model.declarations import Ruleset, Variable
-from fuzzyengine.config.validation import load
 
 fl = pytest.importorskip("fuzzylite")
 V = TypeVar("V", bound=Variable)

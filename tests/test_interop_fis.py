@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 import yaml
 
-from fuzzyengine.inference.engine import compile_ruleset
 from fuzzyengine.errors import ConfigError
+from fuzzyengine.inference.engine import compile_ruleset
 from fuzzyengine.interop import import_file, import_ruleset, import_text
 
 FIXTURES = Path(__file__).parent / "fixtures" / "interop"

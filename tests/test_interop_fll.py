@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 import yaml
 
-from fuzzyengine.inference.engine import compile_ruleset
-from fuzzyengine.errors import ConfigError
-from fuzzyengine.interop import export_ruleset, import_file, import_ruleset, import_text
 from fuzzyengine.dsl.statements import Atom, Or
+from fuzzyengine.errors import ConfigError
+from fuzzyengine.inference.engine import compile_ruleset
+from fuzzyengine.interop import export_ruleset, import_file, import_ruleset, import_text
 
 FIXTURES = Path(__file__).parent / "fixtures" / "interop"
 

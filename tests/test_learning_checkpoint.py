@@ -12,12 +12,16 @@ import numpy as np
 import pytest
 
 from fuzzyengine.errors import CheckpointError
-from fuzzyengine.learning.checkpoint import fingerprint, load_checkpoint, save_checkpoint
+from fuzzyengine.learning.checkpoint import (
+    fingerprint,
+    load_checkpoint,
+    save_checkpoint,
+)
 from fuzzyengine.learning.loop import prepare, run
 from fuzzyengine.learning.plant import World
-from fuzzyengine.training.worlds import load_world
 from fuzzyengine.learning.session import Session
 from fuzzyengine.training.train import restore_session, save_session, train
+from fuzzyengine.training.worlds import load_world
 
 ROOT = Path(__file__).resolve().parent.parent
 RULESET = ROOT / "rulesets" / "cartpole" / "cartpole.yaml"

@@ -10,12 +10,12 @@ import numpy as np
 import pytest
 
 from fuzzyengine.cli import main
+from fuzzyengine.config.validation import validate
 from fuzzyengine.errors import ConfigError
 from fuzzyengine.learning.checkpoint import load_checkpoint
 from fuzzyengine.learning.plant import World
-from fuzzyengine.training.worlds import load_world
 from fuzzyengine.training.train import train
-from fuzzyengine.config.validation import validate
+from fuzzyengine.training.worlds import load_world
 
 ROOT = Path(__file__).resolve().parent.parent
 RULESET = ROOT / "rulesets" / "cartpole" / "cartpole.yaml"

@@ -15,6 +15,7 @@ import pytest
 from test_learning_spec import diagnostics
 from test_learning_train import WORLD, ruleset
 
+from fuzzyengine.config.resources import load_schema
 from fuzzyengine.errors import CheckpointError
 from fuzzyengine.learning import loop
 from fuzzyengine.learning.checkpoint import load_checkpoint
@@ -24,7 +25,6 @@ from fuzzyengine.learning.session import Session
 from fuzzyengine.learning.spec import ExplorationSchedule
 from fuzzyengine.learning.streams import NOISE, generator
 from fuzzyengine.training.train import train
-from fuzzyengine.config.resources import load_schema
 
 CONSTANT = "exploration: {noise: gaussian, sigma: 0.1}"
 

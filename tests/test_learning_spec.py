@@ -9,11 +9,11 @@ import jsonschema
 import pytest
 import yaml
 
-from fuzzyengine.model.build import build_ruleset
-from fuzzyengine.errors import ConfigError
-from fuzzyengine.learning.spec import build_learning, check_learning
 from fuzzyengine.config.resources import load_schema
 from fuzzyengine.config.source import load_document
+from fuzzyengine.errors import ConfigError
+from fuzzyengine.learning.spec import build_learning, check_learning
+from fuzzyengine.model.build import build_ruleset
 
 ROOT = Path(__file__).resolve().parent.parent
 CARTPOLE = ROOT / "rulesets" / "cartpole" / "cartpole.yaml"

@@ -14,8 +14,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fuzzyengine.inference.engine import compile_ruleset
+from fuzzyengine.config.source import load_document
+from fuzzyengine.config.validation import load
 from fuzzyengine.errors import ConfigError
+from fuzzyengine.inference.engine import compile_ruleset
 from fuzzyengine.inference.evaluation import defuzzify
 from fuzzyengine.learning.learner import learned_centres, strengths
 from fuzzyengine.learning.loop import prepare, run
@@ -23,8 +25,6 @@ from fuzzyengine.learning.plant import PlantState, World
 from fuzzyengine.learning.session import Session, TrialRecord
 from fuzzyengine.training.train import train
 from fuzzyengine.training.worlds import load_world
-from fuzzyengine.config.source import load_document
-from fuzzyengine.config.validation import load
 
 POINT = """\
 kind: ruleset

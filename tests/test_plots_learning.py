@@ -12,7 +12,6 @@ import pytest
 from fuzzyengine import compile_ruleset, load
 from fuzzyengine.cli import main
 from fuzzyengine.errors import ConfigError, InputError
-from fuzzyengine.training.declared import COLUMNS, train_declared
 from fuzzyengine.plots import (
     PlottingUnavailable,
     SurfacePanel,
@@ -24,6 +23,7 @@ from fuzzyengine.plots import (
     trained_behaviours,
     trial_steps,
 )
+from fuzzyengine.training.declared import COLUMNS, train_declared
 
 NAVIGATOR = "rulesets/navigator"
 CURVE_HEADER = ["agent", "window", "first_step", "last_step", "failures", "trapped", "travel_m",

@@ -15,10 +15,10 @@ from typing import Any
 import pytest
 
 from fuzzyengine.cli import main
+from fuzzyengine.config.validation import validate
 from fuzzyengine.errors import ConfigError
 from fuzzyengine.reproduction import load_spec, reproduce
 from fuzzyengine.reproduction.results import BARS
-from fuzzyengine.config.validation import validate
 
 ROOT = Path(__file__).resolve().parent.parent
 NAVIGATOR = ROOT / "rulesets" / "navigator"

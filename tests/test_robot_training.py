@@ -14,9 +14,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from fuzzyengine.config.source import load_document
+from fuzzyengine.config.validation import load
 from fuzzyengine.errors import ConfigError
-from fuzzyengine.training.declared import curve_rows, train_declared
 from fuzzyengine.learning.loop import prepare, run
+from fuzzyengine.learning.session import Session, assign_rows
+from fuzzyengine.training.declared import curve_rows, train_declared
 from fuzzyengine.training.protocol import (
     BehaviourTraining,
     Confined,
@@ -27,11 +30,8 @@ from fuzzyengine.training.protocol import (
     Trapped,
     build_training,
 )
-from fuzzyengine.learning.session import Session, assign_rows
-from fuzzyengine.config.source import load_document
-from fuzzyengine.config.validation import load
-from fuzzyengine.world import load_world
 from fuzzyengine.training.robot_plant import RobotPlant, robot_world
+from fuzzyengine.world import load_world
 
 ROOT = Path(__file__).resolve().parent.parent
 NAVIGATOR = ROOT / "rulesets" / "navigator"

@@ -10,9 +10,9 @@ from typing import Any
 import jsonschema
 import pytest
 
+from fuzzyengine.config.resources import grammar_path, load_schema
 from fuzzyengine.dsl.statements import HEDGES
 from fuzzyengine.model import declarations as model
-from fuzzyengine.config.resources import grammar_path, load_schema
 
 SCHEMA = load_schema("ruleset")
 DEFS = SCHEMA["$defs"]

@@ -11,10 +11,10 @@ import numpy as np
 import pytest
 
 from fuzzyengine import validate
-from fuzzyengine.control.selector import Selector
-from fuzzyengine.control.selector_spec import build_selector
 from fuzzyengine.config.source import load_document
 from fuzzyengine.config.validation import load
+from fuzzyengine.control.selector import Selector
+from fuzzyengine.control.selector_spec import build_selector
 
 ROOT = Path(__file__).resolve().parent.parent
 NAVIGATOR = ROOT / "rulesets" / "navigator" / "selector.yaml"

@@ -7,7 +7,6 @@ import math
 import numpy as np
 import pytest
 
-from fuzzyengine.model.declarations import SHAPES as DECLARED_SHAPES
 from fuzzyengine.fuzzy.shapes import (
     SHAPES,
     check_params,
@@ -18,6 +17,7 @@ from fuzzyengine.fuzzy.shapes import (
     support,
     zones,
 )
+from fuzzyengine.model.declarations import SHAPES as DECLARED_SHAPES
 
 # (shape, params, height, x, expected) -- the arithmetic is in the comment of each line.
 CASES = [

@@ -6,8 +6,8 @@ from pathlib import Path
 
 import pytest
 
-from fuzzyengine.errors import ConfigError, Location
 from fuzzyengine.config.source import load_document, parse_yaml
+from fuzzyengine.errors import ConfigError, Location
 
 
 def test_every_value_and_key_keeps_its_line_and_column() -> None:

@@ -17,14 +17,14 @@ from pathlib import Path
 
 import pytest
 
-from fuzzyengine.model.build import build_ruleset
-from fuzzyengine.semantics.partitions import Partition, support_and_core
+from fuzzyengine.config.kinds import KINDS, SECTIONS, resolve
+from fuzzyengine.config.source import parse_yaml
+from fuzzyengine.config.validation import load, load_with_diagnostics, validate
 from fuzzyengine.errors import ConfigError, Diagnostic, Location
+from fuzzyengine.model.build import build_ruleset
 from fuzzyengine.model.declarations import Term, Variable
 from fuzzyengine.semantics.checks import check_ruleset
-from fuzzyengine.config.source import parse_yaml
-from fuzzyengine.config.kinds import KINDS, SECTIONS, resolve
-from fuzzyengine.config.validation import load, load_with_diagnostics, validate
+from fuzzyengine.semantics.partitions import Partition, support_and_core
 
 REPO = Path(__file__).resolve().parent.parent
 FIXTURES = REPO / "tests" / "fixtures"

@@ -10,10 +10,10 @@ import numpy as np
 import pytest
 from test_world_helpers import REPO, WORLDS, make_world
 
-from fuzzyengine.errors import ConfigError
-from fuzzyengine.config.source import load_document, parse_yaml, read_text
 from fuzzyengine.config.kinds import KINDS
+from fuzzyengine.config.source import load_document, parse_yaml, read_text
 from fuzzyengine.config.validation import validate
+from fuzzyengine.errors import ConfigError
 from fuzzyengine.world import Polygon, Simulator, check_world_document, load_world
 from fuzzyengine.world.model import KINEMATICS
 

@@ -11,8 +11,8 @@ from test_world_helpers import WORLDS
 
 pytest.importorskip("matplotlib")
 
-from fuzzyengine.world import Simulator, load_world
 from fuzzyengine.plots.world import Trajectory, render_world
+from fuzzyengine.world import Simulator, load_world
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 

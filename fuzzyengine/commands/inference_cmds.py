@@ -8,19 +8,18 @@ import json
 import os
 import stat
 import sys
-from typing import TYPE_CHECKING, Any, TextIO
+from typing import TYPE_CHECKING, TextIO
 
 import numpy as np
-import numpy.typing as npt
 
+from ..arrays import Array
 from ..compiler.tables import BehaviourTables
-from ._common import parse_assignments, ruleset_file
 from ..limits import MAX_BATCH_BYTES
+from ._common import parse_assignments, ruleset_file
 
 if TYPE_CHECKING:
     import _csv
 
-Array = npt.NDArray[Any]
 
 
 
@@ -51,8 +50,8 @@ def _common_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def _behaviour_tables(args: argparse.Namespace) -> BehaviourTables:
-    from ..inference.engine import compile_ruleset
     from ..config.validation import load
+    from ..inference.engine import compile_ruleset
 
     return compile_ruleset(load(ruleset_file(args.ruleset))).behaviour(args.behaviour)
 

@@ -49,8 +49,8 @@ def run_import(args: argparse.Namespace) -> int:
 
 def run_export(args: argparse.Namespace) -> int:
     """Print or write the ruleset as FLL or FCL text."""
-    from ..interop import export_ruleset
     from ..config.validation import load
+    from ..interop import export_ruleset
 
     _emit(export_ruleset(load(ruleset_file(args.ruleset)), args.fmt, args.behaviour), args.output)
     return 0

@@ -23,8 +23,8 @@ from ._common import parse_assignments, ruleset_file
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
-    from ..model.declarations import Behaviour
     from ..compiler.tables import BehaviourTables
+    from ..model.declarations import Behaviour
     from ..world import World
 
 
@@ -150,8 +150,8 @@ _points = _whole_at_least(2)
 
 def _behaviour(args: argparse.Namespace) -> tuple[Behaviour, BehaviourTables]:
     """The chosen behaviour's model (for descriptions) and its compiled tables."""
-    from ..inference.engine import compile_ruleset
     from ..config.validation import load
+    from ..inference.engine import compile_ruleset
 
     ruleset = load(ruleset_file(args.ruleset))
     tables = compile_ruleset(ruleset).behaviour(args.behaviour)
@@ -223,7 +223,13 @@ def _run_world(given: str | None, document: dict[str, object], trajectory: Path)
 
 def run_run(args: argparse.Namespace) -> int:
     """Write the run's figure (--output) and animation (--gif)."""
-    from ..plots import RunPanel, figure_runs, read_trajectory, save_figure, save_run_gif
+    from ..plots import (
+        RunPanel,
+        figure_runs,
+        read_trajectory,
+        save_figure,
+        save_run_gif,
+    )
     from ..plots.runs import run_title
 
     if args.output is None and args.gif is None:
@@ -271,7 +277,13 @@ def _chosen_behaviour(kinds: dict[str, str], given: str | None) -> str:
 def run_learning(args: argparse.Namespace) -> int:
     """Write the learning curve (a behaviour with curve files) or the steps per trial (an
     episodic behaviour) over the run folders."""
-    from ..plots import curve_counts, figure_curves, figure_trials, trained_behaviours, trial_steps
+    from ..plots import (
+        curve_counts,
+        figure_curves,
+        figure_trials,
+        trained_behaviours,
+        trial_steps,
+    )
 
     kinds = trained_behaviours(args.run_dirs)
     behaviour = _chosen_behaviour(kinds, args.behaviour)

@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from ..errors import InputError
 from ..runs.episodes import (
     Episode,
     Limits,
@@ -24,7 +25,6 @@ from ..runs.episodes import (
     save_trajectory,
     summarize,
 )
-from ..errors import InputError
 from ..world import Goal, World
 from ._common import ruleset_file
 

@@ -10,11 +10,14 @@ holds one per behaviour).  The compiler assumes a validated model; what it still
 from __future__ import annotations
 
 import math
-from typing import Any
 
 import numpy as np
-import numpy.typing as npt
 
+from ..arrays import Array
+from ..dsl.statements import And, Atom, Consequent, Not, Premise, Rule
+from ..fuzzy.defuzzifiers import DEFUZZIFIERS, check_method, grid_points
+from ..fuzzy.shapes import SHAPES, check_params, padded, rule_set_params
+from ..model.declarations import Behaviour, OutputVariable
 from .premises import (
     MAX_COMBOS,
     Columns,
@@ -24,15 +27,17 @@ from .premises import (
     input_slots,
     scalar_terms,
 )
-from ..fuzzy.defuzzifiers import DEFUZZIFIERS, check_method, grid_points
-from ..dsl.statements import And, Atom, Consequent, Not, Premise, Rule
-from ..model.declarations import Behaviour, OutputVariable
-from ..fuzzy.shapes import SHAPES, check_params, padded, rule_set_params
-from .tables import NOT_SET, RULE_SET, BehaviourTables, OutputTables, ShapeGroup, frozen_array
+from .tables import (
+    NOT_SET,
+    RULE_SET,
+    BehaviourTables,
+    OutputTables,
+    ShapeGroup,
+    frozen_array,
+)
 
 __all__ = ["compile_behaviour", "rule_label"]
 
-Array = npt.NDArray[Any]
 
 
 

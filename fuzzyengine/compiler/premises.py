@@ -14,21 +14,19 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Sequence
 from itertools import product
-from typing import Any
 
 import numpy as np
-import numpy.typing as npt
 
-from ..errors import ConfigError, Diagnostic, Location
+from ..arrays import Array
 from ..dsl.statements import And, Atom, Not, Premise
-from ..model.declarations import Behaviour
+from ..errors import ConfigError, Diagnostic, Location
 from ..fuzzy.shapes import SHAPES, zones
+from ..model.declarations import Behaviour
 from .tables import AND, NOT, OR, PUSH, frozen_array
 
 __all__ = ["MAX_COMBOS", "Columns", "combo_select", "compile_rules", "fail", "input_slots",
            "scalar_terms"]
 
-Array = npt.NDArray[Any]
 
 MAX_COMBOS = 4096
 """Above this many slot combinations per sample the single-sample fast path is not used."""

@@ -13,12 +13,10 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
-import numpy.typing as npt
 
-Array = npt.NDArray[Any]
+from ..arrays import Array
 
 # Opcodes of the premise program (postfix): PUSH column, NOT, AND n operands, OR n operands.
 PUSH, NOT, AND, OR = 0, 1, 2, 3

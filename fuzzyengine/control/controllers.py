@@ -18,30 +18,30 @@ builds the one asked for.  Every controller is used the same way: ``state = c.st
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Protocol
 
 import numpy as np
 from numpy.typing import NDArray
 
+from ..arrays import FloatArray
 from ..compiler.behaviour import compile_behaviour
-from ..errors import UNKNOWN, ConfigError, Diagnostic, InputError, Location
+from ..compiler.tables import BehaviourTables
+from ..config.source import Document, JsonPath, load_document
+from ..config.validation import load
+from ..errors import ConfigError, Diagnostic, InputError, Location, located
 from ..expressions.expression import Expression
 from ..inference.evaluation import evaluate, infer_one
 from ..model.declarations import Ruleset
 from .selector import Rows, Selector, State, guarded, per_robot, run
 from .selector_reader import ExpressionReader
 from .selector_spec import SelectorSpec, build_selector
-from ..config.source import Document, JsonPath, load_document
-from ..compiler.tables import BehaviourTables
-from ..config.validation import load
 
 __all__ = ["BehaviourController", "Controller", "Decision", "ExpressionBehaviour",
            "ExpressionController", "SelectorController", "build_controllers",
            "check_controllers", "controller_names", "load_controller"]
 
-Array = NDArray[np.float64]
 ROOT: JsonPath = ("controllers",)
 
 
@@ -56,7 +56,7 @@ class ExpressionBehaviour:
     outputs: tuple[tuple[str, Expression], ...]
     constants: tuple[tuple[str, float], ...] = ()
     description: str = ""
-    loc: Location = field(default=UNKNOWN, compare=False, repr=False)
+    loc: Location = located()
 
 
 def check_controllers(document: Document, ruleset: Ruleset) -> list[Diagnostic]:
@@ -103,10 +103,10 @@ class Decision:
     """One step of a controller for N robots: actions (N, outputs), the behaviour each robot
     used (index into the controller's ``behaviours``), the next state, and a trace record."""
 
-    actions: Array
+    actions: FloatArray
     active: NDArray[np.intp]
     state: State
-    record: dict[str, Array]
+    record: dict[str, FloatArray]
 
 
 class Controller(Protocol):
@@ -132,7 +132,7 @@ class Controller(Protocol):
     def start(self, count: int) -> State:
         """The state of ``count`` robots at a run's start."""
 
-    def act(self, inputs: Mapping[str, Array], state: State) -> Decision:
+    def act(self, inputs: Mapping[str, FloatArray], state: State) -> Decision:
         """The actions for every robot."""
 
 
@@ -153,12 +153,12 @@ class _Stateless:
         """No state."""
         return {}
 
-    def act(self, inputs: Mapping[str, Array], state: State) -> Decision:
+    def act(self, inputs: Mapping[str, FloatArray], state: State) -> Decision:
         """The actions of every robot."""
         actions = self.actions(inputs, None)
         return Decision(actions, np.zeros(len(actions), np.intp), state, {})
 
-    def actions(self, inputs: Mapping[str, Array], rows: Rows) -> Array:
+    def actions(self, inputs: Mapping[str, FloatArray], rows: Rows) -> FloatArray:
         """The actions (rows, outputs) on the robots ``rows`` (None: all)."""
         raise NotImplementedError
 
@@ -172,13 +172,13 @@ class BehaviourController(_Stateless):
         self.inputs = tuple((name, False) for name in tables.input_names)
         self.outputs = tables.output_names
 
-    def actions(self, inputs: Mapping[str, Array], rows: Rows) -> Array:
+    def actions(self, inputs: Mapping[str, FloatArray], rows: Rows) -> FloatArray:
         """Inference on the rows' inputs (one row: the single-sample fast path)."""
         columns = [np.asarray(inputs[name], float) for name in self.tables.input_names]
         x = np.stack(columns if rows is None else [c[rows] for c in columns], axis=1)
         if len(x) == 1:
             return infer_one(self.tables, x[0])[None, :]
-        result: Array = evaluate(self.tables, x).outputs
+        result: FloatArray = evaluate(self.tables, x).outputs
         return result
 
 
@@ -192,15 +192,15 @@ class ExpressionController(_Stateless):
         self.outputs = tuple(name for name, _ in spec.outputs)
         self.constants = dict(spec.constants)
 
-    def actions(self, inputs: Mapping[str, Array], rows: Rows) -> Array:
+    def actions(self, inputs: Mapping[str, FloatArray], rows: Rows) -> FloatArray:
         """The terms, then the outputs, on the rows' inputs."""
         names = tuple(name for name, _ in self.inputs)
-        result: Array = guarded(f"controller '{self.name}'", names, inputs,
+        result: FloatArray = guarded(f"controller '{self.name}'", names, inputs,
                                 lambda: self._actions(inputs, names, rows))
         return result
 
-    def _actions(self, inputs: Mapping[str, Array], names: tuple[str, ...], rows: Rows
-                 ) -> Array:
+    def _actions(self, inputs: Mapping[str, FloatArray], names: tuple[str, ...], rows: Rows
+                 ) -> FloatArray:
         env: dict[str, Any] = {**self.constants, **{
             n: inputs[n] if rows is None else np.asarray(inputs[n])[rows] for n in names}}
         count = len(next(iter(inputs.values()))) if rows is None else len(rows)
@@ -231,9 +231,9 @@ class SelectorController:
         """The selector's state variables at their initial values."""
         return self.selector.start(count)
 
-    def act(self, inputs: Mapping[str, Array], state: State) -> Decision:
+    def act(self, inputs: Mapping[str, FloatArray], state: State) -> Decision:
         """One selector step, asking the members for their actions."""
-        def act(name: str, rows: Rows) -> Array:
+        def act(name: str, rows: Rows) -> FloatArray:
             return self.members[name].actions(inputs, rows)[:, self._columns[name]]
         choice = self.selector.step(inputs, state, act)
         return Decision(choice.actions, choice.chosen, choice.state, choice.record)

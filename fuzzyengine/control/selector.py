@@ -28,16 +28,16 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from ..arrays import FloatArray
 from ..errors import InputError
 from ..expressions.expression import Expression
 from .selector_spec import SelectorSpec
 
-Array = NDArray[np.float64]
 Rows = NDArray[np.intp] | None
-Act = Callable[[str, Rows], Array]
+Act = Callable[[str, Rows], FloatArray]
 """``act(behaviour, rows)``: that behaviour's actions (len(rows) or N, actions) on those robots
 (None: all), columns in the selector's ``actions`` order."""
-State = dict[str, Array]
+State = dict[str, FloatArray]
 _NO_PREV: dict[str, Any] = {}
 
 
@@ -65,7 +65,7 @@ def guarded(what: str, names: tuple[str, ...], inputs: Mapping[str, Any],
         raise InputError(f"{what} cannot run on inputs of shapes {shapes}: {exc}") from None
 
 
-def per_robot(value: Any, count: int) -> Array:
+def per_robot(value: Any, count: int) -> FloatArray:
     """``value`` (a float, or an array whose first axis is the robots) with ``count`` rows."""
     array = np.asarray(value, dtype=float)
     if array.ndim == 0 or array.shape[0] != count:
@@ -82,9 +82,9 @@ class Choice:
     ``potential.value``)."""
 
     chosen: NDArray[np.intp]
-    actions: Array
+    actions: FloatArray
     state: State
-    record: dict[str, Array]
+    record: dict[str, FloatArray]
 
 
 @dataclass(frozen=True)
@@ -92,10 +92,10 @@ class PotentialValues:
     """The potential's scalar terms and value (``value``) now (N,) and, per candidate,
     predicted (K, N)."""
 
-    now: dict[str, Array]
-    predicted: dict[str, Array]
+    now: dict[str, FloatArray]
+    predicted: dict[str, FloatArray]
 
-    def changes(self) -> Array:
+    def changes(self) -> FloatArray:
         """Each candidate's change of the potential (K, N)."""
         return self.predicted["value"] - self.now["value"]
 
@@ -120,18 +120,18 @@ class Selector:
         """The state of ``count`` robots at a run's start."""
         return {s.name: np.full(count, s.initial) for s in self.spec.state}
 
-    def step(self, inputs: Mapping[str, Array], state: State, act: Act) -> Choice:
+    def step(self, inputs: Mapping[str, FloatArray], state: State, act: Act) -> Choice:
         """One decision for every robot (``inputs`` each (N,) or (N, K); ``state`` from
         :meth:`start` or the previous step)."""
         result: Choice = guarded(f"selector '{self.name}'", self.inputs, inputs,
                                  lambda: self._step(inputs, state, act))
         return result
 
-    def _step(self, inputs: Mapping[str, Array], state: State, act: Act) -> Choice:
+    def _step(self, inputs: Mapping[str, FloatArray], state: State, act: Act) -> Choice:
         count = len(next(iter(state.values()))) if state else len(next(iter(inputs.values())))
         env: dict[str, Any] = {**self.constants, **inputs, **state}
         record = {name: value for name, value in state.items()}
-        known: dict[str, Array] = {}
+        known: dict[str, FloatArray] = {}
         if self.spec.candidates:
             for _, behaviour in self.spec.candidates:
                 known[behaviour] = act(behaviour, None)
@@ -153,7 +153,7 @@ class Selector:
                      for s in self.spec.state}
         return Choice(chosen, actions, following, record)
 
-    def potential(self, env: Mapping[str, Any], candidate_actions: list[Array], count: int
+    def potential(self, env: Mapping[str, Any], candidate_actions: list[FloatArray], count: int
                   ) -> PotentialValues:
         """The potential now and under each candidate's action ((count, A) each)."""
         spec = self.spec.potential
@@ -190,8 +190,8 @@ class Selector:
             open_rows = open_rows & ~hold
         return chosen
 
-    def _actions(self, chosen: NDArray[np.intp], known: dict[str, Array], act: Act,
-                 count: int) -> Array:
+    def _actions(self, chosen: NDArray[np.intp], known: dict[str, FloatArray], act: Act,
+                 count: int) -> FloatArray:
         """Each robot's action from its chosen behaviour."""
         picked = np.unique(chosen)
         if len(picked) == 1:

@@ -22,15 +22,15 @@ What each part may read, besides the ruleset's constants:
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
-from ..model.build import suggest
-from ..errors import UNKNOWN, ConfigError, Diagnostic, Location
+from ..config.source import Document, JsonPath
+from ..errors import ConfigError, Diagnostic, Location, located
 from ..expressions.expression import Expression
+from ..model.build import suggest
 from ..model.declarations import Ruleset
 from .selector_reader import ExpressionReader, Scope, data_at
-from ..config.source import Document, JsonPath
 
 ROOT: JsonPath = ("selector",)
 Bindings = tuple[tuple[str, Expression], ...]
@@ -43,7 +43,7 @@ class StateVariable:
     name: str
     initial: float
     update: Expression
-    loc: Location = field(default=UNKNOWN, compare=False, repr=False)
+    loc: Location = located()
 
 
 @dataclass(frozen=True)
@@ -52,7 +52,7 @@ class ChoiceRule:
 
     behaviour: str
     when: Expression | None
-    loc: Location = field(default=UNKNOWN, compare=False, repr=False)
+    loc: Location = located()
 
 
 @dataclass(frozen=True)
@@ -79,7 +79,7 @@ class SelectorSpec:
     terms: Bindings
     choose: tuple[ChoiceRule, ...]
     constants: tuple[tuple[str, float], ...] = ()
-    loc: Location = field(default=UNKNOWN, compare=False, repr=False)
+    loc: Location = located()
 
     @property
     def behaviours(self) -> tuple[str, ...]:

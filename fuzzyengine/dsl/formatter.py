@@ -10,8 +10,19 @@ from __future__ import annotations
 
 import math
 
+from .statements import (
+    HEDGES,
+    And,
+    Atom,
+    Consequent,
+    GridAxis,
+    Not,
+    Or,
+    Premise,
+    Rule,
+    Statement,
+)
 from .words import is_name
-from .statements import HEDGES, And, Atom, Consequent, GridAxis, Not, Or, Premise, Rule, Statement
 
 __all__ = ["format_rule", "format_statement"]
 

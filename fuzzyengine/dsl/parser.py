@@ -21,14 +21,14 @@ from lark import Lark, Token, Tree
 from lark.exceptions import UnexpectedCharacters, UnexpectedToken, VisitError
 from lark.lexer import LexerThread
 
-from .syntax_errors import Cursor, Locate, RuleSource, report_unexpected
+from ..config.resources import lalr_parser
+from ..errors import ConfigError, Location
+from ..limits import MAX_NESTING, MAX_RULES
 from .formatter import format_rule, format_statement
+from .statements import Statement
+from .syntax_errors import Cursor, Locate, RuleSource, report_unexpected
 from .transform import ToModel
 from .words import KEYWORDS, STATEMENT_STARTS
-from ..errors import ConfigError, Location
-from .statements import Statement
-from ..config.resources import lalr_parser
-from ..limits import MAX_NESTING, MAX_RULES
 
 __all__ = ["KEYWORDS", "MAX_NESTING", "MAX_RULES", "format_rule", "format_statement",
            "parse_rules", "tree_depth"]

@@ -18,8 +18,8 @@ from lark import Token
 from lark.exceptions import UnexpectedToken
 from lark.parsers.lalr_interactive_parser import InteractiveParser
 
-from .words import KEYWORDS, STATEMENT_STARTS
 from ..errors import Diagnostic, Location
+from .words import KEYWORDS, STATEMENT_STARTS
 
 __all__ = ["Cursor", "Locate", "RuleSource", "report_unexpected"]
 

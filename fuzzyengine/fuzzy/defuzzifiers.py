@@ -21,14 +21,11 @@ from __future__ import annotations
 import warnings
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
-import numpy.typing as npt
 
+from ..arrays import Array
 from .shapes import SHAPES
-
-Array = npt.NDArray[Any]
 
 
 @dataclass(frozen=True)

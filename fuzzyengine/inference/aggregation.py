@@ -10,21 +10,18 @@ The policies (``no_rule_fired``) are applied by :mod:`fuzzyengine.inference.eval
 
 from __future__ import annotations
 
-from typing import Any
-
 import numpy as np
-import numpy.typing as npt
 
-from ..fuzzy.defuzzifiers import DEFUZZIFIERS, centroid_exact, implicate, set_segments
+from ..arrays import Array
+from ..compiler.tables import RULE_SET, BehaviourTables, OutputTables
 from ..errors import InputError
-from .firing import Firing
+from ..fuzzy.defuzzifiers import DEFUZZIFIERS, centroid_exact, implicate, set_segments
 from ..fuzzy.norms import SNORMS, TNORMS, apply_hedges
 from ..fuzzy.shapes import SHAPES, rule_set_params, support
-from ..compiler.tables import RULE_SET, BehaviourTables, OutputTables
+from .firing import Firing
 
 __all__ = ["aggregate_grid", "fired_entries", "raw_outputs", "rule_rows"]
 
-Array = npt.NDArray[Any]
 
 
 def _own_sets(tables: BehaviourTables, o: int, rules: Array, centres: Array) -> Array:

@@ -15,6 +15,7 @@ from typing import Any, overload
 import numpy as np
 import numpy.typing as npt
 
+from ..arrays import Array
 from ..compiler.behaviour import compile_behaviour
 from ..compiler.tables import BehaviourTables
 from ..errors import InputError
@@ -23,7 +24,6 @@ from . import evaluation as inference
 
 __all__ = ["Engine", "compile_ruleset"]
 
-Array = npt.NDArray[Any]
 
 
 @dataclass(frozen=True)

@@ -14,22 +14,20 @@ import math
 import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
-import numpy.typing as npt
 
-from .aggregation import aggregate_grid, fired_entries, raw_outputs
-from ..errors import InputError, NoRuleFiredError
-from .one_sample import inside_universes, single_firing, single_outputs
-from .firing import Firing, cells_apply, firing, memberships
+from ..arrays import Array
 from ..compiler.tables import BehaviourTables
+from ..errors import InputError, NoRuleFiredError
+from .aggregation import aggregate_grid, fired_entries, raw_outputs
+from .firing import Firing, cells_apply, firing, memberships
+from .one_sample import inside_universes, single_firing, single_outputs
 
 __all__ = ["Evaluation", "Firing", "aggregate_grid", "apply_no_fire_policy",
            "apply_range_policy", "as_batch", "defuzzify", "evaluate", "fired_entries", "firing",
            "infer_one", "inputs_from_mapping", "memberships"]
 
-Array = npt.NDArray[Any]
 ROW_BUDGET = 1 << 21
 """Rows are processed in chunks so that no intermediate array exceeds about this many items."""
 

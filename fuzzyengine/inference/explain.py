@@ -10,8 +10,9 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-import numpy.typing as npt
 
+from ..arrays import Array
+from ..compiler.tables import BehaviourTables
 from ..fuzzy.defuzzifiers import DEFUZZIFIERS
 from .evaluation import (
     Firing,
@@ -22,11 +23,9 @@ from .evaluation import (
     fired_entries,
     memberships,
 )
-from ..compiler.tables import BehaviourTables
 
 __all__ = ["Explanation", "FiredRule", "OutputExplanation", "explain"]
 
-Array = npt.NDArray[Any]
 
 
 @dataclass(frozen=True)

@@ -12,18 +12,16 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
-import numpy.typing as npt
 
+from ..arrays import Array
+from ..compiler.tables import AND, NOT, PUSH, BehaviourTables
 from ..fuzzy.norms import SNORMS, TNORMS, apply_hedges
 from ..fuzzy.shapes import SHAPES
-from ..compiler.tables import AND, NOT, PUSH, BehaviourTables
 
 __all__ = ["DENSE_ITEMS", "Firing", "cells_apply", "firing", "memberships"]
 
-Array = npt.NDArray[Any]
 
 
 @dataclass(frozen=True, eq=False)

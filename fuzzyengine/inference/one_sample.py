@@ -11,19 +11,17 @@ results equal ``evaluate`` on one row.
 from __future__ import annotations
 
 import math
-from typing import Any
 
 import numpy as np
-import numpy.typing as npt
 
-from .aggregation import rule_rows
+from ..arrays import Array
+from ..compiler.tables import BehaviourTables
 from ..fuzzy.defuzzifiers import DEFUZZIFIERS
 from ..fuzzy.norms import TNORMS, aggregate
-from ..compiler.tables import BehaviourTables
+from .aggregation import rule_rows
 
 __all__ = ["inside_universes", "single_firing", "single_outputs"]
 
-Array = npt.NDArray[Any]
 
 
 def inside_universes(tables: BehaviourTables, x: Array) -> list[float] | None:

@@ -18,11 +18,11 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..model.build import build_ruleset
-from ..errors import ConfigError, Diagnostic, Location
-from ..model.declarations import Ruleset
 from ..config.schema import check_schema
 from ..config.source import parse_yaml, read_text
+from ..errors import ConfigError, Diagnostic, Location
+from ..model.build import build_ruleset
+from ..model.declarations import Ruleset
 from .convert import ImportOptions, to_document
 from .export import export_ruleset
 from .fcl import read_fcl

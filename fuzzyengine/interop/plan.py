@@ -24,10 +24,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import ConfigError, Diagnostic, Location
 from ..dsl.statements import And, Atom, Not, Premise, Rule
-from ..model.declarations import Behaviour, OutputVariable, Ruleset, RuleSetShape, Term
+from ..errors import ConfigError, Diagnostic, Location
 from ..fuzzy.shapes import SHAPES, rule_set_params
+from ..model.declarations import Behaviour, OutputVariable, Ruleset, RuleSetShape, Term
 from .convert import INTEGRAL, SNORMS, TNORMS, WEIGHTED
 from .terms import FLL_SHAPES
 

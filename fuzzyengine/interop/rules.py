@@ -12,11 +12,19 @@ import dataclasses
 import re
 from itertools import pairwise
 
-from ..model.build import suggest
 from ..dsl.parser import parse_rules
-from ..errors import ConfigError, Location
 from ..dsl.statements import And, Atom, Consequent, Not, Premise, Rule
-from .records import INVALID, REFERENCE, UNSUPPORTED, BlockDef, EngineDef, RuleDef, VariableDef
+from ..errors import ConfigError, Location
+from ..model.build import suggest
+from .records import (
+    INVALID,
+    REFERENCE,
+    UNSUPPORTED,
+    BlockDef,
+    EngineDef,
+    RuleDef,
+    VariableDef,
+)
 
 _HEDGE_WORDS = ("not", "very", "somewhat", "extremely", "any", "seldom")
 

@@ -19,10 +19,10 @@ import numpy as np
 import yaml
 from numpy.typing import NDArray
 
-from ..dsl.parser import format_rule
-from ..model.declarations import Behaviour, Ruleset
-from ..dsl.statements import Consequent, Rule
 from ..config.source import Document
+from ..dsl.parser import format_rule
+from ..dsl.statements import Consequent, Rule
+from ..model.declarations import Behaviour, Ruleset
 
 
 def learned_rules(behaviour: Behaviour, centres: NDArray[np.float64], outputs: tuple[str, ...]

@@ -14,10 +14,11 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ..inference.evaluation import apply_range_policy, defuzzify, firing, infer_one
+from ..arrays import FloatArray
 from ..compiler.tables import BehaviourTables
+from ..inference.evaluation import apply_range_policy, defuzzify, firing, infer_one
 from .spec import ActionSpec
-from .state import Array, LearnerState
+from .state import LearnerState
 from .tables import LearningTables
 from .updates import (
     SCHEDULES,
@@ -36,14 +37,14 @@ from .updates import (
 )
 
 
-def strengths(behaviour: BehaviourTables, inputs: Array) -> Array:
+def strengths(behaviour: BehaviourTables, inputs: FloatArray) -> FloatArray:
     """Firing strengths μ ``(N, R)`` of inputs ``(N, I)``, under the behaviour's declared
     ``out_of_range`` policy (the outputs are defuzzified later, with the learned centres)."""
     return firing(behaviour, apply_range_policy(behaviour, inputs)).dense()
 
 
-def critique(tables: LearningTables, state: LearnerState, mu: Array, reinforcement: Array,
-             failed: NDArray[Any]) -> tuple[LearnerState, Array]:
+def critique(tables: LearningTables, state: LearnerState, mu: FloatArray, reinforcement: FloatArray,
+             failed: NDArray[Any]) -> tuple[LearnerState, FloatArray]:
     """Eqs. 22, 21, 23, 24 at time t: the new state and the TD errors r̂(t), ``(N, M)``.
 
     ``mu`` μ(t) ``(N, R)``; ``reinforcement`` r(t) ``(N, M)``; ``failed`` ``(N,)`` marks
@@ -61,7 +62,7 @@ def critique(tables: LearningTables, state: LearnerState, mu: Array, reinforceme
                         state.first), td
 
 
-def exploration_scale(actions: Sequence[ActionSpec], steps: NDArray[np.int64]) -> Array:
+def exploration_scale(actions: Sequence[ActionSpec], steps: NDArray[np.int64]) -> FloatArray:
     """σ(k)/σ(0) ``(N, M)`` of each action at each agent's learning step k (``steps``, the
     agents' step counters: saved state, so a resumed run follows the same schedule); 1 for an
     action without a schedule."""
@@ -74,9 +75,9 @@ def exploration_scale(actions: Sequence[ActionSpec], steps: NDArray[np.int64]) -
     return scale
 
 
-def act(tables: LearningTables, behaviour: BehaviourTables, state: LearnerState, mu: Array,
-        noise: Array, inputs: Array | None = None, given: Array | None = None
-        ) -> tuple[Array, LearnerState]:
+def act(tables: LearningTables, behaviour: BehaviourTables, state: LearnerState, mu: FloatArray,
+        noise: FloatArray, inputs: FloatArray | None = None, given: FloatArray | None = None
+        ) -> tuple[FloatArray, LearnerState]:
     """Eqs. 14, 26 (or Barto's threshold unit), 25 at time t: the actions u(t) ``(N, M)`` and
     the new state.  ``noise`` is ``(N, M)`` normals, each scaled by its action's σ(0): standard
     normals times :func:`exploration_scale`; ``inputs`` ``(N, I)``, if given, lets
@@ -99,7 +100,7 @@ def act(tables: LearningTables, behaviour: BehaviourTables, state: LearnerState,
 
 
 def outputs(tables: LearningTables, behaviour: BehaviourTables, state: LearnerState,
-            mu: Array, inputs: Array | None = None) -> Array:
+            mu: FloatArray, inputs: FloatArray | None = None) -> FloatArray:
     """The behaviour's noise-free outputs ``(N, O)`` under each agent's learned centres.
 
     Inference takes one set of centres ``(R, O)``, so agents are done one by one: from the
@@ -116,7 +117,7 @@ def outputs(tables: LearningTables, behaviour: BehaviourTables, state: LearnerSt
                            for k in range(len(mu))])
 
 
-def learned_centres(tables: LearningTables, actor: Array) -> Array:
+def learned_centres(tables: LearningTables, actor: FloatArray) -> FloatArray:
     """Every rule's output-set centres ``(N, R, O)`` under actor weights ``actor``.
 
     Learned columns: eq. 26 (``centres``; clipped into the output's universe, which only a

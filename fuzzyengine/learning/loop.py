@@ -30,10 +30,10 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..compiler.behaviour import compile_behaviour
-from ..errors import ConfigError, Diagnostic
-from ..model.declarations import Behaviour
 from ..config.source import Document, load_document
 from ..config.validation import load
+from ..errors import ConfigError, Diagnostic
+from ..model.declarations import Behaviour
 from .learner import act, critique, exploration_scale, outputs, strengths
 from .plant import EndingPlant, PlantState, World
 from .session import Context, Rows, Session, TrialRecord, assign_rows

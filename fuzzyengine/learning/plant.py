@@ -16,8 +16,8 @@ from typing import Any, Protocol, runtime_checkable
 import numpy as np
 from numpy.typing import NDArray
 
+from ..arrays import FloatArray
 
-Array = NDArray[np.float64]
 PlantState = dict[str, NDArray[Any]]
 
 
@@ -44,10 +44,10 @@ class Plant(Protocol):
         whose action it discards), so a restart may depend on where and how a trial ended.
         """
 
-    def observe(self, state: PlantState) -> Mapping[str, Array]:
+    def observe(self, state: PlantState) -> Mapping[str, FloatArray]:
         """The signals of every agent, each ``(N,)``."""
 
-    def step(self, state: PlantState, actions: Mapping[str, Array]) -> PlantState:
+    def step(self, state: PlantState, actions: Mapping[str, FloatArray]) -> PlantState:
         """The state one time step later under ``actions`` (each ``(N,)``)."""
 
     def failed(self, state: PlantState) -> NDArray[np.bool_]:

@@ -17,9 +17,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ..model.declarations import Behaviour, Ruleset
-from ..config.source import Document
 from ..compiler.tables import BehaviourTables
+from ..config.source import Document
+from ..model.declarations import Behaviour, Ruleset
 from .plant import PlantState, World
 from .spec import BehaviourLearning
 from .state import LearnerState, initial_state

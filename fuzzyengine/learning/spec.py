@@ -12,15 +12,15 @@ E5xx / W5xx.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
-from ..model.build import suggest
-from ..errors import UNKNOWN, ConfigError, Diagnostic, Location
-from ..expressions.expression import Expression, check_names, parse_expression
-from ..model.declarations import Behaviour, Ruleset
-from ..limits import MAX_MAGNITUDE
 from ..config.source import Document, JsonPath
+from ..errors import ConfigError, Diagnostic, Location, located
+from ..expressions.expression import Expression, check_names, parse_expression
+from ..limits import MAX_MAGNITUDE
+from ..model.build import suggest
+from ..model.declarations import Behaviour, Ruleset
 
 ROOT: JsonPath = ("learning", "behaviours")
 
@@ -46,7 +46,7 @@ class ActionSpec:
     g: float
     sigma: float
     reinforcement: Expression
-    loc: Location = field(default=UNKNOWN, compare=False, repr=False)
+    loc: Location = located()
     schedule: ExplorationSchedule | None = None
 
 
@@ -56,7 +56,7 @@ class FailureSpec:
 
     name: str
     condition: Expression
-    loc: Location = field(default=UNKNOWN, compare=False, repr=False)
+    loc: Location = located()
 
 
 @dataclass(frozen=True)
@@ -79,7 +79,7 @@ class BehaviourLearning:
     seeds: tuple[tuple[str, str], ...]
     actions: tuple[ActionSpec, ...]
     failures: tuple[FailureSpec, ...]
-    loc: Location = field(default=UNKNOWN, compare=False, repr=False)
+    loc: Location = located()
 
 
 @dataclass(frozen=True)

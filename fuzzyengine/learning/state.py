@@ -14,10 +14,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from ..arrays import FloatArray
 from .streams import INITIAL, generator
 from .tables import LearningTables
-
-Array = NDArray[np.float64]
 
 
 @dataclass(frozen=True)
@@ -29,11 +28,11 @@ class LearnerState:
     (there is no p(t−1) yet).
     """
 
-    critic: Array
-    actor: Array
-    eligibility: Array
-    trace: Array
-    previous: Array
+    critic: FloatArray
+    actor: FloatArray
+    eligibility: FloatArray
+    trace: FloatArray
+    previous: FloatArray
     first: NDArray[np.bool_]
 
     @property

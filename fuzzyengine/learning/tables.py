@@ -8,16 +8,13 @@ the behaviour's compiled tables; never changed by learning (the changing numbers
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
 
-from ..model.declarations import Behaviour
+from ..arrays import Array
 from ..compiler.tables import BehaviourTables, frozen_array
+from ..model.declarations import Behaviour
 from .spec import BehaviourLearning
-
-Array = NDArray[Any]
 
 
 @dataclass(frozen=True, eq=False)

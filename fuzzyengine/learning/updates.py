@@ -35,42 +35,43 @@ from collections.abc import Callable
 import numpy as np
 from numpy.typing import NDArray
 
-Array = NDArray[np.float64]
+from ..arrays import FloatArray
+
 Mask = NDArray[np.bool_]
 
 
-def rule_traces(trace: Array, strengths: Array, lam: float) -> Array:
+def rule_traces(trace: FloatArray, strengths: FloatArray, lam: float) -> FloatArray:
     """Eq. 14: μ̄_n(t+1) = λ μ̄_n(t) + (1 − λ) μ_n(t), the critic's input trace."""
     return lam * trace + (1.0 - lam) * strengths
 
 
-def weighted_sums(weights: Array, strengths: Array) -> Array:
+def weighted_sums(weights: FloatArray, strengths: FloatArray) -> FloatArray:
     """Σ_n w_mn μ_n for each agent and action: ``(N, M, R)`` · ``(N, R)`` → ``(N, M)``."""
-    total: Array = np.matmul(weights, strengths[:, :, None])[:, :, 0]
+    total: FloatArray = np.matmul(weights, strengths[:, :, None])[:, :, 0]
     return total
 
 
-def bipolar_sigmoid(x: Array, xi: float) -> Array:
+def bipolar_sigmoid(x: FloatArray, xi: float) -> FloatArray:
     """Eq. 22's G(x) = 2 / (1 + e^(−ξx)) − 1, a squashing onto (−1, 1)."""
-    squashed: Array = 2.0 / (1.0 + np.exp(-xi * x)) - 1.0
+    squashed: FloatArray = 2.0 / (1.0 + np.exp(-xi * x)) - 1.0
     return squashed
 
 
-def predictions(critic: Array, strengths: Array, function: str, xi: float) -> Array:
+def predictions(critic: FloatArray, strengths: FloatArray, function: str, xi: float) -> FloatArray:
     """Eq. 22: p_m = G(Σ_n v_mn μ_n) (``bipolar_sigmoid``), or Barto's ACE p_m = Σ_n v_mn μ_n
     (``linear``)."""
     total = weighted_sums(critic, strengths)
     return bipolar_sigmoid(total, xi) if function == "bipolar_sigmoid" else total
 
 
-def terminal_predictions(prediction: Array, failed: Mask) -> Array:
+def terminal_predictions(prediction: FloatArray, failed: Mask) -> FloatArray:
     """p(t) = 0 where a failure ends the trial (Barto et al.; declared ``failure_prediction:
     zero``): a terminal state has no future, so adding γ·p of the failure state is a bug."""
     return np.where(failed[:, None], 0.0, prediction)
 
 
-def td_errors(reinforcement: Array, prediction: Array, previous: Array, gamma: float,
-              first: Mask) -> Array:
+def td_errors(reinforcement: FloatArray, prediction: FloatArray, previous: FloatArray, gamma: float,
+              first: Mask) -> FloatArray:
     """Eq. 21: r̂_m(t) = r_m(t) + γ p_m(t) − p_m(t−1).
 
     ``first`` marks an agent's first step of a trial: there is no p(t−1), so r̂ = 0 (its
@@ -80,19 +81,19 @@ def td_errors(reinforcement: Array, prediction: Array, previous: Array, gamma: f
     return np.where(first[:, None], 0.0, td)
 
 
-def critic_step(critic: Array, td: Array, trace: Array, beta: float) -> Array:
+def critic_step(critic: FloatArray, td: FloatArray, trace: FloatArray, beta: float) -> FloatArray:
     """Eq. 23: v_mn(t+1) = v_mn(t) + β r̂_m(t) μ̄_n(t)."""
     return critic + beta * td[:, :, None] * trace[:, None, :]
 
 
-def actor_step(actor: Array, td: Array, eligibility: Array, alpha: float,
-               learnable: Mask) -> Array:
+def actor_step(actor: FloatArray, td: FloatArray, eligibility: FloatArray, alpha: float,
+               learnable: Mask) -> FloatArray:
     """Eq. 24: ω_mn(t+1) = ω_mn(t) + α r̂_m(t) e_mn(t), only where ``learnable`` (M, R) is set
     (frozen expert seeds and rules without a consequent for action m keep ω = 0)."""
     return actor + alpha * td[:, :, None] * eligibility * learnable
 
 
-def eligibility_step(eligibility: Array, signal: Array, strengths: Array, rho: float) -> Array:
+def eligibility_step(eligibility: FloatArray, signal: FloatArray, strengths: FloatArray, rho: float) -> FloatArray:
     """Eq. 25: e_mn(t+1) = ρ e_mn(t) + (1 − ρ) u_m(t) μ_n(t).
 
     ``signal`` is u(t) for the ``centres`` mapping and Barto's y(t) = ±1 for ``threshold``.
@@ -100,7 +101,7 @@ def eligibility_step(eligibility: Array, signal: Array, strengths: Array, rho: f
     return rho * eligibility + (1.0 - rho) * signal[:, :, None] * strengths[:, None, :]
 
 
-def rule_centres(actor: Array, scale: Array, sharpness: Array, offset: Array) -> Array:
+def rule_centres(actor: FloatArray, scale: FloatArray, sharpness: FloatArray, offset: FloatArray) -> FloatArray:
     """Eq. 26: f_mn = ω_mn F_m / (K_m max_l |ω_ml| + |ω_mn|) + g_mn, shape ``(N, M, R)``.
 
     ``scale`` F and ``sharpness`` K are ``(M,)``; ``offset`` is ``(M, R)``: g_m, or a seed
@@ -111,21 +112,21 @@ def rule_centres(actor: Array, scale: Array, sharpness: Array, offset: Array) ->
     denominator = sharpness[None, :, None] * magnitude.max(axis=2, keepdims=True) + magnitude
     positive = denominator > 0.0
     fraction = np.where(positive, actor / np.where(positive, denominator, 1.0), 0.0)
-    centres: Array = offset[None, :, :] + scale[None, :, None] * fraction
+    centres: FloatArray = offset[None, :, :] + scale[None, :, None] * fraction
     return centres
 
 
-def clip_centres(centres: Array, universe: Array) -> Array:
+def clip_centres(centres: FloatArray, universe: FloatArray) -> FloatArray:
     """Centres ``(N, M, R)`` clipped into each action's universe ``(M, 2)`` (NaN stays NaN).
 
     A set centred beyond the universe has no point on its discrete grid (eqs. 12-13): its
     rule's output would be undefined, not merely extreme.
     """
-    clipped: Array = np.clip(centres, universe[None, :, 0:1], universe[None, :, 1:2])
+    clipped: FloatArray = np.clip(centres, universe[None, :, 0:1], universe[None, :, 1:2])
     return clipped
 
 
-def snap_to_zero(values: Array, tolerance: float) -> Array:
+def snap_to_zero(values: FloatArray, tolerance: float) -> FloatArray:
     """Values within ``tolerance`` of 0 become exactly 0.
 
     The centroid of a symmetric output set is ~1e-17, not 0, and eq. 26 is scale-invariant:
@@ -136,24 +137,24 @@ def snap_to_zero(values: Array, tolerance: float) -> Array:
     return np.where(np.abs(values) < tolerance, 0.0, values)
 
 
-def threshold_signal(activation: Array, noise: Array) -> Array:
+def threshold_signal(activation: FloatArray, noise: FloatArray) -> FloatArray:
     """Barto's ASE output y = f(Σ ω μ + noise), f(s) = +1 for s ≥ 0, −1 otherwise."""
     return np.where(activation + noise >= 0.0, 1.0, -1.0)
 
 
-def linear_schedule(ratio: float, fraction: Array) -> Array:
+def linear_schedule(ratio: float, fraction: FloatArray) -> FloatArray:
     """σ(k)/σ(0) = 1 + (ratio − 1) f: a straight line to ``ratio`` = final/σ(0) at f = 1."""
-    scale: Array = 1.0 + (ratio - 1.0) * fraction
+    scale: FloatArray = 1.0 + (ratio - 1.0) * fraction
     return scale
 
 
-def exponential_schedule(ratio: float, fraction: Array) -> Array:
+def exponential_schedule(ratio: float, fraction: FloatArray) -> FloatArray:
     """σ(k)/σ(0) = ratio^f: the same factor every step, reaching ``ratio`` at f = 1."""
-    scale: Array = np.power(ratio, fraction)
+    scale: FloatArray = np.power(ratio, fraction)
     return scale
 
 
-SCHEDULES: dict[str, Callable[[float, Array], Array]] = {
+SCHEDULES: dict[str, Callable[[float, FloatArray], FloatArray]] = {
     "linear": linear_schedule, "exponential": exponential_schedule}
 """Exploration schedules by their declared ``kind``: (final/σ(0), f = min(k/over_steps, 1)) →
 σ(k)/σ(0)."""

@@ -23,10 +23,10 @@ import math
 from collections.abc import Iterable
 from typing import Any
 
-from .rule_texts import StatementReader
-from ..limits import MAX_RULES
-from ..errors import Diagnostic, Location
+from ..config.source import Document, JsonPath
 from ..dsl.statements import And, Atom, Consequent, Grid, Not, Premise, Rule, Statement
+from ..errors import Diagnostic, Location
+from ..limits import MAX_RULES
 from .declarations import (
     Behaviour,
     Defuzzifier,
@@ -39,7 +39,7 @@ from .declarations import (
     Term,
     Variable,
 )
-from ..config.source import Document, JsonPath
+from .rule_texts import StatementReader
 
 CellKey = frozenset[tuple[str, str]]
 

@@ -15,10 +15,10 @@ from functools import partial
 from pathlib import Path
 from typing import Any
 
-from ..dsl.parser import parse_rules
-from ..errors import ConfigError, Diagnostic, Location
-from ..dsl.statements import Statement
 from ..config.source import Document, JsonPath, read_text, resolved
+from ..dsl.parser import parse_rules
+from ..dsl.statements import Statement
+from ..errors import ConfigError, Diagnostic, Location
 
 __all__ = ["StatementReader"]
 

@@ -22,9 +22,10 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from ..errors import Diagnostic
-from ..learning.plant import Array, PlantState, World
+from ..arrays import FloatArray
 from ..config.source import Document
+from ..errors import Diagnostic
+from ..learning.plant import PlantState, World
 
 STATE = ("x", "x_dot", "theta", "theta_dot")
 """The state variables (m, m/s, rad, rad/s), which are also the observed signals."""
@@ -69,11 +70,11 @@ class CartPole:
         return {name: np.where(ended, value, state[name])
                 for name, value in zip(STATE, self.initial, strict=True)}
 
-    def observe(self, state: PlantState) -> Mapping[str, Array]:
+    def observe(self, state: PlantState) -> Mapping[str, FloatArray]:
         """The state itself."""
         return state
 
-    def step(self, state: PlantState, actions: Mapping[str, Array]) -> PlantState:
+    def step(self, state: PlantState, actions: Mapping[str, FloatArray]) -> PlantState:
         """One Euler step of the equations in the module docstring."""
         limit = self.force_limit
         force = np.minimum(np.maximum(actions["force"], -limit), limit)

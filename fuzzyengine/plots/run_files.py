@@ -24,8 +24,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ..runs.episodes import TRAJECTORY_FORMAT
 from ..errors import ConfigError, Diagnostic, InputError, Location
+from ..runs.episodes import TRAJECTORY_FORMAT
 from ..training.declared import METRICS
 
 Counts = NDArray[np.int64]

@@ -17,8 +17,8 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from ..world import Goal, World
-from .world import Trajectory, behaviour_colours, draw_goal, draw_paths, draw_world
 from .style import new_figure, save_figure
+from .world import Trajectory, behaviour_colours, draw_goal, draw_paths, draw_world
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes

@@ -10,16 +10,16 @@ its universe is used only when asked for (``rest_at_middle``), never silently.
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
-import numpy.typing as npt
 
+from ..arrays import Array
 from ..compiler.behaviour import compile_behaviour
+from ..compiler.tables import BehaviourTables
 from ..errors import InputError
 from ..inference.evaluation import evaluate
 from ..model.declarations import Behaviour, Variable
-from ..compiler.tables import BehaviourTables
 from .style import axis_label, new_figure
 
 if TYPE_CHECKING:
@@ -29,7 +29,6 @@ if TYPE_CHECKING:
 __all__ = ["STYLES", "draw_surface_panel", "output_variables", "plot_surface", "surface_inputs",
            "surface_values"]
 
-Array = npt.NDArray[Any]
 STYLES = ("3d", "heatmap")
 
 

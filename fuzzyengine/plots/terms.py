@@ -12,17 +12,17 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
-import numpy.typing as npt
 
+from ..arrays import Array
 from ..compiler.behaviour import compile_behaviour
+from ..compiler.tables import RULE_SET, BehaviourTables, OutputTables
 from ..errors import InputError
+from ..fuzzy.shapes import SHAPES, membership, rule_set_params
 from ..inference.evaluation import memberships
 from ..model.declarations import Behaviour, OutputVariable, RuleSetShape, Variable
-from ..fuzzy.shapes import SHAPES, membership, rule_set_params
-from ..compiler.tables import RULE_SET, BehaviourTables, OutputTables
 from .style import axis_label, new_figure
 
 if TYPE_CHECKING:
@@ -31,7 +31,6 @@ if TYPE_CHECKING:
 
 __all__ = ["plot_terms", "term_curves"]
 
-Array = npt.NDArray[Any]
 MARGIN = 0.06
 """Each panel shows its universe widened by this fraction on both sides."""
 POINT_SHAPES = ("singleton", "constant")

@@ -28,7 +28,6 @@ from .results import results_document
 from .runner import Done, Gathered, run_all
 from .spec import Spec, check_reproduction, load_spec
 
-
 __all__ = ["Reproduced", "Spec", "check_reproduction", "load_spec", "reproduce"]
 
 RESULTS, REPORT = "results.json", "report.md"

@@ -19,7 +19,12 @@ import numpy as np
 
 from ..atomic import write_text_atomic
 from ..compiler.behaviour import compile_behaviour
+from ..config.source import parse_yaml, read_text
+from ..config.validation import load
 from ..control.controllers import Controller, load_controller
+from ..errors import InputError
+from ..inference.evaluation import infer_one
+from ..model.declarations import Behaviour
 from ..runs.episodes import (
     Limits,
     limits_dict,
@@ -28,11 +33,6 @@ from ..runs.episodes import (
     summarize,
     trajectory_document,
 )
-from ..errors import InputError
-from ..inference.evaluation import infer_one
-from ..model.declarations import Behaviour
-from ..config.source import parse_yaml, read_text
-from ..config.validation import load
 from ..world import Goal, World, load_world
 
 Learned = Callable[[str], Path]

@@ -17,11 +17,11 @@ from typing import Any
 import numpy as np
 
 from ..inference.evaluation import infer_one
-from ..training.declared import NO_TRIAL_LIMIT, Trained, curve_rows
 from ..learning.learner import learned_centres
 from ..learning.loop import prepare, run
-from ..training.protocol import Episodic
 from ..learning.session import Context, Session
+from ..training.declared import NO_TRIAL_LIMIT, Trained, curve_rows
+from ..training.protocol import Episodic
 from ..training.robot_plant import RobotPlant, robot_world
 
 Measured = tuple[dict[str, float], Any]

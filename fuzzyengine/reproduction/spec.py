@@ -12,13 +12,13 @@ from __future__ import annotations
 
 import copy
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from ..errors import UNKNOWN, ConfigError, Diagnostic, Location
 from ..config.schema import check_schema
 from ..config.source import Document, JsonPath, load_document
+from ..errors import ConfigError, Diagnostic, Location, located
 from .experiments import EXPERIMENTS
 
 KIND = "reproduction"
@@ -46,7 +46,7 @@ class Experiment:
     kind: str
     title: str
     data: Mapping[str, Any]
-    loc: Location = field(default=UNKNOWN, compare=False, repr=False)
+    loc: Location = located()
 
 
 @dataclass(frozen=True)

@@ -35,13 +35,13 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from ..arrays import FloatArray
 from ..control.controllers import Controller
-from ..errors import InputError
 from ..control.selector import State
+from ..errors import InputError
 from ..world import ACTIONS, Goal, SimState, Simulator, World
 from ..world.geometry import obstacle_clearances
 
-Array = NDArray[np.float64]
 TRAJECTORY_FORMAT = "fuzzyengine-trajectory"
 WORLD_SCALARS = ("time_step", "robot_radius", "min_range", "max_range", "top_speed", "max_turn")
 """Per-robot numbers every world gives a controller besides its observations."""
@@ -66,7 +66,7 @@ class Episode:
     T steps, the pose indices at which it collided, per-step controller records, and why it
     ended (``reached``, ``stalled`` or ``max_steps``)."""
 
-    poses: Array
+    poses: FloatArray
     active: tuple[str, ...]
     collisions: tuple[int, ...]
     near_collisions: int
@@ -93,7 +93,7 @@ class Episode:
             "failed": bool(self.collisions) or self.near_collisions > 0, "end": self.end}
 
 
-def world_inputs(world: World, observation: Mapping[str, Array], count: int) -> dict[str, Array]:
+def world_inputs(world: World, observation: Mapping[str, FloatArray], count: int) -> dict[str, FloatArray]:
     """A controller's inputs: the observations and the world's facts, per robot."""
     robot, sensors = world.robot, world.sensors
     facts = {"time_step": robot.time_step, "robot_radius": robot.radius,
@@ -125,13 +125,13 @@ def check_inputs(controller: Controller, world: World) -> None:
 
 
 def random_starts(world: World, count: int, rng: np.random.Generator, goal: Goal, *,
-                  clearance: float, goal_distance: float) -> Array:
+                  clearance: float, goal_distance: float) -> FloatArray:
     """``count`` poses (count, 3) drawn uniformly over the free space: the disc's rim at least
     ``clearance`` from every obstacle, the centre at least ``goal_distance`` from the goal,
     the heading uniform.  InputError if the world has too little such space."""
     (x0, x1), (y0, y1) = world.bounds.x, world.bounds.y
     radius = world.robot.radius
-    found: list[Array] = []
+    found: list[FloatArray] = []
     for _ in range(1000):
         points = rng.uniform((x0, y0), (x1, y1), size=(max(4 * count, 64), 2))
         rim = obstacle_clearances(world, points).min(axis=1) - radius
@@ -152,7 +152,7 @@ class _Tracker:
         self.limits = limits
         self.poses = [state.poses()]
         self.active: list[NDArray[np.intp]] = []
-        self.records: dict[str, list[Array]] = {}
+        self.records: dict[str, list[FloatArray]] = {}
         self.done = np.zeros(count, bool)
         self.end = np.array(["max_steps"] * count, dtype=object)
         self.length = np.zeros(count, np.intp)
@@ -161,7 +161,7 @@ class _Tracker:
         self.collisions: list[list[int]] = [[] for _ in range(count)]
 
     def record(self, rows: NDArray[np.intp], active: NDArray[np.intp],
-               record: Mapping[str, Array]) -> None:
+               record: Mapping[str, FloatArray]) -> None:
         count = len(self.done)
         used = np.full(count, -1, np.intp)
         used[rows] = active
@@ -212,7 +212,7 @@ class _Tracker:
         return result
 
 
-def run_episodes(controller: Controller, world: World, starts: Array, goal: Goal,
+def run_episodes(controller: Controller, world: World, starts: FloatArray, goal: Goal,
                  limits: Limits, seed: int | None = None) -> list[Episode]:
     """One episode per start pose (N, 3), all stepped together; sensor noise (if the world
     declares it) drawn from one generator seeded with ``seed`` (None: the world's default)."""

@@ -16,17 +16,15 @@ import math
 
 import numpy as np
 
-from ..limits import MAX_TABLE_ENTRIES
-from .partitions import Partition, support_and_core
-from ..fuzzy.defuzzifiers import DEFUZZIFIERS, check_method, grid_points, grid_size
-from ..limits import MAX_POINTS
-from ..errors import Diagnostic
 from ..dsl.statements import Atom, Consequent, Not, Or, Premise
+from ..errors import Diagnostic
+from ..fuzzy.defuzzifiers import DEFUZZIFIERS, check_method, grid_points, grid_size
+from ..fuzzy.shapes import SHAPES, check_params, check_rule_sets, membership, too_large
+from ..limits import MAX_MAGNITUDE, MAX_POINTS, MAX_TABLE_ENTRIES
 from ..model.declarations import Behaviour, OutputVariable, Ruleset, Variable
 from .coverage import coverage_problems
+from .partitions import Partition, support_and_core
 from .rules import duplicates, incomplete_grids, unused
-from ..limits import MAX_MAGNITUDE
-from ..fuzzy.shapes import SHAPES, check_params, check_rule_sets, membership, too_large
 
 __all__ = ["check_ruleset"]
 

@@ -8,11 +8,18 @@ behaviour whose universes and shapes are valid.
 
 from __future__ import annotations
 
-from .partitions import Clause, Literals, NoFireSearch, Partition, Region, support_and_core
 from ..errors import Diagnostic
-from ..model.declarations import Behaviour
-from .rules import capped
 from ..fuzzy.shapes import SHAPES
+from ..model.declarations import Behaviour
+from .partitions import (
+    Clause,
+    Literals,
+    NoFireSearch,
+    Partition,
+    Region,
+    support_and_core,
+)
+from .rules import capped
 
 __all__ = ["coverage_problems"]
 

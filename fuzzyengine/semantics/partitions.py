@@ -22,8 +22,8 @@ from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
 from ..dsl.statements import And, Atom, Not, Or, Premise
-from ..model.declarations import Term, Variable
 from ..fuzzy.shapes import Interval, zones
+from ..model.declarations import Term, Variable
 
 Clause = dict[str, int]
 """A conjunction: for each constrained input, the pieces where all its atoms can be > 0."""

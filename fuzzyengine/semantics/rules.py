@@ -13,9 +13,9 @@ import math
 from collections.abc import Iterator
 from dataclasses import replace
 
-from ..model.build import cell_key
-from ..errors import Diagnostic, Location
 from ..dsl.statements import Atom, Consequent, Not, Premise, Rule
+from ..errors import Diagnostic, Location
+from ..model.build import cell_key
 from ..model.declarations import Behaviour
 
 __all__ = ["MAX_LISTED", "atoms", "capped", "duplicates", "incomplete_grids", "unused"]

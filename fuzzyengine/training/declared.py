@@ -34,12 +34,12 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..atomic import remove_stale_temporaries, write_text_atomic
-from ..errors import ConfigError
 from ..config.source import Document, load_document
 from ..config.validation import load
+from ..errors import ConfigError
 from ..learning.loop import Progress, prepare
-from .protocol import BehaviourTraining, Episodic, build_training
 from ..learning.session import Context, Session, TrialRecord
+from .protocol import BehaviourTraining, Episodic, build_training
 from .train import (
     TRIAL_LOG,
     Limits,

@@ -22,10 +22,10 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
-from ..model.build import suggest
-from ..errors import UNKNOWN, ConfigError, Diagnostic, Location
-from ..model.declarations import Ruleset
 from ..config.source import Document, JsonPath
+from ..errors import ConfigError, Diagnostic, Location, located
+from ..model.build import suggest
+from ..model.declarations import Ruleset
 
 ROOT: JsonPath = ("training", "behaviours")
 
@@ -131,7 +131,7 @@ class BehaviourTraining:
     world: Path
     protocol: TrialProtocol
     curve: Curve | None
-    loc: Location = field(default=UNKNOWN, compare=False, repr=False)
+    loc: Location = located()
 
     def with_overrides(self, *, world: Path | None = None, steps: int | None = None,
                        trials: int | None = None) -> BehaviourTraining:

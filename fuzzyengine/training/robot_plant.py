@@ -37,9 +37,15 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ..arrays import FloatArray
+from ..config.source import Document
 from ..errors import ConfigError, Diagnostic, InputError
-from ..learning.plant import Array, PlantState
+from ..learning.plant import PlantState
 from ..learning.plant import World as TrainingWorld
+from ..world.build import load_world
+from ..world.geometry import obstacle_clearances
+from ..world.model import World
+from ..world.simulator import ACTIONS, SimState, Simulator, wrap_angle
 from .protocol import (
     BehaviourTraining,
     Confined,
@@ -50,11 +56,6 @@ from .protocol import (
     TrialProtocol,
     check_world_names,
 )
-from ..config.source import Document
-from ..world.build import load_world
-from ..world.geometry import obstacle_clearances
-from ..world.model import World
-from ..world.simulator import ACTIONS, SimState, Simulator, wrap_angle
 
 SIM_FIELDS = tuple(f.name for f in fields(SimState))
 """The simulator state's fields, kept in the plant state as ``sim.NAME``."""
@@ -155,11 +156,11 @@ class RobotPlant:
                                     state[name][rows]) for name, value in fresh.items()})
         return _scatter(state, rows, part)
 
-    def observe(self, state: PlantState) -> Mapping[str, Array]:
+    def observe(self, state: PlantState) -> Mapping[str, FloatArray]:
         """The signals, as observed after the last step (or at the start)."""
         return {name: state[f"obs.{name}"] for name in self.signals}
 
-    def step(self, state: PlantState, actions: Mapping[str, Array]) -> PlantState:
+    def step(self, state: PlantState, actions: Mapping[str, FloatArray]) -> PlantState:
         """One simulator step under ``actions``; the history, trapped window and odometry
         follow the robots."""
         result = self.simulator.step(self._sim_state(state), {a: actions[a] for a in ACTIONS})
@@ -224,7 +225,7 @@ class RobotPlant:
             part["looping.count"] = np.zeros(agents, dtype=np.int64)
         return part
 
-    def _trap_step(self, state: PlantState, poses: Array) -> PlantState:
+    def _trap_step(self, state: PlantState, poses: FloatArray) -> PlantState:
         """The trapped tests' windows after the robots moved to ``poses``."""
         confined, looping = self._trap_tests()
         part: PlantState = {}
@@ -270,7 +271,7 @@ class RobotPlant:
         (x0, x1), (y0, y1) = self.world.bounds.x, self.world.bounds.y
         return math.ceil((x1 - x0) / size - 1e-9), math.ceil((y1 - y0) / size - 1e-9)
 
-    def cells_of(self, poses: Array, size: float) -> NDArray[np.int64]:
+    def cells_of(self, poses: FloatArray, size: float) -> NDArray[np.int64]:
         """The cell of side ``size`` (numbered x-major) each pose's centre is in."""
         nx, ny = self.cell_count(size)
         ix = np.clip(((poses[:, 0] - self.world.bounds.x[0]) / size).astype(np.int64), 0, nx - 1)
@@ -294,7 +295,7 @@ class RobotPlant:
     def _sim_state(self, state: PlantState) -> SimState:
         return SimState(**{name: state[f"sim.{name}"] for name in SIM_FIELDS})
 
-    def _fresh(self, sim: SimState, observation: Mapping[str, Array] | None = None
+    def _fresh(self, sim: SimState, observation: Mapping[str, FloatArray] | None = None
                ) -> PlantState:
         """The simulator's state, its observations and no collision, for ``sim.size`` robots."""
         seen = observation if observation is not None else self.simulator.observe(sim)
@@ -304,7 +305,7 @@ class RobotPlant:
         return part
 
     @staticmethod
-    def _history(poses: Array, protocol: Continuing) -> PlantState:
+    def _history(poses: FloatArray, protocol: Continuing) -> PlantState:
         """A fresh pose history: ``steps_back + 1`` slots, all the start pose, one valid."""
         slots = protocol.steps_back + 1
         return {"history": np.repeat(poses[:, None], slots, axis=1),
@@ -329,7 +330,7 @@ class RobotPlant:
             part[f"stamp.{window}"] = np.zeros((agents, nx * ny), dtype=np.int64)
         return part
 
-    def _account(self, state: PlantState, poses: Array) -> PlantState:
+    def _account(self, state: PlantState, poses: FloatArray) -> PlantState:
         """The odometry after every robot moved from its pose in ``state`` to ``poses``."""
         assert self.curve is not None
         moves = state["moves"] + 1

@@ -41,13 +41,18 @@ from typing import Any
 import numpy as np
 
 from ..atomic import remove_stale_temporaries, write_text_atomic
-from ..learning.checkpoint import check_match, fingerprint, load_checkpoint, save_checkpoint
+from ..learning.checkpoint import (
+    check_match,
+    fingerprint,
+    load_checkpoint,
+    save_checkpoint,
+)
 from ..learning.export import export_ruleset, learned_rules
 from ..learning.learner import learned_centres
 from ..learning.loop import Progress, prepare, run, running
 from ..learning.plant import World
-from .worlds import load_world
 from ..learning.session import Context, Session, TrialRecord
+from .worlds import load_world
 
 CHECKPOINT, METRICS, TRIAL_LOG = "checkpoint.npz", "metrics.csv", "metrics.jsonl"
 COLUMNS = ("agent", "trial", "steps", "failed", "cause", "total_steps")

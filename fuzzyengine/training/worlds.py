@@ -14,6 +14,7 @@ from ..config.validation import validate
 from ..errors import ConfigError
 from ..learning.plant import World
 
+
 def load_world(path: str | Path) -> World:
     """The world at ``path``, checked like any config (ConfigError with every diagnostic)."""
     diagnostics = validate(path)

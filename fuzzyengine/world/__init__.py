@@ -25,7 +25,6 @@ from .model import (
 )
 from .simulator import ACTIONS, SimState, Simulator, Step, wrap_angle
 
-
 __all__ = ["ACTIONS", "Bounds", "Circle", "Goal", "Noise", "Polygon", "Pose", "Robot",
            "SensorGroup", "Sensors", "SimState", "Simulator", "Step", "Wall", "World",
            "build_world", "check_world", "check_world_document", "load_world", "wrap_angle"]

@@ -14,9 +14,9 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-from ..errors import ConfigError, Diagnostic
 from ..config.schema import check_schema
 from ..config.source import Document, JsonPath, load_document
+from ..errors import ConfigError, Diagnostic
 from .checks import check_geometry
 from .model import (
     OBSERVATION_NAMES,

@@ -22,23 +22,22 @@ import math
 from collections.abc import Sequence
 
 import numpy as np
-from numpy.typing import NDArray
 
-Array = NDArray[np.float64]
+from ..arrays import FloatArray
 
 
-def _disc_contact(ax: Array, ay: Array, mx: Array, my: Array, mm: Array,
-                  reach2: Array | float) -> Array:
+def _disc_contact(ax: FloatArray, ay: FloatArray, mx: FloatArray, my: FloatArray, mm: FloatArray,
+                  reach2: FloatArray | float) -> FloatArray:
     """First τ at which the centre comes within √reach2 of the points (ax, ay) (relative to
     its start); shapes broadcast over (..., N)."""
     b = ax * mx + ay * my
     root = np.sqrt(b * b - mm * (ax * ax + ay * ay - reach2))
     tau = (b - root) / mm
-    result: Array = np.maximum(tau, 0.0) / ((b > 0.0) & (tau <= 1.0))
+    result: FloatArray = np.maximum(tau, 0.0) / ((b > 0.0) & (tau <= 1.0))
     return result
 
 
-def _line_contact(segments: Array, a: Array, m: Array, radius: float) -> Array:
+def _line_contact(segments: FloatArray, a: FloatArray, m: FloatArray, radius: float) -> FloatArray:
     """First τ at which the disc touches each segment's interior: (K, N).  ``a`` (2, K, N):
     each segment's start A relative to the robot; ``m`` (2, 1, N): the move."""
     axes = segments[4:8].reshape(2, 2, *segments.shape[1:])  # n, then u, each (x, y)
@@ -49,13 +48,13 @@ def _line_contact(segments: Array, a: Array, m: Array, radius: float) -> Array:
     approach = np.copysign(1.0, start[0]) * move[0]
     tau = np.maximum((np.abs(start[0]) - radius) / approach, 0.0)
     foot = tau * move[1] - start[1]
-    result: Array = tau / ((approach > 0.0) & (tau <= 1.0) & (foot >= 0.0)
+    result: FloatArray = tau / ((approach > 0.0) & (tau <= 1.0) & (foot >= 0.0)
                            & (foot <= segments[8]))
     return result
 
 
-def first_contact(segments: Array, circles: Array | None, x: Array, y: Array, mx: Array,
-                  my: Array, radius: float) -> Array:
+def first_contact(segments: FloatArray, circles: FloatArray | None, x: FloatArray, y: FloatArray, mx: FloatArray,
+                  my: FloatArray, radius: float) -> FloatArray:
     """The first contact time τ ∈ [0, 1] of each robot's swept disc (N,), inf if none.
 
     ``segments`` (fields, K, N) and ``circles`` (fields, C, N) are the gathered primitive
@@ -71,7 +70,7 @@ def first_contact(segments: Array, circles: Array | None, x: Array, y: Array, mx
     if circles is not None:
         discs = _disc_contact(circles[0] - x, circles[1] - y, mx, my, mm, circles[3])
         tau = np.fmin(tau, np.fmin.reduce(discs, axis=0))
-    result: Array = np.fmin(tau, np.inf)  # NaN (no candidate at all) becomes inf
+    result: FloatArray = np.fmin(tau, np.inf)  # NaN (no candidate at all) becomes inf
     return result
 
 

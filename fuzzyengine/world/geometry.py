@@ -19,9 +19,8 @@ from typing import Any, TypeVar
 import numpy as np
 from numpy.typing import NDArray
 
+from ..arrays import FloatArray
 from .model import Circle, Polygon, Wall, World
-
-Array = NDArray[np.float64]
 
 SEGMENT_FIELDS = ("ax", "bx", "ay", "by", "nx", "ny", "ux", "uy", "length", "normal_angle")
 """Rows of :attr:`Scene.segments`: endpoints A, B (x row pair, then y row pair, so that both
@@ -43,7 +42,7 @@ def polygon_area(vertices: Sequence[tuple[float, float]]) -> float:
                      - vertices[(i + 1) % n][0] * vertices[i][1] for i in range(n))
 
 
-def world_segments(world: World) -> tuple[Array, Array, NDArray[np.bool_]]:
+def world_segments(world: World) -> tuple[FloatArray, FloatArray, NDArray[np.bool_]]:
     """All segments of ``world`` (obstacles, then the bounds' sides) as start points (S, 2),
     end points (S, 2), and whether each is an edge of a closed shape traversed so that its
     normal n = (u_y, -u_x) points *outwards* (polygons are re-oriented counter-clockwise)."""
@@ -70,13 +69,13 @@ def world_segments(world: World) -> tuple[Array, Array, NDArray[np.bool_]]:
     return np.array(starts, float), np.array(ends, float), np.array(closed, bool)
 
 
-def world_circles(world: World) -> Array:
+def world_circles(world: World) -> FloatArray:
     """The circles of ``world`` as rows (cx, cy, radius), shape (C, 3)."""
     rows = [(*o.centre, o.radius) for o in world.obstacles if isinstance(o, Circle)]
     return np.array(rows, float).reshape(-1, 3)
 
 
-def segment_distances(points: Array, starts: Array, ends: Array) -> Array:
+def segment_distances(points: FloatArray, starts: FloatArray, ends: FloatArray) -> FloatArray:
     """Euclidean distance from each point (M, 2) to each segment (S, 2)+(S, 2): (M, S)."""
     d = ends - starts
     rel = points[:, None, :] - starts[None, :, :]
@@ -85,7 +84,7 @@ def segment_distances(points: Array, starts: Array, ends: Array) -> Array:
     return np.asarray(np.hypot(*np.moveaxis(rel - t[..., None] * d, -1, 0)))
 
 
-def _inside_polygon(points: Array, vertices: Array) -> NDArray[np.bool_]:
+def _inside_polygon(points: FloatArray, vertices: FloatArray) -> NDArray[np.bool_]:
     """Even-odd rule (ray casting towards +x) for each point (M, 2)."""
     a, b = vertices, np.roll(vertices, -1, axis=0)
     px, py = points[:, None, 0], points[:, None, 1]
@@ -96,7 +95,7 @@ def _inside_polygon(points: Array, vertices: Array) -> NDArray[np.bool_]:
     return result
 
 
-def obstacle_clearances(world: World, points: Array) -> Array:
+def obstacle_clearances(world: World, points: FloatArray) -> FloatArray:
     """Signed distance from each point (M, 2) to each obstacle: (M, obstacles + 1), the last
     column for the bounds.  Negative inside a polygon or circle, or outside the bounds."""
     columns = []
@@ -132,18 +131,18 @@ class Scene:
     share ``cell_size``.
     """
 
-    segments: Array
-    circles: Array
+    segments: FloatArray
+    circles: FloatArray
     segment_cells: NDArray[np.intp]
     circle_cells: NDArray[np.intp]
-    cell_segments: Array
-    cell_circles: Array
+    cell_segments: FloatArray
+    cell_circles: FloatArray
     cell_has_circles: NDArray[np.bool_]
-    grid: Array
+    grid: FloatArray
     cell_size: float
 
 
-def _segment_table(world: World) -> tuple[Array, NDArray[np.bool_]]:
+def _segment_table(world: World) -> tuple[FloatArray, NDArray[np.bool_]]:
     starts, ends, closed = world_segments(world)
     d = ends - starts
     length = np.hypot(d[:, 0], d[:, 1])
@@ -154,7 +153,7 @@ def _segment_table(world: World) -> tuple[Array, NDArray[np.bool_]]:
     return table, closed
 
 
-def _cell_centres(world: World, cell: float) -> tuple[Array, int, int, tuple[float, float]]:
+def _cell_centres(world: World, cell: float) -> tuple[FloatArray, int, int, tuple[float, float]]:
     """Cell centres (cells, 2) of a grid one cell larger than the bounds on every side."""
     (x0, x1), (y0, y1) = world.bounds.x, world.bounds.y
     origin = (x0 - cell, y0 - cell)
@@ -165,7 +164,7 @@ def _cell_centres(world: World, cell: float) -> tuple[Array, int, int, tuple[flo
     return centres, nx, ny, origin
 
 
-def _segment_lists(table: Array, closed: NDArray[np.bool_], centres: Array, reach: float,
+def _segment_lists(table: FloatArray, closed: NDArray[np.bool_], centres: FloatArray, reach: float,
                    cell: float, step: float) -> list[NDArray[np.intp]]:
     """Per cell, the segments within ``reach`` of its centre that some point of the cell
     (grown by one ``step``) sees from their outer side."""
@@ -179,7 +178,7 @@ def _segment_lists(table: Array, closed: NDArray[np.bool_], centres: Array, reac
     return [np.flatnonzero(row) for row in near & faces]
 
 
-def _circle_lists(circles: Array, centres: Array, reach: float) -> list[NDArray[np.intp]]:
+def _circle_lists(circles: FloatArray, centres: FloatArray, reach: float) -> list[NDArray[np.intp]]:
     gap = np.hypot(centres[:, None, 0] - circles[:, 0], centres[:, None, 1] - circles[:, 1])
     return [np.flatnonzero(row) for row in (gap - circles[:, 2]) <= reach]
 

@@ -9,9 +9,9 @@ obstacle: circles, closed polygons and open wall polylines.  No numpy, no random
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
-from ..errors import UNKNOWN, Location
+from ..errors import Location, located
 
 Point = tuple[float, float]
 
@@ -26,17 +26,13 @@ OBSERVATION_NAMES = ("z", "psi", "readings")
 distance ``z``, signed heading error ``psi`` and the raw ``readings`` (N, sensors)."""
 
 
-def _loc() -> Location:
-    return field(default=UNKNOWN, compare=False, repr=False)
-
-
 @dataclass(frozen=True)
 class Bounds:
     """The world's rectangle ``x[0] <= x <= x[1]``, ``y[0] <= y <= y[1]``; its sides are walls."""
 
     x: tuple[float, float]
     y: tuple[float, float]
-    loc: Location = _loc()
+    loc: Location = located()
 
     def corners(self) -> tuple[Point, Point, Point, Point]:
         """The four corners, counter-clockwise from (x low, y low)."""
@@ -56,7 +52,7 @@ class Circle:
     centre: Point
     radius: float
     name: str = ""
-    loc: Location = _loc()
+    loc: Location = located()
 
 
 @dataclass(frozen=True)
@@ -70,7 +66,7 @@ class Polygon:
     vertices: tuple[Point, ...]
     shape: str = "polygon"
     name: str = ""
-    loc: Location = _loc()
+    loc: Location = located()
 
 
 @dataclass(frozen=True)
@@ -79,7 +75,7 @@ class Wall:
 
     points: tuple[Point, ...]
     name: str = ""
-    loc: Location = _loc()
+    loc: Location = located()
 
 
 Obstacle = Circle | Polygon | Wall
@@ -93,7 +89,7 @@ class Pose:
     x: float
     y: float
     heading: float
-    loc: Location = _loc()
+    loc: Location = located()
 
 
 @dataclass(frozen=True)
@@ -104,7 +100,7 @@ class Goal:
     x: float
     y: float
     tolerance: float
-    loc: Location = _loc()
+    loc: Location = located()
 
 
 @dataclass(frozen=True)
@@ -121,7 +117,7 @@ class Robot:
     time_step: float
     kinematics: str = "turn_then_move"
     reverse: bool = False
-    loc: Location = _loc()
+    loc: Location = located()
 
     @property
     def min_speed(self) -> float:
@@ -137,7 +133,7 @@ class Noise:
     sigma: float
     seed: int
     model: str = "gaussian"
-    loc: Location = _loc()
+    loc: Location = located()
 
 
 @dataclass(frozen=True)
@@ -155,7 +151,7 @@ class Sensors:
     min_range: float
     max_range: float
     noise: Noise | None = None
-    loc: Location = _loc()
+    loc: Location = located()
 
     @property
     def count(self) -> int:
@@ -171,7 +167,7 @@ class SensorGroup:
     name: str
     sensors: tuple[int, ...]
     description: str = ""
-    loc: Location = _loc()
+    loc: Location = located()
 
 
 @dataclass(frozen=True)
@@ -188,7 +184,7 @@ class World:
     groups: tuple[SensorGroup, ...] = ()
     description: str = ""
     path: str = ""
-    loc: Location = _loc()
+    loc: Location = located()
 
     def start(self, name: str) -> Pose | None:
         """The start pose called ``name``, or None."""

@@ -46,18 +46,16 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import NDArray
 
+from ..arrays import FloatArray
 from .model import Sensors
-
-Array = NDArray[np.float64]
 
 LEAST_HEIGHT = 1e-300
 """The least distance (m) from the centre to a segment's line in the beam edges' coordinates
 (module docstring); it changes nothing for any line that does not pass through the centre."""
 
 
-def beam_matrix(sensors: Sensors) -> Array:
+def beam_matrix(sensors: Sensors) -> FloatArray:
     """The constant table B, shape (2, 2, 2, J, 1, 1), such that B[0] f_x + B[1] f_y gives,
     for a unit vector f, b·f (index [0]) and cross(f, b) (index [1]) for the right ([·, 0])
     and left ([·, 1]) edge of each of the J beams."""
@@ -65,20 +63,20 @@ def beam_matrix(sensors: Sensors) -> Array:
     half = sensors.beam_width / 2
     edges = np.stack([axes - half, axes + half])  # (2: right, left; J)
     bx, by = np.cos(edges), np.sin(edges)
-    table: Array = np.stack([np.stack([bx, by]), np.stack([by, -bx])], axis=1)[..., None, None]
+    table: FloatArray = np.stack([np.stack([bx, by]), np.stack([by, -bx])], axis=1)[..., None, None]
     table = table.copy()  # (f component, dot/cross, right/left, J, 1, 1)
     table.setflags(write=False)
     return table
 
 
-def _edges(beams: Array, directions: Array) -> Array:
+def _edges(beams: FloatArray, directions: FloatArray) -> FloatArray:
     """(cos, sin) of every beam edge relative to ``directions`` (2, K, N): (2, 2, J, K, N)."""
-    result: Array = beams[0] * directions[0] + beams[1] * directions[1]
+    result: FloatArray = beams[0] * directions[0] + beams[1] * directions[1]
     return result
 
 
-def sense_segments(beams: Array, segments: Array, x: Array, y: Array,
-                   theta: Array) -> tuple[Array, Array]:
+def sense_segments(beams: FloatArray, segments: FloatArray, x: FloatArray, y: FloatArray,
+                   theta: FloatArray) -> tuple[FloatArray, FloatArray]:
     """Squared distances from each robot's centre to the nearest point of the gathered segments
     (fields, K, N), per beam (J, N; inf where no segment meets the beam) and in any direction
     (N,)."""
@@ -100,8 +98,8 @@ def sense_segments(beams: Array, segments: Array, x: Array, y: Array,
     return segment_ranges(beams, h, h2, s_min, s_max, towards), (foot * foot + h2).min(axis=0)
 
 
-def segment_ranges(beams: Array, h: Array, h2: Array, s_min: Array, s_max: Array,
-                   towards: Array) -> Array:
+def segment_ranges(beams: FloatArray, h: FloatArray, h2: FloatArray, s_min: FloatArray, s_max: FloatArray,
+                   towards: FloatArray) -> FloatArray:
     """Squared distance from each robot's centre to the nearest point of any of K segments
     inside each of J beams: (J, N); inf where no segment meets the beam.
 
@@ -116,12 +114,12 @@ def segment_ranges(beams: Array, h: Array, h2: Array, s_min: Array, s_max: Array
     high = np.fmin(s_max, edge[1])
     nearest = np.maximum(low, np.minimum(high, 0.0))
     squared = (nearest * nearest + h2) / (low <= high)  # not met: inf, or 0/0 (h = 0): NaN
-    result: Array = np.fmin(np.fmin.reduce(squared, axis=1), np.inf)
+    result: FloatArray = np.fmin(np.fmin.reduce(squared, axis=1), np.inf)
     return result
 
 
-def sense_circles(beams: Array, circles: Array, x: Array, y: Array,
-                  theta: Array) -> tuple[Array, Array]:
+def sense_circles(beams: FloatArray, circles: FloatArray, x: FloatArray, y: FloatArray,
+                  theta: FloatArray) -> tuple[FloatArray, FloatArray]:
     """Distances from each robot's centre to the nearest point of the gathered circles
     (fields, C, N), per beam (J, N; inf where none meets the beam) and in any direction (N,)."""
     qx, qy = circles[0] - x, circles[1] - y
@@ -134,8 +132,8 @@ def sense_circles(beams: Array, circles: Array, x: Array, y: Array,
     return circle_ranges(beams, distance, towards, circles[2], gap), gap.min(axis=0)
 
 
-def circle_ranges(beams: Array, distance: Array, towards: Array, radius: Array,
-                  gap: Array) -> Array:
+def circle_ranges(beams: FloatArray, distance: FloatArray, towards: FloatArray, radius: FloatArray,
+                  gap: FloatArray) -> FloatArray:
     """Distance from each robot's centre to the nearest point of any of K circles inside each
     of J beams: (J, N); inf where no circle meets the beam.
 
@@ -149,7 +147,7 @@ def circle_ranges(beams: Array, distance: Array, towards: Array, radius: Array,
     squared = distance * distance
     entry = distance * ahead - np.sqrt(squared * ahead * ahead + (radius * radius - squared))
     best = np.fmin(best, np.fmin(entry[0], entry[1]))
-    result: Array = best.min(axis=1)
+    result: FloatArray = best.min(axis=1)
     return result
 
 
@@ -176,7 +174,7 @@ class BeamRows:
     reach: float
 
 
-def beam_rows(sensors: Sensors, beams: Array) -> BeamRows:
+def beam_rows(sensors: Sensors, beams: FloatArray) -> BeamRows:
     """The :class:`BeamRows` of ``sensors``, whose :func:`beam_matrix` is ``beams``."""
     axes = [(a + math.pi) % _TWO_PI - math.pi for a in sensors.angles]
     order = sorted(range(len(axes)), key=axes.__getitem__)

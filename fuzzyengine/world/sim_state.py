@@ -15,20 +15,20 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ..arrays import FloatArray
 from ..errors import InputError
 
-__all__ = ["ACTIONS", "Array", "Observation", "SimState", "Step", "action_error", "per_robot",
+__all__ = ["ACTIONS", "FloatArray", "Observation", "SimState", "Step", "action_error", "per_robot",
            "wrap_angle", "wrap_one"]
 
-Array = NDArray[np.float64]
-Observation = dict[str, Array]
+Observation = dict[str, FloatArray]
 
 ACTIONS = ("v", "dtheta")
 """The action columns: speed (m/s) and incremental steering angle (rad, positive = left)."""
 
-def wrap_angle(angle: Array) -> Array:
+def wrap_angle(angle: FloatArray) -> FloatArray:
     """``angle`` wrapped into (−π, π]."""
-    result: Array = math.pi - np.remainder(math.pi - angle, 2 * math.pi)
+    result: FloatArray = math.pi - np.remainder(math.pi - angle, 2 * math.pi)
     return result
 
 
@@ -61,22 +61,22 @@ class SimState:
     max_range; the collision test's broad phase).  Made by :meth:`Simulator.initial_state` and
     :meth:`Simulator.step` only; treat as immutable."""
 
-    x: Array
-    y: Array
-    theta: Array
+    x: FloatArray
+    y: FloatArray
+    theta: FloatArray
     world: NDArray[np.intp]
-    goal_x: Array
-    goal_y: Array
-    goal_tolerance: Array
+    goal_x: FloatArray
+    goal_y: FloatArray
+    goal_tolerance: FloatArray
     steps: NDArray[np.int64]
-    clearance: Array
+    clearance: FloatArray
 
     @property
     def size(self) -> int:
         """N, the number of robots."""
         return int(self.x.shape[0])
 
-    def poses(self) -> Array:
+    def poses(self) -> FloatArray:
         """The poses as an (N, 3) array of x, y, θ."""
         return np.stack([self.x, self.y, self.theta], axis=1)
 
@@ -92,7 +92,7 @@ class Step:
     collided: NDArray[np.bool_]
     reached: NDArray[np.bool_]
     clipped: NDArray[np.bool_]
-    clearance: Array
+    clearance: FloatArray
 
     @property
     def info(self) -> dict[str, NDArray[Any]]:

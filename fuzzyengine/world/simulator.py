@@ -35,6 +35,7 @@ from operator import itemgetter
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ..arrays import FloatArray
 from ..errors import InputError
 from .collision import first_contact, first_contact_one
 from .geometry import Scene, cell_rows, compile_scene, obstacle_clearances
@@ -42,7 +43,6 @@ from .model import Robot, Sensors, World
 from .sensors import beam_matrix, beam_rows, sense_circles, sense_one, sense_segments
 from .sim_state import (
     ACTIONS,
-    Array,
     Observation,
     SimState,
     Step,
@@ -164,7 +164,7 @@ class Simulator:
         return self.initial_state(poses, world=world, goals=(target.x, target.y),
                                   tolerance=target.tolerance)
 
-    def _check_poses(self, pose: Array, index: NDArray[np.intp]) -> Array:
+    def _check_poses(self, pose: FloatArray, index: NDArray[np.intp]) -> FloatArray:
         """The rim clearance of each pose (N,); InputError if a disc does not fit."""
         radius = self.robot.radius
         clearance = np.full(pose.shape[0], -np.inf)
@@ -177,7 +177,7 @@ class Simulator:
             listed = ", ".join(map(str, bad[:10])) + (", ..." if bad.size > 10 else "")
             raise InputError(f"robots {listed}: the robot's disc (radius {radius:g} m) must lie "
                              "inside the bounds and clear of every obstacle (finite poses)")
-        clipped: Array = np.minimum(clearance, self.sensors.max_range)
+        clipped: FloatArray = np.minimum(clearance, self.sensors.max_range)
         return clipped
 
     def observe(self, state: SimState, rng: np.random.Generator | None = None) -> Observation:
@@ -200,7 +200,7 @@ class Simulator:
         with np.errstate(divide="ignore", invalid="ignore"):
             return self._advance(state, v, turn, clipped, rng)
 
-    def _advance(self, state: SimState, v: Array, turn: Array, clipped: NDArray[np.bool_],
+    def _advance(self, state: SimState, v: FloatArray, turn: FloatArray, clipped: NDArray[np.bool_],
                  rng: np.random.Generator | None) -> Step:
         robot = self.robot
         if robot.kinematics == "unicycle":
@@ -266,9 +266,9 @@ class Simulator:
                     observation["z"] <= moved.goal_tolerance,
                     np.array([v != given[0] or turn != given[1]]), moved.clearance)
 
-    def _actions(self, action: ArrayLike | Mapping[str, ArrayLike], count: int) -> Array:
+    def _actions(self, action: ArrayLike | Mapping[str, ArrayLike], count: int) -> FloatArray:
         """``action`` as a (count, 2) array; InputError if it has another shape."""
-        raw: Array
+        raw: FloatArray
         if isinstance(action, Mapping):
             raw = np.stack([np.broadcast_to(np.asarray(action[name], float), (count,))
                             for name in ACTIONS], axis=1)
@@ -279,14 +279,14 @@ class Simulator:
         return raw
 
     def _clip(self, action: ArrayLike | Mapping[str, ArrayLike],
-              count: int) -> tuple[Array, Array, NDArray[np.bool_]]:
+              count: int) -> tuple[FloatArray, FloatArray, NDArray[np.bool_]]:
         raw = self._actions(action, count)
         if not np.isfinite(raw).all():
             raise action_error(raw.shape, count)
         clipped = np.minimum(np.maximum(raw, self._action_low), self._action_high)
         return clipped[:, 0], clipped[:, 1], (clipped != raw).any(axis=1)
 
-    def _gather(self, state: SimState) -> tuple[Array, Array | None]:
+    def _gather(self, state: SimState) -> tuple[FloatArray, FloatArray | None]:
         """The segment (fields, K_s, N) and circle (fields, K_c, N; None if no circle is
         near any robot) columns listed in each robot's grid cell."""
         scene = self.scene
@@ -331,8 +331,8 @@ class Simulator:
         nearest -= radius
         return observation, min(high, nearest)
 
-    def _sense(self, segments: Array, circles: Array | None, x: Array, y: Array, theta: Array,
-               goals: SimState, rng: np.random.Generator | None) -> tuple[Observation, Array]:
+    def _sense(self, segments: FloatArray, circles: FloatArray | None, x: FloatArray, y: FloatArray, theta: FloatArray,
+               goals: SimState, rng: np.random.Generator | None) -> tuple[Observation, FloatArray]:
         """Observations and rim clearance at pose (x, y, θ) from the gathered primitives
         (the goals from ``goals``)."""
         sensors, radius = self.sensors, self.robot.radius
@@ -354,7 +354,7 @@ class Simulator:
         return observation, np.minimum(nearest - radius, sensors.max_range)
 
     @staticmethod
-    def _draw(rng: np.random.Generator | None, shape: tuple[int, ...]) -> Array:
+    def _draw(rng: np.random.Generator | None, shape: tuple[int, ...]) -> FloatArray:
         """Standard normal noise of ``shape`` from ``rng``; InputError if there is none."""
         if rng is None:
             raise InputError("the sensors declare noise: pass rng (a numpy Generator, e.g. "

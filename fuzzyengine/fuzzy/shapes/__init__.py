@@ -21,10 +21,11 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from . import checks
-from .base import Array, Interval, Shape
-from .basic import BASIC
+from ...arrays import Array
 from ...limits import MAX_MAGNITUDE
+from . import checks
+from .base import Interval, Shape
+from .basic import BASIC
 from .checks import too_large
 from .curves import CURVES
 from .discrete import DISCRETE

@@ -13,12 +13,11 @@ from __future__ import annotations
 import functools
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
-import numpy.typing as npt
 
-Array = npt.NDArray[Any]
+from ...arrays import Array
+
 Kernel = Callable[[Array, Array, Array], Array]
 Inverse = Callable[[Array, Array, Array], Array]
 """``inverse(params, y, heights)``: for M entries (params (M, arity), degrees y (M,), heights

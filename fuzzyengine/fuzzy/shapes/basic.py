@@ -17,7 +17,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from .base import EVERYWHERE, Array, Interval, Shape, columns, finish, quiet
+from ...arrays import Array
+from .base import EVERYWHERE, Interval, Shape, columns, finish, quiet
 
 
 @quiet

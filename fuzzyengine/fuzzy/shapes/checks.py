@@ -7,10 +7,9 @@ import itertools
 import math
 from collections.abc import Callable, Sequence
 
+from ...limits import MAX_MAGNITUDE
 from .base import Shape
 from .discrete import check_points
-from ...limits import MAX_MAGNITUDE
-
 
 Constraint = Callable[[str, Sequence[float]], str | None]
 

@@ -17,9 +17,9 @@ from typing import Any
 
 import numpy as np
 
+from ...arrays import Array
 from .base import (
     EVERYWHERE,
-    Array,
     Interval,
     Kernel,
     Shape,

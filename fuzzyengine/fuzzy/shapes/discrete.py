@@ -15,7 +15,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from .base import Array, Interval, Shape, finish, pointwise, quiet
+from ...arrays import Array
+from .base import Interval, Shape, finish, pointwise, quiet
 
 
 def points(params: Sequence[float]) -> tuple[Sequence[float], Sequence[float]]:
