@@ -26,8 +26,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from soak_inference import current_rss_mb, peak_rss_mb
 
 from fuzzyengine.learning.session import Context, Session, TrialRecord
-from fuzzyengine.training.train import Limits, train
-from fuzzyengine.training.worlds import load_world
+from fuzzyengine.training.train import TrialLimits, train
+from fuzzyengine.training.worlds import load_training_world
 
 ROOT = Path(__file__).resolve().parent.parent
 RULESET = ROOT / "rulesets" / "cartpole" / "cartpole.yaml"
@@ -43,7 +43,7 @@ class Readings:
         self.rows: list[tuple[int, int, float, float | None, float]] = []
 
     def __call__(self, context: Context, session: Session, records: Sequence[TrialRecord],
-                 limits: Limits) -> None:
+                 limits: TrialLimits) -> None:
         steps = int(session.counters["total_steps"].sum())
         if steps >= (len(self.rows) + 1) * self.budget // 10:
             self.rows.append((steps, len(records), time.perf_counter() - self.started,
@@ -64,7 +64,7 @@ def main() -> None:
     parser.add_argument("--checkpoint-every", type=int, default=10_000, metavar="N",
                         help="batched steps between checkpoints (default 10,000)")
     args = parser.parse_args()
-    world = replace(load_world(WORLD), stop_at_max_steps=False)
+    world = replace(load_training_world(WORLD), stop_at_max_steps=False)
     print(f"peak RSS at the start: {peak_rss_mb():.1f} MB (current {_mb(current_rss_mb())})")
     readings = Readings(args.steps)
     with tempfile.TemporaryDirectory(prefix="soak-training-") as out:

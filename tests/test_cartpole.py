@@ -17,11 +17,11 @@ from fuzzyengine.inference.engine import compile_ruleset
 from fuzzyengine.learning import streams
 from fuzzyengine.learning.learner import strengths
 from fuzzyengine.learning.loop import prepare, run
-from fuzzyengine.learning.plant import World
+from fuzzyengine.learning.plant import TrainingWorld
 from fuzzyengine.learning.session import Session
 from fuzzyengine.plants.cartpole import CartPole
 from fuzzyengine.training.train import train
-from fuzzyengine.training.worlds import load_world
+from fuzzyengine.training.worlds import load_training_world
 
 ROOT = Path(__file__).resolve().parent.parent
 RULESET = ROOT / "rulesets" / "cartpole" / "cartpole.yaml"
@@ -53,11 +53,11 @@ def pole_c_box(x: float, x_dot: float, theta: float, theta_dot: float) -> int:
 
 
 @pytest.fixture(scope="module")
-def world() -> World:
-    return load_world(WORLD)
+def world() -> TrainingWorld:
+    return load_training_world(WORLD)
 
 
-def test_world_document_gives_the_1983_constants(world: World) -> None:
+def test_world_document_gives_the_1983_constants(world: TrainingWorld) -> None:
     plant = world.plant
     assert isinstance(plant, CartPole)
     assert (plant.gravity, plant.cart_mass, plant.pole_mass, plant.half_length) == (
@@ -67,7 +67,7 @@ def test_world_document_gives_the_1983_constants(world: World) -> None:
     assert (world.max_steps, world.stop_at_max_steps) == (100000, True)
 
 
-def test_dynamics_match_the_papers_equations(world: World) -> None:
+def test_dynamics_match_the_papers_equations(world: TrainingWorld) -> None:
     rng = np.random.default_rng(3)
     states = rng.uniform([-2, -2, -0.2, -2], [2, 2, 0.2, 2], (50, 4))
     forces = rng.choice([-10.0, 10.0], 50)
@@ -79,7 +79,7 @@ def test_dynamics_match_the_papers_equations(world: World) -> None:
         assert got == pytest.approx(expected, rel=1e-12, abs=1e-15)
 
 
-def test_failure_and_reset(world: World) -> None:
+def test_failure_and_reset(world: TrainingWorld) -> None:
     plant = world.plant
     state = {"x": np.array([2.4, -2.41, 0.0]), "x_dot": np.zeros(3),
              "theta": np.array([0.0, 0.0, -0.21]), "theta_dot": np.ones(3)}
@@ -107,7 +107,7 @@ def test_exactly_one_box_fires_and_it_is_pole_c_box() -> None:
     assert mu.argmax(axis=1).tolist() == [pole_c_box(*s) for s in states]
 
 
-def test_ruleset_limits_agree_with_the_world(world: World) -> None:
+def test_ruleset_limits_agree_with_the_world(world: TrainingWorld) -> None:
     constants = dict(load(RULESET).constants)
     assert constants["x_limit"] == world.plant.x_limit
     assert constants["theta_limit"] == world.plant.theta_limit
@@ -119,7 +119,7 @@ def test_world_errors_name_the_place(tmp_path: Path) -> None:
     bad = tmp_path / "bad.yaml"
     bad.write_text(text)
     with pytest.raises(ConfigError) as caught:
-        load_world(bad)
+        load_training_world(bad)
     assert [d.code for d in caught.value.errors] == ["E012"]
     assert "'dynamics.time_step' must be a number > 0; found number -1" in str(caught.value)
     bad.write_text(WORLD.read_text().replace("initial_state: {x: 0.0,", "initial_state: {x: 3.0,"))
@@ -128,7 +128,7 @@ def test_world_errors_name_the_place(tmp_path: Path) -> None:
     assert "'initial_state.x' is 3, beyond the failure limit 2.4" in messages[0]
 
 
-def test_steps_until_failure_rise_over_trials(world: World) -> None:
+def test_steps_until_failure_rise_over_trials(world: TrainingWorld) -> None:
     short = replace(world, max_steps=1000, stop_at_max_steps=False)
     context = prepare(RULESET, short, seed=0)
     session = Session.start(context, range(5))
@@ -141,7 +141,7 @@ def test_steps_until_failure_rise_over_trials(world: World) -> None:
     assert all(r.failed == (r.steps < 1000) for r in records)
 
 
-def pole_c_run(world: World, seed: int, agent: int, trials: int) -> list[int]:
+def pole_c_run(world: TrainingWorld, seed: int, agent: int, trials: int) -> list[int]:
     """Trial lengths of Sutton & Anderson's pole.c learner (scalar, boxes by index), with the
     1983 paper's Gaussian exploration drawn from the agent's noise stream, stepping the plant."""
     alpha, beta, gamma, delta, lam, sigma = 1000, 0.5, 0.95, 0.9, 0.8, 0.01
@@ -174,7 +174,7 @@ def pole_c_run(world: World, seed: int, agent: int, trials: int) -> list[int]:
     return lengths
 
 
-def test_the_engine_reproduces_pole_c(world: World) -> None:
+def test_the_engine_reproduces_pole_c(world: TrainingWorld) -> None:
     context = prepare(RULESET, world, seed=9)
     session = Session.start(context, range(2))
     records = run(context, session, trials=12)
@@ -183,7 +183,7 @@ def test_the_engine_reproduces_pole_c(world: World) -> None:
 
 
 def test_the_exported_cartpole_gives_the_noise_free_bang_bang(tmp_path: Path,
-                                                             world: World) -> None:
+                                                             world: TrainingWorld) -> None:
     short = replace(world, max_steps=300, stop_at_max_steps=False)
     result = train(RULESET, short, 15, 2, tmp_path)
     rules = load_document(tmp_path / "learned.yaml").data["behaviours"]["balance"]["rules"]

@@ -13,7 +13,7 @@ from fuzzyengine import InputError
 from fuzzyengine.control.controllers import load_controller
 from fuzzyengine.plots.runs import render_trajectory
 from fuzzyengine.runs.episodes import (
-    Limits,
+    EpisodeLimits,
     check_inputs,
     random_starts,
     run_episodes,
@@ -56,7 +56,7 @@ def drivers(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 def test_a_straight_run_to_the_goal_has_hand_computed_metrics(drivers: Path) -> None:
     (episode,) = run_episodes(load_controller(drivers, "straight"), ARENA,
-                              np.array([[2.0, 5.0, 0.0]]), EAST, Limits(max_steps=500))
+                              np.array([[2.0, 5.0, 0.0]]), EAST, EpisodeLimits(max_steps=500))
     metrics = episode.metrics()
     # 0.2 m/s x 0.25 s = 0.05 m a step; the centre is within 0.22 m of (6, 5) after 3.8 m
     assert metrics == {"reached_goal": True, "collisions": 0, "steps": 76,
@@ -70,7 +70,7 @@ def test_a_straight_run_to_the_goal_has_hand_computed_metrics(drivers: Path) -> 
 
 def test_driving_into_a_wall_counts_collisions_and_near_collisions(drivers: Path) -> None:
     (episode,) = run_episodes(load_controller(drivers, "straight"), ARENA,
-                              np.array([[9.0, 5.0, 0.0]]), EAST, Limits(max_steps=30))
+                              np.array([[9.0, 5.0, 0.0]]), EAST, EpisodeLimits(max_steps=30))
     metrics = episode.metrics()
     # the rim touches x = 10 after 0.8 m = 16 steps; every later step pushes into the wall
     assert episode.collisions == tuple(range(16, 31))
@@ -82,9 +82,9 @@ def test_driving_into_a_wall_counts_collisions_and_near_collisions(drivers: Path
 def test_a_robot_that_does_not_move_stalls_after_the_window(drivers: Path) -> None:
     stop = load_controller(drivers, "stop")
     (default,) = run_episodes(stop, ARENA, np.array([[5.0, 5.0, 1.0]]), EAST,
-                              Limits(max_steps=500))
+                              EpisodeLimits(max_steps=500))
     (short,) = run_episodes(stop, ARENA, np.array([[5.0, 5.0, 1.0]]), EAST,
-                            Limits(max_steps=500, stall_window=10))
+                            EpisodeLimits(max_steps=500, stall_window=10))
     assert (default.end, len(default.active)) == ("stalled", 40)
     assert (short.end, len(short.active)) == ("stalled", 10)
     assert default.metrics()["stalled"] and not default.metrics()["failed"]
@@ -94,7 +94,7 @@ def test_a_batch_of_episodes_equals_the_episodes_run_alone() -> None:
     navigator = load_controller(NAVIGATOR)
     starts = np.array([[1.5, 5.0, 0.0], [2.0, 2.0, 1.0], [8.0, 8.0, -2.0]])
     goal = LOCAL_MINIMUM.goals[0]
-    limits = Limits(max_steps=150)
+    limits = EpisodeLimits(max_steps=150)
     batch = run_episodes(navigator, LOCAL_MINIMUM, starts, goal, limits)
     for start, together in zip(starts, batch):
         (alone,) = run_episodes(navigator, LOCAL_MINIMUM, start[None], goal, limits)
@@ -140,7 +140,7 @@ def test_a_controller_must_read_what_the_world_gives(drivers: Path) -> None:
 def test_trajectories_are_saved_as_json_and_rendered(drivers: Path, tmp_path: Path) -> None:
     episodes = run_episodes(load_controller(drivers, "straight"), ARENA,
                             np.array([[2.0, 5.0, 0.0], [9.0, 5.0, 0.0]]), EAST,
-                            Limits(max_steps=30))
+                            EpisodeLimits(max_steps=30))
     path = tmp_path / "run.json"
     save_trajectory(path, episodes, world="arena", controller="straight")
     document = json.loads(path.read_text(encoding="utf-8"))

@@ -18,19 +18,19 @@ from fuzzyengine.learning.checkpoint import (
     save_checkpoint,
 )
 from fuzzyengine.learning.loop import prepare, run
-from fuzzyengine.learning.plant import World
+from fuzzyengine.learning.plant import TrainingWorld
 from fuzzyengine.learning.session import Session
 from fuzzyengine.training.train import restore_session, save_session, train
-from fuzzyengine.training.worlds import load_world
+from fuzzyengine.training.worlds import load_training_world
 
 ROOT = Path(__file__).resolve().parent.parent
 RULESET = ROOT / "rulesets" / "cartpole" / "cartpole.yaml"
 
 
 @pytest.fixture(scope="module")
-def world() -> World:
+def world() -> TrainingWorld:
     """The cart-pole with trials cut at 300 steps, so runs are short."""
-    return replace(load_world(ROOT / "worlds" / "cartpole.yaml"), max_steps=300,
+    return replace(load_training_world(ROOT / "worlds" / "cartpole.yaml"), max_steps=300,
                    stop_at_max_steps=False)
 
 
@@ -68,7 +68,7 @@ def test_unreadable_checkpoints(tmp_path: Path) -> None:
         load_checkpoint(tmp_path / "plain.npz")
 
 
-def test_session_round_trip_continues_identically(tmp_path: Path, world: World) -> None:
+def test_session_round_trip_continues_identically(tmp_path: Path, world: TrainingWorld) -> None:
     context = prepare(RULESET, world, seed=5)
     session = Session.start(context, range(3))
     records = run(context, session, trials=4)
@@ -82,7 +82,7 @@ def test_session_round_trip_continues_identically(tmp_path: Path, world: World) 
     assert same_arrays(restored.arrays(), session.arrays())
 
 
-def test_resumed_training_equals_uninterrupted(tmp_path: Path, world: World) -> None:
+def test_resumed_training_equals_uninterrupted(tmp_path: Path, world: TrainingWorld) -> None:
     train(RULESET, world, 4, 3, tmp_path / "a", agents=2)
     resumed = train(RULESET, world, 9, 3, tmp_path / "a", agents=2)
     train(RULESET, world, 9, 3, tmp_path / "b", agents=2, checkpoint_every=37)
@@ -94,7 +94,7 @@ def test_resumed_training_equals_uninterrupted(tmp_path: Path, world: World) -> 
         assert (tmp_path / "a" / name).read_text() == (tmp_path / "b" / name).read_text()
 
 
-def test_two_runs_with_one_seed_learn_the_same_weights(tmp_path: Path, world: World) -> None:
+def test_two_runs_with_one_seed_learn_the_same_weights(tmp_path: Path, world: TrainingWorld) -> None:
     one = train(RULESET, world, 5, 11, tmp_path / "one")
     two = train(RULESET, world, 5, 11, tmp_path / "two")
     other = train(RULESET, world, 5, 12, tmp_path / "other")
@@ -103,7 +103,7 @@ def test_two_runs_with_one_seed_learn_the_same_weights(tmp_path: Path, world: Wo
     assert one.session.learner.actor.tobytes() != other.session.learner.actor.tobytes()
 
 
-def test_a_checkpoint_of_another_run_is_refused(tmp_path: Path, world: World) -> None:
+def test_a_checkpoint_of_another_run_is_refused(tmp_path: Path, world: TrainingWorld) -> None:
     train(RULESET, world, 2, 3, tmp_path)
     with pytest.raises(CheckpointError, match="seed is 3 in the checkpoint but 4 here"):
         train(RULESET, world, 2, 4, tmp_path)
@@ -116,7 +116,7 @@ def test_a_checkpoint_of_another_run_is_refused(tmp_path: Path, world: World) ->
         train(RULESET, world, 2, 3, tmp_path, agents=2)
 
 
-def test_fingerprint_ignores_source_locations_but_not_numbers(world: World) -> None:
+def test_fingerprint_ignores_source_locations_but_not_numbers(world: TrainingWorld) -> None:
     context = prepare(RULESET, world, seed=0)
     assert fingerprint(context.tables) == fingerprint(prepare(RULESET, world, seed=1).tables)
     assert fingerprint(world) != fingerprint(replace(world, max_steps=301))

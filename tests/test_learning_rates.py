@@ -13,9 +13,9 @@ from fuzzyengine.cli import main
 from fuzzyengine.config.validation import validate
 from fuzzyengine.errors import ConfigError
 from fuzzyengine.learning.checkpoint import load_checkpoint
-from fuzzyengine.learning.plant import World
+from fuzzyengine.learning.plant import TrainingWorld
 from fuzzyengine.training.train import train
-from fuzzyengine.training.worlds import load_world
+from fuzzyengine.training.worlds import load_training_world
 
 ROOT = Path(__file__).resolve().parent.parent
 RULESET = ROOT / "rulesets" / "cartpole" / "cartpole.yaml"
@@ -23,9 +23,9 @@ WORLD = ROOT / "worlds" / "cartpole.yaml"
 
 
 @pytest.fixture(scope="module")
-def world() -> World:
+def world() -> TrainingWorld:
     """The cart-pole with trials cut at 300 steps."""
-    return replace(load_world(WORLD), max_steps=300, stop_at_max_steps=False)
+    return replace(load_training_world(WORLD), max_steps=300, stop_at_max_steps=False)
 
 
 def variant(tmp_path: Path, *changes: tuple[str, str]) -> Path:
@@ -80,7 +80,7 @@ def test_large_but_finite_rates_are_allowed(tmp_path: Path) -> None:
 
 
 def test_divergence_stops_at_the_step_naming_rate_and_behaviour(tmp_path: Path,
-                                                                 world: World) -> None:
+                                                                 world: TrainingWorld) -> None:
     path = variant(tmp_path, ("beta: 0.5 ", "beta: 1e10 "))
     with pytest.raises(ConfigError) as raised:
         train(path, world, 50, 0, tmp_path / "out")
@@ -92,7 +92,7 @@ def test_divergence_stops_at_the_step_naming_rate_and_behaviour(tmp_path: Path,
         "weight v (eq. 23) became nan with beta = 1e+10, gamma = 0.95; lower 'beta' or 'gamma'")
 
 
-def test_divergence_keeps_the_last_good_checkpoint(tmp_path: Path, world: World) -> None:
+def test_divergence_keeps_the_last_good_checkpoint(tmp_path: Path, world: TrainingWorld) -> None:
     path = variant(tmp_path, ("beta: 0.5 ", "beta: 1e10 "))
     out = tmp_path / "out"
     with pytest.raises(ConfigError, match="diverged at step 73 "):
@@ -105,7 +105,7 @@ def test_divergence_keeps_the_last_good_checkpoint(tmp_path: Path, world: World)
         train(path, world, 50, 0, out, checkpoint_every=20)
 
 
-def test_a_reinforcement_that_gives_nan_is_named(tmp_path: Path, world: World) -> None:
+def test_a_reinforcement_that_gives_nan_is_named(tmp_path: Path, world: TrainingWorld) -> None:
     path = variant(tmp_path, ('reinforcement: "-1 when', 'reinforcement: "sqrt(x) + -1 when'))
     with pytest.raises(ConfigError) as raised:
         train(path, world, 5, 0, tmp_path / "out")

@@ -21,10 +21,10 @@ from fuzzyengine.inference.engine import compile_ruleset
 from fuzzyengine.inference.evaluation import defuzzify
 from fuzzyengine.learning.learner import learned_centres, strengths
 from fuzzyengine.learning.loop import prepare, run
-from fuzzyengine.learning.plant import PlantState, World
+from fuzzyengine.learning.plant import PlantState, TrainingWorld
 from fuzzyengine.learning.session import Session, TrialRecord
 from fuzzyengine.training.train import train
-from fuzzyengine.training.worlds import load_world
+from fuzzyengine.training.worlds import load_training_world
 
 POINT = """\
 kind: ruleset
@@ -95,7 +95,7 @@ class Drift:
         return np.zeros(len(state["x"]), dtype=bool)  # the ruleset's 'fell' decides
 
 
-WORLD = World("drift", Drift(), max_steps=100, stop_at_max_steps=False)
+WORLD = TrainingWorld("drift", Drift(), max_steps=100, stop_at_max_steps=False)
 
 
 def ruleset(tmp_path: Path, *changes: tuple[str, str]) -> Path:
@@ -221,7 +221,7 @@ def test_mismatched_ruleset_and_world(tmp_path: Path) -> None:
     root = Path(__file__).resolve().parent.parent
     cartpole_world = root / "worlds" / "cartpole.yaml"
     with pytest.raises(ConfigError) as caught:
-        prepare(ruleset(tmp_path), load_world(cartpole_world), 0)
+        prepare(ruleset(tmp_path), load_training_world(cartpole_world), 0)
     assert [d.message for d in caught.value.errors] == [
         ("world 'barto1983' takes action 'force', which behaviour 'steer' does not output (its "
         "outputs are v)")]
@@ -231,7 +231,7 @@ def test_mismatched_ruleset_and_world(tmp_path: Path) -> None:
     assert caught.value.errors[0].message == (
         "behaviour 'balance' reads input 'x_dot', which world 'drift' does not give (it gives x)")
     with pytest.raises(ConfigError, match="E603.*a 'ruleset' document is not a world"):
-        load_world(ruleset(tmp_path))
+        load_training_world(ruleset(tmp_path))
     with pytest.raises(ConfigError, match=r"E510.*no behaviour 'walk' learns; choose one of steer"):
         prepare(ruleset(tmp_path), WORLD, 0, behaviour="walk")
 
@@ -285,13 +285,13 @@ def test_an_output_not_learned_passes_through(tmp_path: Path, monkeypatch: pytes
     from fuzzyengine.learning import loop
 
     def run_with(plant: DriftWithW) -> tuple[Session, list[TrialRecord]]:
-        context = prepare(ruleset(tmp_path, *PASS_THROUGH), World("drift", plant, 100, False), 4)
+        context = prepare(ruleset(tmp_path, *PASS_THROUGH), TrainingWorld("drift", plant, 100, False), 4)
         session = Session.start(context, range(2))
         return session, run(context, session, trials=4)
 
     plant = DriftWithW()
     session, records = run_with(plant)
-    context = prepare(ruleset(tmp_path, *PASS_THROUGH), World("drift", plant, 100, False), 4)
+    context = prepare(ruleset(tmp_path, *PASS_THROUGH), TrainingWorld("drift", plant, 100, False), 4)
     w = context.tables.output_names.index("w")
     assert len(plant.log) > 20 and {round(w_, 6) for _, w_ in plant.log} != {0.0}
     for x, applied in plant.log:

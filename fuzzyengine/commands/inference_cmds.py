@@ -33,12 +33,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
     infer.add_argument("--batch", metavar="FILE.csv",
                        help="CSV with a header of input names; output columns are appended")
     infer.add_argument("-o", "--output", metavar="OUT.csv", help="where --batch writes (default stdout)")
-    infer.set_defaults(handler=run_infer)
+    infer.set_defaults(handler=handle_infer)
     explain = subparsers.add_parser(
         "explain", help="show which rules fired, by how much, and how each output was formed")
     _common_arguments(explain)
     explain.add_argument("--json", action="store_true", help="print the explanation as JSON")
-    explain.set_defaults(handler=run_explain)
+    explain.set_defaults(handler=handle_explain)
 
 
 def _common_arguments(parser: argparse.ArgumentParser) -> None:
@@ -75,7 +75,7 @@ def _input_vector(tables: BehaviourTables, args: argparse.Namespace) -> Array:
     return np.array([given[n] for n in names], dtype=float)
 
 
-def run_infer(args: argparse.Namespace) -> int:
+def handle_infer(args: argparse.Namespace) -> int:
     """Print the outputs for one input vector, or append outputs to every row of a CSV."""
     from ..inference.evaluation import evaluate, infer_one
 
@@ -158,7 +158,7 @@ def _write_batch(sink: TextIO, header: list[str], rows: list[list[str]],
         writer.writerow([*row, *(repr(float(v)) for v in values)])
 
 
-def run_explain(args: argparse.Namespace) -> int:
+def handle_explain(args: argparse.Namespace) -> int:
     """Print the rules that fired, their degrees, and each output's formation."""
     from ..inference.explain import explain
 

@@ -20,7 +20,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
                           help="rules fire only at degrees >= T (1e-6 reproduces fuzzylite C++)")
     importer.add_argument("--resolution", type=int, default=1000, metavar="N",
                           help="centroid resolution when the file gives none (FCL, FIS)")
-    importer.set_defaults(handler=run_import)
+    importer.set_defaults(handler=handle_import)
     exporter = subparsers.add_parser(
         "export", help="write a ruleset (learned ones too) as FLL or FCL",
         description="Export a ruleset; learned per-rule centres become ordinary terms.")
@@ -28,7 +28,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
     exporter.add_argument("--to", choices=("fll", "fcl"), required=True, dest="fmt")
     exporter.add_argument("--behaviour", metavar="NAME", help="export only this behaviour")
     exporter.add_argument("-o", "--output", metavar="FILE", help="default: stdout")
-    exporter.set_defaults(handler=run_export)
+    exporter.set_defaults(handler=handle_export)
 
 
 def _emit(text: str, output: str | None) -> None:
@@ -38,7 +38,7 @@ def _emit(text: str, output: str | None) -> None:
         print(text, end="" if text.endswith("\n") else "\n")
 
 
-def run_import(args: argparse.Namespace) -> int:
+def handle_import(args: argparse.Namespace) -> int:
     """Print or write the imported ruleset YAML (ConfigError → located diagnostics, exit 1)."""
     from ..interop import import_file
 
@@ -47,7 +47,7 @@ def run_import(args: argparse.Namespace) -> int:
     return 0
 
 
-def run_export(args: argparse.Namespace) -> int:
+def handle_export(args: argparse.Namespace) -> int:
     """Print or write the ruleset as FLL or FCL text."""
     from ..config.validation import load
     from ..interop import export_ruleset

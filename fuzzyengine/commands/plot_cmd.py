@@ -43,7 +43,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
     terms.add_argument("--variable", action="append", metavar="NAME", dest="variables",
                        help="a variable to draw; repeat for several (default: every input and "
                             "output of the behaviour)")
-    terms.set_defaults(handler=run_terms)
+    terms.set_defaults(handler=handle_plot_terms)
     surface = figures.add_parser(
         "surface", help="outputs over a grid of two inputs, the others fixed",
         description="The control surface of a behaviour: its outputs over (X, Y), computed in "
@@ -61,7 +61,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
                          help="grid points per axis (default 41)")
     surface.add_argument("--style", choices=STYLES, default="3d",
                          help="3d surface (default) or heatmap with contours")
-    surface.set_defaults(handler=run_surface)
+    surface.set_defaults(handler=handle_plot_surface)
     _register_run(figures)
     _register_learning(figures)
 
@@ -83,7 +83,7 @@ def _register_run(figures: argparse._SubParsersAction) -> None:  # type: ignore[
     run.add_argument("--frames", type=_whole_at_least(2), default=120, metavar="N",
                      help="at most N frames in the GIF (default 120)")
     run.add_argument("--title", help="the panel's title (default: the world's name)")
-    run.set_defaults(handler=run_run)
+    run.set_defaults(handler=handle_plot_run)
 
 
 def _register_learning(figures: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
@@ -100,7 +100,7 @@ def _register_learning(figures: argparse._SubParsersAction) -> None:  # type: ig
                           help="which trained behaviour (needed when the runs trained several)")
     learning.add_argument("--window", type=_whole_at_least(1), metavar="N",
                           help="the curve window in steps (default: the smallest written)")
-    learning.set_defaults(handler=run_learning)
+    learning.set_defaults(handler=handle_plot_learning)
 
 
 def _common_arguments(parser: argparse.ArgumentParser) -> None:
@@ -179,7 +179,7 @@ def _drawn(write: Callable[[], Path]) -> int:
     return 0
 
 
-def run_terms(args: argparse.Namespace) -> int:
+def handle_plot_terms(args: argparse.Namespace) -> int:
     """Write the membership functions of the chosen variables."""
     from ..plots import plot_terms
 
@@ -187,7 +187,7 @@ def run_terms(args: argparse.Namespace) -> int:
     return _write(args, lambda: plot_terms(behaviour, args.variables, tables=tables))
 
 
-def run_surface(args: argparse.Namespace) -> int:
+def handle_plot_surface(args: argparse.Namespace) -> int:
     """Write the control surface over (--x, --y)."""
     from ..plots import plot_surface
 
@@ -221,7 +221,7 @@ def _run_world(given: str | None, document: dict[str, object], trajectory: Path)
                             f"beside the trajectory; give the world file with --world")
 
 
-def run_run(args: argparse.Namespace) -> int:
+def handle_plot_run(args: argparse.Namespace) -> int:
     """Write the run's figure (--output) and animation (--gif)."""
     from ..plots import (
         RunPanel,
@@ -274,7 +274,7 @@ def _chosen_behaviour(kinds: dict[str, str], given: str | None) -> str:
     return given
 
 
-def run_learning(args: argparse.Namespace) -> int:
+def handle_plot_learning(args: argparse.Namespace) -> int:
     """Write the learning curve (a behaviour with curve files) or the steps per trial (an
     episodic behaviour) over the run folders."""
     from ..plots import (

@@ -35,10 +35,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
     parser.add_argument("--jobs", type=positive_int, default=2, metavar="J",
                         help="worker processes (default 2)")
     parser.add_argument("--quiet", action="store_true", help="no progress")
-    parser.set_defaults(handler=run)
+    parser.set_defaults(handler=handle_reproduce)
 
 
-def run(args: argparse.Namespace) -> int:
+def handle_reproduce(args: argparse.Namespace) -> int:
     """Reproduce, then list the files written and say which figures were skipped."""
     from ..progress import Progress
     from ..reproduction import reproduce

@@ -18,7 +18,7 @@ from numpy.typing import NDArray
 from ..errors import InputError
 from ..runs.episodes import (
     Episode,
-    Limits,
+    EpisodeLimits,
     limits_dict,
     random_starts,
     run_episodes,
@@ -68,7 +68,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
                         help=f"start each episode at a random free pose (rim >= "
                              f"the robot's radius from obstacles, >= {START_GOAL_DISTANCE} m "
                              "from the goal, uniform heading)")
-    defaults = Limits(max_steps=1)
+    defaults = EpisodeLimits(max_steps=1)
     parser.add_argument("--stall-window", type=int, default=defaults.stall_window, metavar="W",
                         help="stalled: within --stall-distance of its position W steps "
                              f"before, for all of them (default {defaults.stall_window})")
@@ -80,10 +80,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
     parser.add_argument("--json", action="store_true", help="print the results as JSON")
     parser.add_argument("--trajectory", metavar="OUT.json",
                         help="save poses, active behaviours, collisions and records as JSON")
-    parser.set_defaults(handler=run_run)
+    parser.set_defaults(handler=handle_run)
 
 
-def run_run(args: argparse.Namespace) -> int:
+def handle_run(args: argparse.Namespace) -> int:
     """Run the episodes and print their results (and a summary when there are several)."""
     from ..control.controllers import load_controller
     from ..world import load_world
@@ -95,7 +95,7 @@ def run_run(args: argparse.Namespace) -> int:
     controller = load_controller(path, name)
     goal = _goal(world, args.goal)
     starts = _starts(world, args, goal)
-    limits = Limits(args.max_steps, args.stall_window, args.stall_distance, args.near_collision)
+    limits = EpisodeLimits(args.max_steps, args.stall_window, args.stall_distance, args.near_collision)
     episodes = run_episodes(controller, world, starts, goal, limits, args.seed)
     about = {"ruleset": str(path), "world": args.world, "controller": controller.name,
              "seed": args.seed, "goal": {"x": goal.x, "y": goal.y, "tolerance": goal.tolerance},

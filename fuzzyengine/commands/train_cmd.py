@@ -28,7 +28,7 @@ from ._common import positive_int, ruleset_file
 
 if TYPE_CHECKING:
     from ..learning.session import Context, Session, TrialRecord
-    from ..training.train import Limits
+    from ..training.train import TrialLimits
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
@@ -53,10 +53,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
     parser.add_argument("--checkpoint-every", type=positive_int, default=2000, metavar="N",
                         help="save a checkpoint every N steps (default 2000)")
     parser.add_argument("--quiet", action="store_true", help="no progress lines")
-    parser.set_defaults(handler=run)
+    parser.set_defaults(handler=handle_train)
 
 
-def run(args: argparse.Namespace) -> int:
+def handle_train(args: argparse.Namespace) -> int:
     """Train as declared (or in ``--world``), then list the files written."""
     from ..training.train import TrainingInterrupted
 
@@ -115,7 +115,7 @@ class TrainingProgress:
         self.progress: Progress | None = None
 
     def __call__(self, context: Context, session: Session, records: Sequence[TrialRecord],
-                 limits: Limits) -> None:
+                 limits: TrialLimits) -> None:
         agents = len(session.agents)
         by_steps = limits.steps is not None
         if context.behaviour.name != self.behaviour or self.progress is None:

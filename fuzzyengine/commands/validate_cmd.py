@@ -22,10 +22,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
     parser.add_argument("--skip-without-kind", action="store_true",
                         help="skip files with no top-level 'kind:' line (YAML that is not a "
                              "fuzzyengine config); an unknown kind is still an error")
-    parser.set_defaults(handler=run)
+    parser.set_defaults(handler=handle_validate)
 
 
-def run(args: argparse.Namespace) -> int:
+def handle_validate(args: argparse.Namespace) -> int:
     """Validate every path; print all diagnostics; the exit code says if any error was found."""
     from ..config.validation import validate
 

@@ -23,7 +23,7 @@ from typing import Any
 @dataclass(frozen=True)
 class DocumentKind:
     """One ``kind:``: its schema's name, its check ``(Document) -> list[Diagnostic]`` and,
-    for a plant a training loop can run, ``(Document) -> learning.plant.World``."""
+    for a plant a training loop can run, ``(Document) -> learning.plant.TrainingWorld``."""
 
     schema: str
     check: str

@@ -34,7 +34,14 @@ from ..errors import ConfigError, Diagnostic, InputError, Location, located
 from ..expressions.expression import Expression
 from ..inference.evaluation import evaluate, infer_one
 from ..model.declarations import Ruleset
-from .selector import Rows, Selector, State, guarded, per_robot, run
+from .selector import (
+    RobotRows,
+    Selector,
+    State,
+    broadcast_rows,
+    evaluate_expression,
+    guarded,
+)
 from .selector_reader import ExpressionReader
 from .selector_spec import SelectorSpec, build_selector
 
@@ -158,7 +165,7 @@ class _Stateless:
         actions = self.actions(inputs, None)
         return Decision(actions, np.zeros(len(actions), np.intp), state, {})
 
-    def actions(self, inputs: Mapping[str, FloatArray], rows: Rows) -> FloatArray:
+    def actions(self, inputs: Mapping[str, FloatArray], rows: RobotRows) -> FloatArray:
         """The actions (rows, outputs) on the robots ``rows`` (None: all)."""
         raise NotImplementedError
 
@@ -172,7 +179,7 @@ class BehaviourController(_Stateless):
         self.inputs = tuple((name, False) for name in tables.input_names)
         self.outputs = tables.output_names
 
-    def actions(self, inputs: Mapping[str, FloatArray], rows: Rows) -> FloatArray:
+    def actions(self, inputs: Mapping[str, FloatArray], rows: RobotRows) -> FloatArray:
         """Inference on the rows' inputs (one row: the single-sample fast path)."""
         columns = [np.asarray(inputs[name], float) for name in self.tables.input_names]
         x = np.stack(columns if rows is None else [c[rows] for c in columns], axis=1)
@@ -192,21 +199,21 @@ class ExpressionController(_Stateless):
         self.outputs = tuple(name for name, _ in spec.outputs)
         self.constants = dict(spec.constants)
 
-    def actions(self, inputs: Mapping[str, FloatArray], rows: Rows) -> FloatArray:
+    def actions(self, inputs: Mapping[str, FloatArray], rows: RobotRows) -> FloatArray:
         """The terms, then the outputs, on the rows' inputs."""
         names = tuple(name for name, _ in self.inputs)
         result: FloatArray = guarded(f"controller '{self.name}'", names, inputs,
                                 lambda: self._actions(inputs, names, rows))
         return result
 
-    def _actions(self, inputs: Mapping[str, FloatArray], names: tuple[str, ...], rows: Rows
+    def _actions(self, inputs: Mapping[str, FloatArray], names: tuple[str, ...], rows: RobotRows
                  ) -> FloatArray:
         env: dict[str, Any] = {**self.constants, **{
             n: inputs[n] if rows is None else np.asarray(inputs[n])[rows] for n in names}}
         count = len(next(iter(inputs.values()))) if rows is None else len(rows)
         for name, expr in self.spec.terms:
-            env[name] = run(expr, env)
-        return np.stack([per_robot(run(expr, env), count) for _, expr in self.spec.outputs],
+            env[name] = evaluate_expression(expr, env)
+        return np.stack([broadcast_rows(evaluate_expression(expr, env), count) for _, expr in self.spec.outputs],
                         axis=1)
 
 
@@ -233,7 +240,7 @@ class SelectorController:
 
     def act(self, inputs: Mapping[str, FloatArray], state: State) -> Decision:
         """One selector step, asking the members for their actions."""
-        def act(name: str, rows: Rows) -> FloatArray:
+        def act(name: str, rows: RobotRows) -> FloatArray:
             return self.members[name].actions(inputs, rows)[:, self._columns[name]]
         choice = self.selector.step(inputs, state, act)
         return Decision(choice.actions, choice.chosen, choice.state, choice.record)

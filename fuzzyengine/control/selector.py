@@ -15,7 +15,7 @@ once.  Each :meth:`Selector.step`:
 Nothing here knows what the behaviours are: they are reached through ``act(name, rows)``.
 
 Speed: a step evaluates some 25 small expressions.  They run through their compiled evaluators
-(:func:`run`) inside one ``numpy.errstate`` per step, the inputs checked once per step, instead
+(:func:`evaluate_expression`) inside one ``numpy.errstate`` per step, the inputs checked once per step, instead
 of paying :meth:`~fuzzyengine.expressions.expression.Expression.evaluate`'s per-call checks.
 """
 
@@ -33,15 +33,16 @@ from ..errors import InputError
 from ..expressions.expression import Expression
 from .selector_spec import SelectorSpec
 
-Rows = NDArray[np.intp] | None
-Act = Callable[[str, Rows], FloatArray]
+RobotRows = NDArray[np.intp] | None
+"""Which robots a call is for: their row indices, or None for all."""
+Act = Callable[[str, RobotRows], FloatArray]
 """``act(behaviour, rows)``: that behaviour's actions (len(rows) or N, actions) on those robots
 (None: all), columns in the selector's ``actions`` order."""
 State = dict[str, FloatArray]
 _NO_PREV: dict[str, Any] = {}
 
 
-def run(expr: Expression, env: Mapping[str, Any]) -> Any:
+def evaluate_expression(expr: Expression, env: Mapping[str, Any]) -> Any:
     """``expr`` on ``env`` by its compiled evaluator (no prev() values: the readers refuse
     prev() in selectors and controllers).  Call inside ``numpy.errstate(all="ignore")``, as
     :meth:`Expression.evaluate` would, with every name of ``expr.names`` in ``env``."""
@@ -65,7 +66,7 @@ def guarded(what: str, names: tuple[str, ...], inputs: Mapping[str, Any],
         raise InputError(f"{what} cannot run on inputs of shapes {shapes}: {exc}") from None
 
 
-def per_robot(value: Any, count: int) -> FloatArray:
+def broadcast_rows(value: Any, count: int) -> FloatArray:
     """``value`` (a float, or an array whose first axis is the robots) with ``count`` rows."""
     array = np.asarray(value, dtype=float)
     if array.ndim == 0 or array.shape[0] != count:
@@ -143,13 +144,13 @@ class Selector:
                                for term, now in values.now.items() if term != "value"})
             record.update({f"potential.{name}": v for name, v in values.now.items()})
         for name, expr in self.spec.terms:
-            env[name] = run(expr, env)
+            env[name] = evaluate_expression(expr, env)
             if not expr.vector:
-                record[name] = per_robot(env[name], count)
+                record[name] = broadcast_rows(env[name], count)
         chosen = self._choose(env, count)
         actions = self._actions(chosen, known, act, count)
         env.update(zip(self.spec.actions, actions.T))
-        following = {s.name: per_robot(run(s.update, env), count).copy()
+        following = {s.name: broadcast_rows(evaluate_expression(s.update, env), count).copy()
                      for s in self.spec.state}
         return Choice(chosen, actions, following, record)
 
@@ -160,22 +161,22 @@ class Selector:
         assert spec is not None  # only called when there are candidates, which need one
         now: dict[str, Any] = dict(env)
         for name, expr in spec.variables:
-            now[name] = run(expr, now)
+            now[name] = evaluate_expression(expr, now)
         k = len(candidate_actions)
-        ahead: dict[str, Any] = {name: np.concatenate([per_robot(now[name], count)] * k)
+        ahead: dict[str, Any] = {name: np.concatenate([broadcast_rows(now[name], count)] * k)
                                  for name in self._tiled}
         ahead.update(self.constants)
         ahead.update(zip(self.spec.actions, np.concatenate(candidate_actions).T))
         for name, expr in spec.prediction:
-            ahead[name] = run(expr, ahead)
+            ahead[name] = evaluate_expression(expr, ahead)
         rows: dict[str, Any] = dict(self.constants)
         for name, _ in spec.variables:
-            rows[name] = np.concatenate([per_robot(now[name], count),
-                                         per_robot(ahead[name], k * count)])
+            rows[name] = np.concatenate([broadcast_rows(now[name], count),
+                                         broadcast_rows(ahead[name], k * count)])
         for name, expr in spec.terms:
-            rows[name] = run(expr, rows)
-        rows["value"] = run(spec.value, rows)
-        full = {name: per_robot(rows[name], (k + 1) * count) for name in self._scalars}
+            rows[name] = evaluate_expression(expr, rows)
+        rows["value"] = evaluate_expression(spec.value, rows)
+        full = {name: broadcast_rows(rows[name], (k + 1) * count) for name in self._scalars}
         return PotentialValues({name: v[:count] for name, v in full.items()},
                                {name: v[count:].reshape(k, count) for name, v in full.items()})
 
@@ -185,7 +186,7 @@ class Selector:
         open_rows = np.ones(count, bool)
         for rule in self.spec.choose:
             hold = open_rows if rule.when is None else \
-                open_rows & np.broadcast_to(run(rule.when, env), (count,))
+                open_rows & np.broadcast_to(evaluate_expression(rule.when, env), (count,))
             chosen[hold] = self.index[rule.behaviour]
             open_rows = open_rows & ~hold
         return chosen

@@ -41,7 +41,7 @@ def learned_rules(behaviour: Behaviour, centres: NDArray[np.float64], outputs: t
                  for n, rule in enumerate(behaviour.rules))
 
 
-def export_ruleset(document: Document, ruleset: Ruleset, learned: Mapping[str, tuple[Rule, ...]],
+def learned_ruleset_yaml(document: Document, ruleset: Ruleset, learned: Mapping[str, tuple[Rule, ...]],
                    note: str) -> str:
     """The YAML text of ``ruleset`` with each behaviour named in ``learned`` given those rules.
 

@@ -35,13 +35,14 @@ from ..config.validation import load
 from ..errors import ConfigError, Diagnostic
 from ..model.declarations import Behaviour
 from .learner import act, critique, exploration_scale, outputs, strengths
-from .plant import EndingPlant, PlantState, World
-from .session import Context, Rows, Session, TrialRecord, assign_rows
+from .plant import EndingPlant, PlantState, TrainingWorld
+from .session import AgentRows, Context, Session, TrialRecord, assign_rows
 from .spec import ROOT, BehaviourLearning, LearningSpec, build_learning
 from .state import LearnerState, reset_trials
 from .tables import compile_learning
 
-Progress = Callable[[TrialRecord], None]
+TrialCallback = Callable[[TrialRecord], None]
+"""Called with the record of each trial as it ends (progress lines, metrics.jsonl)."""
 Stop = Callable[[], bool]
 """Asked after every batched step: true to stop there (e.g. on Ctrl-C)."""
 WATCHED = (("reinforcement", "reinforcement r(t)", ()),
@@ -53,7 +54,7 @@ WATCHED = (("reinforcement", "reinforcement r(t)", ()),
 ``reinforcement`` and ``td``), its words, and the rates that feed it."""
 
 
-def prepare(ruleset_path: str | Path, world: World, seed: int,
+def prepare(ruleset_path: str | Path, world: TrainingWorld, seed: int,
             behaviour: str | None = None) -> Context:
     """Load, check and compile a ruleset's learning behaviour for ``world``; ConfigError if
     invalid."""
@@ -91,7 +92,7 @@ def _choose(document: Document, spec: LearningSpec, behaviour: str | None
     raise ConfigError([document.diagnostic(("learning",), "E510", problem)])
 
 
-def _check_plant(model: Behaviour, world: World) -> None:
+def _check_plant(model: Behaviour, world: TrainingWorld) -> None:
     """E601: the behaviour's inputs must be the plant's signals; E602: every plant action must
     be an output of the behaviour."""
     plant = world.plant
@@ -108,7 +109,7 @@ def _check_plant(model: Behaviour, world: World) -> None:
         raise ConfigError(problems)
 
 
-def running(session: Session, trials: int, steps: int | None = None) -> Rows:
+def running(session: Session, trials: int, steps: int | None = None) -> AgentRows:
     """Rows of the agents whose run is not over (``steps``: the step budget, if any)."""
     counters = session.counters
     over = (counters["trials"] >= trials) | (counters["solved"] > 0)
@@ -117,7 +118,7 @@ def running(session: Session, trials: int, steps: int | None = None) -> Rows:
     return np.flatnonzero(~over)
 
 
-def run(context: Context, session: Session, trials: int, progress: Progress | None = None,
+def run(context: Context, session: Session, trials: int, progress: TrialCallback | None = None,
         budget: int | None = None, steps: int | None = None, stop: Stop | None = None
         ) -> list[TrialRecord]:
     """Step the running agents until every run is over (or ``budget`` batched steps, or
@@ -137,7 +138,7 @@ def run(context: Context, session: Session, trials: int, progress: Progress | No
 
 
 def _advance(context: Context, part: Session, limits: tuple[int, int | None],
-             records: list[TrialRecord], callbacks: tuple[Progress | None, Stop | None],
+             records: list[TrialRecord], callbacks: tuple[TrialCallback | None, Stop | None],
              budget: int | None) -> int:
     """Step every agent of ``part`` until one's run is over, ``budget`` is spent or the
     ``stop`` callback says so."""

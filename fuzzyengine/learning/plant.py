@@ -69,7 +69,7 @@ class EndingPlant(Plant, Protocol):
 
 
 @dataclass(frozen=True)
-class World:
+class TrainingWorld:
     """A plant plus the trial protocol declared with it in the world document.
 
     ``max_steps``: a trial that lasts this many steps without failure is cut off (a truncation,

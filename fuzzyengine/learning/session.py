@@ -20,13 +20,13 @@ from numpy.typing import NDArray
 from ..compiler.tables import BehaviourTables
 from ..config.source import Document
 from ..model.declarations import Behaviour, Ruleset
-from .plant import PlantState, World
+from .plant import PlantState, TrainingWorld
 from .spec import BehaviourLearning
 from .state import LearnerState, initial_state
 from .streams import PLANT, NoiseStreams, generator, restore_generator
 from .tables import LearningTables
 
-Rows = NDArray[np.int64]
+AgentRows = NDArray[np.int64]
 COUNTERS = ("steps", "trials", "total_steps", "solved")
 """Per-agent counters: steps into the current trial, trials ended, steps in all, and whether a
 trial reached the world's ``max_steps`` (with ``stop_at_max_steps``: the run is over)."""
@@ -77,7 +77,7 @@ class Context:
     spec: BehaviourLearning
     tables: BehaviourTables
     learning: LearningTables
-    world: World
+    world: TrainingWorld
     seed: int
     constants: dict[str, float] = field(default_factory=dict)
     prev_names: tuple[str, ...] = ()
@@ -92,7 +92,7 @@ class Context:
 class Session:
     """The changing state of N agents (agent numbers ``agents``); see the module docstring."""
 
-    agents: Rows
+    agents: AgentRows
     learner: LearnerState
     plant: PlantState
     previous: dict[str, NDArray[Any]]
@@ -113,7 +113,7 @@ class Session:
                    NoiseStreams.start(context.seed, numbers), rngs,
                    {name: np.zeros(len(numbers), dtype=np.int64) for name in COUNTERS})
 
-    def take(self, rows: Rows) -> Session:
+    def take(self, rows: AgentRows) -> Session:
         """The agents at ``rows`` (a copy, to step on its own)."""
         return Session(self.agents[rows], self.learner.take(rows),
                        {k: v[rows] for k, v in self.plant.items()},
@@ -121,7 +121,7 @@ class Session:
                        [self.plant_rngs[r] for r in rows],
                        {k: v[rows] for k, v in self.counters.items()})
 
-    def put(self, rows: Rows, part: Session) -> None:
+    def put(self, rows: AgentRows, part: Session) -> None:
         """Write ``part`` (taken at ``rows`` and stepped) back."""
         self.learner = self.learner.put(rows, part.learner)
         for table, values in ((self.plant, part.plant), (self.previous, part.previous),

@@ -25,7 +25,7 @@ from numpy.typing import NDArray
 from ..arrays import FloatArray
 from ..config.source import Document
 from ..errors import Diagnostic
-from ..learning.plant import PlantState, World
+from ..learning.plant import PlantState, TrainingWorld
 
 STATE = ("x", "x_dot", "theta", "theta_dot")
 """The state variables (m, m/s, rad, rad/s), which are also the observed signals."""
@@ -98,7 +98,7 @@ class CartPole:
         return failed
 
 
-def cartpole_world(document: Document) -> World:
+def cartpole_world(document: Document) -> TrainingWorld:
     """The world of a checked ``kind: cartpole`` document (angles there are in degrees)."""
     data = document.data
     dynamics, limits, start = data["dynamics"], data["failure"], data["initial_state"]
@@ -113,7 +113,7 @@ def cartpole_world(document: Document) -> World:
                  math.radians(float(start["theta_degrees"])),
                  math.radians(float(start["theta_dot_degrees"]))))
     trials = data["trials"]
-    return World(name=str(data["name"]), plant=plant, max_steps=trials.get("max_steps"),
+    return TrainingWorld(name=str(data["name"]), plant=plant, max_steps=trials.get("max_steps"),
                  stop_at_max_steps=bool(trials["stop_at_max_steps"]))
 
 

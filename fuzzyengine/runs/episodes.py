@@ -6,7 +6,7 @@ still running (one robot left takes the fuzzy single-sample fast path).  An epis
 its robot reaches the goal, stalls, or after ``max_steps`` steps; a collision does not end it
 (the simulator stops the robot at the contact, and the controller decides again).
 
-Definitions (declared in :class:`Limits`, printed with every result):
+Definitions (declared in :class:`EpisodeLimits`, printed with every result):
 
 - **stalled**: after at least ``stall_window`` steps, the robot stayed within
   ``stall_distance`` of where it was ``stall_window`` steps before, for the whole window (it
@@ -49,7 +49,7 @@ WORLD_VECTORS = ("readings", "sensor_angles")
 
 
 @dataclass(frozen=True)
-class Limits:
+class EpisodeLimits:
     """How an episode ends and what counts as stalled, near a collision, visited (module
     docstring); lengths in metres."""
 
@@ -147,7 +147,7 @@ def random_starts(world: World, count: int, rng: np.random.Generator, goal: Goal
 class _Tracker:
     """Per-robot bookkeeping of a batch of episodes."""
 
-    def __init__(self, state: SimState, limits: Limits) -> None:
+    def __init__(self, state: SimState, limits: EpisodeLimits) -> None:
         count = state.size
         self.limits = limits
         self.poses = [state.poses()]
@@ -213,7 +213,7 @@ class _Tracker:
 
 
 def run_episodes(controller: Controller, world: World, starts: FloatArray, goal: Goal,
-                 limits: Limits, seed: int | None = None) -> list[Episode]:
+                 limits: EpisodeLimits, seed: int | None = None) -> list[Episode]:
     """One episode per start pose (N, 3), all stepped together; sensor noise (if the world
     declares it) drawn from one generator seeded with ``seed`` (None: the world's default)."""
     check_inputs(controller, world)
@@ -278,6 +278,6 @@ def save_trajectory(path: str | Path, episodes: Sequence[Episode], **about: Any)
                           encoding="utf-8")
 
 
-def limits_dict(limits: Limits) -> dict[str, Any]:
+def limits_dict(limits: EpisodeLimits) -> dict[str, Any]:
     """The limits as plain data (for results and trajectory files)."""
     return asdict(limits)

@@ -37,14 +37,14 @@ from ..atomic import remove_stale_temporaries, write_text_atomic
 from ..config.source import Document, load_document
 from ..config.validation import load
 from ..errors import ConfigError
-from ..learning.loop import Progress, prepare
+from ..learning.loop import TrialCallback, prepare
 from ..learning.session import Context, Session, TrialRecord
 from .protocol import BehaviourTraining, Episodic, build_training
 from .train import (
     TRIAL_LOG,
-    Limits,
     Log,
     Monitor,
+    TrialLimits,
     TrialLog,
     export_agents,
     restore_session,
@@ -68,7 +68,7 @@ class Trained:
     records: tuple[TrialRecord, ...]
 
     @property
-    def limits(self) -> Limits:
+    def limits(self) -> TrialLimits:
         """When its agents' runs are over."""
         return limits_of(self.training)
 
@@ -81,13 +81,13 @@ class DeclaredResult:
     files: tuple[Path, ...]
 
 
-def limits_of(training: BehaviourTraining) -> Limits:
+def limits_of(training: BehaviourTraining) -> TrialLimits:
     """When a run under ``training``'s protocol is over: after all its trials (episodic) or its
     step budget (continuing)."""
     protocol = training.protocol
     if isinstance(protocol, Episodic):
-        return Limits(protocol.trials)
-    return Limits(NO_TRIAL_LIMIT, protocol.steps)
+        return TrialLimits(protocol.trials)
+    return TrialLimits(NO_TRIAL_LIMIT, protocol.steps)
 
 
 def declared_trainings(ruleset_path: str | Path) -> tuple[BehaviourTraining, ...]:
@@ -99,7 +99,7 @@ def declared_trainings(ruleset_path: str | Path) -> tuple[BehaviourTraining, ...
 def train_declared(ruleset_path: str | Path, out_dir: str | Path, seed: int = 0, *,
                    behaviour: str | None = None, world: str | Path | None = None,
                    steps: int | None = None, trials: int | None = None, agents: int = 1,
-                   progress: Progress | None = None, monitor: Monitor | None = None,
+                   progress: TrialCallback | None = None, monitor: Monitor | None = None,
                    checkpoint_every: int | None = None) -> DeclaredResult:
     """Train the declared behaviours (module docstring); ConfigError for bad configs.
 
@@ -157,7 +157,7 @@ def _chosen(document: Document, trainings: tuple[BehaviourTraining, ...], behavi
 
 def _train_one(ruleset_path: str | Path, document: Document, training: BehaviourTraining,
                seed: int, out: Path, agents: int,
-               reporting: tuple[Progress | None, Monitor | None, int | None, TrialLog]
+               reporting: tuple[TrialCallback | None, Monitor | None, int | None, TrialLog]
                ) -> Trained:
     """Train one behaviour in its world, resuming from its checkpoint."""
     from .robot_plant import robot_world

@@ -40,8 +40,7 @@ from numpy.typing import ArrayLike, NDArray
 from ..arrays import FloatArray
 from ..config.source import Document
 from ..errors import ConfigError, Diagnostic, InputError
-from ..learning.plant import PlantState
-from ..learning.plant import World as TrainingWorld
+from ..learning.plant import PlantState, TrainingWorld
 from ..world.build import load_world
 from ..world.geometry import obstacle_clearances
 from ..world.model import World

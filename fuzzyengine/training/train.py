@@ -47,12 +47,12 @@ from ..learning.checkpoint import (
     load_checkpoint,
     save_checkpoint,
 )
-from ..learning.export import export_ruleset, learned_rules
+from ..learning.export import learned_rules, learned_ruleset_yaml
 from ..learning.learner import learned_centres
-from ..learning.loop import Progress, prepare, run, running
-from ..learning.plant import World
+from ..learning.loop import TrialCallback, prepare, run, running
+from ..learning.plant import TrainingWorld
 from ..learning.session import Context, Session, TrialRecord
-from .worlds import load_world
+from .worlds import load_training_world
 
 CHECKPOINT, METRICS, TRIAL_LOG = "checkpoint.npz", "metrics.csv", "metrics.jsonl"
 COLUMNS = ("agent", "trial", "steps", "failed", "cause", "total_steps")
@@ -65,7 +65,7 @@ STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
 
 @dataclass(frozen=True)
-class Limits:
+class TrialLimits:
     """When an agent's run is over: after ``trials`` trials, or ``steps`` steps (if given)."""
 
     trials: int
@@ -74,7 +74,7 @@ class Limits:
 
 Log = Callable[[Sequence[TrialRecord]], None]
 """Given the records restored from a checkpoint, then each chunk's new ones (metrics.jsonl)."""
-Monitor = Callable[[Context, Session, Sequence[TrialRecord], Limits], None]
+Monitor = Callable[[Context, Session, Sequence[TrialRecord], TrialLimits], None]
 """Called every :data:`MONITOR_CHUNK` batched steps with the run so far (progress lines)."""
 MONITOR_CHUNK = 250
 """Batched steps between calls of a monitor."""
@@ -101,8 +101,8 @@ class TrainingResult:
     files: tuple[Path, ...]
 
 
-def train(ruleset_path: str | Path, world_path: str | Path | World, trials: int, seed: int,
-          out_dir: str | Path, progress: Progress | None = None, *, agents: int = 1,
+def train(ruleset_path: str | Path, world_path: str | Path | TrainingWorld, trials: int, seed: int,
+          out_dir: str | Path, progress: TrialCallback | None = None, *, agents: int = 1,
           behaviour: str | None = None, checkpoint_every: int | None = None,
           steps: int | None = None, monitor: Monitor | None = None) -> TrainingResult:
     """Train ``agents`` independent agents for up to ``trials`` trials (and ``steps`` steps)
@@ -112,13 +112,13 @@ def train(ruleset_path: str | Path, world_path: str | Path | World, trials: int,
     CheckpointError for a checkpoint of another run, and TrainingInterrupted on SIGINT or
     SIGTERM.
     """
-    world = world_path if isinstance(world_path, World) else load_world(world_path)
+    world = world_path if isinstance(world_path, TrainingWorld) else load_training_world(world_path)
     context = prepare(ruleset_path, world, seed, behaviour)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     checkpoint = out / CHECKPOINT
     log = TrialLog(out / TRIAL_LOG)
-    session, records = run_resumable(context, checkpoint, Limits(trials, steps), agents=agents,
+    session, records = run_resumable(context, checkpoint, TrialLimits(trials, steps), agents=agents,
                                      progress=progress, checkpoint_every=checkpoint_every,
                                      monitor=monitor, log=partial(log.write, context))
     names = ["learned.yaml"] if len(session.agents) == 1 else [
@@ -132,8 +132,8 @@ def train(ruleset_path: str | Path, world_path: str | Path | World, trials: int,
                                     *(out / n for n in names)))
 
 
-def run_resumable(context: Context, checkpoint: Path, limits: Limits, *, agents: int = 1,
-                  progress: Progress | None = None, checkpoint_every: int | None = None,
+def run_resumable(context: Context, checkpoint: Path, limits: TrialLimits, *, agents: int = 1,
+                  progress: TrialCallback | None = None, checkpoint_every: int | None = None,
                   monitor: Monitor | None = None, log: Log | None = None
                   ) -> tuple[Session, list[TrialRecord]]:
     """Resume from ``checkpoint`` (or start ``agents`` fresh agents) and run until every run
@@ -235,7 +235,7 @@ def export_agents(trained: Sequence[tuple[Context, Session]], row: int) -> str:
     first, agent = trained[0][0], trained[0][1].agents[row]
     note = (f"Learned by fuzzyengine train from ruleset '{first.ruleset.name}', seed "
             f"{first.seed}, agent {agent}: " + "; ".join(notes) + ".")
-    return export_ruleset(first.document, first.ruleset, learned, note)
+    return learned_ruleset_yaml(first.document, first.ruleset, learned, note)
 
 
 def metrics_csv(records: list[TrialRecord]) -> str:

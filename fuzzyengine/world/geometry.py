@@ -236,10 +236,11 @@ def compile_scene(worlds: Sequence[World]) -> Scene:
         grid=_read_only(np.array(grid, float).T.copy()), cell_size=cell)
 
 
-Rows = tuple[tuple[float, ...], ...]
+PrimitiveRows = tuple[tuple[float, ...], ...]
 
 
-def cell_rows(scene: Scene, *, padded: bool) -> tuple[tuple[Rows, ...], tuple[Rows, ...]]:
+def cell_rows(scene: Scene, *, padded: bool
+              ) -> tuple[tuple[PrimitiveRows, ...], tuple[PrimitiveRows, ...]]:
     """Per grid cell, the rows (fields as in :data:`SEGMENT_FIELDS`, :data:`CIRCLE_FIELDS`) of
     the segment and circle columns it lists, as tuples of Python floats for the single-robot
     step; the padding dummies only if ``padded``.  A cell that lists no real circle gets no
