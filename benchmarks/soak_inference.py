@@ -51,7 +51,7 @@ def current_rss_mb() -> float | None:
 
 def inputs(rng: np.random.Generator, tables: BehaviourTables, count: int) -> np.ndarray:
     """``count`` input vectors uniform over the behaviour's universes."""
-    low, high = tables.universes[:, 0], tables.universes[:, 1]
+    low, high = tables.inputs.universes[:, 0], tables.inputs.universes[:, 1]
     return rng.uniform(low, high, size=(count, len(low)))
 
 

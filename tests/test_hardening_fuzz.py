@@ -272,10 +272,10 @@ def test_random_rulesets_validate_and_infer_within_their_policies(tmp_path: Path
         return
     tables = compile_ruleset(load(path)).behaviour()
     rng = random.Random(seed)
-    x = _inputs(rng, spec, inside=tables.range_action == "error")
+    x = _inputs(rng, spec, inside=tables.inputs.range_action == "error")
     m = memberships(tables, x)
     assert ((m >= 0) & (m <= 1)).all()
-    for group in tables.groups:  # each base term at most its height
+    for group in tables.inputs.groups:  # each base term at most its height
         assert (m[:, group.columns] <= group.heights).all(), group.shape
     try:
         outputs = evaluate(tables, x).outputs
@@ -354,7 +354,7 @@ def test_damaged_files_give_our_diagnostics_never_another_exception(
         event("still valid")
         engine = compile_ruleset(ruleset)
         for tables in engine.tables.values():
-            centre = tables.universes.mean(axis=1)
+            centre = tables.inputs.universes.mean(axis=1)
             with contextlib.suppress(InputError, NoRuleFiredError):  # declared policies
                 infer_one(tables, centre)
 

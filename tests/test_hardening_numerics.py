@@ -276,7 +276,7 @@ behaviours:
 def test_extreme_but_declared_parameters_infer_finite_values_in_the_universe(
         terms: str, universe: str, tmp_path: Path) -> None:
     e = engine(tmp_path, terms, universe=universe)
-    low, high = e.behaviour().universes[0]
+    low, high = e.behaviour().inputs.universes[0]
     xs = np.concatenate([np.linspace(low, high, 41), [0.5, 0.0, 5e-324, 1e-300]])
     xs = xs[(xs >= low) & (xs <= high)]
     outputs = e.infer(xs[:, None])[:, 0]

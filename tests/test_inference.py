@@ -86,7 +86,7 @@ def test_programs_hedges_and_weights():
                   ("y", "B"), weight=0.5),                                       # .5 * min(.5, .8)
              rule(And((Atom("x1", "up"), Atom("x2", "down", ("not",)))), ("y", "B"))]  # min(.5, .8)
     tables = compile_behaviour(behaviour([unit("x1"), unit("x2")], [output(terms=(A, B))], rules))
-    assert list(tables.program_rules) == [1, 2, 3]
+    assert list(tables.premises.program_rules) == [1, 2, 3]
     strengths = evaluate(tables, np.array([0.5, 0.8])).strengths
     np.testing.assert_allclose(strengths, [[0.25, 0.5, 0.8, 0.25, 0.5]], atol=1e-15)
 
@@ -98,8 +98,8 @@ def test_unused_premise_slots_read_the_ones_column():
              rule(And((Atom("x1", "up"), Atom("x2", "down"))), ("y", "B")),
              rule(Not(Atom("x2", "up")), ("y", "A"))]
     tables = compile_behaviour(behaviour([unit("x1"), unit("x2")], [output(terms=(A, B))], rules))
-    assert tables.ones_column == 5  # 4 base terms, 1 derived column
-    np.testing.assert_array_equal(tables.premise, [[4, 5], [0, 3], [5, 5]])
+    assert tables.inputs.ones_column == 5  # 4 base terms, 1 derived column
+    np.testing.assert_array_equal(tables.premises.premise, [[4, 5], [0, 3], [5, 5]])
     strengths = evaluate(tables, np.array([0.5, 0.8])).strengths
     np.testing.assert_allclose(strengths, [[0.25, 0.2, 0.2]], atol=1e-15)
 
@@ -164,8 +164,8 @@ def per_rule(method="centroid", points=101, resolution=None, half_width=0.5, **o
 
 def test_learned_consequents_start_at_the_initial_centre():
     tables = compile_behaviour(per_rule())
-    np.testing.assert_array_equal(tables.centres[:, 0], [0.5, 2.0, 1.0, 3.5])
-    assert tables.fast_single
+    np.testing.assert_array_equal(tables.consequents.centres[:, 0], [0.5, 2.0, 1.0, 3.5])
+    assert tables.one_sample.fast_single
 
 
 def test_exact_centroid_equals_a_fine_midpoint_grid():
@@ -272,7 +272,7 @@ def test_explain_lists_fired_rules_and_aggregated_sets():
 def test_tables_are_read_only():
     tables = compile_behaviour(per_rule())
     with pytest.raises(ValueError, match="read-only"):
-        tables.centres[0, 0] = 1.0
+        tables.consequents.centres[0, 0] = 1.0
     with pytest.raises(ValueError, match="read-only"):
         tables.outputs[0].window[0, 0] = 1.0
 

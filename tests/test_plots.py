@@ -106,7 +106,7 @@ def test_surface_values_equal_single_inferences_at_grid_points(navigator) -> Non
 
 def test_surface_values_use_given_centres(steer: Path) -> None:
     tables = compile_ruleset(load(steer)).behaviour()
-    centres = np.full_like(tables.centres, 0.7)
+    centres = np.full_like(tables.consequents.centres, 0.7)
     z = surface_values(tables, "a", "c", {"b": 1.3}, points=4, centres=centres)[2]
     assert z["speed"] == pytest.approx(np.full((4, 4), 0.7), abs=1e-12)
 

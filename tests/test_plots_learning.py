@@ -128,7 +128,7 @@ def test_surface_grid_draws_each_panel_from_surface_values() -> None:
     fixed = {"d2": 0.6, "d4": 1.0, "d5": 1.4}
     panels = [SurfacePanel("v", "d1", "d3", fixed, "v, seeds"),
               SurfacePanel("dtheta", "d1", "d5", {"d2": 0.6, "d3": 1.0, "d4": 1.4}, "dtheta")]
-    centres = np.where(np.isnan(tables.centres), 0.25, tables.centres)
+    centres = np.where(np.isnan(tables.consequents.centres), 0.25, tables.consequents.centres)
     figure = figure_surface_grid(behaviour, panels, title="Figs. 10, 11", centres=centres,
                                  points=9)
     v_panel, v_bar, steer_panel, _ = figure.axes

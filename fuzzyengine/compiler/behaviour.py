@@ -21,6 +21,7 @@ from ..model.declarations import Behaviour, OutputVariable
 from .premises import (
     MAX_COMBOS,
     Columns,
+    CompiledRules,
     combo_select,
     compile_rules,
     fail,
@@ -31,7 +32,12 @@ from .tables import (
     NOT_SET,
     RULE_SET,
     BehaviourTables,
+    CellIndex,
+    ConsequentTables,
+    InputTables,
+    OneSampleTables,
     OutputTables,
+    PremiseTables,
     ShapeGroup,
     frozen_array,
 )
@@ -196,40 +202,52 @@ def compile_behaviour(behaviour: Behaviour) -> BehaviourTables:
     derived = sorted(cols.derived.items(), key=lambda item: item[1])
     slots = input_slots(behaviour)
     combos = combo_select(np.array(slots)) if math.prod(slots) <= MAX_COMBOS else np.zeros((len(slots), 0))
-    return BehaviourTables(
-        name=behaviour.name, kind=behaviour.kind, input_names=input_names,
-        output_names=tuple(v.name for v in behaviour.outputs),
-        term_names=tuple(tuple(t.name for t in v.terms) for v in behaviour.inputs),
-        rule_labels=tuple(rule_label(r) for r in behaviour.rules),
+    inputs = InputTables(
         universes=frozen_array([v.universe for v in behaviour.inputs]).reshape(-1, 2),
         range_action=behaviour.out_of_range.action, range_warn=behaviour.out_of_range.warn,
         groups=_groups(behaviour, cols.offsets), term_offsets=frozen_array(cols.offsets, np.int64),
         derived_base=frozen_array([key[0] for key, _ in derived], np.int64),
         derived_hedges=tuple(key[1] for key, _ in derived),
-        ones_column=cols.offsets[-1] + len(derived),
-        slots=frozen_array(slots, np.int64), combos=frozen_array(combos, np.int64),
-        slot_width=max(slots, default=1),
-        scalar_terms=scalar_terms(behaviour, rules["strides"]),  # type: ignore[arg-type]
-        universe_list=tuple((float(v.universe[0]), float(v.universe[1])) for v in behaviour.inputs),
-        fast_single=_fast_single(behaviour, rules, len(combos[0]) if combos.size else 0),
+        ones_column=cols.offsets[-1] + len(derived))
+    premises = PremiseTables(
+        premise=rules.premise, conjunctive=rules.conjunctive, program=rules.program,
+        program_rules=rules.program_rules, program_starts=rules.program_starts,
         weights=frozen_array([r.weight for r in behaviour.rules]),
         unit_weights=all(r.weight == 1.0 for r in behaviour.rules),
         threshold=float(ops.activation_threshold), conjunction=ops.conjunction,
-        disjunction=ops.disjunction, implication=ops.implication, aggregation=ops.aggregation,
-        centres=frozen_array(np.stack([c[1] for c in compiled], axis=1).reshape(len(behaviour.rules), -1)),
-        outputs=tuple(c[0] for c in compiled),
-        rule_grid=frozen_array(np.concatenate(grids, axis=1) if grids else np.zeros((len(behaviour.rules), 0))),
+        disjunction=ops.disjunction)
+    cells = CellIndex(
+        keys=rules.cell_keys, rules=rules.cell_rules, lookup=rules.cell_lookup,
+        strides=rules.strides, other_rules=rules.other_rules,
+        slots=frozen_array(slots, np.int64), combos=frozen_array(combos, np.int64),
+        slot_width=max(slots, default=1))
+    one_sample = OneSampleTables(
+        scalar_terms=scalar_terms(behaviour, rules.strides),
+        universe_list=tuple((float(v.universe[0]), float(v.universe[1])) for v in behaviour.inputs),
+        fast_single=_fast_single(behaviour, rules, len(combos[0]) if combos.size else 0))
+    consequents = ConsequentTables(
+        centres=frozen_array(np.stack([c[1] for c in compiled], axis=1)
+                             .reshape(len(behaviour.rules), -1)),
+        rule_grid=frozen_array(np.concatenate(grids, axis=1) if grids
+                               else np.zeros((len(behaviour.rules), 0))),
         grid_offsets=frozen_array(np.cumsum([0] + [g.shape[1] for g in grids]), np.int64),
         grids=frozen_array(np.concatenate([c[0].grid for c in compiled]) if compiled else []),
-        **rules)  # type: ignore[arg-type]
+        implication=ops.implication, aggregation=ops.aggregation)
+    return BehaviourTables(
+        name=behaviour.name, kind=behaviour.kind, input_names=input_names,
+        output_names=tuple(v.name for v in behaviour.outputs),
+        term_names=tuple(tuple(t.name for t in v.terms) for v in behaviour.inputs),
+        rule_labels=tuple(rule_label(r) for r in behaviour.rules),
+        inputs=inputs, premises=premises, cells=cells, one_sample=one_sample,
+        consequents=consequents, outputs=tuple(c[0] for c in compiled))
 
 
-def _fast_single(behaviour: Behaviour, rules: dict[str, object], n_combos: int) -> bool:
+def _fast_single(behaviour: Behaviour, rules: CompiledRules, n_combos: int) -> bool:
     """Whether :func:`~fuzzyengine.inference.evaluation.infer_one` may take its sparse path: Mamdani grid
     outputs aggregated by max or sum, every rule in the cell table, few slot combinations."""
     grid_only = all(DEFUZZIFIERS[v.defuzzifier.method].kind == "grid" for v in behaviour.outputs)
     hedged = any(c.hedges for r in behaviour.rules for c in r.consequents)
-    n_cells = len(rules["cell_rules"])  # type: ignore[arg-type]
+    n_cells = len(rules.cell_rules)
     return (behaviour.kind == "mamdani" and grid_only and not hedged and n_combos > 0
             and behaviour.operators.aggregation in ("max", "unbounded_sum")
-            and n_cells == len(behaviour.rules) and len(rules["cell_lookup"]) > 0)  # type: ignore[arg-type]
+            and n_cells == len(behaviour.rules) and len(rules.cell_lookup) > 0)

@@ -12,7 +12,7 @@ that can be non-zero at one point) for the sparse and single-sample paths.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 from itertools import product
 
 import numpy as np
@@ -22,7 +22,7 @@ from ..dsl.statements import And, Atom, Not, Premise
 from ..errors import ConfigError, Diagnostic, Location
 from ..fuzzy.shapes import SHAPES, zones
 from ..model.declarations import Behaviour
-from .tables import AND, NOT, OR, PUSH, frozen_array
+from .tables import AND, NOT, OR, PUSH, ScalarTerm, frozen_array
 
 __all__ = ["MAX_COMBOS", "Columns", "combo_select", "compile_rules", "fail", "input_slots",
            "scalar_terms"]
@@ -107,7 +107,27 @@ def input_slots(behaviour: Behaviour) -> list[int]:
     return counts
 
 
-def compile_rules(behaviour: Behaviour, cols: Columns) -> dict[str, object]:
+@dataclass(frozen=True, eq=False)
+class CompiledRules:
+    """What :func:`compile_rules` finds: the premise matrix and program
+    (:class:`~.tables.PremiseTables`) and the cell keys (:class:`~.tables.CellIndex`), with
+    the meanings documented there."""
+
+    premise: Array
+    conjunctive: Array
+    program: Array
+    program_rules: Array
+    program_starts: Array
+    cell_keys: Array
+    cell_lookup: Array
+    cell_rules: Array
+    strides: Array
+    other_rules: Array
+
+
+def compile_rules(behaviour: Behaviour, cols: Columns) -> CompiledRules:
+    """The premise side of ``behaviour``'s rules: conjunctive rules as premise rows (and, when
+    they conjoin a plain atom of every input, as cell keys), the others as postfix programs."""
     n_in = len(behaviour.inputs)
     premise = np.full((len(behaviour.rules), n_in), -1, dtype=np.int64)
     conjunctive = np.zeros(len(behaviour.rules), dtype=bool)
@@ -134,18 +154,19 @@ def compile_rules(behaviour: Behaviour, cols: Columns) -> dict[str, object]:
     premise[premise < 0] = cols.offsets[-1] + len(cols.derived)  # the ones column
     in_cells = set(cells.values())
     keys = sorted(cells)
-    return {
-        "premise": frozen_array(premise, np.int64), "conjunctive": frozen_array(conjunctive, bool),
-        "program": frozen_array(np.array(code, dtype=np.int64).reshape(-1, 2), np.int64),
-        "program_rules": frozen_array(program_rules, np.int64),
-        "program_starts": frozen_array(starts, np.int64),
-        "cell_keys": frozen_array(keys, np.int64),
-        "cell_lookup": frozen_array(_lookup(keys, [cells[k] for k in keys], math.prod(counts)), np.int64),
-        "cell_rules": frozen_array([cells[k] for k in keys], np.int64),
-        "strides": frozen_array(strides if keyed else [0] * n_in, np.int64),
-        "other_rules": frozen_array([r for r in range(len(behaviour.rules))
-                                     if conjunctive[r] and r not in in_cells], np.int64),
-    }
+    return CompiledRules(
+        premise=frozen_array(premise, np.int64), conjunctive=frozen_array(conjunctive, bool),
+        program=frozen_array(np.array(code, dtype=np.int64).reshape(-1, 2), np.int64),
+        program_rules=frozen_array(program_rules, np.int64),
+        program_starts=frozen_array(starts, np.int64),
+        cell_keys=frozen_array(keys, np.int64),
+        cell_lookup=frozen_array(_lookup(keys, [cells[k] for k in keys], math.prod(counts)),
+                                 np.int64),
+        cell_rules=frozen_array([cells[k] for k in keys], np.int64),
+        strides=frozen_array(strides if keyed else [0] * n_in, np.int64),
+        other_rules=frozen_array([r for r in range(len(behaviour.rules))
+                                  if conjunctive[r] and r not in in_cells], np.int64),
+    )
 
 
 def _lookup(keys: list[int], rules: list[int], size: int) -> Array:
@@ -157,8 +178,7 @@ def _lookup(keys: list[int], rules: list[int], size: int) -> Array:
     return table
 
 
-def scalar_terms(behaviour: Behaviour, strides: Array) -> tuple[tuple[tuple[
-        int, Callable[[float, Sequence[float], float], float], tuple[float, ...], float], ...], ...]:
+def scalar_terms(behaviour: Behaviour, strides: Array) -> tuple[tuple[ScalarTerm, ...], ...]:
     """Per input, per term: (its part of a cell key, plain-Python membership, params, height)."""
     out = []
     for v, stride in zip(behaviour.inputs, strides.tolist()):

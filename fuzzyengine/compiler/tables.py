@@ -58,7 +58,7 @@ class OutputTables:
     named output terms; Takagi-Sugeno value terms have ``term_values`` (T, I + 1): coefficients
     then constant.  ``term_centres`` (T,) the centre a weighted method uses (NaN if none).
     ``rule_term`` (R,) index of each rule's named term, :data:`RULE_SET` for a per-rule set
-    centred at ``BehaviourTables.centres[:, o]``, :data:`NOT_SET` when the rule says nothing
+    centred at ``BehaviourTables.consequents.centres[:, o]``, :data:`NOT_SET` when the rule says nothing
     about this output.  ``rule_hedges`` ((rule, hedges), ...) hedges on consequents (applied to
     the rule's degree, as fuzzylite).  ``window_start`` (R,) and ``window`` (R, W): each rule's
     set on the grid restricted to W points from its start (its support), for the compiled
@@ -87,42 +87,15 @@ class OutputTables:
 
 
 @dataclass(frozen=True, eq=False)
-class BehaviourTables:
-    """Everything inference needs about one behaviour, as read-only arrays.
+class InputTables:
+    """The inputs and their membership columns.
 
-    Inputs: ``universes`` (I, 2); ``groups`` shape groups of the base terms;
-    ``term_offsets`` (I + 1,) first base column of each input; ``derived_base`` (D,) and
-    ``derived_hedges`` the derived columns (base column, hedges); ``ones_column`` = C - 1;
-    ``slots`` (I,) the most terms of each input that can be non-zero at once (from supports);
-    ``combos`` (I, C) flat indices into an (I, max slot) array for each of the C combinations
-    of slots (empty when C is too large), ``slot_width`` = max slot; ``scalar_terms`` per input,
-    per term, the (cell key part, plain-Python function, params, height) of the single-sample
-    path, ``universe_list`` the universes as floats; ``fast_single`` whether that path applies
-    (Mamdani grid outputs, max or sum aggregation, every rule in the cell lookup table).
-
-    Rules: ``premise`` (R, I) the membership column each conjunctive rule reads per input
-    (``ones_column`` where the input is not used, and throughout for program rules);
-    ``conjunctive`` (R,) bool; ``program`` (L, 2) postfix (opcode, argument) for the other
-    rules, ``program_rules`` (Rp,) and
-    ``program_starts`` (Rp + 1,) their slices.  ``cell_keys`` (Rc,) sorted int64 keys
-    sum_i term_i * strides[i] of the rules that conjoin one plain atom of *every* input (the
-    common grid case), ``cell_rules`` (Rc,) their rule indices, ``cell_lookup`` (prod T_i,) the
-    rule of every key or -1 (empty when there are too many keys), ``strides`` (I,);
-    ``other_rules`` the remaining conjunctive rules.  ``weights`` (R,) (``unit_weights`` if all
-    are 1), ``threshold``.
-
-    Outputs: ``outputs`` (O,) :class:`OutputTables`; ``centres`` (R, O) per-rule set centres
-    (NaN where a rule does not set a per-rule set of that output); ``rule_grid`` (R, sum P)
-    every rule's output set on each output's grid (compiled centres), concatenated at
-    ``grid_offsets`` (O + 1,), as are the grids themselves in ``grids`` (sum P,).
+    ``universes`` (I, 2) and the out-of-range policy (``range_action``, ``range_warn``);
+    ``groups`` shape groups of the base terms; ``term_offsets`` (I + 1,) first base column of
+    each input; ``derived_base`` (D,) and ``derived_hedges`` the derived columns (base column,
+    hedges); ``ones_column`` = C - 1.
     """
 
-    name: str
-    kind: str
-    input_names: tuple[str, ...]
-    output_names: tuple[str, ...]
-    term_names: tuple[tuple[str, ...], ...]
-    rule_labels: tuple[str, ...]
     universes: Array
     range_action: str
     range_warn: bool
@@ -131,35 +104,108 @@ class BehaviourTables:
     derived_base: Array
     derived_hedges: tuple[tuple[str, ...], ...]
     ones_column: int
-    slots: Array
-    combos: Array
-    slot_width: int
-    scalar_terms: tuple[tuple[tuple[int, Callable[[float, Sequence[float], float], float],
-                                    tuple[float, ...], float], ...], ...]
-    universe_list: tuple[tuple[float, float], ...]
-    fast_single: bool
+
+
+@dataclass(frozen=True, eq=False)
+class PremiseTables:
+    """How every rule's degree is computed from the membership columns.
+
+    ``premise`` (R, I) the membership column each conjunctive rule reads per input
+    (``ones_column`` where the input is not used, and throughout for program rules);
+    ``conjunctive`` (R,) bool; ``program`` (L, 2) postfix (opcode, argument) for the other
+    rules, ``program_rules`` (Rp,) and ``program_starts`` (Rp + 1,) their slices.
+    ``weights`` (R,) (``unit_weights`` if all are 1), the activation ``threshold``, and the
+    ``conjunction`` and ``disjunction`` norms.
+    """
+
     premise: Array
     conjunctive: Array
     program: Array
     program_rules: Array
     program_starts: Array
-    cell_keys: Array
-    cell_rules: Array
-    cell_lookup: Array
-    strides: Array
-    other_rules: Array
     weights: Array
     unit_weights: bool
     threshold: float
     conjunction: str
     disjunction: str
-    implication: str
-    aggregation: str
+
+
+@dataclass(frozen=True, eq=False)
+class CellIndex:
+    """The rules that conjoin one plain atom of *every* input (the common grid case), found by
+    key instead of evaluated one by one, and the slots of the sparse path.
+
+    ``keys`` (Rc,) sorted int64 keys sum_i term_i * strides[i], ``rules`` (Rc,) their rule
+    indices, ``lookup`` (prod T_i,) the rule of every key or -1 (empty when there are too many
+    keys), ``strides`` (I,); ``other_rules`` the remaining conjunctive rules.  ``slots`` (I,)
+    the most terms of each input that can be non-zero at once (from supports); ``combos``
+    (I, C) flat indices into an (I, max slot) array for each of the C combinations of slots
+    (empty when C is too large), ``slot_width`` = max slot.
+    """
+
+    keys: Array
+    rules: Array
+    lookup: Array
+    strides: Array
+    other_rules: Array
+    slots: Array
+    combos: Array
+    slot_width: int
+
+
+ScalarTerm = tuple[int, Callable[[float, Sequence[float], float], float], tuple[float, ...], float]
+"""One input term on the single-sample path: (cell key part, plain-Python membership function,
+params, height)."""
+
+
+@dataclass(frozen=True, eq=False)
+class OneSampleTables:
+    """The single-sample path: ``scalar_terms`` per input, per term; ``universe_list`` the
+    universes as floats; ``fast_single`` whether the path applies (Mamdani grid outputs, max or
+    sum aggregation, every rule in the cell index's lookup table)."""
+
+    scalar_terms: tuple[tuple[ScalarTerm, ...], ...]
+    universe_list: tuple[tuple[float, float], ...]
+    fast_single: bool
+
+
+@dataclass(frozen=True, eq=False)
+class ConsequentTables:
+    """The rules' output sets, across outputs.
+
+    ``centres`` (R, O) per-rule set centres (NaN where a rule does not set a per-rule set of
+    that output); ``rule_grid`` (R, sum P) every rule's output set on each output's grid
+    (compiled centres), concatenated at ``grid_offsets`` (O + 1,), as are the grids themselves
+    in ``grids`` (sum P,); the ``implication`` and ``aggregation`` norms.
+    """
+
     centres: Array
-    outputs: tuple[OutputTables, ...]
     rule_grid: Array
     grid_offsets: Array
     grids: Array
+    implication: str
+    aggregation: str
+
+
+@dataclass(frozen=True, eq=False)
+class BehaviourTables:
+    """Everything inference needs about one behaviour, as read-only arrays, in named parts:
+    :class:`InputTables`, :class:`PremiseTables`, :class:`CellIndex`,
+    :class:`OneSampleTables`, :class:`ConsequentTables` and one :class:`OutputTables` per
+    output (O,); names for reports."""
+
+    name: str
+    kind: str
+    input_names: tuple[str, ...]
+    output_names: tuple[str, ...]
+    term_names: tuple[tuple[str, ...], ...]
+    rule_labels: tuple[str, ...]
+    inputs: InputTables
+    premises: PremiseTables
+    cells: CellIndex
+    one_sample: OneSampleTables
+    consequents: ConsequentTables
+    outputs: tuple[OutputTables, ...]
 
     @property
     def n_rules(self) -> int:

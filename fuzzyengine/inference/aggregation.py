@@ -55,8 +55,8 @@ def _windows(tables: BehaviourTables, o: int, rules: Array, centres: Array | Non
 
 def rule_rows(tables: BehaviourTables, o: int, rules: Array, centres: Array | None) -> Array:
     """Each listed rule's set on the grid of output ``o``, (len(rules), P)."""
-    lo, hi = tables.grid_offsets[o], tables.grid_offsets[o + 1]
-    rows = tables.rule_grid[rules, lo:hi]
+    lo, hi = tables.consequents.grid_offsets[o], tables.consequents.grid_offsets[o + 1]
+    rows = tables.consequents.rule_grid[rules, lo:hi]
     out = tables.outputs[o]
     own = out.rule_term[rules] == RULE_SET
     if centres is not None and out.set_shape is not None and own.any():
@@ -79,17 +79,17 @@ def fired_entries(tables: BehaviourTables, o: int, f: Firing) -> tuple[Array, Ar
 def aggregate_grid(tables: BehaviourTables, o: int, f: Firing, centres: Array | None) -> Array:
     """The aggregated set of output ``o`` on its grid, (N, P): S-fold of T(degree, set)."""
     rows, rules, degrees = fired_entries(tables, o, f)
-    implication = TNORMS[tables.implication].binary
+    implication = TNORMS[tables.consequents.implication].binary
     grid = tables.outputs[o].grid
-    if tables.aggregation in ("max", "unbounded_sum"):
+    if tables.consequents.aggregation in ("max", "unbounded_sum"):
         starts, window = _windows(tables, o, rules, centres)
         width = len(grid) + window.shape[1]
         acc = np.zeros(f.n_rows * width)
         flat = (rows * width + starts)[:, None] + np.arange(window.shape[1])
-        at = np.maximum.at if tables.aggregation == "max" else np.add.at
+        at = np.maximum.at if tables.consequents.aggregation == "max" else np.add.at
         at(acc, flat.ravel(), implication(degrees[:, None], window).ravel())
         return acc.reshape(f.n_rows, width)[:, :len(grid)]
-    snorm = SNORMS[tables.aggregation].binary
+    snorm = SNORMS[tables.consequents.aggregation].binary
     acc = np.zeros((f.n_rows, len(grid)))
     for rule in np.unique(rules):
         at = rules == rule
@@ -106,11 +106,11 @@ def _weighted(tables: BehaviourTables, o: int, f: Firing, centres: Array, x: Arr
     term = out.rule_term[rules]
     named = term >= 0
     merged = np.zeros((f.n_rows, len(out.term_names)))
-    if tables.aggregation in ("max", "unbounded_sum"):
-        at = np.maximum.at if tables.aggregation == "max" else np.add.at
+    if tables.consequents.aggregation in ("max", "unbounded_sum"):
+        at = np.maximum.at if tables.consequents.aggregation == "max" else np.add.at
         at(merged, (rows[named], term[named]), degrees[named])
     else:
-        snorm = SNORMS[tables.aggregation].binary
+        snorm = SNORMS[tables.consequents.aggregation].binary
         for rule in np.unique(rules[named]):
             k = np.flatnonzero(rules == rule)
             merged[rows[k], term[k]] = snorm(merged[rows[k], term[k]], degrees[k])
@@ -157,15 +157,15 @@ def _exact(tables: BehaviourTables, o: int, f: Firing, centres: Array) -> Array:
             pieces.append((k, set_segments(shape, params, float(height), low, high)))
         owner = np.concatenate([np.full(len(s[0]), k) for k, s in pieces])
         segments = tuple(np.concatenate([s[j] for _, s in pieces]) for j in range(4))
-        clipped, source = implicate(segments, degrees[at][owner], tables.implication)  # type: ignore[arg-type]
-        result[row] = centroid_exact(clipped, owner[source], len(at), tables.aggregation)
+        clipped, source = implicate(segments, degrees[at][owner], tables.consequents.implication)  # type: ignore[arg-type]
+        result[row] = centroid_exact(clipped, owner[source], len(at), tables.consequents.aggregation)
     return result
 
 
 def raw_outputs(tables: BehaviourTables, f: Firing, centres: Array | None, x: Array | None) -> Array:
     """Raw outputs (N, O): NaN where no rule fired (policies are applied by the caller)."""
     result = np.empty((f.n_rows, len(tables.outputs)))
-    used = tables.centres if centres is None else np.asarray(centres, dtype=float)
+    used = tables.consequents.centres if centres is None else np.asarray(centres, dtype=float)
     for o, out in enumerate(tables.outputs):
         kind = DEFUZZIFIERS[out.method].kind
         if kind == "grid":

@@ -72,8 +72,8 @@ def as_batch(tables: BehaviourTables, inputs: Array) -> Array:
 def apply_range_policy(tables: BehaviourTables, x: Array) -> Array:
     """Inputs (N, I) under the behaviour's ``out_of_range`` policy (InputError naming the input,
     value and universe for ``error``; clipped for ``clamp``; as given for ``evaluate``)."""
-    low, high = tables.universes[:, 0], tables.universes[:, 1]
-    action = tables.range_action
+    low, high = tables.inputs.universes[:, 0], tables.inputs.universes[:, 1]
+    action = tables.inputs.range_action
     if action != "evaluate" and np.isnan(x).any():
         row, col = np.argwhere(np.isnan(x))[0]
         raise InputError(f"behaviour '{tables.name}': input '{tables.input_names[col]}' is NaN "
@@ -86,7 +86,7 @@ def apply_range_policy(tables: BehaviourTables, x: Array) -> Array:
              f"[{low[col]:g}, {high[col]:g}]")
     if action == "error":
         raise InputError(f"behaviour '{tables.name}': {where} (row {row}; out_of_range: error)")
-    if tables.range_warn:
+    if tables.inputs.range_warn:
         warnings.warn(f"behaviour '{tables.name}': {where} ({int(outside.sum())} value(s) out of "
                       f"range; out_of_range: {action})", stacklevel=3)
     return np.clip(x, low, high) if action == "clamp" else x
@@ -135,11 +135,11 @@ def defuzzify(tables: BehaviourTables, strengths: Array, centres: Array | None =
 def _chunk_rows(tables: BehaviourTables) -> int:
     """Rows per chunk, so that combinations, dense degrees and windows stay within budget."""
     cells = cells_apply(tables)
-    combos = math.prod(tables.slots) if cells else 0
-    dense = len(tables.other_rules) if cells else int(tables.conjunctive.sum())
+    combos = math.prod(tables.cells.slots) if cells else 0
+    dense = len(tables.cells.other_rules) if cells else int(tables.premises.conjunctive.sum())
     window = max((out.window.shape[1] for out in tables.outputs), default=1)
-    fired = combos + dense + len(tables.program_rules)
-    width = max(combos * len(tables.slots), dense * len(tables.input_names), fired * window, 1)
+    fired = combos + dense + len(tables.premises.program_rules)
+    width = max(combos * len(tables.cells.slots), dense * len(tables.input_names), fired * window, 1)
     return max(1, min(8192, ROW_BUDGET // width))
 
 
@@ -176,7 +176,7 @@ def infer_one(tables: BehaviourTables, x: Array, centres: Array | None = None) -
     active, and aggregates only their sets.  Equals ``evaluate(tables, x[None]).outputs[0]``.
     """
     row = as_batch(tables, x)
-    values = inside_universes(tables, row[0]) if tables.fast_single else None
+    values = inside_universes(tables, row[0]) if tables.one_sample.fast_single else None
     fired = single_firing(tables, values) if values is not None else None
     if fired is None:
         out: Array = evaluate(tables, row, centres).outputs[0]

@@ -113,7 +113,7 @@ def explain(tables: BehaviourTables, x: Array) -> Explanation:
     evaluation = evaluate(tables, values)
     f = evaluation.firing
     m = memberships(tables, values)[0]
-    offsets = tables.term_offsets
+    offsets = tables.inputs.term_offsets
     member = {name: dict(zip(terms, m[offsets[i]:offsets[i + 1]].tolist()))
               for i, (name, terms) in enumerate(zip(tables.input_names, tables.term_names))}
     order = np.argsort(-f.degrees, kind="stable")

@@ -44,11 +44,11 @@ class Firing:
 
 def memberships(tables: BehaviourTables, x: Array) -> Array:
     """Membership columns (N, C): base terms, derived (hedged) atoms, then a column of ones."""
-    m = np.empty((len(x), tables.ones_column + 1))
-    for g in tables.groups:
+    m = np.empty((len(x), tables.inputs.ones_column + 1))
+    for g in tables.inputs.groups:
         m[:, g.columns] = SHAPES[g.shape].kernel(x[:, g.inputs], g.params, g.heights)
-    first = int(tables.term_offsets[-1])
-    for j, (base, hedges) in enumerate(zip(tables.derived_base, tables.derived_hedges)):
+    first = int(tables.inputs.term_offsets[-1])
+    for j, (base, hedges) in enumerate(zip(tables.inputs.derived_base, tables.inputs.derived_hedges)):
         m[:, first + j] = apply_hedges(hedges, m[:, base])
     m[:, -1] = 1.0
     return m
@@ -56,11 +56,11 @@ def memberships(tables: BehaviourTables, x: Array) -> Array:
 
 def _program_degrees(tables: BehaviourTables, m: Array) -> Array:
     """Degrees (N, Rp) of the rules compiled to premise programs (stack machine)."""
-    out = np.empty((len(m), len(tables.program_rules)))
-    conj, disj = TNORMS[tables.conjunction], SNORMS[tables.disjunction]
-    for j in range(len(tables.program_rules)):
+    out = np.empty((len(m), len(tables.premises.program_rules)))
+    conj, disj = TNORMS[tables.premises.conjunction], SNORMS[tables.premises.disjunction]
+    for j in range(len(tables.premises.program_rules)):
         stack: list[Array] = []
-        for op, arg in tables.program[tables.program_starts[j]:tables.program_starts[j + 1]]:
+        for op, arg in tables.premises.program[tables.premises.program_starts[j]:tables.premises.program_starts[j + 1]]:
             if op == PUSH:
                 stack.append(m[:, arg])
             elif op == NOT:
@@ -75,7 +75,7 @@ def _program_degrees(tables: BehaviourTables, m: Array) -> Array:
 
 def _dense_degrees(tables: BehaviourTables, m: Array, rules: Array) -> Array:
     """Degrees (N, len(rules)) of conjunctive rules read straight from the premise matrix."""
-    return TNORMS[tables.conjunction].reduce(m[:, tables.premise[rules]], axis=2)
+    return TNORMS[tables.premises.conjunction].reduce(m[:, tables.premises.premise[rules]], axis=2)
 
 
 DENSE_ITEMS = 8192
@@ -85,7 +85,7 @@ than enumerating active cells (a learner stepping a few agents); the results are
 
 def cells_apply(tables: BehaviourTables) -> bool:
     """Whether the rules have a cell table worth enumerating (few combinations per rule)."""
-    return len(tables.cell_rules) > 0 and math.prod(tables.slots) <= 4 * len(tables.cell_rules)
+    return len(tables.cells.rules) > 0 and math.prod(tables.cells.slots) <= 4 * len(tables.cells.rules)
 
 
 def _use_cells(tables: BehaviourTables, rows: int) -> bool:
@@ -115,43 +115,43 @@ def _active_terms(block: Array) -> tuple[Array, Array] | None:
 def _cell_firing(tables: BehaviourTables, m: Array) -> tuple[Array, Array, Array]:
     """(rows, rules, degrees) of the cell-table rules: the combinations of each input's
     non-zero terms, looked up among the rules' keys (nothing else is touched)."""
-    found = [_active_terms(m[:, tables.term_offsets[i]:tables.term_offsets[i + 1]])
-             for i in range(len(tables.strides))]
+    found = [_active_terms(m[:, tables.inputs.term_offsets[i]:tables.inputs.term_offsets[i + 1]])
+             for i in range(len(tables.cells.strides))]
     if any(f is None for f in found):
         return np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros(0)
     n_in = len(found)
     cells: Array = np.zeros((len(m),) + (1,) * n_in, np.int64)
     degree: Array | None = None
-    conj = TNORMS[tables.conjunction].binary
+    conj = TNORMS[tables.premises.conjunction].binary
     for i, (order, values) in enumerate(f for f in found if f):
         shape = (len(m),) + (1,) * i + (order.shape[1],) + (1,) * (n_in - 1 - i)
-        cells = cells + (order * tables.strides[i]).reshape(shape)
+        cells = cells + (order * tables.cells.strides[i]).reshape(shape)
         degree = values.reshape(shape) if degree is None else conj(degree, values.reshape(shape))
     assert degree is not None
     cells, degree = cells.reshape(len(m), -1), degree.reshape(len(m), -1)
-    if len(tables.cell_lookup):
-        rule = tables.cell_lookup[cells]
+    if len(tables.cells.lookup):
+        rule = tables.cells.lookup[cells]
         hit = (rule >= 0) & (degree > 0)
         return np.nonzero(hit)[0], rule[hit], degree[hit]
-    pos = np.minimum(np.searchsorted(tables.cell_keys, cells), len(tables.cell_keys) - 1)
-    hit = (tables.cell_keys[pos] == cells) & (degree > 0)
-    return np.nonzero(hit)[0], tables.cell_rules[pos[hit]], degree[hit]
+    pos = np.minimum(np.searchsorted(tables.cells.keys, cells), len(tables.cells.keys) - 1)
+    hit = (tables.cells.keys[pos] == cells) & (degree > 0)
+    return np.nonzero(hit)[0], tables.cells.rules[pos[hit]], degree[hit]
 
 
 def firing(tables: BehaviourTables, x: Array) -> Firing:
     """Sparse firing strengths of every rule on the (policy-applied) inputs (N, I)."""
     m = memberships(tables, x)
     parts = []
-    dense = tables.other_rules
+    dense = tables.cells.other_rules
     if _use_cells(tables, len(x)):
         parts.append(_cell_firing(tables, m))
     else:
-        dense = np.flatnonzero(tables.conjunctive)
+        dense = np.flatnonzero(tables.premises.conjunctive)
     for rules, degrees in ((dense, _dense_degrees(tables, m, dense)),
-                           (tables.program_rules, _program_degrees(tables, m))):
+                           (tables.premises.program_rules, _program_degrees(tables, m))):
         rows, cols = np.nonzero(degrees > 0)
         parts.append((rows, rules[cols], degrees[rows, cols]))
     rows, rules, degrees = (np.concatenate(p) for p in zip(*parts))
-    degrees = degrees * tables.weights[rules]
-    keep = (degrees > 0) & (degrees >= tables.threshold)
+    degrees = degrees * tables.premises.weights[rules]
+    keep = (degrees > 0) & (degrees >= tables.premises.threshold)
     return Firing(rows[keep], rules[keep], degrees[keep], len(x), tables.n_rules)

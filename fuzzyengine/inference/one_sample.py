@@ -28,7 +28,7 @@ def inside_universes(tables: BehaviourTables, x: Array) -> list[float] | None:
     """The inputs as floats if all are inside their universes (else None: the batch policy
     code handles the rest)."""
     values: list[float] = x.tolist()
-    for v, (low, high) in zip(values, tables.universe_list):
+    for v, (low, high) in zip(values, tables.one_sample.universe_list):
         if not low <= v <= high:
             return None
     return values
@@ -37,10 +37,10 @@ def inside_universes(tables: BehaviourTables, x: Array) -> list[float] | None:
 def single_firing(tables: BehaviourTables, x: list[float]) -> tuple[Array, Array] | None:
     """(rules, strengths) firing on one sample by the cell table, in plain Python where numpy
     would cost more than it saves; None if a term count exceeds the compiled slots."""
-    width = tables.slot_width
+    width = tables.cells.slot_width
     keys: list[int] = []
     mus: list[float] = []
-    for value, terms in zip(x, tables.scalar_terms):
+    for value, terms in zip(x, tables.one_sample.scalar_terms):
         before = len(keys)
         for key, scalar, params, height in terms:
             mu = scalar(value, params, height)
@@ -52,14 +52,14 @@ def single_firing(tables: BehaviourTables, x: list[float]) -> tuple[Array, Array
             return None
         keys += [0] * pad
         mus += [0.0] * pad
-    cells = np.array(keys)[tables.combos].sum(axis=0)
-    degree = TNORMS[tables.conjunction].reduce(np.array(mus)[tables.combos], axis=0)
-    rule = tables.cell_lookup[cells]
+    cells = np.array(keys)[tables.cells.combos].sum(axis=0)
+    degree = TNORMS[tables.premises.conjunction].reduce(np.array(mus)[tables.cells.combos], axis=0)
+    rule = tables.cells.lookup[cells]
     hit = ((rule >= 0) & (degree > 0)).nonzero()[0]
     rules = rule[hit]
-    strength = degree[hit] if tables.unit_weights else degree[hit] * tables.weights[rules]
-    if tables.threshold > 0:
-        keep = strength >= tables.threshold
+    strength = degree[hit] if tables.premises.unit_weights else degree[hit] * tables.premises.weights[rules]
+    if tables.premises.threshold > 0:
+        keep = strength >= tables.premises.threshold
         return rules[keep], strength[keep]
     return rules, strength
 
@@ -67,15 +67,15 @@ def single_firing(tables: BehaviourTables, x: list[float]) -> tuple[Array, Array
 def single_outputs(tables: BehaviourTables, rules: Array, strength: Array,
                     centres: Array | None) -> Array:
     """Raw outputs (O,) of the fast path: every output's grid aggregated at once."""
-    sets = tables.rule_grid[rules]
+    sets = tables.consequents.rule_grid[rules]
     if centres is not None:
         for o in range(len(tables.outputs)):
-            sets[:, tables.grid_offsets[o]:tables.grid_offsets[o + 1]] = \
+            sets[:, tables.consequents.grid_offsets[o]:tables.consequents.grid_offsets[o + 1]] = \
                 rule_rows(tables, o, rules, np.asarray(centres, dtype=float))
-    implied = TNORMS[tables.implication].binary(strength[:, None], sets)
-    aggregated = aggregate(tables.aggregation, implied)
-    moment = aggregated * tables.grids
-    bounds = tables.grid_offsets.tolist()
+    implied = TNORMS[tables.consequents.implication].binary(strength[:, None], sets)
+    aggregated = aggregate(tables.consequents.aggregation, implied)
+    moment = aggregated * tables.consequents.grids
+    bounds = tables.consequents.grid_offsets.tolist()
     values = []
     for o, out in enumerate(tables.outputs):
         mu = aggregated[bounds[o]:bounds[o + 1]]

@@ -100,4 +100,4 @@ def compile_learning(spec: BehaviourLearning, behaviour: Behaviour,
         universe=frozen_array([tables.outputs[outputs.index(a.output)].universe
                                for a in spec.actions]).reshape(-1, 2),
         offset=frozen_array(offset), learnable=frozen_array(learnable, bool),
-        base_centres=frozen_array(tables.centres))
+        base_centres=frozen_array(tables.consequents.centres))

@@ -33,7 +33,7 @@ STYLES = ("3d", "heatmap")
 
 
 def _universe(tables: BehaviourTables, name: str) -> tuple[float, float]:
-    low, high = tables.universes[tables.input_names.index(name)]
+    low, high = tables.inputs.universes[tables.input_names.index(name)]
     return float(low), float(high)
 
 

@@ -50,10 +50,10 @@ def term_curves(tables: BehaviourTables, name: str, points: int = 501
     ``singleton``) are left out, having no curve."""
     if name in tables.input_names:
         i = tables.input_names.index(name)
-        xs = _view(tables.universes[i], points)
-        batch = np.tile(tables.universes.mean(axis=1), (points, 1))
+        xs = _view(tables.inputs.universes[i], points)
+        batch = np.tile(tables.inputs.universes.mean(axis=1), (points, 1))
         batch[:, i] = xs
-        columns = memberships(tables, batch)[:, tables.term_offsets[i]:tables.term_offsets[i + 1]]
+        columns = memberships(tables, batch)[:, tables.inputs.term_offsets[i]:tables.inputs.term_offsets[i + 1]]
         return xs, dict(zip(tables.term_names[i], columns.T))
     out = tables.outputs[tables.output_names.index(name)]
     xs = _view(out.universe, points)
@@ -161,7 +161,7 @@ def plot_terms(behaviour: Behaviour, variables: Sequence[str] | None = None, *,
     """
     used = compile_behaviour(behaviour) if tables is None else tables
     chosen = _variables(behaviour, variables)
-    rule_centres = used.centres if centres is None else np.asarray(centres, dtype=float)
+    rule_centres = used.consequents.centres if centres is None else np.asarray(centres, dtype=float)
     columns = 1 if len(chosen) == 1 else 2 if len(chosen) <= 4 else 3
     rows = math.ceil(len(chosen) / columns)
     figure = new_figure(4.6 * columns, 3.1 * rows + 0.4)
