@@ -3,6 +3,7 @@ trajectory files and rendering."""
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from pathlib import Path
 
@@ -56,7 +57,7 @@ def drivers(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 def test_a_straight_run_to_the_goal_has_hand_computed_metrics(drivers: Path) -> None:
     (episode,) = run_episodes(load_controller(drivers, "straight"), ARENA,
-                              np.array([[2.0, 5.0, 0.0]]), EAST, EpisodeLimits(max_steps=500))
+                              np.array([[2.0, 5.0, 0.0]]), EAST, EpisodeLimits.for_robot(ARENA.robot, 500))
     metrics = episode.metrics()
     # 0.2 m/s x 0.25 s = 0.05 m a step; the centre is within 0.22 m of (6, 5) after 3.8 m
     assert metrics == {"reached_goal": True, "collisions": 0, "steps": 76,
@@ -70,7 +71,7 @@ def test_a_straight_run_to_the_goal_has_hand_computed_metrics(drivers: Path) -> 
 
 def test_driving_into_a_wall_counts_collisions_and_near_collisions(drivers: Path) -> None:
     (episode,) = run_episodes(load_controller(drivers, "straight"), ARENA,
-                              np.array([[9.0, 5.0, 0.0]]), EAST, EpisodeLimits(max_steps=30))
+                              np.array([[9.0, 5.0, 0.0]]), EAST, EpisodeLimits.for_robot(ARENA.robot, 30))
     metrics = episode.metrics()
     # the rim touches x = 10 after 0.8 m = 16 steps; every later step pushes into the wall
     assert episode.collisions == tuple(range(16, 31))
@@ -79,12 +80,24 @@ def test_driving_into_a_wall_counts_collisions_and_near_collisions(drivers: Path
     assert episode.poses[-1, 0] == pytest.approx(9.8)
 
 
+def test_the_limits_follow_the_robot_unless_given() -> None:
+    # The paper's robot (R = 0.2 m): stalled within R, a near collision below eps R = R / 10.
+    paper = EpisodeLimits.for_robot(ARENA.robot, 100)
+    assert ARENA.robot.radius == 0.2
+    assert (paper.stall_distance, paper.near_collision) == (0.2, 0.02)
+    big = dataclasses.replace(ARENA.robot, radius=0.5)
+    scaled = EpisodeLimits.for_robot(big, 100)
+    assert (scaled.stall_distance, scaled.near_collision) == (0.5, 0.05)
+    given = EpisodeLimits.for_robot(big, 100, stall_distance=0.1, near_collision=0.3)
+    assert (given.stall_distance, given.near_collision) == (0.1, 0.3)
+
+
 def test_a_robot_that_does_not_move_stalls_after_the_window(drivers: Path) -> None:
     stop = load_controller(drivers, "stop")
     (default,) = run_episodes(stop, ARENA, np.array([[5.0, 5.0, 1.0]]), EAST,
-                              EpisodeLimits(max_steps=500))
+                              EpisodeLimits.for_robot(ARENA.robot, 500))
     (short,) = run_episodes(stop, ARENA, np.array([[5.0, 5.0, 1.0]]), EAST,
-                            EpisodeLimits(max_steps=500, stall_window=10))
+                            EpisodeLimits.for_robot(ARENA.robot, 500, stall_window=10))
     assert (default.end, len(default.active)) == ("stalled", 40)
     assert (short.end, len(short.active)) == ("stalled", 10)
     assert default.metrics()["stalled"] and not default.metrics()["failed"]
@@ -94,7 +107,7 @@ def test_a_batch_of_episodes_equals_the_episodes_run_alone() -> None:
     navigator = load_controller(NAVIGATOR)
     starts = np.array([[1.5, 5.0, 0.0], [2.0, 2.0, 1.0], [8.0, 8.0, -2.0]])
     goal = LOCAL_MINIMUM.goals[0]
-    limits = EpisodeLimits(max_steps=150)
+    limits = EpisodeLimits.for_robot(LOCAL_MINIMUM.robot, 150)
     batch = run_episodes(navigator, LOCAL_MINIMUM, starts, goal, limits)
     for start, together in zip(starts, batch):
         (alone,) = run_episodes(navigator, LOCAL_MINIMUM, start[None], goal, limits)
@@ -140,7 +153,7 @@ def test_a_controller_must_read_what_the_world_gives(drivers: Path) -> None:
 def test_trajectories_are_saved_as_json_and_rendered(drivers: Path, tmp_path: Path) -> None:
     episodes = run_episodes(load_controller(drivers, "straight"), ARENA,
                             np.array([[2.0, 5.0, 0.0], [9.0, 5.0, 0.0]]), EAST,
-                            EpisodeLimits(max_steps=30))
+                            EpisodeLimits.for_robot(ARENA.robot, 30))
     path = tmp_path / "run.json"
     save_trajectory(path, episodes, world="arena", controller="straight")
     document = json.loads(path.read_text(encoding="utf-8"))

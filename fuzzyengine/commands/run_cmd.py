@@ -68,15 +68,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
                         help=f"start each episode at a random free pose (rim >= "
                              f"the robot's radius from obstacles, >= {START_GOAL_DISTANCE} m "
                              "from the goal, uniform heading)")
-    defaults = EpisodeLimits(max_steps=1)
-    parser.add_argument("--stall-window", type=int, default=defaults.stall_window, metavar="W",
+    parser.add_argument("--stall-window", type=int, default=40, metavar="W",
                         help="stalled: within --stall-distance of its position W steps "
-                             f"before, for all of them (default {defaults.stall_window})")
-    parser.add_argument("--stall-distance", type=float, default=defaults.stall_distance,
-                        metavar="X", help=f"metres (default {defaults.stall_distance})")
-    parser.add_argument("--near-collision", type=float, default=defaults.near_collision,
-                        metavar="D", help="a reading below D metres is a near collision "
-                        f"(eq. 17: eps R; default {defaults.near_collision})")
+                             "before, for all of them (default 40)")
+    parser.add_argument("--stall-distance", type=float, metavar="X",
+                        help="metres (default: the world robot's radius R)")
+    parser.add_argument("--near-collision", type=float, metavar="D",
+                        help="a reading below D metres is a near collision "
+                             "(eq. 17: eps R; default R / 10, eps = 0.1)")
     parser.add_argument("--json", action="store_true", help="print the results as JSON")
     parser.add_argument("--trajectory", metavar="OUT.json",
                         help="save poses, active behaviours, collisions and records as JSON")
@@ -95,7 +94,9 @@ def handle_run(args: argparse.Namespace) -> int:
     controller = load_controller(path, name)
     goal = _goal(world, args.goal)
     starts = _starts(world, args, goal)
-    limits = EpisodeLimits(args.max_steps, args.stall_window, args.stall_distance, args.near_collision)
+    limits = EpisodeLimits.for_robot(world.robot, args.max_steps, stall_window=args.stall_window,
+                                     stall_distance=args.stall_distance,
+                                     near_collision=args.near_collision)
     episodes = run_episodes(controller, world, starts, goal, limits, args.seed)
     about = {"ruleset": str(path), "world": args.world, "controller": controller.name,
              "seed": args.seed, "goal": {"x": goal.x, "y": goal.y, "tolerance": goal.tolerance},

@@ -98,7 +98,7 @@ def _episode(controller: Controller, source: str, run: Mapping[str, Any], max_st
              seed: int, records: Sequence[str] = ()) -> tuple[dict[str, float], dict[str, Any]]:
     """One run's metrics (with the summaries of ``records``) and trajectory document."""
     world, start, goal = _place(run)
-    limits = EpisodeLimits(max_steps)
+    limits = EpisodeLimits.for_robot(world.robot, max_steps)
     episodes = run_episodes(controller, world, start, goal, limits, seed)
     metrics = episodes[0].metrics()
     summaries: dict[str, float] = {}
@@ -166,7 +166,8 @@ def random_start_runs(experiment: Mapping[str, Any], seed: int, learned: Learned
     for label, reference in experiment["controllers"].items():
         controller, _ = controller_of(reference, learned)
         episodes = run_episodes(controller, world, starts, goal,
-                                EpisodeLimits(experiment["max_steps"]), seed)
+                                EpisodeLimits.for_robot(world.robot, experiment["max_steps"]),
+                                seed)
         summary = summarize(episodes)
         groups[label] = {k: float(summary[k]) for k in SUMMARY_METRICS}
     return Evaluated(groups)

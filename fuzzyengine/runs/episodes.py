@@ -9,11 +9,11 @@ its robot reaches the goal, stalls, or after ``max_steps`` steps; a collision do
 Definitions (declared in :class:`EpisodeLimits`, printed with every result):
 
 - **stalled**: after at least ``stall_window`` steps, the robot stayed within
-  ``stall_distance`` of where it was ``stall_window`` steps before, for the whole window (it
+  ``stall_distance`` (by default its radius R) of where it was ``stall_window`` steps before, for the whole window (it
   stopped, or dithers in place: the force field's local minimum, Fig. 17 D);
 - **near collision**: a step after which the smallest reading is below ``near_collision``
-  (eq. 17's failure test, min d_i < R (1 + ε), i.e. min δ_j < ε R: 0.02 m for ε = 0.1,
-  R = 0.2 m);
+  (eq. 17's failure test, min d_i < R (1 + ε), i.e. min δ_j < ε R: R / 10 for ε = 0.1, so
+  0.02 m for the paper's R = 0.2 m);
 - **failed**: the episode had a collision or a near collision;
 - **cells visited**: distinct ``cell_size`` cells of the world's bounds (free space: the
   robot's centre never enters an obstacle) that the robot's centre was in.
@@ -39,7 +39,7 @@ from ..arrays import FloatArray
 from ..control.controllers import Controller
 from ..control.selector import State
 from ..errors import InputError
-from ..world import ACTIONS, Goal, SimState, Simulator, World
+from ..world import ACTIONS, Goal, Robot, SimState, Simulator, World
 from ..world.geometry import obstacle_clearances
 
 TRAJECTORY_FORMAT = "fuzzyengine-trajectory"
@@ -51,13 +51,25 @@ WORLD_VECTORS = ("readings", "sensor_angles")
 @dataclass(frozen=True)
 class EpisodeLimits:
     """How an episode ends and what counts as stalled, near a collision, visited (module
-    docstring); lengths in metres."""
+    docstring); lengths in metres.  :meth:`for_robot` derives the distances from the robot."""
 
     max_steps: int
+    stall_distance: float
+    near_collision: float
     stall_window: int = 40
-    stall_distance: float = 0.2
-    near_collision: float = 0.02
     cell_size: float = 0.5
+
+    @classmethod
+    def for_robot(cls, robot: Robot, max_steps: int, *, stall_window: int = 40,
+                  stall_distance: float | None = None,
+                  near_collision: float | None = None) -> EpisodeLimits:
+        """The limits for ``robot``: unless given, stalled means staying within one radius R,
+        and a near collision is a reading below R / 10 (eq. 17's failure test with its
+        ε = 0.1), so a robot of another size is judged on its own scale."""
+        return cls(max_steps,
+                   stall_distance if stall_distance is not None else robot.radius,
+                   near_collision if near_collision is not None else robot.radius / 10,
+                   stall_window)
 
 
 @dataclass(frozen=True)
