@@ -207,6 +207,14 @@ def test_a_variant_must_train_the_behaviours_it_names(tmp_path: Path) -> None:
     assert located(text, tmp_path) == [("E585", line_of(text, "[avoid]"))]
 
 
+def test_the_spec_is_required(capsys: pytest.CaptureFixture[str]) -> None:
+    # The engine ships no reproduction of its own: the navigator's spec is named, never assumed.
+    with pytest.raises(SystemExit) as stopped:
+        main(["reproduce", "--quick"])
+    assert stopped.value.code == 2
+    assert "the following arguments are required: SPEC" in capsys.readouterr().err
+
+
 def test_the_shipped_reproduction_is_valid_and_its_quick_block_applies() -> None:
     path = NAVIGATOR / "reproduction.yaml"
     assert validate(path) == []

@@ -1,7 +1,7 @@
-"""``fuzzyengine reproduce [SPEC]``: train from scratch over seeds, write figures and a report.
+"""``fuzzyengine reproduce SPEC``: train from scratch over seeds, write figures and a report.
 
-SPEC is a ``kind: reproduction`` file (default :data:`DEFAULT_SPEC`); it is validated first,
-with located errors.  Every variant is trained once per seed and the experiments run in a pool
+SPEC is a ``kind: reproduction`` file (the navigator's is rulesets/navigator/reproduction.yaml:
+the engine knows no reproduction of its own); it is validated first, with located errors.  Every variant is trained once per seed and the experiments run in a pool
 of ``--jobs`` processes (:mod:`fuzzyengine.reproduction`); the results do not depend on
 ``--jobs``.  Progress ("runs done / total") goes to stderr unless ``--quiet``; the files
 written are listed on stdout.
@@ -14,7 +14,6 @@ import sys
 
 from ._common import positive_int
 
-DEFAULT_SPEC = "rulesets/navigator/reproduction.yaml"
 DEFAULT_OUT = "runs/reproduction"
 
 
@@ -24,8 +23,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
         "reproduce", help="train from scratch over seeds; write figures, results and report",
         description="Run a declared reproduction: train every variant for each seed, run the "
                     "experiments, check the claims; write results.json, report.md, figures.")
-    parser.add_argument("spec", nargs="?", default=DEFAULT_SPEC, metavar="SPEC",
-                        help=f"a 'kind: reproduction' file (default {DEFAULT_SPEC})")
+    parser.add_argument("spec", metavar="SPEC",
+                        help="a 'kind: reproduction' file, e.g. rulesets/navigator/reproduction.yaml")
     parser.add_argument("--out", default=DEFAULT_OUT, metavar="DIR",
                         help=f"output folder (default {DEFAULT_OUT})")
     parser.add_argument("--seeds", type=positive_int, metavar="K",
