@@ -203,3 +203,25 @@ def test_named_starts_and_goals():
                                                            math.hypot(3.2, 3.2)])
     with pytest.raises(InputError, match="no start pose 'nowhere'"):
         simulator.start_state("nowhere")
+
+
+def test_every_observation_and_action_has_its_long_form_and_psi_is_signed_as_documented(
+        tmp_path):
+    from fuzzyengine.world.model import OBSERVATION_NAMES, SIGNAL_MEANINGS
+    from fuzzyengine.world.sim_state import ACTIONS
+
+    world = make_world(tmp_path)
+    simulator = Simulator(world)
+    # Facing east at (1, 1), the goal 3 m north-east of it: z = sqrt(2) * 2, psi = +45 degrees
+    # (the goal is to the left); mirrored to the south-east, psi = -45 degrees.
+    state = simulator.initial_state([(1.0, 1.0, 0.0), (1.0, 3.0, 0.0)],
+                                    goals=[(3.0, 3.0), (3.0, 1.0)], tolerance=0.1)
+    observed = simulator.observe(state)
+    assert set(OBSERVATION_NAMES) <= set(observed)
+    assert set(SIGNAL_MEANINGS) == {*OBSERVATION_NAMES, *ACTIONS}
+    assert SIGNAL_MEANINGS["z"].startswith("goal distance")
+    assert SIGNAL_MEANINGS["psi"].startswith("goal bearing")
+    assert "positive: the goal is to the left" in SIGNAL_MEANINGS["psi"]
+    assert SIGNAL_MEANINGS["v"].startswith("speed") and SIGNAL_MEANINGS["dtheta"].startswith("turn")
+    assert observed["z"] == pytest.approx([2 * math.sqrt(2)] * 2)
+    assert observed["psi"] == pytest.approx([math.pi / 4, -math.pi / 4])

@@ -22,8 +22,20 @@ capsule).  ``unicycle``: constant v and turn rate Δθ/Δt over the step; the ro
 exact arc, and the swept test runs along the arc's chord (off by at most v·Δt·|Δθ|/8)."""
 
 OBSERVATION_NAMES = ("z", "psi", "readings")
-"""Observation names the simulator always gives (sensor groups may not take them): goal
-distance ``z``, signed heading error ``psi`` and the raw ``readings`` (N, sensors)."""
+"""Observation names the simulator always gives (sensor groups may not take them); their long
+forms are in :data:`SIGNAL_MEANINGS`."""
+
+SIGNAL_MEANINGS = {
+    "z": "goal distance: from the robot's centre to the goal (m)",
+    "psi": "goal bearing: the goal's direction minus the heading, in (-pi, pi] "
+           "(rad; positive: the goal is to the left)",
+    "readings": "the raw beam readings delta_j, one column per sensor (m)",
+    "v": "speed: the distance a step moves, per second (m/s)",
+    "dtheta": "turn: the incremental steering angle of one step (rad; positive: left)",
+}
+"""The long form of each short name the simulator observes (:data:`OBSERVATION_NAMES`) or takes
+as an action (:data:`fuzzyengine.world.sim_state.ACTIONS`); the short names are the paper's
+symbols (z, psi, v and its incremental steering angle), which rulesets and selectors read."""
 
 
 @dataclass(frozen=True)

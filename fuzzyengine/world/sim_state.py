@@ -24,7 +24,7 @@ __all__ = ["ACTIONS", "FloatArray", "Observation", "SimState", "Step", "action_e
 Observation = dict[str, FloatArray]
 
 ACTIONS = ("v", "dtheta")
-"""The action columns: speed (m/s) and incremental steering angle (rad, positive = left)."""
+"""The action columns: speed and turn (long forms in :data:`fuzzyengine.world.model.SIGNAL_MEANINGS`)."""
 
 def wrap_angle(angle: FloatArray) -> FloatArray:
     """``angle`` wrapped into (−π, π]."""
