@@ -192,9 +192,11 @@ def test_training_writes_its_files(tmp_path: Path) -> None:
     result = train(ruleset(tmp_path), WORLD, 3, 0, tmp_path / "out", progress=seen.append)
     assert [r.trial for r in seen] == [1, 2, 3]
     lines = (tmp_path / "out" / "metrics.csv").read_text().splitlines()
-    assert lines[0] == "agent,trial,steps,failed,cause,total_steps"
-    assert [line.split(",")[:2] for line in lines[1:]] == [["0", "1"], ["0", "2"], ["0", "3"]]
-    assert lines[1].split(",")[4] in ("fell", "")
+    # The one metrics.csv format of every training run; this world schedules no start poses.
+    assert lines[0] == "behaviour,agent,trial,start,steps,failed,cause,total_steps"
+    assert [line.split(",")[:4] for line in lines[1:]] == [
+        ["steer", "0", "1", ""], ["steer", "0", "2", ""], ["steer", "0", "3", ""]]
+    assert lines[1].split(",")[6] in ("fell", "")
     assert sorted(p.name for p in (tmp_path / "out").iterdir()) == [
         "checkpoint.npz", "learned.yaml", "metrics.csv", "metrics.jsonl"]
     assert result.files[-1] == tmp_path / "out" / "learned.yaml"

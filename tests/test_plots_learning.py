@@ -23,7 +23,8 @@ from fuzzyengine.plots import (
     trained_behaviours,
     trial_steps,
 )
-from fuzzyengine.training.declared import COLUMNS, train_declared
+from fuzzyengine.training.declared import train_declared
+from fuzzyengine.training.train import COLUMNS
 
 NAVIGATOR = "rulesets/navigator"
 CURVE_HEADER = ["agent", "window", "first_step", "last_step", "failures", "trapped", "travel_m",

@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import csv
 import io
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from functools import partial
 from pathlib import Path
@@ -41,20 +41,20 @@ from ..learning.loop import TrialCallback, prepare
 from ..learning.session import Context, Session, TrialRecord
 from .protocol import BehaviourTraining, Episodic, build_training
 from .train import (
+    METRICS,
     TRIAL_LOG,
     Log,
     Monitor,
     TrialLimits,
     TrialLog,
     export_agents,
+    metrics_csv,
     restore_session,
     run_resumable,
 )
 
 NO_TRIAL_LIMIT = 2**62
 """The trial limit of a continuing protocol, whose runs end at their step budget."""
-METRICS = "metrics.csv"
-COLUMNS = ("behaviour", "agent", "trial", "start", "steps", "failed", "cause", "total_steps")
 
 
 @dataclass(frozen=True)
@@ -195,7 +195,7 @@ def _write_results(trained: Sequence[Trained], out: Path) -> list[Path]:
         name = "learned.yaml" if len(agents) == 1 else f"learned-agent{agent}.yaml"
         files.append(_written(out / name, export_agents([(t.context, t.session)
                                                          for t in trained], row)))
-    files += [_written(out / METRICS, metrics_csv(trained)), out / TRIAL_LOG]
+    files += [_written(out / METRICS, metrics_csv(metrics_rows(trained))), out / TRIAL_LOG]
     for item in trained:
         curve = item.training.curve
         for window in curve.windows if curve is not None else ():
@@ -211,18 +211,14 @@ def _written(path: Path, text: str) -> Path:
     return path
 
 
-def metrics_csv(trained: Sequence[Trained]) -> str:
-    """Every trial record of every behaviour as CSV text (columns :data:`COLUMNS`)."""
-    text = io.StringIO()
-    writer = csv.writer(text, lineterminator="\n")
-    writer.writerow(COLUMNS)
+def metrics_rows(trained: Sequence[Trained]) -> Iterator[tuple[str, str, TrialRecord]]:
+    """Every trial record of every behaviour, with its start pose (episodic protocols), for
+    :func:`~.train.metrics_csv`."""
     for item in trained:
         start_of = _start_of(item.training)
         for r in item.records:
             start = start_of(r.trial - 1) if start_of is not None else ""
-            writer.writerow([item.training.behaviour, r.agent, r.trial, start, r.steps,
-                             int(r.failed), r.cause, r.total_steps])
-    return text.getvalue()
+            yield item.training.behaviour, start, r
 
 
 def curve_rows(item: Trained, window: int) -> list[dict[str, float]]:

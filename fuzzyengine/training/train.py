@@ -8,7 +8,8 @@
   training (at the step it arrived in; :class:`TrainingInterrupted`).  If it exists, training
   resumes from it (it must have been written for the same ruleset, world, seed and agents); a
   larger budget of trials or steps then extends a finished run.
-- ``metrics.csv``: one row per ended trial: agent, trial, steps, failed, cause, total_steps.
+- ``metrics.csv``: one row per ended trial (:func:`metrics_csv`): behaviour, agent, trial,
+  start (empty: this protocol schedules no start poses), steps, failed, cause, total_steps.
 - ``metrics.jsonl``: the same trials as JSON lines (keys :data:`TRIAL_KEYS`), appended as
   training goes; on resuming it is rewritten from the checkpoint's records first, so a crash
   loses no row and a resumed run duplicates none (a kill may leave a torn last line, which
@@ -31,7 +32,7 @@ import io
 import json
 import signal
 import threading
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
 from functools import partial
@@ -55,7 +56,7 @@ from ..learning.session import Context, Session, TrialRecord
 from .worlds import load_training_world
 
 CHECKPOINT, METRICS, TRIAL_LOG = "checkpoint.npz", "metrics.csv", "metrics.jsonl"
-COLUMNS = ("agent", "trial", "steps", "failed", "cause", "total_steps")
+COLUMNS = ("behaviour", "agent", "trial", "start", "steps", "failed", "cause", "total_steps")
 TRIAL_KEYS = ("behaviour", "agent", "trial", "start", "steps", "failed", "cause", "total_steps")
 """Keys of a ``metrics.jsonl`` row: the behaviour; the agent (from 0); the trial (from 1); its
 start pose (episodic protocols; else null); its length in steps; whether it failed (true or
@@ -124,7 +125,8 @@ def train(ruleset_path: str | Path, world_path: str | Path | TrainingWorld, tria
     names = ["learned.yaml"] if len(session.agents) == 1 else [
         f"learned-agent{agent}.yaml" for agent in session.agents]
     remove_stale_temporaries(out, [METRICS, *names])
-    write_text_atomic(out / METRICS, metrics_csv(records))
+    write_text_atomic(out / METRICS, metrics_csv(
+        (context.behaviour.name, "", r) for r in sorted(records, key=lambda r: (r.agent, r.trial))))
     for row, name in enumerate(names):
         write_text_atomic(out / name, export_agents([(context, session)], row))
     return TrainingResult(tuple(sorted(records, key=lambda r: (r.agent, r.trial))), session,
@@ -238,13 +240,16 @@ def export_agents(trained: Sequence[tuple[Context, Session]], row: int) -> str:
     return learned_ruleset_yaml(first.document, first.ruleset, learned, note)
 
 
-def metrics_csv(records: list[TrialRecord]) -> str:
-    """The records as CSV text, sorted by agent and trial."""
+def metrics_csv(rows: Iterable[tuple[str, str, TrialRecord]]) -> str:
+    """The metrics.csv text (columns :data:`COLUMNS`) of ``rows``, each (behaviour, the name of
+    the trial's start pose, or "" where the protocol schedules none, record), in order.  Every
+    training run writes this one format, declared or not."""
     text = io.StringIO()
     writer = csv.writer(text, lineterminator="\n")
     writer.writerow(COLUMNS)
-    for r in sorted(records, key=lambda r: (r.agent, r.trial)):
-        writer.writerow([r.agent, r.trial, r.steps, int(r.failed), r.cause, r.total_steps])
+    for behaviour, start, r in rows:
+        writer.writerow([behaviour, r.agent, r.trial, start, r.steps, int(r.failed), r.cause,
+                         r.total_steps])
     return text.getvalue()
 
 
