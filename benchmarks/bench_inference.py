@@ -90,20 +90,23 @@ class Simpful:
         self.inputs = [name for name, _, _ in system.inputs]
         for name, (low, high), terms in system.inputs:
             sets = [sf.FuzzySet(function=_simpful_mf(sf, t, low, high), term=t.name) for t in terms]
-            self.fs.add_linguistic_variable(name, sf.LinguisticVariable(sets, universe_of_discourse=[low, high]))
+            self.fs.add_linguistic_variable(
+                name, sf.LinguisticVariable(sets, universe_of_discourse=[low, high]))
         for o, (name, (low, high), half) in enumerate(system.outputs):
             sets = [sf.FuzzySet(function=sf.Triangular_MF(c - half, c, c + half), term=f"r{r}")
                     for r, c in enumerate(system.centres[:, o])]
-            self.fs.add_linguistic_variable(name, sf.LinguisticVariable(sets, universe_of_discourse=[low, high]))
+            self.fs.add_linguistic_variable(
+                name, sf.LinguisticVariable(sets, universe_of_discourse=[low, high]))
         rules = []
         for r, cell in enumerate(system.cells):
-            premise = " AND ".join(f"({n} IS {terms[t].name})" for (n, _, terms), t in zip(system.inputs, cell))
+            premise = " AND ".join(f"({n} IS {terms[t].name})"
+                                   for (n, _, terms), t in zip(system.inputs, cell, strict=True))
             rules += [f"IF {premise} THEN ({name} IS r{r})" for name, _, _ in system.outputs]
         self.fs.add_rules(rules)
         self.outputs = [name for name, _, _ in system.outputs]
 
     def single(self, x: np.ndarray) -> np.ndarray:
-        for name, value in zip(self.inputs, x):
+        for name, value in zip(self.inputs, x, strict=True):
             self.fs.set_variable(name, float(value), verbose=False)
         result = self.fs.Mamdani_inference(self.outputs, ignore_warnings=True)
         return np.array([result[n] for n in self.outputs])
@@ -145,7 +148,7 @@ class Skfuzzy:
         rules = []
         for r, cell in enumerate(system.cells):
             premise = antecedents[0][system.inputs[0][2][cell[0]].name]
-            for a, (_, _, terms), t in zip(antecedents[1:], system.inputs[1:], cell[1:]):
+            for a, (_, _, terms), t in zip(antecedents[1:], system.inputs[1:], cell[1:], strict=True):
                 premise = premise & a[terms[t].name]
             rules.append(ctrl.Rule(premise, tuple(c[f"r{r}"] for c in consequents)))
         self.sim = ctrl.ControlSystemSimulation(ctrl.ControlSystem(rules), cache=False)
@@ -153,7 +156,7 @@ class Skfuzzy:
         self.outputs = [name for name, _, _ in system.outputs]
 
     def single(self, x: np.ndarray) -> np.ndarray:
-        for name, value in zip(self.inputs, x):
+        for name, value in zip(self.inputs, x, strict=True):
             self.sim.input[name] = float(value)
         self.sim.compute()
         return np.array([self.sim.output[n] for n in self.outputs])
@@ -193,8 +196,8 @@ def bench_system(system: systems.System, peers: list[str], quick: bool) -> list[
         start = time.perf_counter()
         peer = make(system)
         print(f"  {name}: built in {time.perf_counter() - start:.1f} s")
-        print(check(f"{name} vs fuzzyengine", ours.batch(xs[:20]), np.array([peer.single(x) for x in xs[:20]]),
-                    2 * dx))
+        print(check(f"{name} vs fuzzyengine", ours.batch(xs[:20]),
+                    np.array([peer.single(x) for x in xs[:20]]), 2 * dx))
         per = per_call(peer.single, xs[:10 if system.name == "avoidance" else 100], repeats)
         rows.append((f"{name}*", per * 1e6, 1 / per))
     return rows
@@ -206,7 +209,8 @@ def print_table(title: str, rows: list[tuple[str, float, float]]) -> None:
     print(f"  {'engine':<14}{'us/single':>12}{'evals/s batched':>18}{'single x':>11}{'batch x':>10}")
     _, our_single, our_rate = rows[0]
     for name, single, rate in rows:
-        print(f"  {name:<14}{single:>12.1f}{rate:>18,.0f}{single / our_single:>11.1f}{our_rate / rate:>10.1f}")
+        print(f"  {name:<14}{single:>12.1f}{rate:>18,.0f}"
+              f"{single / our_single:>11.1f}{our_rate / rate:>10.1f}")
 
 
 def scaling(quick: bool) -> None:

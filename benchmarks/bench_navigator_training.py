@@ -166,7 +166,7 @@ def goal_run(variant: str, seed: int, steps: int) -> dict[str, Any]:
 
 
 def spread(values: list[float]) -> str:
-    """median [min, max]."""
+    """Median [min, max]."""
     return f"{np.median(values):.3g} [{min(values):.3g}, {max(values):.3g}]"
 
 
@@ -234,8 +234,9 @@ def navigator_table(results: list[dict[str, Any]]) -> str:
     steps, each world's end / collisions / steps (navigator, navigator without the blocked-way
     memory, force field), random-start failures and collisions of the learned (and untrained)
     avoidance."""
-    head = ["seed", "fail/1k first 5k", "fail/1k last 5k"] + [f"{w} {c}" for w in NAVIGATOR_WORLDS for c in CONTROLLERS] + [
-        "random failed / collided", "untrained failed / collided"]
+    head = ["seed", "fail/1k first 5k", "fail/1k last 5k",
+            *(f"{w} {c}" for w in NAVIGATOR_WORLDS for c in CONTROLLERS),
+            "random failed / collided", "untrained failed / collided"]
     lines = ["| " + " | ".join(head) + " |", "| --- |" + " --- |" * (len(head) - 1)]
     for r in results:
         cells = [str(r["seed"]), f"{r['fail_first5k']:.1f}", f"{r['fail_last5k']:.1f}"]

@@ -59,7 +59,8 @@ def partition(names: tuple[str, ...], low: float, high: float) -> tuple[Term, ..
     return tuple(terms)
 
 
-def _outputs(n_rules: int, seed: int) -> tuple[tuple[tuple[str, tuple[float, float], float], ...], np.ndarray]:
+def _outputs(n_rules: int, seed: int
+             ) -> tuple[tuple[tuple[str, tuple[float, float], float], ...], np.ndarray]:
     rng = np.random.default_rng(seed)
     outputs = (("v", (0.0, 0.4), 0.05), ("dtheta", (-math.pi / 2, math.pi / 2), 0.2))
     centres = np.stack([rng.uniform(0.07, 0.33, n_rules), rng.uniform(-1.3, 1.3, n_rules)], axis=1)
@@ -98,7 +99,7 @@ def behaviour(system: System, method: str = "centroid", n: int = 101) -> Behavio
                     for name, universe, half in system.outputs)
     rules = []
     for r, cell in enumerate(system.cells):
-        atoms = tuple(Atom(v.name, v.terms[t].name) for v, t in zip(inputs, cell))
+        atoms = tuple(Atom(v.name, v.terms[t].name) for v, t in zip(inputs, cell, strict=True))
         then = tuple(Consequent(name, centre=float(system.centres[r, o]))
                      for o, (name, _, _) in enumerate(system.outputs))
         rules.append(Rule(And(atoms), then))
@@ -130,7 +131,7 @@ def fll(system: System, resolution: int = 101) -> str:
               "  disjunction: Maximum", "  implication: Minimum", "  activation: General"]
     for r, cell in enumerate(system.cells):
         premise = " and ".join(f"{name} is {terms[t].name}"
-                               for (name, _, terms), t in zip(system.inputs, cell))
+                               for (name, _, terms), t in zip(system.inputs, cell, strict=True))
         then = " and ".join(f"{name} is r{r}" for name, _, _ in system.outputs)
         lines.append(f"  rule: if {premise} then {then}")
     return "\n".join(lines) + "\n"

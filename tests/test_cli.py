@@ -59,7 +59,7 @@ def test_infer_prints_outputs_as_json(capsys) -> None:
 
 
 def test_infer_refuses_missing_and_unknown_inputs_by_name(capsys) -> None:
-    with pytest.raises(SystemExit, match="missing --input for food.*takes service, food"):
+    with pytest.raises(SystemExit, match=r"missing --input for food.*takes service, food"):
         main(["infer", TIPPER, "--input", "service=3"])
     with pytest.raises(SystemExit, match="no input called speed"):
         main(["infer", TIPPER, "--input", "service=3", "--input", "food=1", "--input", "speed=2"])
@@ -117,7 +117,7 @@ def test_explain_lists_the_rules_that_fired(capsys) -> None:
 
 
 def test_a_broken_ruleset_gives_diagnostics_not_a_traceback(capsys) -> None:
-    code, out, err = run(capsys, "infer", BROKEN, "--input", "x=1")
+    code, _out, err = run(capsys, "infer", BROKEN, "--input", "x=1")
     assert code == 1 and "Traceback" not in err
     assert f"{BROKEN}:" in err and "error[" in err
 

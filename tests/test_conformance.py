@@ -202,7 +202,7 @@ def test_engine(name: str, results: dict[str, Result]) -> None:
 @pytest.mark.parametrize("name", ENGINES)
 def test_export_round_trip_and_fuzzylite_runs_it(name: str, results: dict[str, Result],
                                                  tmp_path: Path) -> None:
-    """import -> export -> import gives the same model, and pyfuzzylite, loading our export,
+    """Import -> export -> import gives the same model, and pyfuzzylite, loading our export,
     reproduces the dataset."""
     if results[name].status != "pass":
         pytest.skip("its import does not pass")
@@ -222,7 +222,7 @@ def test_export_round_trip_and_fuzzylite_runs_it(name: str, results: dict[str, R
 @needs_fuzzylite
 @pytest.mark.parametrize("name", sorted(STALE))
 def test_stale_datasets_are_stale(name: str) -> None:
-    """pyfuzzylite itself does not reproduce these datasets, so they are checked against its
+    """Pyfuzzylite itself does not reproduce these datasets, so they are checked against its
     outputs instead (:data:`STALE`)."""
     assert EXAMPLES is not None
     columns, data = read_dataset(EXAMPLES / f"{name}.fld")

@@ -119,7 +119,7 @@ def test_exact_centroid_equals_a_million_point_grid_where_101_points_fail(seed):
     centres = rng.uniform(0.1, 0.9, 5)
     half = 0.004 + rng.uniform(0, 0.006, 5)  # narrow: a few hundredths of the universe
     degrees = rng.uniform(0.2, 1.0, 5)
-    sets = [("triangle", (c - h, c, c + h)) for c, h in zip(centres, half)]
+    sets = [("triangle", (c - h, c, c + h)) for c, h in zip(centres, half, strict=True)]
     exact = _exact(sets, degrees, low=0.0, high=1.0)
     params = np.array([p for _, p in sets])
 

@@ -51,7 +51,8 @@ def _random_term(rng: np.random.Generator, name: str, low: float, high: float, s
     centre, width = float(rng.uniform(low, high)), float(rng.uniform(0.05, 0.4) * span)
     params = {"triangle": points[:3], "trapezoid": points, "left_shoulder": points[:2],
               "right_shoulder": points[2:], "ramp": points[:2] if rng.random() < 0.5 else points[1::-1],
-              "rectangle": points[1:3], "gaussian": (centre, width), "bell": (centre, width, rng.uniform(1, 3)),
+              "rectangle": points[1:3], "gaussian": (centre, width),
+              "bell": (centre, width, rng.uniform(1, 3)),
               "sigmoid": (centre, rng.choice([-1, 1]) * rng.uniform(2, 10) / span)}[shape]
     height = 1.0 if rng.random() < 0.6 else float(rng.uniform(0.5, 1.0))
     return Term(name, shape, tuple(float(p) for p in params), height)
@@ -99,8 +100,9 @@ def random_system(seed: int, kind: str, grid: bool = False) -> Behaviour:
         low = float(rng.uniform(-5, 5))
         high = low + float(rng.uniform(1, 10))
         if kind == "mamdani":
-            terms = tuple(_random_term(rng, f"s{k}", low, high, ["triangle", "trapezoid", "gaussian", "bell",
-                                                                 "rectangle"]) for k in range(int(rng.integers(2, 5))))
+            shapes = ["triangle", "trapezoid", "gaussian", "bell", "rectangle"]
+            terms = tuple(_random_term(rng, f"s{k}", low, high, shapes)
+                          for k in range(int(rng.integers(2, 5))))
             method = str(rng.choice(["centroid_midpoint"] * 4 + ["bisector", "mean_of_maximum"]))
             defuzzifier = Defuzzifier(method, resolution=int(rng.integers(50, 400)))
         else:
@@ -112,7 +114,8 @@ def random_system(seed: int, kind: str, grid: bool = False) -> Behaviour:
         outputs.append(OutputVariable(f"y{o}", (low, high), terms, defuzzifier=defuzzifier,
                                       no_rule_fired=NoFirePolicy("default", float("nan"))))
     cells = itertools.product(*(v.terms for v in inputs))
-    premises = [And(tuple(Atom(v.name, t.name) for v, t in zip(inputs, cell))) for cell in cells] if grid \
+    premises = [And(tuple(Atom(v.name, t.name) for v, t in zip(inputs, cell, strict=True)))
+                for cell in cells] if grid \
         else [_premise(rng, tuple(inputs)) for _ in range(int(rng.integers(2, 9)))]
     rules = []
     for premise in premises:

@@ -141,7 +141,7 @@ def matches(expected: str, actual: str) -> bool:
 
 
 def console_commands(text: str) -> list[tuple[str, str]]:
-    """``(command, expected output)`` pairs of a console block (``\\`` continues a command)."""
+    r"""``(command, expected output)`` pairs of a console block (``\\`` continues a command)."""
     pairs: list[tuple[str, list[str]]] = []
     continued = False
     for line in text.splitlines():
@@ -382,7 +382,8 @@ def test_every_command_is_in_the_cli_reference() -> None:
 
 # --- the public API's docstring examples ---------------------------------------------------
 
-@pytest.mark.parametrize("module", ["fuzzyengine", "fuzzyengine.config.validation", "fuzzyengine.compiler.behaviour"])
+@pytest.mark.parametrize("module", ["fuzzyengine", "fuzzyengine.config.validation",
+                                    "fuzzyengine.inference.engine"])
 def test_docstring_examples_run(module: str, monkeypatch: pytest.MonkeyPatch) -> None:
     import importlib
 

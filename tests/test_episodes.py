@@ -109,7 +109,7 @@ def test_a_batch_of_episodes_equals_the_episodes_run_alone() -> None:
     goal = LOCAL_MINIMUM.goals[0]
     limits = EpisodeLimits.for_robot(LOCAL_MINIMUM.robot, 150)
     batch = run_episodes(navigator, LOCAL_MINIMUM, starts, goal, limits)
-    for start, together in zip(starts, batch):
+    for start, together in zip(starts, batch, strict=True):
         (alone,) = run_episodes(navigator, LOCAL_MINIMUM, start[None], goal, limits)
         assert together.metrics() == alone.metrics()
         assert together.active == alone.active

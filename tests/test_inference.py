@@ -156,7 +156,7 @@ def per_rule(method="centroid", points=101, resolution=None, half_width=0.5, **o
     rules = [Rule(And((Atom("x1", a), Atom("x2", b))),
                   (Consequent("y", centre=c) if c is not None else Consequent("y", learned=True),))
              for (a, b), c in zip([("up", "up"), ("up", "down"), ("down", "up"), ("down", "down")],
-                                  [0.5, 2.0, None, 3.5])]
+                                  [0.5, 2.0, None, 3.5], strict=True)]
     out = output(method=method, points=points, resolution=resolution, rule_sets=sets,
                  no_fire=NoFirePolicy("default", -1.0))
     return behaviour([unit("x1"), unit("x2")], [out], rules, **ops)
@@ -189,7 +189,8 @@ def test_batch_equals_single_bit_for_bit():
 
 def test_a_learner_moves_per_rule_centres_without_recompiling():
     moved = np.array([[0.2], [2.5], [1.5], [3.0]])
-    rules = [Rule(r.premise, (Consequent("y", centre=float(c)),)) for r, c in zip(per_rule().rules, moved[:, 0])]
+    rules = [Rule(r.premise, (Consequent("y", centre=float(c)),))
+             for r, c in zip(per_rule().rules, moved[:, 0], strict=True)]
     recompiled = compile_behaviour(Behaviour("b", per_rule().inputs, per_rule().outputs, tuple(rules)))
     tables = compile_behaviour(per_rule())
     x = np.random.default_rng(5).uniform(0, 1, (50, 2))
@@ -212,7 +213,7 @@ def test_out_of_range_policies():
                                          out_of_range=RangePolicy("clamp", warn=True)))
     with pytest.warns(UserWarning, match="input 'x1' = 1.5 is outside its universe"):
         infer_one(warned, x[0])
-    with pytest.raises(InputError, match="input 'x2' is NaN .*only allowed with out_of_range: evaluate"):
+    with pytest.raises(InputError, match=r"input 'x2' is NaN .*only allowed with out_of_range: evaluate"):
         evaluate(clamp, [[0.5, math.nan]])
 
 
@@ -231,8 +232,9 @@ def no_fire(policy: NoFirePolicy) -> Behaviour:
 
 
 def test_no_rule_fired_policies():
-    with pytest.raises(NoRuleFiredError, match=r"^behaviour 'b': no rule fired for output 'y' at "
-                                               r"inputs x1=0 \(1 of 1 evaluation\(s\); no_rule_fired: error\)$"):
+    message = (r"^behaviour 'b': no rule fired for output 'y' at "
+               r"inputs x1=0 \(1 of 1 evaluation\(s\); no_rule_fired: error\)$")
+    with pytest.raises(NoRuleFiredError, match=message):
         infer_one(compile_behaviour(no_fire(ERROR)), np.array([0.0]))
     warned = compile_behaviour(no_fire(NoFirePolicy("default", 7.0, warn=True)))
     with pytest.warns(UserWarning, match="using its declared default 7"):
@@ -313,7 +315,7 @@ def test_exact_centroid_of_discrete_and_binary_sets(ops):
 
 
 def test_tsukamoto_weighs_where_each_monotonic_set_reaches_its_degree():
-    """a = ramp(0, 1) reaches w at w, b = ramp(4, 2) at 4 - 2w.  At x = 0.25: w_a = 0.25,
+    """A = ramp(0, 1) reaches w at w, b = ramp(4, 2) at 4 - 2w.  At x = 0.25: w_a = 0.25,
     w_b = 0.75 -> (0.25 * 0.25 + 0.75 * 2.5) / 1 = 1.9375."""
     a, b = Term("a", "ramp", (0.0, 1.0)), Term("b", "ramp", (4.0, 2.0))
     out = output(terms=(a, b), method="tsukamoto", points=None)
@@ -332,7 +334,7 @@ def test_the_engine_takes_a_dict_of_arrays_and_gives_each_row_s_single_result() 
     engine = compile_ruleset(load(root / "rulesets" / "examples" / "tipper.yaml"))
     service, food = np.array([0.0, 3.0, 7.5, 10.0]), np.array([9.0, 8.0, 2.0, 0.0])
     batched = engine.infer({"service": service, "food": food})
-    singles = [engine.infer({"service": s, "food": f}) for s, f in zip(service, food)]
+    singles = [engine.infer({"service": s, "food": f}) for s, f in zip(service, food, strict=True)]
     assert batched["tip"].shape == (4,)
     assert batched["tip"].tolist() == [s["tip"] for s in singles]
     broadcast = engine.infer({"service": service, "food": 8.0})["tip"]

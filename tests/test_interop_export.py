@@ -76,7 +76,7 @@ def our_outputs(ruleset: Ruleset, x: np.ndarray) -> tuple[np.ndarray, list[str]]
 
 
 def fuzzylite_outputs(fll: str, x: np.ndarray, names: list[str]) -> np.ndarray:
-    """pyfuzzylite's outputs (N, len(names)) for the FLL text ``fll`` at inputs ``x``."""
+    """Pyfuzzylite's outputs (N, len(names)) for the FLL text ``fll`` at inputs ``x``."""
     engine = fl.FllImporter().from_string(fll)
     engine.input_values = x
     with warnings.catch_warnings():
@@ -113,7 +113,7 @@ def test_fuzzylite_runs_the_export_of_imported_engines(name: str) -> None:
 
 
 def test_points_centroid_becomes_a_widened_midpoint_centroid(tmp_path: Path) -> None:
-    """centroid on 51 points over [0, 1] = fuzzylite's Centroid 51 over [-0.01, 1.01]."""
+    """Centroid on 51 points over [0, 1] = fuzzylite's Centroid 51 over [-0.01, 1.01]."""
     ruleset = small(tmp_path, "if x is lo then u is small, w is small\nif x is hi then u is big, "
                     "w is big", u=NAMED.replace("centroid_midpoint, resolution: 300",
                                                 "centroid, points: 51"))
@@ -169,7 +169,7 @@ def test_not_of_a_conjunction_needs_dual_norms(tmp_path: Path) -> None:
 
 
 def test_consequent_hedges_are_regrouped_for_the_cascade(tmp_path: Path) -> None:
-    """fuzzylite applies a conclusion's hedges to the ones after it: a rule whose hedges do
+    """Fuzzylite applies a conclusion's hedges to the ones after it: a rule whose hedges do
     not chain is split, one that chains is written with the differences."""
     ruleset = small(tmp_path, "if x is lo then u is very small, w is small\n"
                     "if x is hi then u is big, w is somewhat big")
@@ -205,7 +205,7 @@ def test_names_fuzzylite_reads_as_functions_are_refused(tmp_path: Path) -> None:
 @pytest.mark.parametrize(("name", "fmt"), [("tipper.fll", "fll"), ("dimmer.fll", "fll"),
                                            ("tipper.fcl", "fcl"), ("tipper.fll", "fcl")])
 def test_round_trip_gives_the_same_model(name: str, fmt: str, tmp_path: Path) -> None:
-    """import -> export -> import: equal models.  FLL -> FCL is lossy by design: FCL carries
+    """Import -> export -> import: equal models.  FLL -> FCL is lossy by design: FCL carries
     no descriptions and no resolution (given back as the import option)."""
     first = import_ruleset(FIXTURES / name)
     again = tmp_path / f"again.{fmt}"

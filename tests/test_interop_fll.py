@@ -103,7 +103,7 @@ def test_threshold_activation_is_our_threshold() -> None:
 
 
 def test_consequent_hedges_cascade_as_in_fuzzylite() -> None:
-    """fuzzylite hedges the degree in place, so later conclusions see the hedged degree."""
+    """Fuzzylite hedges the degree in place, so later conclusions see the hedged degree."""
     text = with_rule("if x is a then y is very b and z is b and w is somewhat b")
     for name in ("z", "w"):
         text = text.replace("RuleBlock:", f"OutputVariable: {name}\n  range: 0 1\n"
@@ -282,7 +282,7 @@ def test_weighted_monotonic_terms_are_tsukamoto(tmp_path: Path) -> None:
 
 
 def test_seldom_imports_runs_like_fuzzylite_and_exports(tmp_path: Path) -> None:
-    """fuzzylite's Seldom is our ``seldom``: the same degrees, written back as it was read."""
+    """Fuzzylite's Seldom is our ``seldom``: the same degrees, written back as it was read."""
     fuzzylite = pytest.importorskip("fuzzylite")
     text = with_rule("if x is seldom a then y is seldom b").replace(
         "  implication: Minimum\n", "  implication: Minimum\n  activation: General\n")

@@ -111,7 +111,7 @@ def test_no_import_cycles() -> None:
         state[node] = 1
         for target in sorted(graph[node]):
             if state.get(target) == 1:
-                cycles.append(trail[trail.index(target):] + [target])
+                cycles.append([*trail[trail.index(target):], target])
             elif target not in state:
                 visit(target, [*trail, target])
         state[node] = 2

@@ -109,8 +109,8 @@ def test_a_checkpoint_of_another_run_is_refused(tmp_path: Path, world: TrainingW
         train(RULESET, world, 2, 4, tmp_path)
     changed = tmp_path / "changed.yaml"
     changed.write_text(RULESET.read_text().replace("alpha: 1000", "alpha: 900"))
-    with pytest.raises(CheckpointError, match="tables_sha256 is '[0-9a-f]{64}' in the checkpoint "
-                                              "but '[0-9a-f]{64}' here"):
+    with pytest.raises(CheckpointError, match=r"tables_sha256 is '[0-9a-f]{64}' in the checkpoint "
+                                              r"but '[0-9a-f]{64}' here"):
         train(changed, world, 2, 3, tmp_path)
     with pytest.raises(CheckpointError, match=r"agents is \[0\] in the checkpoint but \[0, 1\]"):
         train(RULESET, world, 2, 3, tmp_path, agents=2)

@@ -153,7 +153,7 @@ def test_unused_seed_tag_and_term_consequent(tmp_path: Path) -> None:
             "learned outputs take per-rule sets: write a centre or '?'") in found
 
 
-def test_threshold_mapping_takes_no_K_and_no_seeds(tmp_path: Path) -> None:
+def test_threshold_mapping_takes_no_k_and_no_seeds(tmp_path: Path) -> None:
     text = POINT.replace("actor: {mapping: centres, zero_weights: offset}",
                          "actor: {mapping: threshold}")
     assert diagnostics(tmp_path, text) == [

@@ -232,7 +232,7 @@ def test_mismatched_ruleset_and_world(tmp_path: Path) -> None:
     assert [d.code for d in caught.value.errors] == ["E601", "E601", "E601", "E602"]
     assert caught.value.errors[0].message == (
         "behaviour 'balance' reads input 'x_dot', which world 'drift' does not give (it gives x)")
-    with pytest.raises(ConfigError, match="E603.*a 'ruleset' document is not a world"):
+    with pytest.raises(ConfigError, match=r"E603.*a 'ruleset' document is not a world"):
         load_training_world(ruleset(tmp_path))
     with pytest.raises(ConfigError, match=r"E510.*no behaviour 'walk' learns; choose one of steer"):
         prepare(ruleset(tmp_path), WORLD, 0, behaviour="walk")

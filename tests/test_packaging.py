@@ -50,6 +50,14 @@ def test_the_package_is_marked_typed() -> None:
     assert (ROOT / "fuzzyengine" / "py.typed").is_file()
 
 
+def test_ruff_finds_nothing() -> None:
+    pytest.importorskip("ruff", reason="ruff is in the test extra: pip install -e '.[test]'")
+    done = subprocess.run([sys.executable, "-m", "ruff", "check", "--no-cache", "fuzzyengine",
+                           "tests", "benchmarks", "tools"], cwd=ROOT, check=False,
+                          capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stdout + done.stderr
+
+
 def test_the_package_is_mypy_strict_clean() -> None:
     pytest.importorskip("mypy", reason="mypy is in the test extra: pip install -e '.[test]'")
     done = subprocess.run([sys.executable, "-m", "mypy", "--strict",

@@ -14,7 +14,7 @@ from fuzzyengine.cli import main
 from fuzzyengine.errors import InputError
 from fuzzyengine.inference.evaluation import infer_one
 from fuzzyengine.plots import (
-    PlottingUnavailable,
+    PlottingUnavailableError,
     plot_surface,
     plot_terms,
     surface_inputs,
@@ -198,7 +198,7 @@ def test_missing_matplotlib_gives_the_install_hint(monkeypatch, steer: Path, cap
     monkeypatch.setitem(sys.modules, "matplotlib.figure", None)
     behaviour = load(steer).behaviour("steer")
     assert behaviour is not None
-    with pytest.raises(PlottingUnavailable,
+    with pytest.raises(PlottingUnavailableError,
                        match=r"^plotting needs matplotlib: pip install 'fuzzyengine\[plot\]'$"):
         plot_terms(behaviour)
     code, _, err = run(capsys, "plot", "terms", str(steer), "-o", "never.png")

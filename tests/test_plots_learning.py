@@ -13,7 +13,7 @@ from fuzzyengine import compile_ruleset, load
 from fuzzyengine.cli import main
 from fuzzyengine.errors import ConfigError, InputError
 from fuzzyengine.plots import (
-    PlottingUnavailable,
+    PlottingUnavailableError,
     SurfacePanel,
     curve_counts,
     figure_curves,
@@ -80,7 +80,7 @@ def test_curves_are_rates_per_thousand_steps_with_a_band_around_the_mean() -> No
     assert first.get_ydata() == pytest.approx(with_seeds.mean(axis=0) * 2)
     assert second.get_ydata() == pytest.approx([40, 10, 2, 0])
     band = ax.collections[0].get_paths()[0].vertices
-    for x, mean in zip(first.get_xdata(), first.get_ydata()):
+    for x, mean in zip(first.get_xdata(), first.get_ydata(), strict=True):
         ys = band[np.isclose(band[:, 0], x), 1]
         assert ys.min() <= mean <= ys.max()
         assert (ys.min(), ys.max()) == pytest.approx((with_seeds[:, x // 500 - 1].min() * 2,
@@ -231,7 +231,7 @@ def test_plot_learning_errors(capsys, tmp_path: Path) -> None:  # type: ignore[n
 def test_missing_matplotlib_gives_the_install_hint(monkeypatch, capsys, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
     folder = str(training_folder(tmp_path / "s0", [1, 0]))
     monkeypatch.setitem(sys.modules, "matplotlib.figure", None)
-    with pytest.raises(PlottingUnavailable, match="pip install 'fuzzyengine\\[plot\\]'"):
+    with pytest.raises(PlottingUnavailableError, match="pip install 'fuzzyengine\\[plot\\]'"):
         figure_trials({"s1": [[1, 2]]}, title="t")
     code, _, err = run(capsys, "plot", "learning", folder, "--behaviour", "avoidance",
                        "-o", str(tmp_path / "x.png"))

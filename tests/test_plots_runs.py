@@ -12,7 +12,7 @@ import pytest
 from fuzzyengine.cli import main
 from fuzzyengine.errors import ConfigError
 from fuzzyengine.plots import (
-    PlottingUnavailable,
+    PlottingUnavailableError,
     RunPanel,
     figure_runs,
     read_trajectory,
@@ -205,7 +205,7 @@ def test_missing_matplotlib_gives_the_install_hint(monkeypatch, capsys, tmp_path
     path = tmp_path / "run.json"
     path.write_text(json.dumps(document(["a"] * 4)), encoding="utf-8")
     monkeypatch.setitem(sys.modules, "matplotlib.figure", None)
-    with pytest.raises(PlottingUnavailable, match="pip install 'fuzzyengine\\[plot\\]'"):
+    with pytest.raises(PlottingUnavailableError, match="pip install 'fuzzyengine\\[plot\\]'"):
         figure_runs([RunPanel(load_world(WORLD), read_trajectory(path), "t")], title="t")
     for option, name in (("-o", "x.png"), ("--gif", "x.gif")):
         code, _, err = run(capsys, "plot", "run", str(path), option, str(tmp_path / name))

@@ -135,7 +135,7 @@ def test_a_page_spells_out_types_bounds_defaults_rules_and_references(schemas: P
 def test_a_broken_reference_is_an_error_naming_it(schemas: Path) -> None:
     broken = dict(A_SCHEMA, properties={"part": {"$ref": "#/$defs/nothing"}})
     (schemas / "a.schema.json").write_text(json.dumps(broken), encoding="utf-8")
-    with pytest.raises(KeyError, match="a.schema.json: \\$ref '#/\\$defs/nothing' points at nothing"):
+    with pytest.raises(KeyError, match=r"a\.schema\.json: \$ref '#/\$defs/nothing' points at nothing"):
         tool.generate(schemas)
 
 

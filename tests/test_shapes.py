@@ -222,9 +222,9 @@ def test_zones_bound_the_kernel(shape, params):
         low, high, low_closed, high_closed = interval
         return (low < x < high) or (x == low and low_closed) or (x == high and high_closed)
 
-    assert all(inside(support_, x) for x, m in zip(xs, mu) if m > 0)
+    assert all(inside(support_, x) for x, m in zip(xs, mu, strict=True) if m > 0)
     if core is not None:
-        assert all(m == pytest.approx(1.0, abs=1e-12) for x, m in zip(xs, mu) if inside(core, x))
+        assert all(m == pytest.approx(1.0, abs=1e-12) for x, m in zip(xs, mu, strict=True) if inside(core, x))
     assert zones(shape, params, height=0.5)[1] is None  # below full height nothing is 1
 
 

@@ -90,7 +90,7 @@ def test_include_may_not_leave_the_directory_or_cycle(tmp_path: Path) -> None:
     with pytest.raises(ConfigError, match="include cycle"):
         load_document(inner / "a.yaml")
     missing = _write(inner, "missing.yaml", "include: [nope.yaml]\n")
-    with pytest.raises(ConfigError, match="'nope.yaml' not found"):
+    with pytest.raises(ConfigError, match=r"'nope\.yaml' not found"):
         load_document(missing)
 
 

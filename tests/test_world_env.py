@@ -11,10 +11,11 @@ import pytest
 from test_world_helpers import REPO, WORLDS
 
 gymnasium = pytest.importorskip("gymnasium")
-from gymnasium.utils.env_checker import check_env
+# After the skip: fuzzyengine.world.env itself needs gymnasium.
+from gymnasium.utils.env_checker import check_env  # noqa: E402
 
-from fuzzyengine.errors import InputError
-from fuzzyengine.world.env import WorldEnv
+from fuzzyengine.errors import InputError  # noqa: E402
+from fuzzyengine.world.env import WorldEnv  # noqa: E402
 
 
 @pytest.mark.parametrize("name", ["paper_training", "paper_goal_seeking", "new_environment",

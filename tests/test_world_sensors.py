@@ -169,8 +169,8 @@ def test_readings_match_a_dense_sampling_of_the_paper_world():
     poses = [(5.6, 4.4, 1.0), (1.6, 7.85, 0.2), (3.0, 2.2, -2.0), (8.0, 6.5, 2.8)]
     observation = simulator.observe(simulator.initial_state(poses))["readings"]
     half = world.sensors.beam_width / 2
-    for (x, y, theta), row in zip(poses, observation):
-        for axis, value in zip(world.sensors.angles, row):
+    for (x, y, theta), row in zip(poses, observation, strict=True):
+        for axis, value in zip(world.sensors.angles, row, strict=True):
             nearest = _dense_nearest(world, x, y, theta + axis - half, theta + axis + half)
             expected = min(max(nearest - R, 0.01), 1.6)
             assert value <= expected + 1e-9  # exact: never farther than a sampled point

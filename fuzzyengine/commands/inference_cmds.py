@@ -92,7 +92,7 @@ def handle_infer(args: argparse.Namespace) -> int:
             _write_batch(sys.stdout, header, rows, tables.output_names, outputs)
         return 0
     values = infer_one(tables, _input_vector(tables, args))
-    result = {name: float(v) for name, v in zip(tables.output_names, values)}
+    result = {name: float(v) for name, v in zip(tables.output_names, values, strict=True)}
     if args.json:
         print(json.dumps({"outputs": result}))
     else:
@@ -141,7 +141,7 @@ def _parse_batch(reader: _csv.Reader, input_names: tuple[str, ...], file: str
             rows.append(row)
             lines.append(reader.line_num)
     matrix = np.empty((len(rows), len(columns)))
-    for k, (row, number) in enumerate(zip(rows, lines)):
+    for k, (row, number) in enumerate(zip(rows, lines, strict=True)):
         try:
             matrix[k] = [float(row[c]) for c in columns]
         except (ValueError, IndexError):
@@ -154,7 +154,7 @@ def _write_batch(sink: TextIO, header: list[str], rows: list[list[str]],
                  output_names: tuple[str, ...], outputs: Array) -> None:
     writer = csv.writer(sink, lineterminator="\n")
     writer.writerow([*header, *output_names])
-    for row, values in zip(rows, outputs):
+    for row, values in zip(rows, outputs, strict=True):
         writer.writerow([*row, *(repr(float(v)) for v in values)])
 
 

@@ -17,7 +17,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from ..errors import InputError
-from ..plots import FORMATS, STYLES, PlottingUnavailable
+from ..plots import FORMATS, STYLES, PlottingUnavailableError
 from ._common import parse_assignments, ruleset_file
 
 if TYPE_CHECKING:
@@ -172,7 +172,7 @@ def _drawn(write: Callable[[], Path]) -> int:
     missing."""
     try:
         written = write()
-    except PlottingUnavailable as exc:
+    except PlottingUnavailableError as exc:
         print(f"fuzzyengine plot: error: {exc}", file=sys.stderr)
         return 2
     print(f"wrote {written}")

@@ -157,7 +157,7 @@ def _starts(world: World, args: argparse.Namespace, goal: Goal) -> NDArray[np.fl
 def _report(episodes: list[Episode], starts: NDArray[np.float64], about: dict[str, Any],
             as_json: bool) -> str:
     results = [{"start": [round(float(v), 4) for v in start], **e.metrics()}
-               for start, e in zip(starts, episodes)]
+               for start, e in zip(starts, episodes, strict=True)]
     if as_json:
         body: dict[str, Any] = results[0] if len(results) == 1 else \
             {"results": results, "summary": summarize(episodes)}

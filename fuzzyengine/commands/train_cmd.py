@@ -92,7 +92,7 @@ def _train(args: argparse.Namespace, monitor: TrainingProgress | None
             path, args.out, args.seed, behaviour=args.behaviour, world=args.world,
             steps=args.steps, trials=args.trials, monitor=monitor,
             checkpoint_every=args.checkpoint_every).files
-    if args.world is None or args.trials is None and args.steps is None:
+    if args.world is None or (args.trials is None and args.steps is None):
         what = (f"behaviour '{args.behaviour}' has no declared training (the ruleset "
                 f"trains {', '.join(declared)})" if declared
                 else "the ruleset declares no training")
@@ -116,6 +116,7 @@ class TrainingProgress:
 
     def __call__(self, context: Context, session: Session, records: Sequence[TrialRecord],
                  limits: TrialLimits) -> None:
+        """Show the run so far (the monitor of :func:`~fuzzyengine.training.train.train`)."""
         agents = len(session.agents)
         by_steps = limits.steps is not None
         if context.behaviour.name != self.behaviour or self.progress is None:

@@ -88,7 +88,8 @@ def _term_values(variable: OutputVariable, input_names: tuple[str, ...]) -> Arra
     rows = []
     for term in variable.terms:
         coefficients = dict(term.coefficients)
-        rows.append([coefficients.get(n, 0.0) for n in input_names] + [term.params[0] if term.params else 0.0])
+        constant = term.params[0] if term.params else 0.0
+        rows.append([*(coefficients.get(n, 0.0) for n in input_names), constant])
     return np.array(rows, dtype=float).reshape(len(variable.terms), len(input_names) + 1)
 
 
@@ -152,10 +153,12 @@ def _windows(rows: Array, variable: OutputVariable, grid: Array) -> tuple[Array,
     return first, np.take_along_axis(extended, index, axis=1)
 
 
-def _compile_output(behaviour: Behaviour, o: int, input_names: tuple[str, ...]) -> tuple[OutputTables, Array, Array]:
+def _compile_output(behaviour: Behaviour, o: int, input_names: tuple[str, ...]
+                    ) -> tuple[OutputTables, Array, Array]:
     variable = behaviour.outputs[o]
     d = variable.defuzzifier
-    shapes = tuple(t.shape for t in variable.terms) + ((variable.rule_sets.shape,) if variable.rule_sets else ())
+    rule_set_shape = (variable.rule_sets.shape,) if variable.rule_sets else ()
+    shapes = (*(t.shape for t in variable.terms), *rule_set_shape)
     problem = check_method(d.method, behaviour.operators.implication, behaviour.operators.aggregation, shapes)
     if problem:
         raise fail(d.loc, "E302", f"output '{variable.name}': {problem}")
@@ -180,7 +183,8 @@ def _compile_output(behaviour: Behaviour, o: int, input_names: tuple[str, ...]) 
         term_params=tuple(tuple(t.params) for t in variable.terms),
         term_heights=frozen_array([t.height for t in variable.terms]),
         term_values=frozen_array(_term_values(variable, input_names)),
-        term_centres=frozen_array([f(t.params) if f else np.nan for f, t in zip(centre_of, variable.terms)]),
+        term_centres=frozen_array([f(t.params) if f else np.nan
+                                   for f, t in zip(centre_of, variable.terms, strict=True)]),
         rule_term=frozen_array(rule_term, np.int64), rule_hedges=hedges,
         set_shape=variable.rule_sets.shape if variable.rule_sets else None,
         half_width=float(variable.rule_sets.half_width) if variable.rule_sets else 0.0,

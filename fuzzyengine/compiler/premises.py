@@ -142,10 +142,10 @@ def compile_rules(behaviour: Behaviour, cols: Columns) -> CompiledRules:
         used = [cols.term(a)[0] for a in atoms] if atoms else []
         if atoms and len(set(used)) == len(used):
             conjunctive[r] = True
-            for a, i in zip(atoms, used):
+            for a, i in zip(atoms, used, strict=True):
                 premise[r, i] = cols.column(a)
             if len(used) == n_in and not any(a.hedges for a in atoms) and keyed:
-                key = sum(cols.term(a)[1] * strides[i] for a, i in zip(atoms, used))
+                key = sum(cols.term(a)[1] * strides[i] for a, i in zip(atoms, used, strict=True))
                 cells.setdefault(key, r)
             continue
         _emit(rule.premise, cols, code)
@@ -181,7 +181,7 @@ def _lookup(keys: list[int], rules: list[int], size: int) -> Array:
 def scalar_terms(behaviour: Behaviour, strides: Array) -> tuple[tuple[ScalarTerm, ...], ...]:
     """Per input, per term: (its part of a cell key, plain-Python membership, params, height)."""
     out = []
-    for v, stride in zip(behaviour.inputs, strides.tolist()):
+    for v, stride in zip(behaviour.inputs, strides.tolist(), strict=True):
         terms = []
         for k, t in enumerate(v.terms):
             scalar = SHAPES[t.shape].scalar

@@ -213,8 +213,8 @@ class ExpressionController(_Stateless):
         count = len(next(iter(inputs.values()))) if rows is None else len(rows)
         for name, expr in self.spec.terms:
             env[name] = evaluate_expression(expr, env)
-        return np.stack([broadcast_rows(evaluate_expression(expr, env), count) for _, expr in self.spec.outputs],
-                        axis=1)
+        return np.stack([broadcast_rows(evaluate_expression(expr, env), count)
+                         for _, expr in self.spec.outputs], axis=1)
 
 
 class SelectorController:

@@ -14,9 +14,10 @@ once.  Each :meth:`Selector.step`:
 
 Nothing here knows what the behaviours are: they are reached through ``act(name, rows)``.
 
-Speed: a step evaluates some 25 small expressions.  They run through their compiled evaluators
-(:func:`evaluate_expression`) inside one ``numpy.errstate`` per step, the inputs checked once per step, instead
-of paying :meth:`~fuzzyengine.expressions.expression.Expression.evaluate`'s per-call checks.
+Speed: a step evaluates some 25 small expressions.  They run through their compiled
+evaluators (:func:`evaluate_expression`) inside one ``numpy.errstate`` per step, the inputs
+checked once per step, instead of paying
+:meth:`~fuzzyengine.expressions.expression.Expression.evaluate`'s per-call checks.
 """
 
 from __future__ import annotations
@@ -131,7 +132,7 @@ class Selector:
     def _step(self, inputs: Mapping[str, FloatArray], state: State, act: Act) -> Choice:
         count = len(next(iter(state.values()))) if state else len(next(iter(inputs.values())))
         env: dict[str, Any] = {**self.constants, **inputs, **state}
-        record = {name: value for name, value in state.items()}
+        record = dict(state.items())
         known: dict[str, FloatArray] = {}
         if self.spec.candidates:
             for _, behaviour in self.spec.candidates:
@@ -149,7 +150,7 @@ class Selector:
                 record[name] = broadcast_rows(env[name], count)
         chosen = self._choose(env, count)
         actions = self._actions(chosen, known, act, count)
-        env.update(zip(self.spec.actions, actions.T))
+        env.update(zip(self.spec.actions, actions.T, strict=True))
         following = {s.name: broadcast_rows(evaluate_expression(s.update, env), count).copy()
                      for s in self.spec.state}
         return Choice(chosen, actions, following, record)
@@ -166,7 +167,7 @@ class Selector:
         ahead: dict[str, Any] = {name: np.concatenate([broadcast_rows(now[name], count)] * k)
                                  for name in self._tiled}
         ahead.update(self.constants)
-        ahead.update(zip(self.spec.actions, np.concatenate(candidate_actions).T))
+        ahead.update(zip(self.spec.actions, np.concatenate(candidate_actions).T, strict=True))
         for name, expr in spec.prediction:
             ahead[name] = evaluate_expression(expr, ahead)
         rows: dict[str, Any] = dict(self.constants)

@@ -211,7 +211,7 @@ class _Reader(ExpressionReader):
         where = (*path, "prediction")
         helpers = {k: v for k, v in taken.items() if k not in ranks}
         entries = self.bindings(where, scope, helpers, "a prediction entry")
-        given = {name: expr for name, expr in entries}
+        given = dict(entries)
         for name, vector in ranks.items():
             if name not in data_at(self.document, where):
                 self.report(where, "E707", f"potential variable '{name}' has no prediction: "

@@ -170,7 +170,7 @@ def _parse_statement(chunk: list[Token], after: list[Token],
         tree: Tree[Token] = interactive.feed_eof(chunk[-1])  # type: ignore[no-untyped-call]
     except UnexpectedToken as err:
         end = Token("$END", "", 0, chunk[-1].end_line, chunk[-1].end_column)
-        found, nxt = (after + [end, end])[:2]
+        found, nxt = ([*after, end, end])[:2]
         reserved = report_unexpected(source, err, interactive, cursor, found,
                                       None if nxt is end else nxt)
         return None, reserved

@@ -10,7 +10,6 @@ expanded into plain :class:`Rule` objects when the model is built
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Union
 
 from ..errors import Location, located
 
@@ -51,7 +50,7 @@ class Or:
     loc: Location = located()
 
 
-Premise = Union[Atom, Not, And, Or]
+Premise = Atom | Not | And | Or
 
 
 @dataclass(frozen=True)
@@ -109,4 +108,4 @@ class Grid:
     loc: Location = located()
 
 
-Statement = Union[Rule, Grid]
+Statement = Rule | Grid

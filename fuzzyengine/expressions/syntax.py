@@ -87,6 +87,7 @@ def _hint(found: str, before: list[Token], accepts: set[str]) -> str:
 
 
 def line_column(text: str, pos: int) -> tuple[int, int]:
+    """The 1-based line and column of character ``pos`` of ``text``."""
     line_start = text.rfind("\n", 0, pos) + 1
     return text.count("\n", 0, pos) + 1, pos - line_start + 1
 

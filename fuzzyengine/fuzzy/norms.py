@@ -68,7 +68,7 @@ def _nilpotent_minimum(a: Array, b: Array) -> Array:
 
 
 def _probabilistic_sum(a: Array, b: Array) -> Array:
-    """a + b - a b (algebraic sum)."""
+    """A + b - a b (algebraic sum)."""
     total: Array = a + b - a * b
     return total
 

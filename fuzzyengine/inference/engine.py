@@ -76,12 +76,12 @@ class Engine:
         if isinstance(inputs, Mapping):
             if all(np.ndim(value) == 0 for value in inputs.values()):
                 values = inference.infer_one(tables, inference.inputs_from_mapping(tables, inputs))
-                return dict(zip(tables.output_names, (float(v) for v in values)))
+                return dict(zip(tables.output_names, (float(v) for v in values), strict=True))
             inference.inputs_from_mapping(tables, dict.fromkeys(inputs, 0.0))  # names checked
             columns = np.broadcast_arrays(*(np.asarray(inputs[n], dtype=float)
                                             for n in tables.input_names))
             outputs = inference.evaluate(tables, np.stack(columns, axis=-1)).outputs
-            return dict(zip(tables.output_names, outputs.T))
+            return dict(zip(tables.output_names, outputs.T, strict=True))
         array = np.asarray(inputs, dtype=float)
         if array.ndim == 1:
             return inference.infer_one(tables, array)

@@ -93,7 +93,7 @@ def apply_range_policy(tables: BehaviourTables, x: Array) -> Array:
 
 
 def _describe(tables: BehaviourTables, x: Array) -> str:
-    return ", ".join(f"{n}={v:g}" for n, v in zip(tables.input_names, x))
+    return ", ".join(f"{n}={v:g}" for n, v in zip(tables.input_names, x, strict=True))
 
 
 def apply_no_fire_policy(tables: BehaviourTables, outputs: Array, x: Array) -> Array:
@@ -163,7 +163,7 @@ def evaluate(tables: BehaviourTables, inputs: Array, centres: Array | None = Non
         [_evaluate_raw(tables, x, centres)]
     raw = np.concatenate([p[0] for p in parts])
     offsets = np.cumsum([0] + [p[1].n_rows for p in parts])
-    f = Firing(np.concatenate([p[1].rows + off for p, off in zip(parts, offsets)]),
+    f = Firing(np.concatenate([p[1].rows + off for p, off in zip(parts, offsets[:-1], strict=True)]),
                np.concatenate([p[1].rules for p in parts]),
                np.concatenate([p[1].degrees for p in parts]), len(x), tables.n_rules)
     return Evaluation(apply_no_fire_policy(tables, raw, x), f)

@@ -114,12 +114,12 @@ def explain(tables: BehaviourTables, x: Array) -> Explanation:
     f = evaluation.firing
     m = memberships(tables, values)[0]
     offsets = tables.inputs.term_offsets
-    member = {name: dict(zip(terms, m[offsets[i]:offsets[i + 1]].tolist()))
-              for i, (name, terms) in enumerate(zip(tables.input_names, tables.term_names))}
+    member = {name: dict(zip(terms, m[offsets[i]:offsets[i + 1]].tolist(), strict=True))
+              for i, (name, terms) in enumerate(zip(tables.input_names, tables.term_names, strict=True))}
     order = np.argsort(-f.degrees, kind="stable")
     fired = tuple(FiredRule(int(f.rules[k]), tables.rule_labels[f.rules[k]], float(f.degrees[k]))
                   for k in order)
     outputs = tuple(_explain_output(tables, o, f, float(evaluation.outputs[0, o]))
                     for o in range(len(tables.outputs)))
-    return Explanation(tables.name, dict(zip(tables.input_names, values[0].tolist())), member,
+    return Explanation(tables.name, dict(zip(tables.input_names, values[0].tolist(), strict=True)), member,
                        fired, outputs)

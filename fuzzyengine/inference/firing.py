@@ -48,7 +48,8 @@ def memberships(tables: BehaviourTables, x: Array) -> Array:
     for g in tables.inputs.groups:
         m[:, g.columns] = SHAPES[g.shape].kernel(x[:, g.inputs], g.params, g.heights)
     first = int(tables.inputs.term_offsets[-1])
-    for j, (base, hedges) in enumerate(zip(tables.inputs.derived_base, tables.inputs.derived_hedges)):
+    derived = zip(tables.inputs.derived_base, tables.inputs.derived_hedges, strict=True)
+    for j, (base, hedges) in enumerate(derived):
         m[:, first + j] = apply_hedges(hedges, m[:, base])
     m[:, -1] = 1.0
     return m
@@ -60,7 +61,8 @@ def _program_degrees(tables: BehaviourTables, m: Array) -> Array:
     conj, disj = TNORMS[tables.premises.conjunction], SNORMS[tables.premises.disjunction]
     for j in range(len(tables.premises.program_rules)):
         stack: list[Array] = []
-        for op, arg in tables.premises.program[tables.premises.program_starts[j]:tables.premises.program_starts[j + 1]]:
+        starts = tables.premises.program_starts
+        for op, arg in tables.premises.program[starts[j]:starts[j + 1]]:
             if op == PUSH:
                 stack.append(m[:, arg])
             elif op == NOT:
@@ -151,7 +153,7 @@ def firing(tables: BehaviourTables, x: Array) -> Firing:
                            (tables.premises.program_rules, _program_degrees(tables, m))):
         rows, cols = np.nonzero(degrees > 0)
         parts.append((rows, rules[cols], degrees[rows, cols]))
-    rows, rules, degrees = (np.concatenate(p) for p in zip(*parts))
+    rows, rules, degrees = (np.concatenate(p) for p in zip(*parts, strict=True))
     degrees = degrees * tables.premises.weights[rules]
     keep = (degrees > 0) & (degrees >= tables.premises.threshold)
     return Firing(rows[keep], rules[keep], degrees[keep], len(x), tables.n_rules)

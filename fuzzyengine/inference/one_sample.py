@@ -28,7 +28,7 @@ def inside_universes(tables: BehaviourTables, x: Array) -> list[float] | None:
     """The inputs as floats if all are inside their universes (else None: the batch policy
     code handles the rest)."""
     values: list[float] = x.tolist()
-    for v, (low, high) in zip(values, tables.one_sample.universe_list):
+    for v, (low, high) in zip(values, tables.one_sample.universe_list, strict=True):
         if not low <= v <= high:
             return None
     return values
@@ -40,7 +40,7 @@ def single_firing(tables: BehaviourTables, x: list[float]) -> tuple[Array, Array
     width = tables.cells.slot_width
     keys: list[int] = []
     mus: list[float] = []
-    for value, terms in zip(x, tables.one_sample.scalar_terms):
+    for value, terms in zip(x, tables.one_sample.scalar_terms, strict=True):
         before = len(keys)
         for key, scalar, params, height in terms:
             mu = scalar(value, params, height)

@@ -389,7 +389,7 @@ def _consequent_names(text: str) -> set[str]:
 def _rules_text(rules: list[RuleDef], texts: list[str | None]) -> str:
     """The rules block: one rule a line, comments kept as DSL comments."""
     lines: list[str] = []
-    for rule, text in zip(rules, texts):
+    for rule, text in zip(rules, texts, strict=True):
         lines.extend(f"# {line}" if line else "#" for line in rule.notes.leading)
         trailing = f"  # {rule.notes.trailing}" if rule.notes.trailing else ""
         lines.append(f"{text or ''}{trailing}")

@@ -109,8 +109,8 @@ def _fll_variable(kind: str, variable: Variable, universe: tuple[float, float],
     lines = [f"{kind}: {variable.name}"]
     if variable.description:
         lines.append(f"  description: {_line(variable.description, variable.loc)}")
-    return lines + ["  enabled: true", f"  range: {number(universe[0])} {number(universe[1])}",
-                    f"  lock-range: {'true' if lock else 'false'}"]
+    return [*lines, "  enabled: true", f"  range: {number(universe[0])} {number(universe[1])}",
+            f"  lock-range: {'true' if lock else 'false'}"]
 
 
 def _fll_block(behaviour: Behaviour, plans: Plans) -> list[str]:
@@ -151,7 +151,7 @@ def _fcl(ruleset: Ruleset, behaviours: tuple[Behaviour, ...], plans: Plans) -> l
         lines += _fcl_output(plan)
     for behaviour in behaviours:
         lines += _fcl_block(behaviour, plans)
-    return lines + ["END_FUNCTION_BLOCK"]
+    return [*lines, "END_FUNCTION_BLOCK"]
 
 
 def _fcl_description(text: str, where: Location) -> list[str]:
@@ -177,8 +177,7 @@ def _fcl_output(plan: OutputOut) -> list[str]:
     if plan.aggregation:
         fuzzylite = FLL_SNORMS[plan.aggregation]
         lines.append(f"  ACCU : {_FCL_WORDS.get(fuzzylite, fuzzylite)};")
-    return lines + [f"  DEFAULT := {number(_default(plan.variable.no_rule_fired))};",
-                    "END_DEFUZZIFY", ""]
+    return [*lines, f"  DEFAULT := {number(_default(plan.variable.no_rule_fired))};", "END_DEFUZZIFY", ""]
 
 
 def _fcl_block(behaviour: Behaviour, plans: Plans) -> list[str]:
@@ -195,7 +194,7 @@ def _fcl_block(behaviour: Behaviour, plans: Plans) -> list[str]:
     own = {name: plan for name, (_, plan) in plans.items()}
     lines += [f"  RULE {k} : {rule};"
               for k, rule in enumerate(rule_lines(behaviour, own), start=1)]
-    return lines + ["END_RULEBLOCK", ""]
+    return [*lines, "END_RULEBLOCK", ""]
 
 
 def _fcl_term(term: TermOut) -> str:
@@ -210,7 +209,7 @@ def _fcl_value(term: TermOut) -> str:
           "right_shoulder": (0, h)}.get(term.shape)
     xs = p[::-1] if term.shape == "left_shoulder" else p
     if ys and all(math.isfinite(x) for x in xs) and all(a < b for a, b in pairwise(xs)):
-        return " ".join(f"({number(x)}, {number(y)})" for x, y in zip(xs, ys))
+        return " ".join(f"({number(x)}, {number(y)})" for x, y in zip(xs, ys, strict=True))
     if term.kind == "Constant":
         return number(p[0])
     return _fll_term(term).split(" ", 1)[1]

@@ -59,7 +59,7 @@ def read_fcl(text: str, file: str) -> EngineDef:
     engine = EngineDef("", file, "fcl", lines=lines)
     reader = _Reader(engine)
     code, comments = _without_comments("\n".join(lines))
-    for number, (line, notes) in enumerate(zip(code, comments), start=1):
+    for number, (line, notes) in enumerate(zip(code, comments, strict=True), start=1):
         if not line.strip() or line.lstrip().startswith("%"):
             reader.pending.extend(notes)
             continue
@@ -248,7 +248,7 @@ def _closer(block: str) -> str:
 
 
 def _norm(table: dict[str, str], word: str) -> str | None:
-    """fuzzylite's class name for an FCL norm keyword (``NONE`` → None; other words as given,
+    """Fuzzylite's class name for an FCL norm keyword (``NONE`` → None; other words as given,
     as fuzzylite does, so ``UnboundedSum`` works)."""
     upper = word.upper()
     return None if upper == "NONE" else table.get(upper, word)

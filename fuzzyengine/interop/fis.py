@@ -119,7 +119,7 @@ class _Reader:
         return Location(self.engine.file, self.number, token.column or 1)
 
     def line(self, node: Tree[Token], notes: Notes) -> None:
-        tokens = [t for t in node.scan_values(lambda v: isinstance(v, Token))]
+        tokens = list(node.scan_values(lambda v: isinstance(v, Token)))
         if node.data == "section":
             self.open(tokens[0], notes)
         elif node.data == "rule" and self.section == "Rules":
@@ -218,8 +218,8 @@ class _Reader:
             engine.report(self.at(tokens[0]), SYNTAX, f"expected {count} input and "
                           f"{len(engine.outputs)} output codes, then (weight) : 1 or 2")
             return None
-        premise = [self.atom(v, c) for v, c in zip(engine.inputs, codes[:count]) if float(c)]
-        conclusion = [self.atom(v, c) for v, c in zip(engine.outputs, codes[count:]) if float(c)]
+        premise = [self.atom(v, c) for v, c in zip(engine.inputs, codes[:count], strict=True) if float(c)]
+        conclusion = [self.atom(v, c) for v, c in zip(engine.outputs, codes[count:], strict=True) if float(c)]
         if None in premise or None in conclusion:
             return None
         if not premise or not conclusion:

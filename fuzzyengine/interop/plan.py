@@ -200,7 +200,7 @@ def rule_lines(behaviour: Behaviour, plans: dict[str, OutputOut]) -> list[str]:
 
 
 def _premise(premise: Premise, negated: bool, dual: bool, rule: Rule, top: bool = True) -> str:
-    """fuzzylite premise text; ``negated`` pushes a ``not`` down to the atoms (De Morgan)."""
+    """Fuzzylite premise text; ``negated`` pushes a ``not`` down to the atoms (De Morgan)."""
     if isinstance(premise, Atom):
         hedges = ("not", *premise.hedges) if negated else premise.hedges
         return " ".join((_name(premise.variable, premise.loc), "is", *hedges,

@@ -124,7 +124,8 @@ def _linear(engine: EngineDef, term: TermDef, values: list[float],
     if not all(math.isfinite(v) for v in values):
         return _bad(engine, term.loc, "Linear coefficients must be finite")
     constant = values[len(inputs)] if len(values) > len(inputs) else 0.0
-    return {"shape": "linear", "coefficients": dict(zip(inputs, values)), "constant": constant}
+    coefficients = dict(zip(inputs, values[:len(inputs)], strict=True))
+    return {"shape": "linear", "coefficients": coefficients, "constant": constant}
 
 
 def _discrete(engine: EngineDef, term: TermDef, values: list[float]) -> Mapping | None:
@@ -132,7 +133,7 @@ def _discrete(engine: EngineDef, term: TermDef, values: list[float]) -> Mapping 
     ``numpy.interp``): a triangle, trapezoid or shoulder when they are exactly one, else our
     ``discrete`` shape."""
     height = values.pop() if len(values) % 2 else 1.0
-    points = _trimmed(list(zip(values[0::2], values[1::2])))
+    points = _trimmed(list(zip(values[0::2], values[1::2], strict=True)))
     xs, ys = [x for x, _ in points], [y for _, y in points]
     top = max(ys, default=0.0)
     pattern = tuple(round(y / top) if top > 0 and y in (0.0, top) else -1 for y in ys)

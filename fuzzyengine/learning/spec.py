@@ -242,8 +242,8 @@ class _Reader:
     def check_reach(self, path: JsonPath, universe: tuple[float, float], data: dict[str, Any],
                     mapping: str) -> None:
         """W501: the actions the mapping can give should lie in the output's universe."""
-        F, g = float(data["F"]), float(data["g"])
-        half = F if mapping == "threshold" else F / (float(data.get("K", 0.0)) + 1.0)
+        width, g = float(data["F"]), float(data["g"])  # the paper's F and g
+        half = width if mapping == "threshold" else width / (float(data.get("K", 0.0)) + 1.0)
         low, high = g - half, g + half
         if low < universe[0] or high > universe[1]:
             self.report(path, "W501", f"the '{mapping}' mapping reaches [{low:g}, {high:g}], "

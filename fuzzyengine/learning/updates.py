@@ -93,7 +93,8 @@ def actor_step(actor: FloatArray, td: FloatArray, eligibility: FloatArray, alpha
     return actor + alpha * td[:, :, None] * eligibility * learnable
 
 
-def eligibility_step(eligibility: FloatArray, signal: FloatArray, strengths: FloatArray, rho: float) -> FloatArray:
+def eligibility_step(eligibility: FloatArray, signal: FloatArray, strengths: FloatArray,
+                     rho: float) -> FloatArray:
     """Eq. 25: e_mn(t+1) = ρ e_mn(t) + (1 − ρ) u_m(t) μ_n(t).
 
     ``signal`` is u(t) for the ``centres`` mapping and Barto's y(t) = ±1 for ``threshold``.
@@ -101,7 +102,8 @@ def eligibility_step(eligibility: FloatArray, signal: FloatArray, strengths: Flo
     return rho * eligibility + (1.0 - rho) * signal[:, :, None] * strengths[:, None, :]
 
 
-def rule_centres(actor: FloatArray, scale: FloatArray, sharpness: FloatArray, offset: FloatArray) -> FloatArray:
+def rule_centres(actor: FloatArray, scale: FloatArray, sharpness: FloatArray,
+                 offset: FloatArray) -> FloatArray:
     """Eq. 26: f_mn = ω_mn F_m / (K_m max_l |ω_ml| + |ω_mn|) + g_mn, shape ``(N, M, R)``.
 
     ``scale`` F and ``sharpness`` K are ``(M,)``; ``offset`` is ``(M, R)``: g_m, or a seed

@@ -3,7 +3,7 @@
 ``surface_values``, ``term_curves`` and the readers of :mod:`.run_files` compute or load the
 plotted data without matplotlib; ``plot_terms``, ``plot_surface`` and the ``figure_*``
 functions return a :class:`matplotlib.figure.Figure` (on an Agg canvas), ``save_run_gif``
-writes an animation, and all raise :class:`PlottingUnavailable` with the install hint when
+writes an animation, and all raise :class:`PlottingUnavailableError` with the install hint when
 matplotlib is missing.
 """
 
@@ -13,11 +13,11 @@ from .animation import save_run_gif
 from .learning import SurfacePanel, figure_curves, figure_surface_grid, figure_trials
 from .run_files import curve_counts, read_trajectory, trained_behaviours, trial_steps
 from .runs import RunPanel, figure_runs
-from .style import FORMATS, PlottingUnavailable, axis_label, save_figure, unit_of
+from .style import FORMATS, PlottingUnavailableError, axis_label, save_figure, unit_of
 from .surface import STYLES, plot_surface, surface_inputs, surface_values
 from .terms import plot_terms, term_curves
 
-__all__ = ["FORMATS", "STYLES", "PlottingUnavailable", "RunPanel", "SurfacePanel", "axis_label",
+__all__ = ["FORMATS", "STYLES", "PlottingUnavailableError", "RunPanel", "SurfacePanel", "axis_label",
            "curve_counts", "figure_curves", "figure_runs", "figure_surface_grid",
            "figure_trials", "plot_surface", "plot_terms", "read_trajectory", "save_figure",
            "save_run_gif", "surface_inputs", "surface_values", "term_curves",

@@ -66,7 +66,7 @@ class _Robot:
 def save_run_gif(panel: RunPanel, path: str | Path, *, max_frames: int = 120, fps: int = 12,
                  dpi: int = 80) -> Path:
     """Write the animation of ``panel``'s run to the GIF ``path``; returns the path."""
-    figure = new_figure(6.4, 7.2)  # first: PlottingUnavailable without matplotlib
+    figure = new_figure(6.4, 7.2)  # first: PlottingUnavailableError without matplotlib
     from matplotlib.animation import FuncAnimation, PillowWriter
 
     axes = figure.add_subplot()

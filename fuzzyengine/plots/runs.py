@@ -107,7 +107,7 @@ def shared_legend(figure: Figure, axes: Sequence[Axes]) -> None:
     as many columns as fit the figure's width."""
     entries: dict[str, Any] = {}
     for ax in axes:
-        for handle, label in zip(*ax.get_legend_handles_labels()):
+        for handle, label in zip(*ax.get_legend_handles_labels(), strict=True):
             entries.setdefault(label, handle)
     labels = sorted(entries, key=lambda label: label.startswith("behaviour "))
     entry_inches = 0.6 + 0.062 * max(len(label) for label in labels)  # 8-point text

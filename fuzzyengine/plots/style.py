@@ -18,7 +18,7 @@ from ..model.declarations import Variable
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
-__all__ = ["FORMATS", "PlottingUnavailable", "axis_label", "new_figure", "save_figure", "unit_of"]
+__all__ = ["FORMATS", "PlottingUnavailableError", "axis_label", "new_figure", "save_figure", "unit_of"]
 
 FORMATS = (".png", ".svg", ".pdf")
 """File types a figure can be written as (by the file name's suffix)."""
@@ -26,7 +26,7 @@ FORMATS = (".png", ".svg", ".pdf")
 INSTALL_HINT = "plotting needs matplotlib: pip install 'fuzzyengine[plot]'"
 
 
-class PlottingUnavailable(FuzzyEngineError, ImportError):
+class PlottingUnavailableError(FuzzyEngineError, ImportError):
     """matplotlib, the optional plotting dependency, is not installed."""
 
 
@@ -56,13 +56,13 @@ def axis_label(variable: Variable) -> str:
 
 
 def new_figure(width: float, height: float) -> Figure:
-    """An empty figure of ``width`` x ``height`` inches on an Agg canvas (PlottingUnavailable
+    """An empty figure of ``width`` x ``height`` inches on an Agg canvas (PlottingUnavailableError
     with the install hint when matplotlib is missing)."""
     try:
         from matplotlib.backends.backend_agg import FigureCanvasAgg
         from matplotlib.figure import Figure
     except ImportError:
-        raise PlottingUnavailable(INSTALL_HINT) from None
+        raise PlottingUnavailableError(INSTALL_HINT) from None
     figure = Figure(figsize=(width, height), layout="constrained")
     FigureCanvasAgg(figure)
     return figure

@@ -53,13 +53,14 @@ def term_curves(tables: BehaviourTables, name: str, points: int = 501
         xs = _view(tables.inputs.universes[i], points)
         batch = np.tile(tables.inputs.universes.mean(axis=1), (points, 1))
         batch[:, i] = xs
-        columns = memberships(tables, batch)[:, tables.inputs.term_offsets[i]:tables.inputs.term_offsets[i + 1]]
-        return xs, dict(zip(tables.term_names[i], columns.T))
+        offsets = tables.inputs.term_offsets
+        columns = memberships(tables, batch)[:, offsets[i]:offsets[i + 1]]
+        return xs, dict(zip(tables.term_names[i], columns.T, strict=True))
     out = tables.outputs[tables.output_names.index(name)]
     xs = _view(out.universe, points)
     curves = {}
     for term, shape, params, height in zip(out.term_names, out.term_shapes, out.term_params,
-                                           out.term_heights):
+                                           out.term_heights, strict=True):
         if not SHAPES[shape].value and shape not in POINT_SHAPES:
             curves[term] = membership(shape, xs, np.array([params]), np.array([height]))[:, 0]
     return xs, curves
@@ -78,7 +79,7 @@ def _point_terms(ax: Axes, out: OutputTables) -> None:
     """Singleton and constant terms as stems at their value; linear terms (whose value depends
     on the inputs) named in the legend only."""
     for term, shape, params, height in zip(out.term_names, out.term_shapes, out.term_params,
-                                           out.term_heights):
+                                           out.term_heights, strict=True):
         if shape in POINT_SHAPES:
             ax.plot([params[0]] * 2, [0.0, height], "-o", lw=2.0, markevery=[1],
                     label=f"{term} = {params[0]:g}")

@@ -66,7 +66,7 @@ def _draw_obstacles(axes: Any, world: World) -> None:
                                         **OBSTACLE_STYLE))
             solid_label = "_"
         elif isinstance(obstacle, Wall):
-            xs, ys = zip(*obstacle.points)
+            xs, ys = zip(*obstacle.points, strict=True)
             axes.plot(xs, ys, label=wall_label, **WALL_STYLE)
             wall_label = "_"
     (x0, x1), (y0, y1) = world.bounds.x, world.bounds.y
@@ -111,7 +111,7 @@ def _draw_beams(axes: Any, world: World, pose: ArrayLike) -> None:
     readings = simulator.observe(simulator.initial_state([[x, y, theta]]),
                                  np.random.default_rng(0))["readings"][0]
     half = math.degrees(world.sensors.beam_width) / 2
-    for j, (angle, reading) in enumerate(zip(world.sensors.angles, readings)):
+    for j, (angle, reading) in enumerate(zip(world.sensors.angles, readings, strict=True)):
         axis = math.degrees(theta + angle)
         axes.add_patch(Wedge((x, y), world.robot.radius + reading, axis - half, axis + half,
                              facecolor="gold", alpha=0.35, edgecolor="darkgoldenrod",

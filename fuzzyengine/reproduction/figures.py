@@ -91,7 +91,7 @@ def write_figures(spec: Spec, gathered: Gathered, seeds: Sequence[int], out: Pat
                   ) -> tuple[list[Path], str | None]:
     """Every experiment's figure as OUT/NAME.png and .svg; the files, and why none were
     drawn (None when matplotlib is there)."""
-    from ..plots.style import PlottingUnavailable, save_figure
+    from ..plots.style import PlottingUnavailableError, save_figure
 
     files: list[Path] = []
     for experiment in spec.experiments:
@@ -100,7 +100,7 @@ def write_figures(spec: Spec, gathered: Gathered, seeds: Sequence[int], out: Pat
             continue
         try:
             figure = draw(experiment, gathered, seeds, out)
-        except PlottingUnavailable as exc:
+        except PlottingUnavailableError as exc:
             return files, str(exc)
         files += [save_figure(figure, out / f"{experiment.name}{suffix}")
                   for suffix in SUFFIXES]

@@ -155,10 +155,10 @@ def run_all(spec: Spec, seeds: Sequence[int], out: Path, workers: int,
     order = sorted(range(len(trainings)), key=lambda i: _cost(trainings[i].variant),
                    reverse=True)
     trained = _pooled(run_training, [trainings[i] for i in order], workers, done)
-    by_job = dict(zip(order, trained))
+    by_job = dict(zip(order, trained, strict=True))
     evaluated = _pooled(run_evaluation, evaluations, workers, done)
     return _gather(spec, seeds, [(trainings[i], *by_job[i]) for i in range(len(trainings))],
-                   list(zip(evaluations, evaluated)))
+                   list(zip(evaluations, evaluated, strict=True)))
 
 
 def _cost(variant: Variant) -> tuple[bool, int, bool, int]:

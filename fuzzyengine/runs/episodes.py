@@ -9,8 +9,8 @@ its robot reaches the goal, stalls, or after ``max_steps`` steps; a collision do
 Definitions (declared in :class:`EpisodeLimits`, printed with every result):
 
 - **stalled**: after at least ``stall_window`` steps, the robot stayed within
-  ``stall_distance`` (by default its radius R) of where it was ``stall_window`` steps before, for the whole window (it
-  stopped, or dithers in place: the force field's local minimum, Fig. 17 D);
+  ``stall_distance`` (by default its radius R) of where it was ``stall_window`` steps before,
+  for the whole window (it stopped, or dithers in place: the force field's local minimum, Fig. 17 D);
 - **near collision**: a step after which the smallest reading is below ``near_collision``
   (eq. 17's failure test, min d_i < R (1 + ε), i.e. min δ_j < ε R: R / 10 for ε = 0.1, so
   0.02 m for the paper's R = 0.2 m);
@@ -29,6 +29,7 @@ import json
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass, field
+from itertools import pairwise
 from pathlib import Path
 from typing import Any
 
@@ -98,7 +99,7 @@ class Episode:
             "steps": len(self.active),
             "path_length_m": round(float(np.hypot(*steps.T).sum()), 4) if len(steps) else 0.0,
             "stalled": self.end == "stalled",
-            "switches": sum(a != b for a, b in zip(self.active, self.active[1:])),
+            "switches": sum(a != b for a, b in pairwise(self.active)),
             "min_clearance_m": round(self.min_clearance_m, 4),
             "cells_visited": len(np.unique(cells, axis=0)),
             "near_collisions": self.near_collisions,

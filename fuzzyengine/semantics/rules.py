@@ -27,6 +27,7 @@ MAX_COMBINATIONS = 100_000
 
 
 def atoms(premise: Premise) -> Iterator[Atom]:
+    """Every atom of ``premise``, left to right."""
     if isinstance(premise, Atom):
         yield premise
     elif isinstance(premise, Not):

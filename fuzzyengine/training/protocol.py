@@ -135,7 +135,7 @@ class BehaviourTraining:
 
     def with_overrides(self, *, world: Path | None = None, steps: int | None = None,
                        trials: int | None = None) -> BehaviourTraining:
-        """This training with another world, step budget (continuing) or number of trials
+        """The same training with another world, step budget (continuing) or number of trials
         per start (episodic); None keeps the declared one."""
         protocol: TrialProtocol = self.protocol
         if steps is not None and isinstance(protocol, Continuing):

@@ -3,9 +3,10 @@
 :func:`train` writes into ``out_dir``:
 
 - ``checkpoint.npz``: the whole session (every agent's learner, plant, random streams and
-  counters) and the trial records so far, with JSON metadata (:mod:`fuzzyengine.learning.checkpoint`); saved every
-  ``checkpoint_every`` batched steps, at the end, and when SIGINT (Ctrl-C) or SIGTERM stops
-  training (at the step it arrived in; :class:`TrainingInterrupted`).  If it exists, training
+  counters) and the trial records so far, with JSON metadata
+  (:mod:`fuzzyengine.learning.checkpoint`); saved every ``checkpoint_every`` batched steps, at
+  the end, and when SIGINT (Ctrl-C) or SIGTERM stops training (at the step it arrived in;
+  :class:`TrainingInterrupted`).  If it exists, training
   resumes from it (it must have been written for the same ruleset, world, seed and agents); a
   larger budget of trials or steps then extends a finished run.
 - ``metrics.csv``: one row per ended trial (:func:`metrics_csv`): behaviour, agent, trial,

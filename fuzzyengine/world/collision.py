@@ -53,8 +53,8 @@ def _line_contact(segments: FloatArray, a: FloatArray, m: FloatArray, radius: fl
     return result
 
 
-def first_contact(segments: FloatArray, circles: FloatArray | None, x: FloatArray, y: FloatArray, mx: FloatArray,
-                  my: FloatArray, radius: float) -> FloatArray:
+def first_contact(segments: FloatArray, circles: FloatArray | None, x: FloatArray, y: FloatArray,
+                  mx: FloatArray, my: FloatArray, radius: float) -> FloatArray:
     """The first contact time τ ∈ [0, 1] of each robot's swept disc (N,), inf if none.
 
     ``segments`` (fields, K, N) and ``circles`` (fields, C, N) are the gathered primitive

@@ -14,6 +14,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from itertools import pairwise
 from typing import Any, TypeVar
 
 import numpy as np
@@ -54,9 +55,9 @@ def world_segments(world: World) -> tuple[FloatArray, FloatArray, NDArray[np.boo
             ring = list(obstacle.vertices)
             if polygon_area(ring) < 0:
                 ring.reverse()
-            pairs = list(zip(ring, ring[1:] + ring[:1]))
+            pairs = list(zip(ring, ring[1:] + ring[:1], strict=True))
         elif isinstance(obstacle, Wall):
-            pairs = list(zip(obstacle.points, obstacle.points[1:]))
+            pairs = list(pairwise(obstacle.points))
         else:
             continue
         starts += [a for a, _ in pairs]

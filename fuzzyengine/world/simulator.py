@@ -331,8 +331,9 @@ class Simulator:
         nearest -= radius
         return observation, min(high, nearest)
 
-    def _sense(self, segments: FloatArray, circles: FloatArray | None, x: FloatArray, y: FloatArray, theta: FloatArray,
-               goals: SimState, rng: np.random.Generator | None) -> tuple[Observation, FloatArray]:
+    def _sense(self, segments: FloatArray, circles: FloatArray | None, x: FloatArray,
+               y: FloatArray, theta: FloatArray, goals: SimState,
+               rng: np.random.Generator | None) -> tuple[Observation, FloatArray]:
         """Observations and rim clearance at pose (x, y, θ) from the gathered primitives
         (the goals from ``goals``)."""
         sensors, radius = self.sensors, self.robot.radius
@@ -347,7 +348,7 @@ class Simulator:
         readings = np.minimum(np.maximum(readings, sensors.min_range), sensors.max_range)
         groups = (readings + self._group_offsets).min(axis=1)
         dx, dy = goals.goal_x - x, goals.goal_y - y
-        observation: Observation = dict(zip(self.group_names, groups))
+        observation: Observation = dict(zip(self.group_names, groups, strict=True))
         observation["z"] = np.hypot(dx, dy)
         observation["psi"] = wrap_angle(np.arctan2(dy, dx) - theta)
         observation["readings"] = readings.T
