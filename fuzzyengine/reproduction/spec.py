@@ -91,8 +91,8 @@ def load_spec(path: str | Path, *, quick: bool = False) -> Spec:
 
 
 def check_reproduction(document: Document) -> list[Diagnostic]:
-    """The problems of a schema-valid reproduction document (registered for ``kind:
-    reproduction`` with :mod:`fuzzyengine.config.validation`)."""
+    """The problems of a schema-valid reproduction document (the check of ``kind:
+    reproduction`` in :data:`fuzzyengine.config.kinds.KINDS`)."""
     data = document.data
     base = Path(document.path).parent
     problems = _missing_files(document, base)

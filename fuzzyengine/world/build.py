@@ -180,7 +180,7 @@ def build_world(document: Document) -> tuple[World, list[Diagnostic]]:
 
 def check_world(document: Document) -> list[Diagnostic]:
     """The build and semantic diagnostics of a document whose schema pass is clean (the checker
-    registered for ``kind: world`` in :mod:`fuzzyengine.config.validation`)."""
+    of ``kind: world`` in :data:`fuzzyengine.config.kinds.KINDS`)."""
     return build_world(document)[1]
 
 
