@@ -7,7 +7,9 @@ in one round instead of one per run.  Lower layers never print; the CLI renders.
 
 from __future__ import annotations
 
+import difflib
 import json
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 
 
@@ -132,3 +134,18 @@ class NoRuleFiredError(FuzzyEngineError, ArithmeticError):
 
 class CheckpointError(FuzzyEngineError, OSError):
     """A checkpoint or learned-state file cannot be read or does not match its ruleset."""
+
+
+def did_you_mean(word: str, choices: Iterable[str]) -> str:
+    """``; did you mean 'x'?`` for the nearest of ``choices`` to a near miss, else ``""``."""
+    close = difflib.get_close_matches(word, [str(c) for c in choices], n=1)
+    return f"; did you mean '{close[0]}'?" if close else ""
+
+
+def suggest(word: str, choices: Iterable[str], noun: str) -> str:
+    """``; did you mean 'x'?`` for a near miss, else ``; NOUN are a, b, c`` (or none)."""
+    names = list(choices)
+    hint = did_you_mean(word, names)
+    if hint:
+        return hint
+    return f"; {noun} are {', '.join(names)}" if names else f"; there are no {noun}"

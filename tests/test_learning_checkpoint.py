@@ -12,11 +12,7 @@ import numpy as np
 import pytest
 
 from fuzzyengine.errors import CheckpointError
-from fuzzyengine.learning.checkpoint import (
-    fingerprint,
-    load_checkpoint,
-    save_checkpoint,
-)
+from fuzzyengine.learning.checkpoint import fingerprint, load_checkpoint, save_checkpoint
 from fuzzyengine.learning.loop import prepare, run
 from fuzzyengine.learning.plant import TrainingWorld
 from fuzzyengine.learning.session import Session

@@ -11,12 +11,7 @@ import pytest
 
 from fuzzyengine.cli import main
 from fuzzyengine.errors import ConfigError
-from fuzzyengine.plots import (
-    PlottingUnavailableError,
-    RunPanel,
-    figure_runs,
-    read_trajectory,
-)
+from fuzzyengine.plots import PlottingUnavailableError, RunPanel, figure_runs, read_trajectory
 from fuzzyengine.plots.animation import frame_steps
 from fuzzyengine.world import load_world
 

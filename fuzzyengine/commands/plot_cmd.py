@@ -223,13 +223,7 @@ def _run_world(given: str | None, document: dict[str, object], trajectory: Path)
 
 def handle_plot_run(args: argparse.Namespace) -> int:
     """Write the run's figure (--output) and animation (--gif)."""
-    from ..plots import (
-        RunPanel,
-        figure_runs,
-        read_trajectory,
-        save_figure,
-        save_run_gif,
-    )
+    from ..plots import RunPanel, figure_runs, read_trajectory, save_figure, save_run_gif
     from ..plots.runs import run_title
 
     if args.output is None and args.gif is None:
@@ -277,13 +271,7 @@ def _chosen_behaviour(kinds: dict[str, str], given: str | None) -> str:
 def handle_plot_learning(args: argparse.Namespace) -> int:
     """Write the learning curve (a behaviour with curve files) or the steps per trial (an
     episodic behaviour) over the run folders."""
-    from ..plots import (
-        curve_counts,
-        figure_curves,
-        figure_trials,
-        trained_behaviours,
-        trial_steps,
-    )
+    from ..plots import curve_counts, figure_curves, figure_trials, trained_behaviours, trial_steps
 
     kinds = trained_behaviours(args.run_dirs)
     behaviour = _chosen_behaviour(kinds, args.behaviour)

@@ -7,8 +7,6 @@ was found instead.
 
 from __future__ import annotations
 
-import difflib
-from collections.abc import Iterable
 from functools import cache
 from typing import Any
 
@@ -17,7 +15,7 @@ from jsonschema.exceptions import ValidationError
 from referencing import Registry
 from referencing.jsonschema import DRAFT202012
 
-from ..errors import Diagnostic
+from ..errors import Diagnostic, did_you_mean
 from .resources import load_schema, schema_dir
 from .source import Document
 
@@ -103,12 +101,6 @@ _NO_FOUND = ("required", "anyOf", "oneOf", "not")
 """Checks whose failure is not about the value's type or size: "found ..." would not help."""
 
 
-def _suggestion(word: str, choices: Iterable[str]) -> str:
-    """``; did you mean 'x'?`` for a near miss among ``choices``, else nothing."""
-    close = difflib.get_close_matches(word, [str(c) for c in choices], n=1)
-    return f"; did you mean '{close[0]}'?" if close else ""
-
-
 def _discriminator(alternatives: list[Any]) -> str | None:
     """A property every alternative fixes with ``const`` (``mapping: centres`` | ``mapping:
     threshold``), which says which alternative a value means; None if there is none."""
@@ -135,7 +127,7 @@ def _alternatives(document: Document, error: ValidationError) -> list[Diagnostic
         value = error.instance[key]
         if value not in choices:
             listed = ", ".join(repr(c) for c in choices)
-            hint = _suggestion(value, choices) if isinstance(value, str) else ""
+            hint = did_you_mean(value, choices) if isinstance(value, str) else ""
             return [document.diagnostic((*path, key), "E012", f"{_where((*path, key))} must "
                                         f"be one of {listed}; found {_found(value)}{hint}")]
         chosen = choices.index(value)
@@ -177,13 +169,13 @@ def _diagnostics(document: Document, error: ValidationError) -> list[Diagnostic]
         extra = [k for k in instance if k not in allowed]
         return [document.diagnostic(
             (*path, name), "E011", f"unknown key '{name}' in {_where(path)}"
-            + (_suggestion(name, allowed) or f"; expected one of {', '.join(allowed)}"),
+            + (did_you_mean(name, allowed) or f"; expected one of {', '.join(allowed)}"),
             key=True) for name in extra]
     if kind in ("oneOf", "anyOf") and error.context:
         return _alternatives(document, error)
     if kind == "uniqueItems":
         return [document.diagnostic(path, "E014", f"{_where(path)} must not repeat items")]
-    hint = _suggestion(instance, _value(error)) \
+    hint = did_you_mean(instance, _value(error)) \
         if kind == "enum" and isinstance(instance, str) else ""
     return [document.diagnostic(path, "E012", f"{_where(path)} must be {_expected(error)}; "
                                 f"found {_found(instance)}{hint}")]

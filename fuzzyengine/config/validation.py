@@ -15,13 +15,12 @@ document of that kind is first checked.
 from __future__ import annotations
 
 import dataclasses
-import difflib
 import re
 from collections.abc import Iterable, Iterator
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from ..errors import ConfigError, Diagnostic
+from ..errors import ConfigError, Diagnostic, did_you_mean
 from .kinds import KINDS, resolve
 from .schema import check_schema
 from .source import Document, load_document, parse_yaml, read_text, resolved
@@ -134,8 +133,7 @@ def _dispatch(document: Document, expected: str | None = None) -> list[Diagnosti
                                     f"to one of {listed}")]
     if kind in known:
         return []
-    close = difflib.get_close_matches(kind, known, n=1) if isinstance(kind, str) else []
-    hint = f"; did you mean '{close[0]}'?" if close else ""
+    hint = did_you_mean(kind, known) if isinstance(kind, str) else ""
     return [document.diagnostic(("kind",), "E012",
                                 f"'kind' must be one of {listed}; found {kind!r}{hint}")]
 

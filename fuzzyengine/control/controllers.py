@@ -34,14 +34,7 @@ from ..errors import ConfigError, Diagnostic, InputError, Location, located
 from ..expressions.expression import Expression
 from ..inference.evaluation import evaluate, infer_one
 from ..model.declarations import Ruleset
-from .selector import (
-    RobotRows,
-    Selector,
-    State,
-    broadcast_rows,
-    evaluate_expression,
-    guarded,
-)
+from .selector import RobotRows, Selector, State, broadcast_rows, evaluate_expression, guarded
 from .selector_reader import ExpressionReader
 from .selector_spec import SelectorSpec, build_selector
 

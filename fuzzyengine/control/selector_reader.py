@@ -15,12 +15,7 @@ from typing import Any
 
 from ..config.source import Document, JsonPath
 from ..errors import ConfigError, Diagnostic, Location
-from ..expressions.expression import (
-    BUILTIN_CONSTANTS,
-    Expression,
-    check_names,
-    parse_expression,
-)
+from ..expressions.expression import BUILTIN_CONSTANTS, Expression, check_names, parse_expression
 
 Scope = dict[str, bool]
 """Names an expression may read (besides constants), each with whether it is a vector."""

@@ -26,9 +26,8 @@ from dataclasses import dataclass
 from typing import Any
 
 from ..config.source import Document, JsonPath
-from ..errors import ConfigError, Diagnostic, Location, located
+from ..errors import ConfigError, Diagnostic, Location, located, suggest
 from ..expressions.expression import Expression
-from ..model.build import suggest
 from ..model.declarations import Ruleset
 from .selector_reader import ExpressionReader, Scope, data_at
 

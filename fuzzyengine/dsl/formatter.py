@@ -10,18 +10,7 @@ from __future__ import annotations
 
 import math
 
-from .statements import (
-    HEDGES,
-    And,
-    Atom,
-    Consequent,
-    GridAxis,
-    Not,
-    Or,
-    Premise,
-    Rule,
-    Statement,
-)
+from .statements import HEDGES, And, Atom, Consequent, GridAxis, Not, Or, Premise, Rule, Statement
 from .words import is_name
 
 __all__ = ["format_rule", "format_statement"]

@@ -14,18 +14,7 @@ from lark import Token, Transformer, v_args
 from lark.tree import Meta
 
 from ..errors import Location
-from .statements import (
-    And,
-    Atom,
-    Consequent,
-    Grid,
-    GridAxis,
-    Not,
-    Or,
-    Premise,
-    Rule,
-    Statement,
-)
+from .statements import And, Atom, Consequent, Grid, GridAxis, Not, Or, Premise, Rule, Statement
 from .syntax_errors import RuleSource
 
 __all__ = ["ToModel"]

@@ -8,8 +8,7 @@ mean" for an unknown function or name.  Used by :func:`fuzzyengine.expressions.e
 
 from __future__ import annotations
 
-import difflib
-
+from ..errors import did_you_mean
 from .evaluation import (
     BINARY,
     BOOLEAN,
@@ -37,9 +36,9 @@ _SHOWN = 12
 def suggestion(name: str, candidates: list[str], what: str) -> str:
     """``; did you mean 'x'?`` for a close candidate, else (some of) the candidates."""
     folded = [c for c in candidates if c.lower() == name.lower()]
-    close = folded or difflib.get_close_matches(name, candidates, n=1, cutoff=0.6)
-    if close:
-        return f"; did you mean '{close[0]}'?"
+    hint = f"; did you mean '{folded[0]}'?" if folded else did_you_mean(name, candidates)
+    if hint:
+        return hint
     if not candidates:
         return f"; no {what} are declared"
     shown = ", ".join(candidates[:_SHOWN]) + (", ..." if len(candidates) > _SHOWN else "")

@@ -50,24 +50,8 @@ from ..dsl.parser import tree_depth
 from ..errors import ConfigError, Diagnostic, InputError, Location
 from ..limits import MAX_NESTING
 from .check import Checker, suggestion
-from .evaluation import (
-    BOOLEAN,
-    PREV,
-    Call,
-    Env,
-    Evaluator,
-    Name,
-    Node,
-    build_evaluator,
-    children,
-)
-from .syntax import (
-    BUILTIN_CONSTANTS,
-    ToNodes,
-    expression_parser,
-    line_column,
-    syntax_message,
-)
+from .evaluation import BOOLEAN, PREV, Call, Env, Evaluator, Name, Node, build_evaluator, children
+from .syntax import BUILTIN_CONSTANTS, ToNodes, expression_parser, line_column, syntax_message
 
 __all__ = ["BUILTIN_CONSTANTS", "Expression", "check_names", "parse_expression"]
 

@@ -17,18 +17,7 @@ from lark import Lark, Token, Transformer, v_args
 from lark.exceptions import UnexpectedCharacters, UnexpectedInput, UnexpectedToken
 
 from ..config.resources import lalr_parser
-from .evaluation import (
-    BINARY,
-    BOOLEAN,
-    NUMBER,
-    Binary,
-    Call,
-    Name,
-    Node,
-    Number,
-    Unary,
-    When,
-)
+from .evaluation import BINARY, BOOLEAN, NUMBER, Binary, Call, Name, Node, Number, Unary, When
 
 __all__ = ["BUILTIN_CONSTANTS", "ToNodes", "expression_parser", "line_column", "syntax_message"]
 

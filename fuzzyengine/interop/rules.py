@@ -14,17 +14,8 @@ from itertools import pairwise
 
 from ..dsl.parser import parse_rules
 from ..dsl.statements import And, Atom, Consequent, Not, Premise, Rule
-from ..errors import ConfigError, Location
-from ..model.build import suggest
-from .records import (
-    INVALID,
-    REFERENCE,
-    UNSUPPORTED,
-    BlockDef,
-    EngineDef,
-    RuleDef,
-    VariableDef,
-)
+from ..errors import ConfigError, Location, suggest
+from .records import INVALID, REFERENCE, UNSUPPORTED, BlockDef, EngineDef, RuleDef, VariableDef
 
 _HEDGE_WORDS = ("not", "very", "somewhat", "extremely", "any", "seldom")
 

@@ -16,10 +16,9 @@ from dataclasses import dataclass
 from typing import Any
 
 from ..config.source import Document, JsonPath
-from ..errors import ConfigError, Diagnostic, Location, located
+from ..errors import ConfigError, Diagnostic, Location, located, suggest
 from ..expressions.expression import Expression, check_names, parse_expression
 from ..limits import MAX_MAGNITUDE
-from ..model.build import suggest
 from ..model.declarations import Behaviour, Ruleset
 
 ROOT: JsonPath = ("learning", "behaviours")

@@ -17,15 +17,13 @@ files) is :mod:`fuzzyengine.model.rule_texts`.
 
 from __future__ import annotations
 
-import difflib
 import itertools
 import math
-from collections.abc import Iterable
 from typing import Any
 
 from ..config.source import Document, JsonPath
 from ..dsl.statements import And, Atom, Consequent, Grid, Not, Premise, Rule, Statement
-from ..errors import Diagnostic, Location
+from ..errors import Diagnostic, Location, suggest
 from ..limits import MAX_RULES
 from .declarations import (
     Behaviour,
@@ -67,15 +65,6 @@ def build_ruleset(document: Document) -> tuple[Ruleset, list[Diagnostic]]:
     ruleset = Ruleset(data["name"], behaviours, constants, data.get("description", ""),
                       document.path, extras, loc=document.locate(()))
     return ruleset, builder.diagnostics
-
-
-def suggest(word: str, choices: Iterable[str], noun: str) -> str:
-    """``; did you mean 'x'?`` for a near miss, else ``; NOUN are a, b, c`` (or none)."""
-    names = list(choices)
-    close = difflib.get_close_matches(word, names, n=1)
-    if close:
-        return f"; did you mean '{close[0]}'?"
-    return f"; {noun} are {', '.join(names)}" if names else f"; there are no {noun}"
 
 
 class _Builder(StatementReader):

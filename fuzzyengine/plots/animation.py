@@ -16,14 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from .runs import (
-    RunPanel,
-    draw_run,
-    panel_colours,
-    run_title,
-    shared_legend,
-    trajectories_of,
-)
+from .runs import RunPanel, draw_run, panel_colours, run_title, shared_legend, trajectories_of
 from .style import new_figure
 from .world import path_segments
 

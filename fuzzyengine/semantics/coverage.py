@@ -11,14 +11,7 @@ from __future__ import annotations
 from ..errors import Diagnostic
 from ..fuzzy.shapes import SHAPES
 from ..model.declarations import Behaviour
-from .partitions import (
-    Clause,
-    Literals,
-    NoFireSearch,
-    Partition,
-    Region,
-    support_and_core,
-)
+from .partitions import Clause, Literals, NoFireSearch, Partition, Region, support_and_core
 from .rules import capped
 
 __all__ = ["coverage_problems"]

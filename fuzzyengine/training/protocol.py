@@ -23,8 +23,7 @@ from pathlib import Path
 from typing import Any
 
 from ..config.source import Document, JsonPath
-from ..errors import ConfigError, Diagnostic, Location, located
-from ..model.build import suggest
+from ..errors import ConfigError, Diagnostic, Location, located, suggest
 from ..model.declarations import Ruleset
 
 ROOT: JsonPath = ("training", "behaviours")

@@ -43,12 +43,7 @@ from typing import Any
 import numpy as np
 
 from ..atomic import remove_stale_temporaries, write_text_atomic
-from ..learning.checkpoint import (
-    check_match,
-    fingerprint,
-    load_checkpoint,
-    save_checkpoint,
-)
+from ..learning.checkpoint import check_match, fingerprint, load_checkpoint, save_checkpoint
 from ..learning.export import learned_rules, learned_ruleset_yaml
 from ..learning.learner import learned_centres
 from ..learning.loop import TrialCallback, prepare, run, running

@@ -18,17 +18,7 @@ from typing import Any
 import numpy as np
 
 from ...arrays import Array
-from .base import (
-    EVERYWHERE,
-    Interval,
-    Kernel,
-    Shape,
-    Zones,
-    columns,
-    finish,
-    pointwise,
-    quiet,
-)
+from .base import EVERYWHERE, Interval, Kernel, Shape, Zones, columns, finish, pointwise, quiet
 
 Zoned = tuple[Interval | None, Interval | None]
 
