@@ -8,18 +8,21 @@ from __future__ import annotations
 
 import io
 import math
-import timeit
 import tokenize
 import warnings
+from collections.abc import Callable
 from pathlib import Path
 from types import ModuleType
+from typing import Any
 
 import numpy as np
 import pytest
 
 from fuzzyengine.errors import ConfigError, InputError, Location
+from fuzzyengine.expressions import check as expressions_check
 from fuzzyengine.expressions import evaluation as expressions_eval
 from fuzzyengine.expressions import expression as expressions
+from fuzzyengine.expressions import syntax as expressions_syntax
 from fuzzyengine.expressions.expression import check_names, parse_expression
 
 
@@ -251,12 +254,27 @@ def test_check_names_suggests_and_rejects_prev_of_constants() -> None:
     assert check_names(parse_expression("x + y"), ["x", "y"], []) == []
 
 
-def test_eq17_evaluation_is_compiled_not_parsed_per_call() -> None:
-    expr = parse_expression("-1.0 when min(d1, d2, d3, d4, d5) < R * (1 + eps) else 0")
+def test_eq17_evaluation_is_compiled_not_parsed_per_call(
+        count_calls: Callable[..., Any]) -> None:
+    """Evaluating runs the closures compiled once by parse_expression: nothing is parsed,
+    checked or compiled per call, and the calls made do not grow with the batch (numpy does
+    the per-sample work).  Counted, not timed: the count does not depend on the machine."""
+    text = "-1.0 when min(d1, d2, d3, d4, d5) < R * (1 + eps) else 0"
+    expr, parsing = count_calls(lambda: parse_expression(text))
+    per_call = set()
     rng = np.random.default_rng(17)
-    env = {f"d{i}": rng.uniform(0.0, 1.0, 256) for i in range(1, 6)} | {"R": 0.2, "eps": 0.1}
-    seconds = min(timeit.repeat(lambda: expr.evaluate(env), number=200, repeat=5)) / 200
-    assert seconds < 100e-6  # measured ~8 us; one parse alone costs far more
+    for samples in (256, 4096):
+        env = {f"d{i}": rng.uniform(0.0, 1.0, samples) for i in range(1, 6)} | {
+            "R": 0.2, "eps": 0.1}
+        value, work = count_calls(lambda env=env: expr.evaluate(env))
+        nearest = np.min([env[f"d{i}"] for i in range(1, 6)], axis=0)
+        assert np.array_equal(value, np.where(nearest < 0.2 * (1 + 0.1), -1.0, 0.0))
+        assert not {f for f in work.files if "lark" in Path(f).parts
+                    or f in (expressions_syntax.__file__, expressions_check.__file__)}
+        assert not {c.co_name for c in work.functions} & {"_compile", "build_evaluator"}
+        per_call.add(work.calls)
+    (calls,) = per_call                      # the same for 256 and 4,096 samples
+    assert calls < parsing.calls / 10        # one parse alone costs far more (34 vs 5,039)
 
 
 @pytest.mark.parametrize("module", [expressions, expressions_eval])

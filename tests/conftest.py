@@ -1,0 +1,52 @@
+"""Shared test helpers.
+
+:func:`count_calls` measures work without a clock: the number of function calls, Python and
+built-in, that a piece of code makes (cProfile counts each call, and each resumption of a
+generator, as one).  Unlike a time, the count does not depend on the machine or on its load,
+so a test can bound how work grows (linear against quadratic, once against once per call)
+and fail only for a defect.
+"""
+
+from __future__ import annotations
+
+import cProfile
+from collections.abc import Callable
+from dataclasses import dataclass
+from types import CodeType
+from typing import Any, TypeVar
+
+import pytest
+
+T = TypeVar("T")
+
+
+@dataclass(frozen=True)
+class Work:
+    """What a piece of code called: ``calls`` in all, and the Python functions among them."""
+
+    calls: int
+    functions: frozenset[CodeType]
+
+    @property
+    def files(self) -> set[str]:
+        """The source files of the Python functions called."""
+        return {code.co_filename for code in self.functions}
+
+
+def count_calls(function: Callable[[], T]) -> tuple[T, Work]:
+    """``function()``'s result, and the work it did."""
+    profiler = cProfile.Profile()
+    profiler.enable()
+    try:
+        result = function()
+    finally:
+        profiler.disable()
+    entries = profiler.getstats()
+    return result, Work(sum(entry.callcount for entry in entries),
+                        frozenset(e.code for e in entries if isinstance(e.code, CodeType)))
+
+
+@pytest.fixture(name="count_calls")
+def count_calls_fixture() -> Callable[[Callable[[], Any]], tuple[Any, Work]]:
+    """:func:`count_calls` (module docstring)."""
+    return count_calls
