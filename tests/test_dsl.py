@@ -2,10 +2,11 @@
 
 from __future__ import annotations
 
-import time
+from collections.abc import Callable
 from functools import partial
 from itertools import product
 from pathlib import Path
+from typing import Any
 
 import pytest
 from hypothesis import given, settings
@@ -323,21 +324,31 @@ def test_the_navigator_seed_rules_parse() -> None:
                for s in statements)
 
 
-def test_parsing_the_navigator_rule_base_takes_well_under_50_ms() -> None:
-    """The 243-rule grid statement plus 27 explicit seed rules of 5 conditions each."""
+def test_parsing_the_navigator_rule_base_builds_no_grammar_and_grows_linearly(
+        count_calls: Callable[..., Any]) -> None:
+    """The 243-rule grid statement plus 27 explicit seed rules of 5 conditions each.
+
+    Counted, not timed (a time depends on the machine and its load): the grammar is built
+    once, not per parse, and each statement is parsed on its own, so eight times the seed
+    rules cost eight times the calls (measured: about 2,250 calls per seed rule for 27 and for
+    216), where re-reading the text or the statements before each one would cost 64 times.
+    """
     seeds = [" and ".join(f"d{i} is {t}" for i, t in enumerate((a, b, c, b, a), 1))
              for a, b, c in product(("VN", "NR", "FR"), repeat=3)]
-    text = "\n".join(["grid d1, d2, d3, d4, d5 then v is ?, dtheta is ?",
-                      *(f"if {p} then v is 0.15, dtheta is 0.0" for p in seeds)])
-    assert len(parse_rules(text)) == 28  # also builds the grammar, which is not timed
-    best = min(_seconds(partial(parse_rules, text)) for _ in range(3))
-    assert best < 0.025
+    grid = "grid d1, d2, d3, d4, d5 then v is ?, dtheta is ?"
 
+    def text(copies: int) -> str:
+        rules = [f"if {p} then v is 0.15, dtheta is 0.0" for p in seeds * copies]
+        return "\n".join([grid, *rules])
 
-def _seconds(run: partial[list[Statement]]) -> float:
-    start = time.perf_counter()
-    run()
-    return time.perf_counter() - start
+    assert len(parse_rules(text(1))) == 28  # also builds the grammar, which is not counted
+    _, alone = count_calls(lambda: parse_rules(grid))
+    parsed, once = count_calls(lambda: parse_rules(text(1)))
+    assert len(parsed) == 28
+    assert not {f for f in once.files if Path(f).name == "load_grammar.py"}  # lark's builder
+    parsed, eight = count_calls(lambda: parse_rules(text(8)))
+    assert len(parsed) == 1 + 8 * 27
+    assert eight.calls - alone.calls <= 8 * 1.05 * (once.calls - alone.calls)
 
 
 PIECES = st.sampled_from([*KEYWORDS, "x", "low", "v", "1", "-0.5", "1.2.3", "?", ",", "(", ")",
