@@ -10,9 +10,10 @@ from __future__ import annotations
 import ast
 import os
 import sys
-import time
 import tracemalloc
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -36,6 +37,7 @@ from fuzzyengine.limits import MAX_DEPTH, MAX_FILE_BYTES, MAX_NESTING, MAX_RULES
 PACKAGE = Path(fuzzyengine.__file__).resolve().parent
 TIPPER = Path(__file__).resolve().parent.parent / "rulesets" / "examples" / "tipper.yaml"
 GIGABYTE = 1 << 30
+PROC_IO = Path("/proc/self/io")
 
 
 def cli(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, str]:
@@ -223,12 +225,25 @@ def _sparse(path: Path, size: int = GIGABYTE) -> Path:
     return path
 
 
+def bytes_read() -> int | None:
+    """Bytes this process has read through read() calls so far (Linux's /proc/self/io
+    ``rchar``, which counts a sparse file's holes too); None where it is not kept."""
+    try:
+        for line in PROC_IO.read_text().splitlines():
+            if line.startswith("rchar:"):
+                return int(line.split()[1])
+    except OSError:
+        pass
+    return None
+
+
 def test_a_gigabyte_config_rules_file_or_include_is_refused_unread(
         tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     huge = _sparse(tmp_path / "huge.yaml")
     _sparse(tmp_path / "huge.rules")
     message = f"file is {GIGABYTE} bytes; config files are limited to {MAX_FILE_BYTES} bytes"
-    start = time.perf_counter()
+    before = bytes_read()
+    tracemalloc.start()
     assert [(d.code, d.message) for d in validate(huge)] == [("E001", message)]
     rules = write(tmp_path, "rules.yaml", ruleset("[{file: huge.rules}]"))
     assert [(d.code, d.location.file, d.message) for d in validate(rules)] == [
@@ -236,33 +251,52 @@ def test_a_gigabyte_config_rules_file_or_include_is_refused_unread(
     includer = write(tmp_path, "inc.yaml", "include: [huge.yaml]\nkind: ruleset\n")
     assert [d.message for d in validate(includer)] == [message]
     code, printed = cli(capsys, "validate", str(huge))
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
     assert code == 1 and message in printed
-    assert time.perf_counter() - start < 2.0
+    # Unread, not merely refused after reading: what was read is the small files here and the
+    # package's schemas (measured: 125 kB on first use), where the huge files, even only up
+    # to the limit, are 16 MiB each.  (A read of the whole gigabyte in chunks takes 0.16 s
+    # here: a time limit could not tell.)
+    after = bytes_read()
+    assert before is None or after is None or after - before < 2**20
+    assert peak < MAX_FILE_BYTES
 
 
 def test_a_gigabyte_batch_is_refused_unread(tmp_path: Path,
                                             capsys: pytest.CaptureFixture[str]) -> None:
     batch = _sparse(tmp_path / "huge.csv")
+    before = bytes_read()
     code, printed = cli(capsys, "infer", str(TIPPER), "--batch", str(batch))
+    after = bytes_read()
     assert code == 1
     assert (f"{batch} is {GIGABYTE} bytes; batches are limited to "
             f"{inference_cmds.MAX_BATCH_BYTES} bytes") in printed
+    assert before is None or after is None or after - before < 2**20  # as above
 
 
-def test_a_ten_million_rule_grid_is_refused_from_its_axes(tmp_path: Path) -> None:
-    axes = ", ".join(f"x{i}" for i in range(7))
-    config = write(tmp_path, "grid.yaml", ruleset(f"'grid {axes} then y is ?'", inputs=7,
-                                                  terms=10))
+def test_a_ten_million_rule_grid_is_refused_from_its_axes(
+        tmp_path: Path, count_calls: Callable[..., Any]) -> None:
+    def grid(inputs: int) -> Path:
+        axes = ", ".join(f"x{i}" for i in range(inputs))
+        return write(tmp_path, f"grid{inputs}.yaml", ruleset(f"'grid {axes} then y is ?'",
+                                                             inputs=inputs, terms=10))
+
+    configs = {n: grid(n) for n in (7, 8)}
+    validate(configs[8])  # the schemas are loaded, and counted, once: not here
     tracemalloc.start()
-    start = time.perf_counter()
-    problems = validate(config)
-    seconds = time.perf_counter() - start
+    problems, seven = count_calls(lambda: validate(configs[7]))
     peak = tracemalloc.get_traced_memory()[1]
     tracemalloc.stop()
     assert [(d.code, d.message) for d in problems] == [(
         "E427", "this grid expands to 10,000,000 rules (10 x 10 x 10 x 10 x 10 x 10 x 10 terms); "
         f"a behaviour may have at most {MAX_RULES:,} rules")]
-    assert seconds < 2.0 and peak < 20 * 2**20
+    assert peak < 20 * 2**20
+    # Counted, not timed: an eighth axis makes ten times the rules, but only 8/7 of the
+    # inputs and terms to read and check, and refusing from the axes costs no more than that
+    # (measured: 1.137 times the calls); counting or building the rules would cost 10 times.
+    _, eight = count_calls(lambda: validate(configs[8]))
+    assert eight.calls <= 1.2 * seven.calls
 
 
 def test_the_rule_limit_counts_every_statement_of_a_behaviour(
