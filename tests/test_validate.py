@@ -12,8 +12,9 @@ import json
 import os
 import subprocess
 import sys
-import time
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -303,12 +304,21 @@ def _grid(terms: int, inputs: int, axes: str) -> str:
             f"        no_rule_fired: {{action: error}}\n    rules: \"grid {axes} then v is ?\"\n")
 
 
-def test_a_6_input_5_term_grid_is_checked_in_under_a_second() -> None:
+def test_a_6_input_5_term_grid_is_checked_in_work_linear_in_its_conditions(
+        count_calls: Callable[..., Any]) -> None:
+    """Counted, not timed (a time depends on the machine and its load): the checks' calls grow
+    with the rules' conditions, 3,125 x 5 for five inputs and 15,625 x 6 for six, so at most
+    6 times (measured: 5.59), where comparing rules pairwise or searching the inputs'
+    pieces without pruning would cost 25 times or more."""
     ruleset, problems = build_ruleset(parse_yaml(_grid(5, 6, "d1, d2, d3, d4, d5, d6"), "g"))
     assert problems == [] and len(ruleset.behaviours[0].rules) == 15_625
-    start = time.perf_counter()
-    assert check_ruleset(ruleset) == []
-    assert time.perf_counter() - start < 1.0
+    smaller, problems = build_ruleset(parse_yaml(_grid(5, 5, "d1, d2, d3, d4, d5"), "g"))
+    assert problems == [] and len(smaller.behaviours[0].rules) == 3_125
+    found, six = count_calls(lambda: check_ruleset(ruleset))
+    assert found == []
+    found, five = count_calls(lambda: check_ruleset(smaller))
+    assert found == []
+    assert six.calls <= (15_625 * 6) / (3_125 * 5) * five.calls
 
 
 def test_a_missing_term_is_one_region_not_thousands() -> None:
