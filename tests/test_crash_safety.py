@@ -5,6 +5,11 @@ that loads and a metrics.jsonl whose rows are a prefix of the uninterrupted run'
 same command again resumes, and the final checkpoint, learned.yaml, metrics.csv and
 metrics.jsonl are bit-identical to an uninterrupted run's.  Ctrl-C (SIGINT) and SIGTERM save a
 checkpoint at the current step and exit cleanly (130, 143) without a traceback.
+
+The suite itself may run with SIGINT ignored (a background job, CI without a terminal), and a
+child inherits that: the trainings that are to be stopped by a signal are started with the
+stop signals at their defaults, as at a terminal (:func:`at_a_terminal`), and the in-process
+ones install the handlers they expect, so none depends on how pytest was started.
 """
 
 from __future__ import annotations
@@ -14,7 +19,10 @@ import signal
 import subprocess
 import sys
 import time
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from pathlib import Path
+from types import FrameType
 
 import numpy as np
 import pytest
@@ -29,12 +37,38 @@ TRIALS = 60
 """Trials of every run here: 6,268 steps (about 1 s), the pole learning as it goes."""
 RESULTS = ("learned.yaml", "metrics.csv", "metrics.jsonl")
 KILLS = 4
+STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
 
 def command(out: Path, *extra: str) -> list[str]:
     """``fuzzyengine train`` of the cart-pole into ``out``."""
     return [sys.executable, "-m", "fuzzyengine.cli", "train", str(RULESET), "--world",
             str(WORLD), "--trials", str(TRIALS), "--out", str(out), *extra]
+
+
+def at_a_terminal() -> None:
+    """In a child, before it runs the command: SIGINT and SIGTERM at their defaults, as a shell
+    at a terminal starts a command, whatever the test process inherited (a background job's
+    SIGINT is ignored, and so would be its children's)."""
+    for number in STOP_SIGNALS:
+        signal.signal(number, signal.SIG_DFL)
+
+
+@contextmanager
+def handling(number: int, handler: Callable[[int, FrameType | None], object] | int
+             ) -> Iterator[None]:
+    """Within, ``handler`` handles signal ``number``; the previous handler after."""
+    previous = signal.signal(number, handler)
+    try:
+        yield
+    finally:
+        signal.signal(number, previous)
+
+
+def not_reached(number: int, _frame: FrameType | None) -> None:
+    """A handler for the test's own signals while training runs: training replaces it and
+    puts it back, so it is never called."""
+    raise AssertionError(f"{signal.Signals(number).name} reached the test's handler")
 
 
 @pytest.fixture(scope="module")
@@ -125,7 +159,8 @@ def test_a_stop_signal_saves_the_current_step_and_exits_cleanly(
     lines = int(np.random.default_rng(number).integers(5, 30))
     # No periodic checkpoint: the one found afterwards was saved on the signal.
     process = subprocess.Popen(command(out, "--checkpoint-every", "1000000"),
-                               stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+                               stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                               preexec_fn=at_a_terminal)
     assert wait_for(lambda: len(complete_lines(log)) >= lines, process)
     process.send_signal(number)
     _, err = process.communicate()
@@ -148,13 +183,14 @@ def test_interrupted_in_process_at_a_known_step_resumes_identically(
         if getattr(record, "trial", 0) == 25:
             os.kill(os.getpid(), signal.SIGINT)
 
-    with pytest.raises(TrainingInterrupted) as raised:
-        train(RULESET, WORLD, TRIALS, 0, tmp_path, progress=interrupt, checkpoint_every=10**6)
-    assert raised.value.signal_number == signal.SIGINT
-    _, metadata = load_checkpoint(tmp_path / "checkpoint.npz")
-    assert metadata["trials"] == [25]                     # saved at the step trial 25 ended
-    assert raised.value.steps == metadata["total_steps"][0]
-    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # handlers restored
+    with handling(signal.SIGINT, not_reached), handling(signal.SIGTERM, not_reached):
+        with pytest.raises(TrainingInterrupted) as raised:
+            train(RULESET, WORLD, TRIALS, 0, tmp_path, progress=interrupt,
+                  checkpoint_every=10**6)
+        assert raised.value.signal_number == signal.SIGINT
+        _, metadata = load_checkpoint(tmp_path / "checkpoint.npz")
+        assert metadata["trials"] == [25]                     # saved at the step trial 25 ended
+        assert raised.value.steps == metadata["total_steps"][0]
+        assert all(signal.getsignal(n) is not_reached for n in STOP_SIGNALS)  # handlers restored
     train(RULESET, WORLD, TRIALS, 0, tmp_path)
     assert_same_results(tmp_path, reference)
-
