@@ -4,7 +4,9 @@ A training killed with SIGKILL at moments drawn from a fixed seed always leaves 
 that loads and a metrics.jsonl whose rows are a prefix of the uninterrupted run's; running the
 same command again resumes, and the final checkpoint, learned.yaml, metrics.csv and
 metrics.jsonl are bit-identical to an uninterrupted run's.  Ctrl-C (SIGINT) and SIGTERM save a
-checkpoint at the current step and exit cleanly (130, 143) without a traceback.
+checkpoint at the current step and exit cleanly (130, 143) without a traceback; a stop signal
+the process was started with ignored (SIGINT in a background job: ``fuzzyengine train ... &``
+from a script) stays ignored.
 
 The suite itself may run with SIGINT ignored (a background job, CI without a terminal), and a
 child inherits that: the trainings that are to be stopped by a signal are started with the
@@ -194,3 +196,27 @@ def test_interrupted_in_process_at_a_known_step_resumes_identically(
         assert all(signal.getsignal(n) is not_reached for n in STOP_SIGNALS)  # handlers restored
     train(RULESET, WORLD, TRIALS, 0, tmp_path)
     assert_same_results(tmp_path, reference)
+
+
+class StillTrainingError(Exception):
+    """Training went on to the trial the test waited for."""
+
+
+@pytest.mark.parametrize("number", STOP_SIGNALS, ids=lambda n: signal.Signals(n).name)
+def test_a_stop_signal_ignored_before_training_stays_ignored(
+        tmp_path: Path, number: signal.Signals) -> None:
+    def interrupt(record: object) -> None:
+        trial = getattr(record, "trial", 0)
+        if trial == 25:
+            os.kill(os.getpid(), number)
+        if trial == 30:                                   # five trials on: not stopped
+            raise StillTrainingError
+
+    with handling(number, signal.SIG_IGN):
+        try:  # a TrainingInterrupted is a KeyboardInterrupt: it would stop the whole session
+            with pytest.raises(StillTrainingError):
+                train(RULESET, WORLD, TRIALS, 0, tmp_path, progress=interrupt,
+                      checkpoint_every=10**6)
+        except TrainingInterrupted as stopped:
+            pytest.fail(f"the ignored {number.name} stopped training: {stopped}")
+        assert signal.getsignal(number) is signal.SIG_IGN

@@ -172,14 +172,16 @@ def run_resumable(context: Context, checkpoint: Path, limits: TrialLimits, *, ag
 @contextmanager
 def _signals_noted() -> Iterator[list[int]]:
     """Within, SIGINT and SIGTERM are noted in the list given instead of interrupting, so
-    that training stops between two steps with a consistent session to save.  Only the main
-    thread can handle signals: elsewhere they keep their handlers."""
+    that training stops between two steps with a consistent session to save.  A signal that
+    is ignored stays ignored: whoever set SIG_IGN (a shell starting a background job ignores
+    SIGINT for it, ``nohup``-like wrappers, ``trap '' INT``) asked for it not to stop the run.
+    Only the main thread can handle signals: elsewhere they keep their handlers."""
     received: list[int] = []
     if threading.current_thread() is not threading.main_thread():
         yield received
         return
     previous = {number: signal.signal(number, lambda got, _frame: received.append(got))
-                for number in STOP_SIGNALS}
+                for number in STOP_SIGNALS if signal.getsignal(number) is not signal.SIG_IGN}
     try:
         yield received
     finally:
