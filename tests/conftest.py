@@ -1,4 +1,9 @@
-"""Shared test helpers.
+"""Shared test helpers, and Hypothesis settings without a clock.
+
+Hypothesis fails an example that takes over 200 ms (its default ``deadline``) and a strategy
+that generates slowly (the ``too_slow`` health check): both are times, which fail under load
+for no defect, so the suite's profile turns them off.  Every other health check stays on, and
+a test's own ``settings`` still set its number of examples.
 
 :func:`count_calls` measures work without a clock: the number of function calls, Python and
 built-in, that a piece of code makes (cProfile counts each call, and each resumption of a
@@ -16,8 +21,12 @@ from types import CodeType
 from typing import Any, TypeVar
 
 import pytest
+from hypothesis import HealthCheck, settings
 
 T = TypeVar("T")
+
+settings.register_profile("no_clock", deadline=None, suppress_health_check=[HealthCheck.too_slow])
+settings.load_profile("no_clock")
 
 
 @dataclass(frozen=True)
