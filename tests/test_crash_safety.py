@@ -107,9 +107,11 @@ def complete_lines(path: Path) -> list[bytes]:
     return [line for line in lines if line.endswith(b"\n")]
 
 
-def wait_for(condition: object, process: subprocess.Popen[bytes], timeout: float = 60.0
+def wait_for(condition: object, process: subprocess.Popen[bytes], timeout: float = 120.0
              ) -> bool:
-    """Poll ``condition()`` until true (True) or ``process`` ends (False)."""
+    """Poll ``condition()`` until true (True) or ``process`` ends (False).  ``timeout`` is a
+    hang guard: the longest wait here took 3.1 s on this 2-core machine shared with other
+    work (load average about 5), 40 times less."""
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
         if callable(condition) and condition():
