@@ -3,8 +3,11 @@ running under ``infer`` with the learner's noise-free actions."""
 
 from __future__ import annotations
 
+import contextlib
 import csv
+import io
 import json
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -26,14 +29,33 @@ def train(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, str, str
     return code, out, err
 
 
+@pytest.fixture(scope="module")
+def trained(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, int, str, str]:
+    """The navigator trained on the short budget (SHORT) once for the tests that read what it
+    wrote (each works on a copy, :func:`copy_of`): its folder, exit code, stdout and stderr.
+    Three tests ran this same command, about 17 s each, mostly goal seeking's 8 trials."""
+    folder = tmp_path_factory.mktemp("trained")
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        code = main(["train", str(NAVIGATOR), "--out", str(folder), *SHORT])
+    return folder, code, out.getvalue(), err.getvalue()
+
+
+def copy_of(trained: tuple[Path, int, str, str], tmp_path: Path) -> Path:
+    """A copy of the trained folder in ``tmp_path``, for a test to train further in."""
+    folder, code, _, err = trained
+    assert code == 0, err
+    return Path(shutil.copytree(folder, tmp_path / "trained"))
+
+
 def rows(path: Path) -> list[dict[str, str]]:
     with path.open(encoding="utf-8") as handle:
         return list(csv.DictReader(handle))
 
 
 def test_train_writes_the_learned_ruleset_metrics_curves_and_checkpoints(
-        capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
-    code, out, err = train(capsys, str(NAVIGATOR), "--out", str(tmp_path), *SHORT)
+        trained: tuple[Path, int, str, str]) -> None:
+    tmp_path, code, out, err = trained
     assert code == 0, err
     names = ["checkpoint-avoidance.npz", "checkpoint-goal_seeking.npz", "learned.yaml",
              "metrics.csv", "metrics.jsonl", "curve-avoidance-1000.csv",
@@ -69,8 +91,9 @@ def assert_jsonl_holds_the_trials_of_the_csv(tmp_path: Path) -> None:
 
 
 def test_the_learned_ruleset_gives_the_learners_noise_free_actions(
-        capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
-    assert train(capsys, str(NAVIGATOR), "--out", str(tmp_path), "--quiet", *SHORT)[0] == 0
+        capsys: pytest.CaptureFixture[str], tmp_path: Path,
+        trained: tuple[Path, int, str, str]) -> None:
+    tmp_path = copy_of(trained, tmp_path)
     resumed = train_declared(NAVIGATOR / "ruleset.yaml", tmp_path, 0, steps=300, trials=1)
     situation = {"d1": 0.5, "d2": 0.6, "d3": 0.4, "d4": 1.8, "d5": 1.8, "psi": 0.7, "z": 3.0}
     for trained in resumed.trained:
@@ -142,8 +165,9 @@ def test_usage_errors(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> Non
 
 
 def test_training_one_behaviour_keeps_the_others_learned_centres(
-        capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
-    assert train(capsys, str(NAVIGATOR), "--out", str(tmp_path), "--quiet", *SHORT)[0] == 0
+        capsys: pytest.CaptureFixture[str], tmp_path: Path,
+        trained: tuple[Path, int, str, str]) -> None:
+    tmp_path = copy_of(trained, tmp_path)
     both = (tmp_path / "learned.yaml").read_text()
     assert train(capsys, str(NAVIGATOR), "--behaviour", "goal_seeking", "--out", str(tmp_path),
                  "--quiet", "--trials", "1")[0] == 0
