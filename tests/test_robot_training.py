@@ -18,7 +18,7 @@ from fuzzyengine.config.source import load_document
 from fuzzyengine.config.validation import load
 from fuzzyengine.errors import ConfigError
 from fuzzyengine.learning.loop import prepare, run
-from fuzzyengine.learning.session import Session, assign_rows
+from fuzzyengine.learning.session import Context, Session, assign_rows
 from fuzzyengine.training.declared import curve_rows, train_declared
 from fuzzyengine.training.protocol import (
     BehaviourTraining,
@@ -190,12 +190,18 @@ def test_without_learning_the_robot_keeps_failing(tmp_path: Path) -> None:
     assert not result.trained[0].session.learner.actor.any()        # alpha = 0: omega stays 0
 
 
-def _steering_weights(ruleset: Path, tolerance: float | None) -> tuple[np.ndarray, np.ndarray]:
-    """Actor weights (v, dtheta) after 600 avoidance steps; ``tolerance`` replaces the zero
-    tolerance (None: as declared)."""
+def _avoidance_context(ruleset: Path) -> Context:
+    """The avoidance behaviour of ``ruleset`` prepared to train, seed 0 (loaded once: the
+    loading costs more than the 600 steps each use of it runs)."""
     document = load_document(ruleset)
-    context = prepare(ruleset, robot_world(_training("avoidance", ruleset), document), 0,
-                      "avoidance")
+    return prepare(ruleset, robot_world(_training("avoidance", ruleset), document), 0,
+                   "avoidance")
+
+
+def _steering_weights(context: Context, tolerance: float | None
+                      ) -> tuple[np.ndarray, np.ndarray]:
+    """Actor weights (v, dtheta) after 600 avoidance steps of fresh agent 0; ``tolerance``
+    replaces the zero tolerance (None: as declared)."""
     if tolerance is not None:
         context = replace(context, learning=replace(context.learning, zero_tolerance=tolerance))
     session = Session.start(context, [0])
@@ -209,10 +215,10 @@ def test_without_exploration_steering_never_learns() -> None:
     """g_2 = 0 and no noise: dtheta = 0, so its eligibility is 0 and omega_2 stays exactly 0,
     while speed (v > 0) learns.  Without the zero tolerance, the ~1e-18 centroids of symmetric
     sets alone would make omega_2 non-zero: the guard is what keeps it exact."""
-    ablation = NAVIGATOR / "ablation_no_exploration.yaml"
-    speed, steering = _steering_weights(ablation, None)
+    context = _avoidance_context(NAVIGATOR / "ablation_no_exploration.yaml")
+    speed, steering = _steering_weights(context, None)
     assert speed.any() and not steering.any()
-    _, leaked = _steering_weights(ablation, 0.0)     # round-off grows into real weights
+    _, leaked = _steering_weights(context, 0.0)      # round-off grows into real weights
     assert np.abs(leaked).max() > 1e-3
 
 
