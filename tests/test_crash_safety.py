@@ -5,7 +5,7 @@ that loads and a metrics.jsonl whose rows are a prefix of the uninterrupted run'
 same command again resumes, and the final checkpoint, learned.yaml, metrics.csv and
 metrics.jsonl are bit-identical to an uninterrupted run's.  Ctrl-C (SIGINT) and SIGTERM save a
 checkpoint at the current step and exit cleanly (130, 143) without a traceback; a stop signal
-the process was started with ignored (SIGINT in a background job: ``fuzzyengine train ... &``
+that is ignored when training starts (SIGINT in a background job: ``fuzzyengine train ... &``
 from a script) stays ignored.
 
 The suite itself may run with SIGINT ignored (a background job, CI without a terminal), and a
@@ -111,7 +111,7 @@ def wait_for(condition: object, process: subprocess.Popen[bytes], timeout: float
              ) -> bool:
     """Poll ``condition()`` until true (True) or ``process`` ends (False).  ``timeout`` is a
     hang guard: the longest wait here took 3.1 s on this 2-core machine shared with other
-    work (load average about 5), 40 times less."""
+    work (load average about 5), 5.0 s pinned to one core beside a CPU hog: 24 times less."""
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
         if callable(condition) and condition():

@@ -48,10 +48,11 @@ ROOT = Path(__file__).resolve().parent.parent
 DOCUMENTS = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
 UNCOPIED = {".git", ".venv", "venv", "fuzzyengine", "runs", "out", "build", "dist", "__pycache__",
             ".mypy_cache", ".pytest_cache", ".ruff_cache", ".hypothesis"}
-TIMEOUT = 900
+TIMEOUT = 1200
 """A hang guard for one command, not a speed limit: the slowest, the README's navigator training
 on its reduced budget, took 39 s on this 2-core machine shared with other work (load average
-about 5); 900 s is over 20 times that, so load alone never reaches it."""
+about 5) and 53 s with the suite pinned to one core beside a CPU hog; 1200 s is over 20 times
+either, so load alone never reaches it."""
 
 FENCE = re.compile(r"^```([\w-]*)[^\n]*\n(.*?)^```[ \t]*$", re.MULTILINE | re.DOTALL)
 DIRECTIVE = re.compile(r"<!--\s*([\w-]+)(?::\s*(.*?))?\s*-->")

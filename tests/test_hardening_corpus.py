@@ -62,7 +62,7 @@ def test_only_the_declared_fixtures_are_warnings_alone() -> None:
 
 def test_one_subprocess_over_the_whole_corpus_prints_every_snapshot_in_order() -> None:
     # The timeout is a hang guard: this took 7.7 s on this 2-core machine shared with other
-    # work (load average about 5), 40 times less.
+    # work (load average about 5), 10 s pinned to one core beside a CPU hog: 30 times less.
     result = subprocess.run([sys.executable, "-m", "fuzzyengine.cli", "validate",
                              str(CORPUS.relative_to(REPO))], cwd=REPO, capture_output=True,
                             text=True, timeout=300, check=False)
