@@ -1,4 +1,4 @@
-"""Shared test helpers, and Hypothesis settings without a clock.
+"""Shared test helpers, Hypothesis settings without a clock, and the conformance marker.
 
 Hypothesis fails an example that takes over 200 ms (its default ``deadline``) and a strategy
 that generates slowly (the ``too_slow`` health check): both are times, which fail under load
@@ -10,11 +10,18 @@ built-in, that a piece of code makes (cProfile counts each call, and each resump
 generator, as one).  Unlike a time, the count does not depend on the machine or on its load,
 so a test can bound how work grows (linear against quadratic, once against once per call)
 and fail only for a defect.
+
+Tests marked ``conformance`` compare with pyfuzzylite 8.0.6, which pins numpy < 2.  The test
+extra leaves pyfuzzylite out, so the suite runs on the numpy a plain install gets (2.x); there
+the conformance tests are skipped, with the reason below.  .ci/run runs them in a second
+virtualenv (``pip install -e '.[test,conformance]'``, then ``pytest -m conformance``), where
+pyfuzzylite must import: they are never skipped for its absence there.
 """
 
 from __future__ import annotations
 
 import cProfile
+import importlib.util
 from collections.abc import Callable
 from dataclasses import dataclass
 from types import CodeType
@@ -59,3 +66,18 @@ def count_calls(function: Callable[[], T]) -> tuple[T, Work]:
 def count_calls_fixture() -> Callable[[Callable[[], Any]], tuple[Any, Work]]:
     """:func:`count_calls` (module docstring)."""
     return count_calls
+
+
+CONFORMANCE_REASON = ("pyfuzzylite pins numpy<2: pip install -e '.[conformance]' in a second "
+                      "venv, then pytest -m conformance")
+
+
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    """Without pyfuzzylite, skip each ``conformance`` test with :data:`CONFORMANCE_REASON`
+    (first, so it is the reason shown, also for an empty parametrisation)."""
+    if importlib.util.find_spec("fuzzylite") is not None:
+        return
+    skip = pytest.mark.skip(reason=CONFORMANCE_REASON)
+    for item in items:
+        if item.get_closest_marker("conformance") is not None:
+            item.add_marker(skip, append=False)

@@ -35,6 +35,8 @@ from fuzzyengine.errors import ConfigError
 from fuzzyengine.inference.engine import compile_ruleset
 from fuzzyengine.interop import export_ruleset, import_ruleset
 
+pytestmark = pytest.mark.conformance  # skipped without pyfuzzylite (conftest.py)
+
 TOLERANCE = 1e-6
 SUBSET = (
     "mamdani/simple_dimmer", "mamdani/obstacle_avoidance", "mamdani/octave/mamdani_tip_calculator",
@@ -184,10 +186,6 @@ def summary(found: Iterable[Result]) -> dict[str, object]:
     return {"totals": totals, "engines": [asdict(r) for r in listed]}
 
 
-needs_fuzzylite = pytest.mark.skipif(EXAMPLES is None, reason="pyfuzzylite is not installed")
-
-
-@needs_fuzzylite
 @pytest.mark.parametrize("name", ENGINES)
 def test_engine(name: str, results: dict[str, Result]) -> None:
     result = results[name]
@@ -198,7 +196,6 @@ def test_engine(name: str, results: dict[str, Result]) -> None:
                                      f"differ (worst by {result.worst:.3g}) {result.reason}")
 
 
-@needs_fuzzylite
 @pytest.mark.parametrize("name", ENGINES)
 def test_export_round_trip_and_fuzzylite_runs_it(name: str, results: dict[str, Result],
                                                  tmp_path: Path) -> None:
@@ -219,7 +216,6 @@ def test_export_round_trip_and_fuzzylite_runs_it(name: str, results: dict[str, R
     assert same.all(), f"{(~same.all(axis=1)).sum()} rows differ, worst by {worst:.3g}"
 
 
-@needs_fuzzylite
 @pytest.mark.parametrize("name", sorted(STALE))
 def test_stale_datasets_are_stale(name: str) -> None:
     """Pyfuzzylite itself does not reproduce these datasets, so they are checked against its
@@ -230,7 +226,6 @@ def test_stale_datasets_are_stale(name: str) -> None:
     assert not same.all()
 
 
-@needs_fuzzylite
 def test_the_corpus_is_the_one_we_expect(results: dict[str, Result]) -> None:
     """61 engines, the whole subset among them; 55 pass, and the others are skipped for the
     features :data:`SKIPPED` names."""

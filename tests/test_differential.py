@@ -28,7 +28,12 @@ from fuzzyengine.model.declarations import (
     Variable,
 )
 
-fl = pytest.importorskip("fuzzylite")
+try:
+    import fuzzylite as fl
+except ModuleNotFoundError:  # the tests here are skipped then (conftest.py)
+    fl = None
+
+pytestmark = pytest.mark.conformance
 
 T_NAMES = {"min": "Minimum", "product": "AlgebraicProduct", "bounded_difference": "BoundedDifference",
            "drastic_product": "DrasticProduct", "einstein_product": "EinsteinProduct",

@@ -16,7 +16,10 @@ from fuzzyengine.inference.engine import compile_ruleset
 from fuzzyengine.interop import export_ruleset, import_ruleset
 from fuzzyengine.model.declarations import Ruleset, Variable
 
-fl = pytest.importorskip("fuzzylite")
+try:
+    import fuzzylite as fl
+except ModuleNotFoundError:  # the tests here are skipped then (conftest.py)
+    fl = None
 V = TypeVar("V", bound=Variable)
 
 ROOT = Path(__file__).parent.parent
@@ -107,11 +110,13 @@ def errors_of(ruleset: Ruleset, fmt: str = "fll", behaviour: str | None = None) 
             f"{d.message}" for d in caught.value.diagnostics]
 
 
+@pytest.mark.conformance
 @pytest.mark.parametrize("name", ["tipper.fll", "dimmer.fll", "tipper.fcl"])
 def test_fuzzylite_runs_the_export_of_imported_engines(name: str) -> None:
     assert_fuzzylite_agrees(import_ruleset(FIXTURES / name))
 
 
+@pytest.mark.conformance
 def test_points_centroid_becomes_a_widened_midpoint_centroid(tmp_path: Path) -> None:
     """Centroid on 51 points over [0, 1] = fuzzylite's Centroid 51 over [-0.01, 1.01]."""
     ruleset = small(tmp_path, "if x is lo then u is small, w is small\nif x is hi then u is big, "
@@ -123,10 +128,12 @@ def test_points_centroid_becomes_a_widened_midpoint_centroid(tmp_path: Path) -> 
     assert "  default: 0\n" in fll and "  lock-range: true\n" in fll  # out_of_range: clamp
 
 
+@pytest.mark.conformance
 def test_fuzzylite_runs_the_example_tipper() -> None:
     assert_fuzzylite_agrees(load(ROOT / "rulesets" / "examples" / "tipper.yaml"))
 
 
+@pytest.mark.conformance
 @pytest.mark.parametrize("behaviour", ["avoidance", "goal_seeking"])
 def test_fuzzylite_runs_the_learned_navigator(behaviour: str) -> None:
     ruleset = load(ROOT / "rulesets" / "navigator" / "ruleset.yaml")
@@ -134,6 +141,7 @@ def test_fuzzylite_runs_the_learned_navigator(behaviour: str) -> None:
     assert "  term: at_0_2 Triangle 0.15000000000000002 0.2 0.25\n" in fll
 
 
+@pytest.mark.conformance
 def test_per_rule_centres_become_terms(tmp_path: Path) -> None:
     """One term per distinct centre; under a weighted method with max aggregation one per
     rule, else fuzzylite 8 would merge two rules' weights at the same centre."""
@@ -149,6 +157,7 @@ def test_per_rule_centres_become_terms(tmp_path: Path) -> None:
     assert terms == ["at_0_25", "at_0_5", "at_0_4_r1", "at_0_4_r2", "at_0_r3", "at_0_r4"]
 
 
+@pytest.mark.conformance
 def test_not_of_a_conjunction_by_de_morgan(tmp_path: Path) -> None:
     ruleset = small(tmp_path, "if not (x is lo and y is neg) then u is big\n"
                     "if x is lo and y is neg then u is small\n"
@@ -168,6 +177,7 @@ def test_not_of_a_conjunction_needs_dual_norms(tmp_path: Path) -> None:
          "duals (min/max, product/probabilistic_sum...)")]
 
 
+@pytest.mark.conformance
 def test_consequent_hedges_are_regrouped_for_the_cascade(tmp_path: Path) -> None:
     """Fuzzylite applies a conclusion's hedges to the ones after it: a rule whose hedges do
     not chain is split, one that chains is written with the differences."""
@@ -283,6 +293,7 @@ RuleBlock:
 fuzzylite takes it between the smaller and the larger end), and a Discrete of height 0.9."""
 
 
+@pytest.mark.conformance
 @pytest.mark.parametrize("fmt", ["fll", "fcl"])
 def test_the_curves_round_trip_and_pyfuzzylite_agrees(fmt: str, tmp_path: Path) -> None:
     """FLL -> ours -> FLL/FCL -> ours: the same model; and pyfuzzylite on the FLL gives our

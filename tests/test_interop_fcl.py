@@ -107,9 +107,10 @@ def test_fuzzylite_dialect_and_resolution_option() -> None:
     assert dimmer["operators"] == {"implication": "product", "aggregation": "probabilistic_sum"}
 
 
+@pytest.mark.conformance
 def test_fuzzylite_dialect_runs_like_fuzzylite(tmp_path: Path) -> None:
     """The FCL engine gives what pyfuzzylite gives for the same engine written in FLL."""
-    fl = pytest.importorskip("fuzzylite")
+    import fuzzylite as fl
     path = tmp_path / "d.fcl"
     path.write_text(DIALECT, encoding="utf-8")
     ours = compile_ruleset(import_ruleset(path))

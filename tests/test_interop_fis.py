@@ -67,8 +67,9 @@ def test_matlab_parameter_orders_and_rule_codes() -> None:
         "if service is not poor then tip is average  # service is not poor"]
 
 
+@pytest.mark.conformance
 def test_runs_like_fuzzylite_on_the_same_engine() -> None:
-    fl = pytest.importorskip("fuzzylite")
+    import fuzzylite as fl
     ours = compile_ruleset(import_ruleset(FIXTURES / "tipper.fis"))
     theirs = fl.FllImporter().from_string(SAME_IN_FLL)
     x = np.random.default_rng(3).random((500, 2)) * 10

@@ -281,9 +281,10 @@ def test_weighted_monotonic_terms_are_tsukamoto(tmp_path: Path) -> None:
         export_ruleset(ruleset, "fcl")
 
 
+@pytest.mark.conformance
 def test_seldom_imports_runs_like_fuzzylite_and_exports(tmp_path: Path) -> None:
     """Fuzzylite's Seldom is our ``seldom``: the same degrees, written back as it was read."""
-    fuzzylite = pytest.importorskip("fuzzylite")
+    import fuzzylite
     text = with_rule("if x is seldom a then y is seldom b").replace(
         "  implication: Minimum\n", "  implication: Minimum\n  activation: General\n")
     path = tmp_path / "e.fll"
