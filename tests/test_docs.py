@@ -46,8 +46,8 @@ import yaml
 
 ROOT = Path(__file__).resolve().parent.parent
 DOCUMENTS = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
-UNCOPIED = {".git", ".venv", "venv", "fuzzyengine", "runs", "out", "build", "dist", "__pycache__",
-            ".mypy_cache", ".pytest_cache", ".ruff_cache", ".hypothesis"}
+UNCOPIED = {".git", ".venv", ".venv-conformance", "venv", "fuzzyengine", "runs", "out", "build",
+            "dist", "__pycache__", ".mypy_cache", ".pytest_cache", ".ruff_cache", ".hypothesis"}
 TIMEOUT = 1200
 """A hang guard for one command, not a speed limit: the slowest, the README's navigator training
 on its reduced budget, took 39 s on this 2-core machine shared with other work (load average

@@ -6,6 +6,7 @@ import re
 import subprocess
 import sys
 import zipfile
+from importlib import metadata
 from pathlib import Path
 
 import pytest
@@ -20,6 +21,33 @@ def test_ci_runs_exactly_the_readme_test_command() -> None:
     test_command = commands[1].split(" && ", 2)[2]   # after creating and activating the venv
     assert test_command.endswith("python -m pytest")
     assert test_command in (ROOT / ".ci" / "run").read_text(encoding="utf-8")
+
+
+def test_the_files_ci_cites_exist() -> None:
+    ci = (ROOT / ".ci" / "run").read_text(encoding="utf-8")
+    cited = re.findall(r"tests/[\w/]+\.py", ci)
+    assert "tests/test_packaging.py" in cited
+    assert [path for path in cited if not (ROOT / path).is_file()] == []
+
+
+def extras() -> dict[str, list[str]]:
+    """The installed fuzzyengine's requirements by extra (from its metadata, so pyproject's)."""
+    found: dict[str, list[str]] = {}
+    for requirement in metadata.requires("fuzzyengine") or []:
+        extra = re.search(r"extra\s*==\s*['\"](\w+)['\"]", requirement)
+        found.setdefault(extra.group(1) if extra else "", []).append(requirement)
+    return found
+
+
+def test_the_test_extra_leaves_numpy_2_and_pyfuzzylite_is_conformance_only() -> None:
+    """pyfuzzylite 8.0.6 pins numpy < 2: in the test extra it would make the README's test
+    command test numpy 1.26, which a plain install no longer gets."""
+    found = extras()
+    assert not [r for r in found["test"] if re.match(r"pyfuzzylite|numpy", r)]
+    assert [r for r in found["conformance"] if r.startswith("pyfuzzylite==")]
+    ci = (ROOT / ".ci" / "run").read_text(encoding="utf-8")
+    assert "pip install --quiet -e '.[test,conformance]'" in ci
+    assert "python -m pytest -m conformance" in ci
 
 
 def test_every_shipped_yaml_names_its_schema_for_editors() -> None:
