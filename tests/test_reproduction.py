@@ -160,7 +160,11 @@ def test_claims_are_the_bars_applied_to_the_measured_values(runs: dict[str, Path
         assert row.endswith(f"| {verdict} |")
     impossible = next(c for c in document["claims"] if c["claim"] == "impossible")
     assert impossible["met"] is False
-    assert "over 1 seed |" in report and "numpy" in report
+    assert "over 1 seed |" in report
+    run = document["run"]
+    assert (f"\n\nMeasured with numpy {run['numpy']} and Python {run['python']} "
+            f"({run['platform']}): {run['wall_seconds']:.0f} s wall time with 1 worker on ") \
+        in report.split("<!-- reproduction-claims:end -->")[0]
 
 
 def test_results_do_not_depend_on_the_number_of_workers(runs: dict[str, Path]) -> None:

@@ -1,8 +1,9 @@
 """report.md: the claims table, the protocol, and every experiment's numbers, from results.json.
 
 Everything here is computed from the results document (:mod:`.results`); nothing is typed in.
-The claims table sits between :data:`TABLE_START` and :data:`TABLE_END` and names its seeds in
-its header, so it can be pasted elsewhere (e.g. a README) as it is.
+The claims table sits between :data:`TABLE_START` and :data:`TABLE_END`, names its seeds in
+its header and is followed there by the line saying what measured it (numpy, Python, wall
+time: :func:`measured_with`), so it can be pasted elsewhere (e.g. a README) as it is.
 """
 
 from __future__ import annotations
@@ -48,8 +49,17 @@ def bar_text(bar: Mapping[str, Any], over: str) -> str:
     return f"{shown} ({OVER_WORDS[over]})"
 
 
+def measured_with(document: Mapping[str, Any]) -> str:
+    """'Measured with numpy 2.1.0 and Python 3.11.7 (Linux x86_64): 502 s ...', from ``run``."""
+    run = document["run"]
+    return (f"Measured with numpy {run['numpy']} and Python {run['python']} ({run['platform']}): "
+            f"{run['wall_seconds']:.0f} s wall time with {run['jobs']} worker"
+            f"{'s' if run['jobs'] != 1 else ''} on {run['cpus']} CPU"
+            f"{'s' if run['cpus'] != 1 else ''}.")
+
+
 def claims_table(document: Mapping[str, Any]) -> str:
-    """The claims as a Markdown table between the markers."""
+    """The claims as a Markdown table, then :func:`measured_with`, between the markers."""
     seeds = document["seeds"]
     head = (f"| claim | measured: median [min, max] over {len(seeds)} seed"
             f"{'s' if len(seeds) != 1 else ''} | bar | result |")
@@ -62,7 +72,7 @@ def claims_table(document: Mapping[str, Any]) -> str:
         result = {True: "met", False: "**not met**", None: "not measured"}[claim["met"]]
         lines.append(f"| {cell(claim['claim'])} | {spread(claim['values'])} | "
                      f"{bar_text(claim['bar'], claim['over'])} | {result} |")
-    lines.append(TABLE_END)
+    lines += ["", measured_with(document), TABLE_END]
     return "\n".join(lines)
 
 
