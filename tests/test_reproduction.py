@@ -2,7 +2,8 @@
 
 Checks the files written, the content of results.json, that the report's verdicts are the
 bars applied to the measured values, that bad specs fail with located diagnostics before
-anything trains, and that results do not depend on the number of worker processes.
+anything trains, and that results do not depend on the number of worker processes.  The
+committed report (docs/reproduction) is checked against its results.json and the README.
 """
 
 from __future__ import annotations
@@ -18,6 +19,8 @@ from fuzzyengine.cli import main
 from fuzzyengine.config.validation import validate
 from fuzzyengine.errors import ConfigError
 from fuzzyengine.reproduction import load_spec, reproduce
+from fuzzyengine.reproduction.figures import figure_names
+from fuzzyengine.reproduction.report import TABLE_END, TABLE_START, report_markdown
 from fuzzyengine.reproduction.results import BARS
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -164,7 +167,7 @@ def test_claims_are_the_bars_applied_to_the_measured_values(runs: dict[str, Path
     run = document["run"]
     assert (f"\n\nMeasured with numpy {run['numpy']} and Python {run['python']} "
             f"({run['platform']}): {run['wall_seconds']:.0f} s wall time with 1 worker on ") \
-        in report.split("<!-- reproduction-claims:end -->")[0]
+        in claims(report)
 
 
 def test_results_do_not_depend_on_the_number_of_workers(runs: dict[str, Path]) -> None:
@@ -234,15 +237,59 @@ def test_a_learning_curve_reads_a_declared_curve_window(tmp_path: Path) -> None:
     assert located(text, tmp_path) == [("E585", line_of(text, "window: 700"))]
 
 
+COMMITTED = ROOT / "docs" / "reproduction"
+
+
+def claims(text: str) -> str:
+    """The claims block (table and what measured it) of a report or the README."""
+    start = text.index(TABLE_START)
+    return text[start:text.index(TABLE_END, start) + len(TABLE_END)]
+
+
 def test_the_readme_table_is_the_committed_reports() -> None:
     """README's reproduction table is the claims table of docs/reproduction/report.md, the
-    committed output of the full `fuzzyengine reproduce` (so neither is edited by hand)."""
-    root = Path(__file__).resolve().parent.parent
-
-    def claims(text: str) -> str:
-        start = text.index("<!-- reproduction-claims:start -->")
-        return text[start:text.index("<!-- reproduction-claims:end -->", start)]
-
-    report = (root / "docs" / "reproduction" / "report.md").read_text(encoding="utf-8")
-    readme = (root / "README.md").read_text(encoding="utf-8")
+    committed output of the full `fuzzyengine reproduce` (so neither is edited by hand;
+    ``python tests/test_reproduction.py`` copies it into the README)."""
+    report = (COMMITTED / "report.md").read_text(encoding="utf-8")
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
     assert "| claim |" in claims(report) and claims(readme) == claims(report)
+
+
+def test_the_committed_report_is_its_results_reported() -> None:
+    """docs/reproduction/report.md is what the report generator makes of the committed
+    results.json (so every number in it, and the numpy and Python that measured them, come
+    from the run that wrote results.json), and the figures it shows are committed."""
+    document = results(COMMITTED)
+    spec = load_spec(ROOT / document["spec"])
+    assert document["quick"] is False and document["seeds"] == list(range(spec.seeds))
+    report = (COMMITTED / "report.md").read_text(encoding="utf-8")
+    assert report == report_markdown(document, figure_names(spec), None) + "\n"
+    run = document["run"]
+    assert f"Measured with numpy {run['numpy']} and Python {run['python']} " in claims(report)
+    assert [name for name in figure_names(spec) if not (COMMITTED / f"{name}.png").is_file()] == []
+
+
+def test_the_readmes_summary_of_the_selector_runs_is_the_committed_results() -> None:
+    """The README's 'reaches the goal in the new environment on N seed(s) of 5 (no collision
+    on any)' and 'on every seed where the force field stalls' are the committed e_comparison."""
+    groups = results(COMMITTED)["experiments"]["e_comparison"]["groups"]
+    readme = " ".join((ROOT / "README.md").read_text(encoding="utf-8").split())
+    said = re.search(r"the learned navigator escapes the U of the local-minimum world on every "
+                     r"seed where the force field stalls, but reaches the goal in the new "
+                     r"environment on (\d+) seeds? of (\d+) \(no collision on any\)", readme)
+    assert said, "README.md: the summary of the selector runs is gone or reworded"
+    trap, unseen = groups["navigator_in_local_minimum"], groups["navigator_in_new_environment"]
+    stalls = groups["force_field_in_local_minimum"]["stalled"]
+    assert all(reached for reached, stalled in zip(trap["reached_goal"], stalls) if stalled)
+    assert any(stalls)
+    assert (int(said.group(1)), int(said.group(2))) == (sum(unseen["reached_goal"]),
+                                                        len(unseen["reached_goal"]))
+    assert not any(trap["collisions"]) and not any(unseen["collisions"])
+
+
+if __name__ == "__main__":
+    readme_path = ROOT / "README.md"
+    readme_text = readme_path.read_text(encoding="utf-8")
+    block = claims((COMMITTED / "report.md").read_text(encoding="utf-8"))
+    readme_path.write_text(readme_text.replace(claims(readme_text), block), encoding="utf-8")
+    print("README.md: reproduction claims copied from docs/reproduction/report.md")
