@@ -40,7 +40,7 @@ def extras() -> dict[str, list[str]]:
 
 
 def test_the_test_extra_leaves_numpy_2_and_pyfuzzylite_is_conformance_only() -> None:
-    """pyfuzzylite 8.0.6 pins numpy < 2: in the test extra it would make the README's test
+    """Pyfuzzylite 8.0.6 pins numpy < 2: in the test extra it would make the README's test
     command test numpy 1.26, which a plain install no longer gets."""
     found = extras()
     assert not [r for r in found["test"] if re.match(r"pyfuzzylite|numpy", r)]

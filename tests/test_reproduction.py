@@ -280,7 +280,7 @@ def test_the_readmes_summary_of_the_selector_runs_is_the_committed_results() -> 
     assert said, "README.md: the summary of the selector runs is gone or reworded"
     trap, unseen = groups["navigator_in_local_minimum"], groups["navigator_in_new_environment"]
     stalls = groups["force_field_in_local_minimum"]["stalled"]
-    assert all(reached for reached, stalled in zip(trap["reached_goal"], stalls) if stalled)
+    assert all(reached for reached, stalled in zip(trap["reached_goal"], stalls, strict=True) if stalled)
     assert any(stalls)
     assert (int(said.group(1)), int(said.group(2))) == (sum(unseen["reached_goal"]),
                                                         len(unseen["reached_goal"]))
