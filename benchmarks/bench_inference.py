@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import argparse
 import math
-import statistics
 import sys
 import time
 import warnings
@@ -30,20 +29,9 @@ from fuzzyengine.inference.evaluation import evaluate, infer_one
 BATCH = 10_000
 
 
-def median_time(run: Callable[[], object], repeats: int) -> float:
-    """Median wall time of ``run`` over ``repeats`` calls (after one warm-up)."""
-    run()
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        run()
-        times.append(time.perf_counter() - start)
-    return statistics.median(times)
-
-
 def per_call(run: Callable[[np.ndarray], object], xs: np.ndarray, repeats: int) -> float:
     """Median seconds per single evaluation, looping ``run`` over the rows of ``xs``."""
-    return median_time(lambda: [run(x) for x in xs], repeats) / len(xs)
+    return systems.median_time(lambda: [run(x) for x in xs], repeats) / len(xs)
 
 
 class Ours:
@@ -177,7 +165,7 @@ def bench_system(system: systems.System, peers: list[str], quick: bool) -> list[
     xs = systems.sample_inputs(system, BATCH, seed=11)
     ours = Ours(system)
     rows = [("fuzzyengine", per_call(ours.single, xs[:2000], repeats) * 1e6,
-             BATCH / median_time(lambda: ours.batch(xs), repeats))]
+             BATCH / systems.median_time(lambda: ours.batch(xs), repeats))]
     single = np.array([ours.single(x) for x in xs[:200]])
     assert np.array_equal(single, ours.batch(xs[:200])), "single and batched paths differ"
     dx = np.array([(high - low) / 100 for _, (low, high), _ in system.outputs])  # grid spacing
@@ -189,7 +177,7 @@ def bench_system(system: systems.System, peers: list[str], quick: bool) -> list[
                     peer.batch(xs[:500]), dx))
         n = 1000 if quick else BATCH
         rows.append((peer.name, per_call(peer.single, xs[:20], repeats) * 1e6,
-                     n / median_time(lambda: peer.batch(xs[:n]), 1 if quick else 3)))
+                     n / systems.median_time(lambda: peer.batch(xs[:n]), 1 if quick else 3)))
     for name, make in (("simpful", Simpful), ("scikit-fuzzy", Skfuzzy)):
         if name not in peers:
             continue
@@ -217,10 +205,10 @@ def scaling(quick: bool) -> None:
     """6 inputs x 5 terms = 15,625 rules: compile time and batched throughput."""
     system = systems.scaling()
     model = systems.behaviour(system)
-    compile_s = median_time(lambda: compile_behaviour(model), 1 if quick else 3)
+    compile_s = systems.median_time(lambda: compile_behaviour(model), 1 if quick else 3)
     tables = compile_behaviour(model)
     xs = systems.sample_inputs(system, BATCH, seed=12)
-    rate = BATCH / median_time(lambda: evaluate(tables, xs), 3)
+    rate = BATCH / systems.median_time(lambda: evaluate(tables, xs), 3)
     single = per_call(lambda x: infer_one(tables, x), xs[:500], 3) * 1e6
     print(f"\nscaling: {len(model.rules):,} rules: compile {compile_s:.2f} s (target < 2 s), "
           f"batched {rate:,.0f} evals/s (target >= 10,000/s), single {single:.1f} us")
@@ -233,7 +221,7 @@ def worst_case(quick: bool) -> None:
     xs = np.random.default_rng(13).uniform(3 * systems.R, 7 * systems.R, (BATCH, 5))
     repeats = 3 if quick else 7
     single = per_call(ours.single, xs[:2000], repeats) * 1e6
-    rate = BATCH / median_time(lambda: ours.batch(xs), repeats)
+    rate = BATCH / systems.median_time(lambda: ours.batch(xs), repeats)
     print(f"\navoidance, every input in an overlap (32 of 243 rules fire; uniform inputs fire "
           f"{_mean_fired(ours):.1f} on average): single {single:.1f} us, batched {rate:,.0f} evals/s")
 

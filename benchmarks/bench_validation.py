@@ -21,10 +21,8 @@ Figures are medians of repeats, wall-clock time.
 from __future__ import annotations
 
 import argparse
-import statistics
 import sys
 import tempfile
-import time
 import warnings
 from collections.abc import Callable
 from itertools import product
@@ -42,17 +40,6 @@ from fuzzyengine.dsl.parser import parse_rules
 from fuzzyengine.expressions.expression import parse_expression
 from fuzzyengine.model.build import build_ruleset
 from fuzzyengine.semantics.checks import check_ruleset
-
-
-def median_time(run: Callable[[], object], repeats: int) -> float:
-    """Median wall time of ``run`` over ``repeats`` calls (after one warm-up)."""
-    run()
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        run()
-        times.append(time.perf_counter() - start)
-    return statistics.median(times)
 
 
 def rules_text(system: systems.System) -> str:
@@ -112,14 +99,14 @@ def reading(folder: Path, peers: bool, quick: bool) -> None:
         errors = [d.render() for d in validate(path) if d.severity == "error"]
         if errors:
             raise SystemExit(f"{len(errors)} errors in {path.name}; the first:\n{errors[0]}")
-        cells = [median_time(lambda text=text: parse_rules(text), repeats),
-                 median_time(lambda path=path: validate(path), repeats)]
+        cells = [systems.median_time(lambda text=text: parse_rules(text), repeats),
+                 systems.median_time(lambda path=path: validate(path), repeats)]
         for make in (read_fuzzylite, read_simpful):
             try:
                 run = make(system) if peers else None
             except ImportError:
                 run = None
-            cells.append(median_time(run, repeats) if run is not None else float("nan"))
+            cells.append(systems.median_time(run, repeats) if run is not None else float("nan"))
         figures = "".join(f"{c * 1e3:>{w}.1f}" if c == c else f"{'-':>{w}}"
                           for c, w in zip(cells, (13, 11, 13, 10), strict=True))
         print(f"  {system.name:<11}{len(system.cells):>8,}{figures}")
@@ -133,23 +120,23 @@ def ours(folder: Path, quick: bool) -> None:
              for a, b, c in product(("VN", "NR", "FR"), repeat=3)]
     navigator = "\n".join(["grid d1, d2, d3, d4, d5 then v is ?, dtheta is ?",
                            *(f"if {p} then v is 0.15, dtheta is 0.0" for p in seeds)])
-    rows.append(("parse the navigator rule base", median_time(
+    rows.append(("parse the navigator rule base", systems.median_time(
         lambda: parse_rules(navigator), repeats), 0.025))
     expr = parse_expression("-1.0 when min(d1, d2, d3, d4, d5) < R * (1 + eps) else 0")
     rng = np.random.default_rng(17)
     env = {f"d{i}": rng.uniform(0.0, 1.0, 256) for i in range(1, 6)} | {"R": 0.2, "eps": 0.1}
-    rows.append(("eq. 17 on 256 samples", median_time(
+    rows.append(("eq. 17 on 256 samples", systems.median_time(
         lambda: [expr.evaluate(env) for _ in range(200)], repeats) / 200, 100e-6))
     grid = build_ruleset(parse_yaml(_grid_yaml(5, 6), "g"))[0]
-    rows.append(("check a 15,625-rule grid", median_time(lambda: check_ruleset(grid), 1
+    rows.append(("check a 15,625-rule grid", systems.median_time(lambda: check_ruleset(grid), 1
                                                          if quick else 3), 1.0))
     huge = folder / "huge.yaml"
     with huge.open("wb") as handle:
         handle.truncate(1 << 30)  # sparse: nothing is written
-    rows.append(("refuse a 1 GiB config", median_time(lambda: validate(huge), repeats), 2.0))
+    rows.append(("refuse a 1 GiB config", systems.median_time(lambda: validate(huge), repeats), 2.0))
     big = folder / "big.yaml"
     big.write_text(_grid_yaml(10, 7), encoding="utf-8")
-    rows.append(("refuse a 10,000,000-rule grid", median_time(lambda: validate(big), repeats),
+    rows.append(("refuse a 10,000,000-rule grid", systems.median_time(lambda: validate(big), repeats),
                  2.0))
     print(f"\nfuzzyengine only\n  {'what':<32}{'median':>12}{'target':>12}")
     for what, seconds, target in rows:
