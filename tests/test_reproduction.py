@@ -287,6 +287,19 @@ def test_the_readmes_summary_of_the_selector_runs_is_the_committed_results() -> 
     assert not any(trap["collisions"]) and not any(unseen["collisions"])
 
 
+def test_the_readmes_summary_of_fast_learning_is_the_committed_claim() -> None:
+    """'on N seeds of M' in the README's summary counts the seeds whose first-5,000-step
+    failure rate, with the 27 seed rules, is within the claim's bar."""
+    readme = " ".join((ROOT / "README.md").read_text(encoding="utf-8").split())
+    said = re.search(r"with the 27 seed rules, failures per 1,000 steps over the first 5,000 "
+                     r"stay within the bar on (\d+) seeds of (\d+)", readme)
+    assert said, "README.md: the summary of fast learning is gone or reworded"
+    claim = next(c for c in results(COMMITTED)["claims"]
+                 if c["measure"] == "a_learning_curves/seeds/fail_first")
+    within = sum(value <= claim["bar"]["at_most"] for value in claim["values"])
+    assert (int(said.group(1)), int(said.group(2))) == (within, len(claim["values"]))
+
+
 if __name__ == "__main__":
     readme_path = ROOT / "README.md"
     readme_text = readme_path.read_text(encoding="utf-8")
