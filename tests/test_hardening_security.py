@@ -127,7 +127,7 @@ FORBIDDEN_CALLS = {"eval", "exec", "compile", "__import__", "yaml.load", "yaml.u
                    "yaml.full_load", "yaml.load_all", "yaml.unsafe_load_all", "yaml.full_load_all"}
 FORBIDDEN_MODULES = {"pickle", "cPickle", "_pickle", "marshal", "shelve", "dill", "cloudpickle",
                      "joblib"}
-SAFE_LOADERS = {"SafeLoader", "CSafeLoader", "_Loader"}
+SAFE_LOADERS = {"SafeLoader", "CSafeLoader", "_Loader", "_FastLoader"}
 
 
 def test_no_module_of_the_package_can_run_code_from_a_file() -> None:
@@ -158,6 +158,9 @@ def test_no_module_of_the_package_can_run_code_from_a_file() -> None:
                 problems.append(f"{where}:{call.lineno}: imports a module by name")
     assert problems == []
     assert issubclass(source_module._Loader, yaml.SafeLoader)
+    for loader in (source_module._Loader, source_module._FastLoader):  # constructs nothing else
+        assert issubclass(loader, yaml.constructor.SafeConstructor)
+        assert not issubclass(loader, yaml.constructor.FullConstructor)
 
 
 def test_a_kind_from_a_file_only_ever_imports_a_module_of_the_package(tmp_path: Path) -> None:

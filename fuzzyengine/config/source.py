@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import re
 import stat
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -88,9 +89,17 @@ class _Loader(yaml.SafeLoader):
     for a dot and a signed exponent (``1.0e-9``, ``2.5E+3``) and reads them as text."""
 
 
-_Loader.add_implicit_resolver(
-    "tag:yaml.org,2002:float",
-    re.compile(r"^[-+]?(?:\.[0-9]+|[0-9]+(?:\.[0-9]*)?)[eE][-+]?[0-9]+$"), list("-+.0123456789"))
+class _FastLoader(getattr(yaml, "CSafeLoader", _Loader)):  # type: ignore[misc]
+    """:class:`_Loader` on libyaml's C parser where PyYAML was built with it (else the same as
+    :class:`_Loader`): 20 times faster to compose; only documents it composes without error are
+    taken from it (:func:`_compose`)."""
+
+
+for _loader in (_Loader, _FastLoader):
+    _loader.add_implicit_resolver(
+        "tag:yaml.org,2002:float",
+        re.compile(r"^[-+]?(?:\.[0-9]+|[0-9]+(?:\.[0-9]*)?)[eE][-+]?[0-9]+$"),
+        list("-+.0123456789"))
 
 
 def _tag_problem(node: yaml.Node, implicit: bool) -> str:
@@ -221,8 +230,7 @@ def parse_yaml(text: str, file: str) -> Document:
     them."""
     lines = text.splitlines()
     try:
-        _check_size(text, file)
-        node = yaml.compose(text, Loader=_Loader)
+        node = _compose(text, file)
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
         line, column = (mark.line + 1, mark.column + 1) if mark else (1, 1)
@@ -245,6 +253,20 @@ def parse_yaml(text: str, file: str) -> Document:
                     {file: lines}, builder.text_origins)
 
 
+def _compose(text: str, file: str) -> yaml.Node | None:
+    """The node tree of ``text``, its size checked first (:func:`_check_size`).  The C parser
+    tries first; a document it refuses is parsed again by PyYAML's own, whose messages (and
+    acceptance) are the ones reported, so the C parser changes only the speed."""
+    try:
+        yaml.reader.Reader(text)  # PyYAML's check for characters YAML does not allow
+        _check_size(yaml.parse(text, Loader=_FastLoader), file)
+        return yaml.compose(text, Loader=_FastLoader)
+    except yaml.YAMLError:
+        pass
+    _check_size(yaml.parse(text, Loader=_Loader), file)
+    return yaml.compose(text, Loader=_Loader)
+
+
 def _syntax_problem(exc: yaml.MarkedYAMLError) -> str:
     """PyYAML's problem, and where the construct it was found in starts: an unclosed quote or
     bracket is only noticed where the next one starts, or at the end of the file."""
@@ -258,12 +280,12 @@ def _syntax_problem(exc: yaml.MarkedYAMLError) -> str:
     return f"{exc.context} ({at}), {exc.problem}"
 
 
-def _check_size(text: str, file: str) -> None:
+def _check_size(events: Iterable[yaml.Event], file: str) -> None:
     """Refuse, from the parser's events and before anything is built, a document nested deeper
     than MAX_DEPTH, expanding to more than MAX_NODES nodes, or with an alias inside its own
     anchor (a cycle).  Undefined aliases are left to the composer, which reports them."""
     counter = _NodeCounter()
-    for event in yaml.parse(text, Loader=yaml.SafeLoader):
+    for event in events:
         problem = counter.add(event)
         if problem is None and counter.count > MAX_NODES:
             problem = (f"the document has more than {MAX_NODES} nodes (counting what each "
@@ -371,23 +393,28 @@ def _include_problem(name: str, target: Path | None, root: Path | None,
 
 
 def _merge_into(target: Document, source: Document) -> None:
-    """Deep-merge ``source`` into ``target`` (source wins), carrying locations along."""
-    target.data = _merge_value(target.data, source.data, (), target, source)
+    """Deep-merge ``source`` into ``target`` (source wins), carrying locations along: below each
+    value ``source`` replaces, its locations replace ``target``'s."""
+    replaced: set[JsonPath] = set()
+    target.data = _merge_value(target.data, source.data, (), target, source, replaced)
+    for table_name in ("locations", "key_locations", "text_origins"):
+        table = getattr(target, table_name)
+        for stale in [p for p in table if any(p[:k] in replaced for k in range(len(p)))]:
+            del table[stale]
+        table.update((p, loc) for p, loc in getattr(source, table_name).items()
+                     if any(p[:k] in replaced for k in range(len(p) + 1)))
     target.lines.update(source.lines)
 
 
-def _merge_value(old: Any, new: Any, path: JsonPath, target: Document, source: Document) -> Any:
+def _merge_value(old: Any, new: Any, path: JsonPath, target: Document, source: Document,
+                 replaced: set[JsonPath]) -> Any:
+    """``new`` merged over ``old``, adding to ``replaced`` the paths where ``new`` replaces."""
     if isinstance(old, dict) and isinstance(new, dict):
         result = dict(old)
         for key, value in new.items():
-            result[key] = _merge_value(old.get(key), value, (*path, key), target, source)
+            result[key] = _merge_value(old.get(key), value, (*path, key), target, source,
+                                       replaced)
         target.locations.setdefault(path, source.locations.get(path, Location(source.path, 1, 1)))
         return result
-    for table_name in ("locations", "key_locations", "text_origins"):
-        table = getattr(target, table_name)
-        for stale in [p for p in table if p[:len(path)] == path and len(p) > len(path)]:
-            del table[stale]
-        for p, loc in getattr(source, table_name).items():
-            if p[:len(path)] == path:
-                table[p] = loc
+    replaced.add(path)
     return new
