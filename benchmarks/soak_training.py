@@ -3,7 +3,7 @@
 Run ``nice python benchmarks/soak_training.py`` (not part of the test suite; ``--steps N`` for
 a shorter run).  The Barto-Sutton-Anderson cart-pole (``rulesets/cartpole`` in
 ``worlds/cartpole.yaml``) trains as ``fuzzyengine train`` trains it, through
-:func:`fuzzyengine.training.train.train` with checkpoints, metrics.jsonl and the divergence
+:func:`fuzzyengine.training.resumable.train` with checkpoints, metrics.jsonl and the divergence
 check, for a budget of N steps; a trial that balances for the world's 100,000 steps is cut
 and the run goes on (``stop_at_max_steps`` off), so all N steps are trained.  Memory is
 reported as peak RSS at the start and the end and as current RSS at every tenth of the run
@@ -26,7 +26,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from soak_inference import current_rss_mb, peak_rss_mb
 
 from fuzzyengine.learning.session import Context, Session, TrialRecord
-from fuzzyengine.training.train import TrialLimits, train
+from fuzzyengine.training.resumable import TrialLimits, train
 from fuzzyengine.training.worlds import load_training_world
 
 ROOT = Path(__file__).resolve().parent.parent

@@ -20,7 +20,7 @@ from fuzzyengine.learning.loop import prepare, run
 from fuzzyengine.learning.plant import TrainingWorld
 from fuzzyengine.learning.session import Session
 from fuzzyengine.plants.cartpole import CartPole
-from fuzzyengine.training.train import train
+from fuzzyengine.training.resumable import train
 from fuzzyengine.training.worlds import load_training_world
 
 ROOT = Path(__file__).resolve().parent.parent

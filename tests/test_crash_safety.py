@@ -30,7 +30,7 @@ import numpy as np
 import pytest
 
 from fuzzyengine.learning.checkpoint import load_checkpoint
-from fuzzyengine.training.train import TrainingInterrupted, train
+from fuzzyengine.training.resumable import TrainingInterrupted, train
 
 ROOT = Path(__file__).resolve().parent.parent
 RULESET = ROOT / "rulesets" / "cartpole" / "cartpole.yaml"

@@ -16,7 +16,7 @@ from fuzzyengine.learning.checkpoint import fingerprint, load_checkpoint, save_c
 from fuzzyengine.learning.loop import prepare, run
 from fuzzyengine.learning.plant import TrainingWorld
 from fuzzyengine.learning.session import Session
-from fuzzyengine.training.train import restore_session, save_session, train
+from fuzzyengine.training.resumable import restore_session, save_session, train
 from fuzzyengine.training.worlds import load_training_world
 
 ROOT = Path(__file__).resolve().parent.parent

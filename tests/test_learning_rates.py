@@ -14,7 +14,7 @@ from fuzzyengine.config.validation import validate
 from fuzzyengine.errors import ConfigError
 from fuzzyengine.learning.checkpoint import load_checkpoint
 from fuzzyengine.learning.plant import TrainingWorld
-from fuzzyengine.training.train import train
+from fuzzyengine.training.resumable import train
 from fuzzyengine.training.worlds import load_training_world
 
 ROOT = Path(__file__).resolve().parent.parent

@@ -24,7 +24,7 @@ from fuzzyengine.learning.loop import prepare, run
 from fuzzyengine.learning.session import Session
 from fuzzyengine.learning.spec import ExplorationSchedule
 from fuzzyengine.learning.streams import NOISE, generator
-from fuzzyengine.training.train import train
+from fuzzyengine.training.resumable import train
 
 CONSTANT = "exploration: {noise: gaussian, sigma: 0.1}"
 

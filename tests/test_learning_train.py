@@ -23,7 +23,7 @@ from fuzzyengine.learning.learner import learned_centres, strengths
 from fuzzyengine.learning.loop import prepare, run
 from fuzzyengine.learning.plant import PlantState, TrainingWorld
 from fuzzyengine.learning.session import Session, TrialRecord
-from fuzzyengine.training.train import train
+from fuzzyengine.training.resumable import train
 from fuzzyengine.training.worlds import load_training_world
 
 POINT = """\

@@ -24,7 +24,7 @@ from fuzzyengine.plots import (
     trial_steps,
 )
 from fuzzyengine.training.declared import train_declared
-from fuzzyengine.training.train import COLUMNS
+from fuzzyengine.training.resumable import COLUMNS
 
 NAVIGATOR = "rulesets/navigator"
 CURVE_HEADER = ["agent", "window", "first_step", "last_step", "failures", "trapped", "travel_m",

@@ -6,7 +6,7 @@ world of ``--behaviour`` (without it, of the first declared behaviour), ``--step
 budget of continuing protocols, ``--trials`` the trials per start of episodic ones.  A ruleset
 without one (or a ``--behaviour`` it does not declare) trains in ``--world``, a world that
 declares its own trial protocol, e.g. the cart-pole, for ``--trials`` trials
-(:func:`fuzzyengine.training.train.train`).  Running the same command again resumes from the
+(:func:`fuzzyengine.training.resumable.train`).  Running the same command again resumes from the
 checkpoints in DIR.  Progress goes to stderr (``--quiet``: none), one bar per behaviour on a
 terminal, a line every few seconds elsewhere (:mod:`fuzzyengine.progress`); the files written
 are listed on stdout.  Ctrl-C (SIGINT) or SIGTERM saves a checkpoint at the current step, says
@@ -28,7 +28,7 @@ from ._common import positive_int, ruleset_file
 
 if TYPE_CHECKING:
     from ..learning.session import Context, Session, TrialRecord
-    from ..training.train import TrialLimits
+    from ..training.resumable import TrialLimits
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
@@ -58,7 +58,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
 
 def handle_train(args: argparse.Namespace) -> int:
     """Train as declared (or in ``--world``), then list the files written."""
-    from ..training.train import TrainingInterrupted
+    from ..training.resumable import TrainingInterrupted
 
     monitor = None if args.quiet else TrainingProgress()
     try:
@@ -83,7 +83,7 @@ def _train(args: argparse.Namespace, monitor: TrainingProgress | None
            ) -> Sequence[Path] | None:
     """Train; the files written, or None (after saying why) if the arguments do not say how."""
     from ..training.declared import NO_TRIAL_LIMIT, declared_trainings, train_declared
-    from ..training.train import train
+    from ..training.resumable import train
 
     path = ruleset_file(args.ruleset)
     declared = [t.behaviour for t in declared_trainings(path)]
@@ -116,7 +116,7 @@ class TrainingProgress:
 
     def __call__(self, context: Context, session: Session, records: Sequence[TrialRecord],
                  limits: TrialLimits) -> None:
-        """Show the run so far (the monitor of :func:`~fuzzyengine.training.train.train`)."""
+        """Show the run so far (the monitor of :func:`~fuzzyengine.training.resumable.train`)."""
         agents = len(session.agents)
         by_steps = limits.steps is not None
         if context.behaviour.name != self.behaviour or self.progress is None:

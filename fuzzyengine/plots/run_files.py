@@ -26,7 +26,7 @@ from numpy.typing import NDArray
 
 from ..errors import ConfigError, Diagnostic, InputError, Location
 from ..runs.episodes import TRAJECTORY_FORMAT
-from ..training.train import METRICS
+from ..training.resumable import METRICS
 
 Counts = NDArray[np.int64]
 CURVE_COLUMNS = ("agent", "window", "first_step", "last_step", "failures")

@@ -40,7 +40,7 @@ from ..errors import ConfigError
 from ..learning.loop import TrialCallback, prepare
 from ..learning.session import Context, Session, TrialRecord
 from .protocol import BehaviourTraining, Episodic, build_training
-from .train import (
+from .resumable import (
     METRICS,
     TRIAL_LOG,
     Log,
