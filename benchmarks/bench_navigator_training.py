@@ -77,9 +77,9 @@ from fuzzyengine.inference.evaluation import infer_one
 from fuzzyengine.learning.learner import learned_centres
 from fuzzyengine.learning.session import Context
 from fuzzyengine.reproduction.measures import noise_free_failures, rollout
-from fuzzyengine.training.declared import curve_rows, train_declared
 from fuzzyengine.training.protocol import Episodic
 from fuzzyengine.training.robot_plant import RobotPlant
+from fuzzyengine.training.train import curve_rows, train_declared
 
 ROOT = Path(__file__).resolve().parent.parent
 NAVIGATOR = ROOT / "rulesets" / "navigator"

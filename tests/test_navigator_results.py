@@ -15,7 +15,7 @@ from pathlib import Path
 import pytest
 
 from fuzzyengine.cli import main
-from fuzzyengine.training.declared import train_declared
+from fuzzyengine.training.train import train_declared
 
 ROOT = Path(__file__).resolve().parent.parent
 NAVIGATOR = ROOT / "rulesets" / "navigator" / "variant_fine_steering.yaml"

@@ -23,8 +23,8 @@ from fuzzyengine.plots import (
     trained_behaviours,
     trial_steps,
 )
-from fuzzyengine.training.declared import train_declared
 from fuzzyengine.training.resumable import COLUMNS
+from fuzzyengine.training.train import train_declared
 
 NAVIGATOR = "rulesets/navigator"
 CURVE_HEADER = ["agent", "window", "first_step", "last_step", "failures", "trapped", "travel_m",

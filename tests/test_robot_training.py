@@ -19,7 +19,6 @@ from fuzzyengine.config.validation import load
 from fuzzyengine.errors import ConfigError
 from fuzzyengine.learning.loop import prepare, run
 from fuzzyengine.learning.session import Context, Session, assign_rows
-from fuzzyengine.training.declared import curve_rows, train_declared
 from fuzzyengine.training.protocol import (
     BehaviourTraining,
     Confined,
@@ -31,6 +30,7 @@ from fuzzyengine.training.protocol import (
     build_training,
 )
 from fuzzyengine.training.robot_plant import RobotPlant, robot_world
+from fuzzyengine.training.train import curve_rows, train_declared
 from fuzzyengine.world import load_world
 
 ROOT = Path(__file__).resolve().parent.parent

@@ -16,7 +16,7 @@ import pytest
 from fuzzyengine.cli import main
 from fuzzyengine.config.validation import validate
 from fuzzyengine.learning.learner import outputs, strengths
-from fuzzyengine.training.declared import train_declared
+from fuzzyengine.training.train import train_declared
 
 ROOT = Path(__file__).resolve().parent.parent
 NAVIGATOR = ROOT / "rulesets" / "navigator"

@@ -1,7 +1,7 @@
 """``fuzzyengine train RULESET --out DIR``: learn rule bases by reinforcement, resumably.
 
 A ruleset with a ``training:`` section trains each declared behaviour in its declared world
-and protocol (:func:`fuzzyengine.training.declared.train_declared`); ``--world`` replaces the
+and protocol (:func:`fuzzyengine.training.train.train_declared`); ``--world`` replaces the
 world of ``--behaviour`` (without it, of the first declared behaviour), ``--steps`` the step
 budget of continuing protocols, ``--trials`` the trials per start of episodic ones.  A ruleset
 without one (or a ``--behaviour`` it does not declare) trains in ``--world``, a world that
@@ -82,8 +82,8 @@ def handle_train(args: argparse.Namespace) -> int:
 def _train(args: argparse.Namespace, monitor: TrainingProgress | None
            ) -> Sequence[Path] | None:
     """Train; the files written, or None (after saying why) if the arguments do not say how."""
-    from ..training.declared import NO_TRIAL_LIMIT, declared_trainings, train_declared
     from ..training.resumable import train
+    from ..training.train import NO_TRIAL_LIMIT, declared_trainings, train_declared
 
     path = ruleset_file(args.ruleset)
     declared = [t.behaviour for t in declared_trainings(path)]

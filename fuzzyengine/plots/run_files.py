@@ -3,7 +3,7 @@
 - :func:`read_trajectory`: a file written by ``fuzzyengine run --trajectory`` (the document of
   :func:`fuzzyengine.runs.episodes.trajectory_document`), checked episode by episode;
 - :func:`trained_behaviours`, :func:`curve_counts`, :func:`trial_steps`: a folder written by
-  ``fuzzyengine train`` (:mod:`fuzzyengine.training.declared`: ``metrics.csv`` and
+  ``fuzzyengine train`` (:mod:`fuzzyengine.training.train`: ``metrics.csv`` and
   ``curve-BEHAVIOUR-W.csv``), one series per (folder, agent), e.g. one per seed.
 
 Problems in a file are diagnostics: E620 a trajectory file that is not JSON, E621 not a

@@ -1,6 +1,6 @@
 """Measures of one training run (a variant's behaviour trained for one seed).
 
-Run in the training job itself, on the :class:`~fuzzyengine.training.declared.Trained` it
+Run in the training job itself, on the :class:`~fuzzyengine.training.train.Trained` it
 produced: the learning curve of a continuing protocol (:func:`curve_measures`) and the trials
 of an episodic one (:func:`trial_measures`).  Each returns ``(scalars, series)``: the numbers
 the report summarises over seeds, and what the figures draw for this seed (the failures per
@@ -20,9 +20,9 @@ from ..inference.evaluation import infer_one
 from ..learning.learner import learned_centres
 from ..learning.loop import prepare, run
 from ..learning.session import Context, Session
-from ..training.declared import NO_TRIAL_LIMIT, Trained, curve_rows
 from ..training.protocol import Episodic
 from ..training.robot_plant import RobotPlant, robot_world
+from ..training.train import NO_TRIAL_LIMIT, Trained, curve_rows
 
 Measured = tuple[dict[str, float], Any]
 PER = 1000

@@ -3,7 +3,7 @@
 Two phases of independent jobs, each run in a process pool of ``jobs`` workers (``jobs = 1``:
 in this process):
 
-1. a training job per (variant, seed): :func:`~fuzzyengine.training.declared.train_declared`
+1. a training job per (variant, seed): :func:`~fuzzyengine.training.train.train_declared`
    in a scratch folder, the measures of every experiment that reads that training
    (:mod:`.measures`) taken on the spot, and ``learned.yaml``, ``metrics.csv`` and the curve
    files copied to ``OUT/learned/VARIANT/seed-S/``;
@@ -25,7 +25,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, TypeVar
 
-from ..training.declared import Trained, train_declared
+from ..training.train import Trained, train_declared
 from .evaluations import Evaluated
 from .experiments import EXPERIMENTS
 from .spec import Experiment, Spec, Variant

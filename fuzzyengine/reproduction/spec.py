@@ -208,7 +208,7 @@ def _claim_problems(document: Document) -> list[Diagnostic]:
 def _variant_problems(document: Document, base: Path) -> list[Diagnostic]:
     """Each variant's ruleset loads and declares the behaviours it is to train, and the
     training experiments read behaviours (and curve windows) their variants train."""
-    from ..training.declared import declared_trainings
+    from ..training.train import declared_trainings
 
     problems: list[Diagnostic] = []
     trains: dict[str, dict[str, tuple[int, ...]]] = {}
