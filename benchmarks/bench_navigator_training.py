@@ -79,7 +79,7 @@ from fuzzyengine.learning.session import Context
 from fuzzyengine.reproduction.measures import noise_free_failures, rollout
 from fuzzyengine.training.protocol import Episodic
 from fuzzyengine.training.robot_plant import RobotPlant
-from fuzzyengine.training.train import curve_rows, train_declared
+from fuzzyengine.training.train import curve_rows, train
 
 ROOT = Path(__file__).resolve().parent.parent
 NAVIGATOR = ROOT / "rulesets" / "navigator"
@@ -104,7 +104,7 @@ def avoidance_run(variant: str, seed: int, steps: int) -> dict[str, Any]:
     """One avoidance training run and its measures."""
     with tempfile.TemporaryDirectory() as out:
         started = time.perf_counter()
-        trained = train_declared(NAVIGATOR / AVOIDANCE[variant], out, seed,
+        trained = train(NAVIGATOR / AVOIDANCE[variant], out, seed,
                                  behaviour="avoidance", steps=steps).trained[0]
         seconds = time.perf_counter() - started
     windows = curve_rows(trained, 5000)
@@ -140,7 +140,7 @@ def goal_run(variant: str, seed: int, steps: int) -> dict[str, Any]:
     """One goal-seeking training run and its measures (``steps`` unused: 8 x 10 trials)."""
     with tempfile.TemporaryDirectory() as out:
         started = time.perf_counter()
-        trained = train_declared(NAVIGATOR / GOAL[variant], out, seed,
+        trained = train(NAVIGATOR / GOAL[variant], out, seed,
                                  behaviour="goal_seeking").trained[0]
         seconds = time.perf_counter() - started
     context = trained.context
@@ -197,7 +197,7 @@ def navigator_run(variant: str, seed: int, steps: int) -> dict[str, Any]:
     500 steps in the new environment (``variant`` unused)."""
     with tempfile.TemporaryDirectory() as out:
         started = time.perf_counter()
-        avoidance = train_declared(NAVIGATOR_RULES, out, seed, steps=steps).trained[0]
+        avoidance = train(NAVIGATOR_RULES, out, seed, steps=steps).trained[0]
         windows = curve_rows(avoidance, 5000)
         learned = str(Path(out) / "learned.yaml")
         (Path(out) / "plain.yaml").write_text(PLAIN, encoding="utf-8")

@@ -26,7 +26,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from soak_inference import current_rss_mb, peak_rss_mb
 
 from fuzzyengine.learning.session import Context, Session, TrialRecord
-from fuzzyengine.training.resumable import TrialLimits, train
+from fuzzyengine.training.resumable import TrialLimits
+from fuzzyengine.training.train import train
 from fuzzyengine.training.worlds import load_training_world
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -69,11 +70,11 @@ def main() -> None:
     readings = Readings(args.steps)
     with tempfile.TemporaryDirectory(prefix="soak-training-") as out:
         started = time.perf_counter()
-        result = train(RULESET, world, 2**62, SEED, out, steps=args.steps,
+        result = train(RULESET, out, SEED, world=world, steps=args.steps,
                        checkpoint_every=args.checkpoint_every, monitor=readings)
         seconds = time.perf_counter() - started
         jsonl = sum(1 for _ in (Path(out) / "metrics.jsonl").open(encoding="utf-8"))
-    records = result.records
+    records = result.trained[0].records
     longest = max((r.steps for r in records), default=0)
     print(f"{args.steps:,} steps in {seconds:.1f} s ({args.steps / seconds:,.0f} steps/s); "
           f"{len(records)} trials ({sum(r.failed for r in records)} failures, longest "

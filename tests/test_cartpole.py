@@ -20,7 +20,7 @@ from fuzzyengine.learning.loop import prepare, run
 from fuzzyengine.learning.plant import TrainingWorld
 from fuzzyengine.learning.session import Session
 from fuzzyengine.plants.cartpole import CartPole
-from fuzzyengine.training.resumable import train
+from fuzzyengine.training.train import train
 from fuzzyengine.training.worlds import load_training_world
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -185,13 +185,13 @@ def test_the_engine_reproduces_pole_c(world: TrainingWorld) -> None:
 def test_the_exported_cartpole_gives_the_noise_free_bang_bang(tmp_path: Path,
                                                              world: TrainingWorld) -> None:
     short = replace(world, max_steps=300, stop_at_max_steps=False)
-    result = train(RULESET, short, 15, 2, tmp_path)
+    result = train(RULESET, tmp_path, 2, world=short, trials=15)
     rules = load_document(tmp_path / "learned.yaml").data["behaviours"]["balance"]["rules"]
     assert len(rules.splitlines()) == 162
     assert {line.rsplit(" ", 1)[1] for line in rules.splitlines()} == {"10.0", "-10.0"}
     engine = compile_ruleset(load(tmp_path / "learned.yaml"))
     states = np.random.default_rng(1).uniform([-2.4, -2, -0.2, -3], [2.4, 2, 0.2, 3], (500, 4))
-    weights = result.session.learner.actor[0, 0]
+    weights = result.trained[0].session.learner.actor[0, 0]
     boxes = [pole_c_box(*s) for s in states]
     assert engine.infer(states)[:, 0].tolist() == [10.0 if weights[b] >= 0 else -10.0
                                                     for b in boxes]

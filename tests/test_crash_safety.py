@@ -30,7 +30,8 @@ import numpy as np
 import pytest
 
 from fuzzyengine.learning.checkpoint import load_checkpoint
-from fuzzyengine.training.resumable import TrainingInterrupted, train
+from fuzzyengine.training.resumable import TrainingInterrupted
+from fuzzyengine.training.train import train
 
 ROOT = Path(__file__).resolve().parent.parent
 RULESET = ROOT / "rulesets" / "cartpole" / "cartpole.yaml"
@@ -77,14 +78,14 @@ def not_reached(number: int, _frame: FrameType | None) -> None:
 def reference(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """The folder of an uninterrupted run (in this process: the same code and seed)."""
     out = tmp_path_factory.mktemp("reference")
-    train(RULESET, WORLD, TRIALS, 0, out)
+    train(RULESET, out, 0, world=WORLD, trials=TRIALS)
     return out
 
 
 def assert_same_results(folder: Path, reference: Path) -> None:
     """The checkpoint's arrays and metadata and every result file are bit-identical."""
-    arrays, metadata = load_checkpoint(folder / "checkpoint.npz")
-    expected, expected_metadata = load_checkpoint(reference / "checkpoint.npz")
+    arrays, metadata = load_checkpoint(folder / "checkpoint-balance.npz")
+    expected, expected_metadata = load_checkpoint(reference / "checkpoint-balance.npz")
     assert arrays.keys() == expected.keys() and metadata == expected_metadata
     for name, values in expected.items():
         assert arrays[name].dtype == values.dtype and arrays[name].tobytes() == values.tobytes()
@@ -125,7 +126,7 @@ def wait_for(condition: object, process: subprocess.Popen[bytes], timeout: float
 def test_sigkill_at_random_moments_then_resume_equals_an_uninterrupted_run(
         tmp_path: Path, reference: Path) -> None:
     out = tmp_path / "killed"
-    checkpoint = out / "checkpoint.npz"
+    checkpoint = out / "checkpoint-balance.npz"
     expected_rows = (reference / "metrics.jsonl").read_bytes().splitlines(keepends=True)
     rng = np.random.default_rng(20261213)
     kills = 0
@@ -146,7 +147,7 @@ def test_sigkill_at_random_moments_then_resume_equals_an_uninterrupted_run(
         assert rows == expected_rows[:len(rows)]   # nothing duplicated, nothing out of order
         assert len(rows) >= sum(metadata["trials"])  # every checkpointed trial was logged
     assert kills >= 1
-    (out / ".checkpoint.npz.stale0000.tmp").write_bytes(b"half a checkpoint")  # a torn write
+    (out / ".checkpoint-balance.npz.stale0000.tmp").write_bytes(b"half a checkpoint")  # a torn write
     finished = subprocess.run(command(out, "--quiet", "--checkpoint-every", "300"),
                               capture_output=True, check=False)
     assert finished.returncode == 0, finished.stderr.decode()
@@ -171,10 +172,10 @@ def test_a_stop_signal_saves_the_current_step_and_exits_cleanly(
     stderr = err.decode()
     assert process.returncode == code, stderr
     assert "Traceback" not in stderr
-    _, metadata = load_checkpoint(out / "checkpoint.npz")
+    _, metadata = load_checkpoint(out / "checkpoint-balance.npz")
     steps = metadata["total_steps"][0]
     assert (f"fuzzyengine train: stopped by {number.name} after {steps:,} steps; checkpoint "
-            f"saved to {out / 'checkpoint.npz'}; run the same command again to resume") in stderr
+            f"saved to {out / 'checkpoint-balance.npz'}; run the same command again to resume") in stderr
     assert steps > 0 and len(complete_lines(log)) == metadata["trials"][0]
     resumed = subprocess.run(command(out, "--quiet"), capture_output=True, check=False)
     assert resumed.returncode == 0, resumed.stderr.decode()
@@ -189,14 +190,14 @@ def test_interrupted_in_process_at_a_known_step_resumes_identically(
 
     with handling(signal.SIGINT, not_reached), handling(signal.SIGTERM, not_reached):
         with pytest.raises(TrainingInterrupted) as raised:
-            train(RULESET, WORLD, TRIALS, 0, tmp_path, progress=interrupt,
+            train(RULESET, tmp_path, 0, world=WORLD, trials=TRIALS, progress=interrupt,
                   checkpoint_every=10**6)
         assert raised.value.signal_number == signal.SIGINT
-        _, metadata = load_checkpoint(tmp_path / "checkpoint.npz")
+        _, metadata = load_checkpoint(tmp_path / "checkpoint-balance.npz")
         assert metadata["trials"] == [25]                     # saved at the step trial 25 ended
         assert raised.value.steps == metadata["total_steps"][0]
         assert all(signal.getsignal(n) is not_reached for n in STOP_SIGNALS)  # handlers restored
-    train(RULESET, WORLD, TRIALS, 0, tmp_path)
+    train(RULESET, tmp_path, 0, world=WORLD, trials=TRIALS)
     assert_same_results(tmp_path, reference)
 
 
@@ -217,7 +218,7 @@ def test_a_stop_signal_ignored_before_training_stays_ignored(
     with handling(number, signal.SIG_IGN):
         try:  # a TrainingInterrupted is a KeyboardInterrupt: it would stop the whole session
             with pytest.raises(StillTrainingError):
-                train(RULESET, WORLD, TRIALS, 0, tmp_path, progress=interrupt,
+                train(RULESET, tmp_path, 0, world=WORLD, trials=TRIALS, progress=interrupt,
                       checkpoint_every=10**6)
         except TrainingInterrupted as stopped:
             pytest.fail(f"the ignored {number.name} stopped training: {stopped}")

@@ -16,7 +16,8 @@ from fuzzyengine.learning.checkpoint import fingerprint, load_checkpoint, save_c
 from fuzzyengine.learning.loop import prepare, run
 from fuzzyengine.learning.plant import TrainingWorld
 from fuzzyengine.learning.session import Session
-from fuzzyengine.training.resumable import restore_session, save_session, train
+from fuzzyengine.training.resumable import restore_session, save_session
+from fuzzyengine.training.train import train
 from fuzzyengine.training.worlds import load_training_world
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -79,37 +80,37 @@ def test_session_round_trip_continues_identically(tmp_path: Path, world: Trainin
 
 
 def test_resumed_training_equals_uninterrupted(tmp_path: Path, world: TrainingWorld) -> None:
-    train(RULESET, world, 4, 3, tmp_path / "a", agents=2)
-    resumed = train(RULESET, world, 9, 3, tmp_path / "a", agents=2)
-    train(RULESET, world, 9, 3, tmp_path / "b", agents=2, checkpoint_every=37)
-    assert [r.trial for r in resumed.records if r.agent == 0] == list(range(1, 10))
-    a, meta_a = load_checkpoint(tmp_path / "a" / "checkpoint.npz")
-    b, meta_b = load_checkpoint(tmp_path / "b" / "checkpoint.npz")
+    train(RULESET, tmp_path / "a", 3, world=world, trials=4, agents=2)
+    resumed = train(RULESET, tmp_path / "a", 3, world=world, trials=9, agents=2)
+    train(RULESET, tmp_path / "b", 3, world=world, trials=9, agents=2, checkpoint_every=37)
+    assert [r.trial for r in resumed.trained[0].records if r.agent == 0] == list(range(1, 10))
+    a, meta_a = load_checkpoint(tmp_path / "a" / "checkpoint-balance.npz")
+    b, meta_b = load_checkpoint(tmp_path / "b" / "checkpoint-balance.npz")
     assert same_arrays(a, b) and meta_a == meta_b
     for name in ("metrics.csv", "learned-agent0.yaml", "learned-agent1.yaml"):
         assert (tmp_path / "a" / name).read_text() == (tmp_path / "b" / name).read_text()
 
 
 def test_two_runs_with_one_seed_learn_the_same_weights(tmp_path: Path, world: TrainingWorld) -> None:
-    one = train(RULESET, world, 5, 11, tmp_path / "one")
-    two = train(RULESET, world, 5, 11, tmp_path / "two")
-    other = train(RULESET, world, 5, 12, tmp_path / "other")
-    assert one.session.learner.actor.tobytes() == two.session.learner.actor.tobytes()
-    assert one.session.learner.critic.tobytes() == two.session.learner.critic.tobytes()
-    assert one.session.learner.actor.tobytes() != other.session.learner.actor.tobytes()
+    one = train(RULESET, tmp_path / "one", 11, world=world, trials=5)
+    two = train(RULESET, tmp_path / "two", 11, world=world, trials=5)
+    other = train(RULESET, tmp_path / "other", 12, world=world, trials=5)
+    assert one.trained[0].session.learner.actor.tobytes() == two.trained[0].session.learner.actor.tobytes()
+    assert one.trained[0].session.learner.critic.tobytes() == two.trained[0].session.learner.critic.tobytes()
+    assert one.trained[0].session.learner.actor.tobytes() != other.trained[0].session.learner.actor.tobytes()
 
 
 def test_a_checkpoint_of_another_run_is_refused(tmp_path: Path, world: TrainingWorld) -> None:
-    train(RULESET, world, 2, 3, tmp_path)
+    train(RULESET, tmp_path, 3, world=world, trials=2)
     with pytest.raises(CheckpointError, match="seed is 3 in the checkpoint but 4 here"):
-        train(RULESET, world, 2, 4, tmp_path)
+        train(RULESET, tmp_path, 4, world=world, trials=2)
     changed = tmp_path / "changed.yaml"
     changed.write_text(RULESET.read_text().replace("alpha: 1000", "alpha: 900"))
     with pytest.raises(CheckpointError, match=r"tables_sha256 is '[0-9a-f]{64}' in the checkpoint "
                                               r"but '[0-9a-f]{64}' here"):
-        train(changed, world, 2, 3, tmp_path)
+        train(changed, tmp_path, 3, world=world, trials=2)
     with pytest.raises(CheckpointError, match=r"agents is \[0\] in the checkpoint but \[0, 1\]"):
-        train(RULESET, world, 2, 3, tmp_path, agents=2)
+        train(RULESET, tmp_path, 3, world=world, trials=2, agents=2)
 
 
 def test_fingerprint_ignores_source_locations_but_not_numbers(world: TrainingWorld) -> None:

@@ -14,7 +14,7 @@ from fuzzyengine.config.validation import validate
 from fuzzyengine.errors import ConfigError
 from fuzzyengine.learning.checkpoint import load_checkpoint
 from fuzzyengine.learning.plant import TrainingWorld
-from fuzzyengine.training.resumable import train
+from fuzzyengine.training.train import train
 from fuzzyengine.training.worlds import load_training_world
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -83,7 +83,7 @@ def test_divergence_stops_at_the_step_naming_rate_and_behaviour(tmp_path: Path,
                                                                  world: TrainingWorld) -> None:
     path = variant(tmp_path, ("beta: 0.5 ", "beta: 1e10 "))
     with pytest.raises(ConfigError) as raised:
-        train(path, world, 50, 0, tmp_path / "out")
+        train(path, tmp_path / "out", 0, world=world, trials=50)
     (diagnostic,) = raised.value.diagnostics
     assert diagnostic.code == "E513"
     assert (diagnostic.location.line, diagnostic.location.column) == (76, 9)  # the 'beta' key
@@ -96,19 +96,19 @@ def test_divergence_keeps_the_last_good_checkpoint(tmp_path: Path, world: Traini
     path = variant(tmp_path, ("beta: 0.5 ", "beta: 1e10 "))
     out = tmp_path / "out"
     with pytest.raises(ConfigError, match="diverged at step 73 "):
-        train(path, world, 50, 0, out, checkpoint_every=20)
-    arrays, metadata = load_checkpoint(out / "checkpoint.npz")
+        train(path, out, 0, world=world, trials=50, checkpoint_every=20)
+    arrays, metadata = load_checkpoint(out / "checkpoint-balance.npz")
     # saved after 60 batched steps (the 2 that ended a trial do not count): the last before 73
     assert metadata["total_steps"] == [58]
     assert all(np.isfinite(a).all() for a in arrays.values() if a.dtype.kind == "f")
     with pytest.raises(ConfigError, match="diverged at step 73 "):   # resuming: the same stop
-        train(path, world, 50, 0, out, checkpoint_every=20)
+        train(path, out, 0, world=world, trials=50, checkpoint_every=20)
 
 
 def test_a_reinforcement_that_gives_nan_is_named(tmp_path: Path, world: TrainingWorld) -> None:
     path = variant(tmp_path, ('reinforcement: "-1 when', 'reinforcement: "sqrt(x) + -1 when'))
     with pytest.raises(ConfigError) as raised:
-        train(path, world, 5, 0, tmp_path / "out")
+        train(path, tmp_path / "out", 0, world=world, trials=5)
     (diagnostic,) = raised.value.diagnostics
     assert diagnostic.code == "E513" and diagnostic.location.line == 87  # the 'force' action
     assert "its reinforcement r(t) became nan; the reinforcement of 'force' must be a finite " \

@@ -24,7 +24,7 @@ from fuzzyengine.learning.loop import prepare, run
 from fuzzyengine.learning.session import Session
 from fuzzyengine.learning.spec import ExplorationSchedule
 from fuzzyengine.learning.streams import NOISE, generator
-from fuzzyengine.training.resumable import train
+from fuzzyengine.training.train import train
 
 CONSTANT = "exploration: {noise: gaussian, sigma: 0.1}"
 
@@ -90,22 +90,23 @@ def test_a_batch_reproduces_single_runs(tmp_path: Path) -> None:
 
 def test_a_resumed_run_equals_an_uninterrupted_one(tmp_path: Path) -> None:
     path = ruleset(tmp_path, scheduled("linear", 0.0, 150))
-    train(path, WORLD, 3, 5, tmp_path / "a", agents=2)
-    train(path, WORLD, 9, 5, tmp_path / "a", agents=2)
-    uninterrupted = train(path, WORLD, 9, 5, tmp_path / "b", agents=2)
-    a, meta_a = load_checkpoint(tmp_path / "a" / "checkpoint.npz")
-    b, meta_b = load_checkpoint(tmp_path / "b" / "checkpoint.npz")
+    train(path, tmp_path / "a", 5, world=WORLD, trials=3, agents=2)
+    train(path, tmp_path / "a", 5, world=WORLD, trials=9, agents=2)
+    uninterrupted = train(path, tmp_path / "b", 5, world=WORLD, trials=9, agents=2)
+    a, meta_a = load_checkpoint(tmp_path / "a" / "checkpoint-steer.npz")
+    b, meta_b = load_checkpoint(tmp_path / "b" / "checkpoint-steer.npz")
     assert a.keys() == b.keys() and all(a[k].tobytes() == b[k].tobytes() for k in a)
     assert meta_a == meta_b
-    constant = train(ruleset(tmp_path), WORLD, 9, 5, tmp_path / "c", agents=2)
-    assert constant.session.learner.actor.tobytes() != uninterrupted.session.learner.actor.tobytes()
+    constant = train(ruleset(tmp_path), tmp_path / "c", 5, world=WORLD, trials=9, agents=2)
+    assert (constant.trained[0].session.learner.actor.tobytes()
+            != uninterrupted.trained[0].session.learner.actor.tobytes())
 
 
 def test_resuming_under_a_changed_schedule_is_refused(tmp_path: Path) -> None:
-    train(ruleset(tmp_path, scheduled("linear", 0.0, 150)), WORLD, 3, 5, tmp_path / "run")
+    train(ruleset(tmp_path, scheduled("linear", 0.0, 150)), tmp_path / "run", 5, world=WORLD, trials=3)
     changed = ruleset(tmp_path, scheduled("linear", 0.05, 150))
     with pytest.raises(CheckpointError, match="tables_sha256"):
-        train(changed, WORLD, 9, 5, tmp_path / "run")
+        train(changed, tmp_path / "run", 5, world=WORLD, trials=9)
 
 
 def test_a_schedule_on_sigma_zero_keeps_the_weights_exactly_zero(tmp_path: Path) -> None:

@@ -23,7 +23,7 @@ from fuzzyengine.learning.learner import learned_centres, strengths
 from fuzzyengine.learning.loop import prepare, run
 from fuzzyengine.learning.plant import PlantState, TrainingWorld
 from fuzzyengine.learning.session import Session, TrialRecord
-from fuzzyengine.training.resumable import train
+from fuzzyengine.training.train import train
 from fuzzyengine.training.worlds import load_training_world
 
 POINT = """\
@@ -189,7 +189,7 @@ def test_seed_rules_frozen_or_initial(tmp_path: Path) -> None:
 
 def test_training_writes_its_files(tmp_path: Path) -> None:
     seen: list[TrialRecord] = []
-    result = train(ruleset(tmp_path), WORLD, 3, 0, tmp_path / "out", progress=seen.append)
+    result = train(ruleset(tmp_path), tmp_path / "out", 0, world=WORLD, trials=3, progress=seen.append)
     assert [r.trial for r in seen] == [1, 2, 3]
     lines = (tmp_path / "out" / "metrics.csv").read_text().splitlines()
     # The one metrics.csv format of every training run; this world schedules no start poses.
@@ -198,20 +198,21 @@ def test_training_writes_its_files(tmp_path: Path) -> None:
         ["steer", "0", "1", ""], ["steer", "0", "2", ""], ["steer", "0", "3", ""]]
     assert lines[1].split(",")[6] in ("fell", "")
     assert sorted(p.name for p in (tmp_path / "out").iterdir()) == [
-        "checkpoint.npz", "learned.yaml", "metrics.csv", "metrics.jsonl"]
-    assert result.files[-1] == tmp_path / "out" / "learned.yaml"
+        "checkpoint-steer.npz", "learned.yaml", "metrics.csv", "metrics.jsonl"]
+    assert result.files == tuple(tmp_path / "out" / name for name in (
+        "checkpoint-steer.npz", "learned.yaml", "metrics.csv", "metrics.jsonl"))
 
 
 def test_the_exported_ruleset_runs_without_learning(tmp_path: Path) -> None:
-    result = train(ruleset(tmp_path), WORLD, 8, 2, tmp_path / "out")
+    result = train(ruleset(tmp_path), tmp_path / "out", 2, world=WORLD, trials=8)
     exported = tmp_path / "out" / "learned.yaml"
     text = exported.read_text()
     assert "learning" not in load_document(exported).data
     rules = load_document(exported).data["behaviours"]["steer"]["rules"].splitlines()
     assert len(rules) == 3 and rules[0].startswith("if x is neg then v is ")
     learned = load(exported)
-    context = result.context
-    centres = learned_centres(context.learning, result.session.learner.actor)[0]
+    context = result.trained[0].context
+    centres = learned_centres(context.learning, result.trained[0].session.learner.actor)[0]
     assert [r.consequents[0].centre for r in learned.behaviours[0].rules] == centres[:, 0].tolist()
     x = np.linspace(-1, 1, 41)[:, None]
     expected = defuzzify(context.tables, strengths(context.tables, x), centres)

@@ -15,7 +15,7 @@ from pathlib import Path
 import pytest
 
 from fuzzyengine.cli import main
-from fuzzyengine.training.train import train_declared
+from fuzzyengine.training.train import train
 
 ROOT = Path(__file__).resolve().parent.parent
 NAVIGATOR = ROOT / "rulesets" / "navigator" / "variant_fine_steering.yaml"
@@ -26,7 +26,7 @@ LOCAL_MINIMUM = str(ROOT / "worlds" / "local_minimum.yaml")
 def learned(tmp_path_factory: pytest.TempPathFactory) -> str:
     """Both behaviours of the shipped navigator, trained with seed 0 and a reduced budget."""
     out = tmp_path_factory.mktemp("navigator")
-    train_declared(NAVIGATOR, out, 0, steps=5000, trials=3)
+    train(NAVIGATOR, out, 0, steps=5000, trials=3)
     return str(out / "learned.yaml")
 
 

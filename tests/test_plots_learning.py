@@ -24,7 +24,7 @@ from fuzzyengine.plots import (
     trial_steps,
 )
 from fuzzyengine.training.resumable import COLUMNS
-from fuzzyengine.training.train import train_declared
+from fuzzyengine.training.train import train
 
 NAVIGATOR = "rulesets/navigator"
 CURVE_HEADER = ["agent", "window", "first_step", "last_step", "failures", "trapped", "travel_m",
@@ -188,7 +188,7 @@ def test_malformed_training_files_are_diagnosed(tmp_path: Path) -> None:
 
 
 def test_a_real_training_folder_gives_its_curve(tmp_path: Path) -> None:
-    train_declared(f"{NAVIGATOR}/ruleset.yaml", tmp_path / "run", seed=1, behaviour="avoidance",
+    train(f"{NAVIGATOR}/ruleset.yaml", tmp_path / "run", seed=1, behaviour="avoidance",
                    steps=1000)
     window, counts, notes = curve_counts([tmp_path / "run"], "avoidance")
     assert window == 1000 and counts.shape == (1, 1) and counts[0, 0] > 0 and not notes

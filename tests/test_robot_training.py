@@ -30,7 +30,7 @@ from fuzzyengine.training.protocol import (
     build_training,
 )
 from fuzzyengine.training.robot_plant import RobotPlant, robot_world
-from fuzzyengine.training.train import curve_rows, train_declared
+from fuzzyengine.training.train import curve_rows, train
 from fuzzyengine.world import load_world
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -176,14 +176,14 @@ def _training(name: str, ruleset: Path = NAVIGATOR / "ruleset.yaml") -> Behaviou
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_avoidance_learns_failures_fall_from_the_first_to_the_last_window(
         tmp_path: Path, seed: int) -> None:
-    result = train_declared(NAVIGATOR / "ruleset.yaml", tmp_path, seed, behaviour="avoidance",
+    result = train(NAVIGATOR / "ruleset.yaml", tmp_path, seed, behaviour="avoidance",
                             steps=3000)
     failures = [row["failures"] for row in curve_rows(result.trained[0], 1000)]
     assert len(failures) == 3 and failures[-1] < failures[0], failures
 
 
 def test_without_learning_the_robot_keeps_failing(tmp_path: Path) -> None:
-    result = train_declared(NAVIGATOR / "ablation_no_learning.yaml", tmp_path, 0,
+    result = train(NAVIGATOR / "ablation_no_learning.yaml", tmp_path, 0,
                             behaviour="avoidance", steps=2000)
     failures = [row["failures"] for row in curve_rows(result.trained[0], 1000)]
     assert min(failures) > 10, failures                              # > 10 per 1,000 steps

@@ -16,7 +16,7 @@ import pytest
 from fuzzyengine.cli import main
 from fuzzyengine.config.validation import validate
 from fuzzyengine.learning.learner import outputs, strengths
-from fuzzyengine.training.train import train_declared
+from fuzzyengine.training.train import train as train_ruleset
 
 ROOT = Path(__file__).resolve().parent.parent
 NAVIGATOR = ROOT / "rulesets" / "navigator"
@@ -94,7 +94,7 @@ def test_the_learned_ruleset_gives_the_learners_noise_free_actions(
         capsys: pytest.CaptureFixture[str], tmp_path: Path,
         trained: tuple[Path, int, str, str]) -> None:
     tmp_path = copy_of(trained, tmp_path)
-    resumed = train_declared(NAVIGATOR / "ruleset.yaml", tmp_path, 0, steps=300, trials=1)
+    resumed = train_ruleset(NAVIGATOR / "ruleset.yaml", tmp_path, 0, steps=300, trials=1)
     situation = {"d1": 0.5, "d2": 0.6, "d3": 0.4, "d4": 1.8, "d5": 1.8, "psi": 0.7, "z": 3.0}
     for trained in resumed.trained:
         context, session = trained.context, trained.session
@@ -145,8 +145,8 @@ def test_a_world_with_its_own_protocol_trains_for_trials(
                            "--world", str(ROOT / "worlds" / "cartpole.yaml"), "--trials", "3",
                            "--out", str(tmp_path), "--quiet")
     assert code == 0, err
-    assert out.splitlines() == [str(tmp_path / n) for n in ("checkpoint.npz", "metrics.csv",
-                                                             "metrics.jsonl", "learned.yaml")]
+    assert out.splitlines() == [str(tmp_path / n) for n in (
+        "checkpoint-balance.npz", "learned.yaml", "metrics.csv", "metrics.jsonl")]
     assert len(rows(tmp_path / "metrics.csv")) == 3
 
 
@@ -154,7 +154,8 @@ def test_usage_errors(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> Non
     cartpole = str(ROOT / "rulesets" / "cartpole" / "cartpole.yaml")
     code, _, err = train(capsys, cartpole, "--out", str(tmp_path))
     assert code == 2
-    assert "the ruleset declares no training: give --world and --trials (or --steps)" in err
+    assert ("the ruleset declares no training: give a world and trials (or steps) "
+            "(--world, --trials, --steps)") in err
     with pytest.raises(SystemExit) as exited:
         main(["train", str(NAVIGATOR), "--out", str(tmp_path), "--steps", "0"])
     assert exited.value.code == 2

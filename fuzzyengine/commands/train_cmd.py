@@ -1,16 +1,16 @@
 """``fuzzyengine train RULESET --out DIR``: learn rule bases by reinforcement, resumably.
 
-A ruleset with a ``training:`` section trains each declared behaviour in its declared world
-and protocol (:func:`fuzzyengine.training.train.train_declared`); ``--world`` replaces the
+One call of :func:`fuzzyengine.training.train.train`.  A ruleset with a ``training:`` section
+trains each declared behaviour in its declared world and protocol; ``--world`` replaces the
 world of ``--behaviour`` (without it, of the first declared behaviour), ``--steps`` the step
 budget of continuing protocols, ``--trials`` the trials per start of episodic ones.  A ruleset
 without one (or a ``--behaviour`` it does not declare) trains in ``--world``, a world that
-declares its own trial protocol, e.g. the cart-pole, for ``--trials`` trials
-(:func:`fuzzyengine.training.resumable.train`).  Running the same command again resumes from the
-checkpoints in DIR.  Progress goes to stderr (``--quiet``: none), one bar per behaviour on a
-terminal, a line every few seconds elsewhere (:mod:`fuzzyengine.progress`); the files written
-are listed on stdout.  Ctrl-C (SIGINT) or SIGTERM saves a checkpoint at the current step, says
-where, and exits with 128 + the signal's number (130 for Ctrl-C, 143 for SIGTERM).
+declares its own trials, e.g. the cart-pole, for ``--trials`` trials (or ``--steps`` steps).
+Running the same command again resumes from the checkpoints in DIR.  Progress goes to stderr
+(``--quiet``: none), one bar per behaviour on a terminal, a line every few seconds elsewhere
+(:mod:`fuzzyengine.progress`); the files written are listed on stdout.  Ctrl-C (SIGINT) or
+SIGTERM saves a checkpoint at the current step, says where, and exits with 128 + the signal's
+number (130 for Ctrl-C, 143 for SIGTERM).
 """
 
 from __future__ import annotations
@@ -82,26 +82,15 @@ def handle_train(args: argparse.Namespace) -> int:
 def _train(args: argparse.Namespace, monitor: TrainingProgress | None
            ) -> Sequence[Path] | None:
     """Train; the files written, or None (after saying why) if the arguments do not say how."""
-    from ..training.resumable import train
-    from ..training.train import NO_TRIAL_LIMIT, declared_trainings, train_declared
+    from ..training.train import TrainingRequestError, train
 
-    path = ruleset_file(args.ruleset)
-    declared = [t.behaviour for t in declared_trainings(path)]
-    if declared and (args.behaviour is None or args.behaviour in declared):
-        return train_declared(
-            path, args.out, args.seed, behaviour=args.behaviour, world=args.world,
-            steps=args.steps, trials=args.trials, monitor=monitor,
-            checkpoint_every=args.checkpoint_every).files
-    if args.world is None or (args.trials is None and args.steps is None):
-        what = (f"behaviour '{args.behaviour}' has no declared training (the ruleset "
-                f"trains {', '.join(declared)})" if declared
-                else "the ruleset declares no training")
-        print(f"fuzzyengine train: error: {what}: give --world and --trials (or --steps)",
-              file=sys.stderr)
+    try:
+        return train(ruleset_file(args.ruleset), args.out, args.seed, behaviour=args.behaviour,
+                     world=args.world, steps=args.steps, trials=args.trials, monitor=monitor,
+                     checkpoint_every=args.checkpoint_every).files
+    except TrainingRequestError as exc:
+        print(f"fuzzyengine train: error: {exc} (--world, --trials, --steps)", file=sys.stderr)
         return None
-    return train(path, args.world, args.trials or NO_TRIAL_LIMIT, args.seed, args.out,
-                 behaviour=args.behaviour, checkpoint_every=args.checkpoint_every,
-                 steps=args.steps, monitor=monitor).files
 
 
 class TrainingProgress:
@@ -116,7 +105,7 @@ class TrainingProgress:
 
     def __call__(self, context: Context, session: Session, records: Sequence[TrialRecord],
                  limits: TrialLimits) -> None:
-        """Show the run so far (the monitor of :func:`~fuzzyengine.training.resumable.train`)."""
+        """Show the run so far (the monitor of :func:`~fuzzyengine.training.train.train`)."""
         agents = len(session.agents)
         by_steps = limits.steps is not None
         if context.behaviour.name != self.behaviour or self.progress is None:

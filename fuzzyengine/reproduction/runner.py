@@ -3,7 +3,7 @@
 Two phases of independent jobs, each run in a process pool of ``jobs`` workers (``jobs = 1``:
 in this process):
 
-1. a training job per (variant, seed): :func:`~fuzzyengine.training.train.train_declared`
+1. a training job per (variant, seed): :func:`~fuzzyengine.training.train.train`
    in a scratch folder, the measures of every experiment that reads that training
    (:mod:`.measures`) taken on the spot, and ``learned.yaml``, ``metrics.csv`` and the curve
    files copied to ``OUT/learned/VARIANT/seed-S/``;
@@ -25,7 +25,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, TypeVar
 
-from ..training.train import Trained, train_declared
+from ..training.train import Trained, train
 from .evaluations import Evaluated
 from .experiments import EXPERIMENTS
 from .spec import Experiment, Spec, Variant
@@ -95,8 +95,8 @@ def run_training(job: TrainingJob) -> tuple[dict[tuple[str, str], tuple[dict[str
     with tempfile.TemporaryDirectory(prefix="fuzzyengine-reproduce-") as scratch:
         trained: dict[str, Trained] = {}
         for behaviour in variant.behaviours or (None,):
-            result = train_declared(variant.ruleset, scratch, job.seed, behaviour=behaviour,
-                                    steps=variant.steps, trials=variant.trials)
+            result = train(variant.ruleset, scratch, job.seed, behaviour=behaviour,
+                           steps=variant.steps, trials=variant.trials)
             trained.update({t.training.behaviour: t for t in result.trained})
         seconds = (time.perf_counter() - started, time.process_time() - cpu)
         kept = learned_path(job.out, variant.name, job.seed).parent

@@ -3,7 +3,8 @@
 The schema (``schemas/training.schema.json``) has checked types and keys; this pass checks what
 needs the ruleset (every trained behaviour learns) and, when training starts, the world (its
 start poses and goal exist).  Two generic protocol kinds; a ruleset only picks and
-parameterises them, and :mod:`fuzzyengine.training.robot_plant` runs them:
+parameterises them, and :mod:`fuzzyengine.training.robot_plant` runs them (a third,
+:class:`WorldTrials`, is for a world that declares its own trials, such as the cart-pole):
 
 - :class:`Continuing`: one long run up to a step budget, cut into trials by failures; the trial
   after a failure starts from the pose ``steps_back`` steps before it, heading reversed or
@@ -24,6 +25,7 @@ from typing import Any
 
 from ..config.source import Document, JsonPath
 from ..errors import ConfigError, Diagnostic, Location, located, suggest
+from ..learning.plant import TrainingWorld
 from ..model.declarations import Ruleset
 
 ROOT: JsonPath = ("training", "behaviours")
@@ -112,6 +114,19 @@ class Episodic:
 
 
 TrialProtocol = Continuing | Episodic
+"""The protocols the robot plant runs (:mod:`fuzzyengine.training.robot_plant`)."""
+
+
+@dataclass(frozen=True)
+class WorldTrials:
+    """Not declared by the ruleset: the protocol of a world that declares its own trials (the
+    cart-pole's trial ends at its failure or its ``max_steps``): ``trials`` trials in all, and
+    at most ``steps`` steps (if given)."""
+
+    trials: int = field(compare=False)
+    steps: int | None = field(compare=False, default=None)
+    """The budgets; not part of what a checkpoint must match (a run may be extended)."""
+    kind: str = "world"
 
 
 @dataclass(frozen=True)
@@ -124,23 +139,26 @@ class Curve:
 
 @dataclass(frozen=True)
 class BehaviourTraining:
-    """Where and how one behaviour trains: its world file, protocol and learning curve."""
+    """Where and how one behaviour trains: its world (a file; for :class:`WorldTrials`, a file
+    or a plant built in code), protocol and learning curve."""
 
     behaviour: str
-    world: Path
-    protocol: TrialProtocol
+    world: Path | TrainingWorld
+    protocol: TrialProtocol | WorldTrials
     curve: Curve | None
     loc: Location = located()
 
     def with_overrides(self, *, world: Path | None = None, steps: int | None = None,
                        trials: int | None = None) -> BehaviourTraining:
-        """The same training with another world, step budget (continuing) or number of trials
-        per start (episodic); None keeps the declared one."""
-        protocol: TrialProtocol = self.protocol
-        if steps is not None and isinstance(protocol, Continuing):
+        """The same training with another world, step budget (continuing, world trials) or
+        number of trials (per start, episodic); None keeps the declared one."""
+        protocol: TrialProtocol | WorldTrials = self.protocol
+        if steps is not None and isinstance(protocol, Continuing | WorldTrials):
             protocol = replace(protocol, steps=steps)
         if trials is not None and isinstance(protocol, Episodic):
             protocol = replace(protocol, trials_per_start=trials)
+        if trials is not None and isinstance(protocol, WorldTrials):
+            protocol = replace(protocol, trials=trials)
         return replace(self, world=world or self.world, protocol=protocol)
 
 

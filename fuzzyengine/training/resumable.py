@@ -1,29 +1,23 @@
-"""``fuzzyengine train``: learn a behaviour in a world, writing results to a folder, resumable.
+"""What every training run shares: resume or start, step in chunks, checkpoint, log, report.
 
-:func:`train` writes into ``out_dir``:
+:func:`run_resumable` runs one behaviour's session (every agent's learner, plant, random
+streams and counters) with its trial records, checkpointed
+(:mod:`fuzzyengine.learning.checkpoint`, with JSON metadata) every ``checkpoint_every`` batched
+steps, at the end, and when SIGINT (Ctrl-C) or SIGTERM stops training (at the step it arrived
+in; :class:`TrainingInterrupted`).  If the checkpoint exists, training resumes from it (it must
+have been written for the same ruleset, behaviour, world, seed and agents); a larger budget of
+trials or steps then extends a finished run.  A killed run (SIGKILL, a power cut) resumes from
+its last checkpoint; the resumed run equals an uninterrupted one bit for bit
+(:mod:`fuzzyengine.learning.loop`).
 
-- ``checkpoint.npz``: the whole session (every agent's learner, plant, random streams and
-  counters) and the trial records so far, with JSON metadata
-  (:mod:`fuzzyengine.learning.checkpoint`); saved every ``checkpoint_every`` batched steps, at
-  the end, and when SIGINT (Ctrl-C) or SIGTERM stops training (at the step it arrived in;
-  :class:`TrainingInterrupted`).  If it exists, training
-  resumes from it (it must have been written for the same ruleset, world, seed and agents); a
-  larger budget of trials or steps then extends a finished run.
-- ``metrics.csv``: one row per ended trial (:func:`metrics_csv`): behaviour, agent, trial,
-  start (empty: this protocol schedules no start poses), steps, failed, cause, total_steps.
-- ``metrics.jsonl``: the same trials as JSON lines (keys :data:`TRIAL_KEYS`), appended as
-  training goes; on resuming it is rewritten from the checkpoint's records first, so a crash
-  loses no row and a resumed run duplicates none (a kill may leave a torn last line, which
-  that rewrite removes).  Rows come in the order trials ended, except that a resumed run's
-  restored rows come by agent and trial (the same order for one agent).  Load it with
-  ``pandas.read_json(path, lines=True)``, or ``[json.loads(line) for line in open(path)]``.
-- ``learned.yaml`` (``learned-agentK.yaml`` for several agents): the learned behaviour as a
-  plain ruleset (:mod:`fuzzyengine.learning.export`).
-
-:func:`run_resumable` is the part shared with :mod:`.declared` (rulesets that declare their
-training): resume or start, step in chunks, checkpoint, log, report.  A killed run (SIGKILL,
-a power cut) resumes from its last checkpoint; the resumed run equals an uninterrupted one bit
-for bit (:mod:`fuzzyengine.learning.loop`).
+:class:`TrialLog` writes ``metrics.jsonl`` (keys :data:`TRIAL_KEYS`), appended as training
+goes; on resuming it is rewritten from the checkpoints' records first, so a crash loses no row
+and a resumed run duplicates none (a kill may leave a torn last line, which that rewrite
+removes).  Rows come in the order trials ended, except that a resumed run's restored rows come
+by agent and trial (the same order for one agent).  Load it with
+``pandas.read_json(path, lines=True)``, or ``[json.loads(line) for line in open(path)]``.
+:func:`metrics_csv` is the one ``metrics.csv`` format; :func:`export_agents` the learned
+ruleset.  :func:`fuzzyengine.training.train.train` puts them together.
 """
 
 from __future__ import annotations
@@ -36,7 +30,6 @@ import threading
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
-from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -46,12 +39,10 @@ from ..atomic import remove_stale_temporaries, write_text_atomic
 from ..learning.checkpoint import check_match, fingerprint, load_checkpoint, save_checkpoint
 from ..learning.export import learned_rules, learned_ruleset_yaml
 from ..learning.learner import learned_centres
-from ..learning.loop import TrialCallback, prepare, run, running
-from ..learning.plant import TrainingWorld
+from ..learning.loop import TrialCallback, run, running
 from ..learning.session import Context, Session, TrialRecord
-from .worlds import load_training_world
 
-CHECKPOINT, METRICS, TRIAL_LOG = "checkpoint.npz", "metrics.csv", "metrics.jsonl"
+METRICS, TRIAL_LOG = "metrics.csv", "metrics.jsonl"
 COLUMNS = ("behaviour", "agent", "trial", "start", "steps", "failed", "cause", "total_steps")
 TRIAL_KEYS = ("behaviour", "agent", "trial", "start", "steps", "failed", "cause", "total_steps")
 """Keys of a ``metrics.jsonl`` row: the behaviour; the agent (from 0); the trial (from 1); its
@@ -85,49 +76,6 @@ class TrainingInterrupted(KeyboardInterrupt):
         self.signal_number, self.checkpoint, self.steps = signal_number, checkpoint, steps
         super().__init__(f"{signal.Signals(signal_number).name} after {steps:,} steps; "
                          f"checkpoint saved to {checkpoint}")
-
-
-@dataclass(frozen=True)
-class TrainingResult:
-    """What :func:`train` did: every trial record (resumed ones included), the final session,
-    its context, and the files written."""
-
-    records: tuple[TrialRecord, ...]
-    session: Session
-    context: Context
-    files: tuple[Path, ...]
-
-
-def train(ruleset_path: str | Path, world_path: str | Path | TrainingWorld, trials: int, seed: int,
-          out_dir: str | Path, progress: TrialCallback | None = None, *, agents: int = 1,
-          behaviour: str | None = None, checkpoint_every: int | None = None,
-          steps: int | None = None, monitor: Monitor | None = None) -> TrainingResult:
-    """Train ``agents`` independent agents for up to ``trials`` trials (and ``steps`` steps)
-    each (module docstring).
-
-    Raises ConfigError for bad configs (and for training that diverges, E513),
-    CheckpointError for a checkpoint of another run, and TrainingInterrupted on SIGINT or
-    SIGTERM.
-    """
-    world = world_path if isinstance(world_path, TrainingWorld) else load_training_world(world_path)
-    context = prepare(ruleset_path, world, seed, behaviour)
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    checkpoint = out / CHECKPOINT
-    log = TrialLog(out / TRIAL_LOG)
-    session, records = run_resumable(context, checkpoint, TrialLimits(trials, steps), agents=agents,
-                                     progress=progress, checkpoint_every=checkpoint_every,
-                                     monitor=monitor, log=partial(log.write, context))
-    names = ["learned.yaml"] if len(session.agents) == 1 else [
-        f"learned-agent{agent}.yaml" for agent in session.agents]
-    remove_stale_temporaries(out, [METRICS, *names])
-    write_text_atomic(out / METRICS, metrics_csv(
-        (context.behaviour.name, "", r) for r in sorted(records, key=lambda r: (r.agent, r.trial))))
-    for row, name in enumerate(names):
-        write_text_atomic(out / name, export_agents([(context, session)], row))
-    return TrainingResult(tuple(sorted(records, key=lambda r: (r.agent, r.trial))), session,
-                          context, (checkpoint, out / METRICS, out / TRIAL_LOG,
-                                    *(out / n for n in names)))
 
 
 def run_resumable(context: Context, checkpoint: Path, limits: TrialLimits, *, agents: int = 1,

@@ -32,6 +32,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field, fields
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -374,9 +375,12 @@ def robot_world(training: BehaviourTraining, document: Document) -> TrainingWorl
     """The world of ``training`` (its ``kind: world`` file) with a :class:`RobotPlant` running
     its protocol; ConfigError if the file is invalid or lacks a start or goal it names
     (located in ``document``, the ruleset declaring the training)."""
-    world = load_world(training.world)
+    protocol, path = training.protocol, training.world
+    assert isinstance(protocol, Continuing | Episodic) and isinstance(path, Path), \
+        "world trials run in their own world, not a robot's"
+    world = load_world(path)
     check_world_names(training, document, tuple(p.name for p in world.starts),
                       tuple(g.name for g in world.goals), world.name)
-    plant = RobotPlant(world, training.protocol, training.curve)
-    limit = training.protocol.max_steps if isinstance(training.protocol, Episodic) else None
+    plant = RobotPlant(world, protocol, training.curve)
+    limit = protocol.max_steps if isinstance(protocol, Episodic) else None
     return TrainingWorld(name=world.name, plant=plant, max_steps=limit, stop_at_max_steps=False)

@@ -1,23 +1,27 @@
-"""Training as a ruleset declares it: each behaviour of its ``training:`` section in turn.
+"""``train``: the one way to train a ruleset's learning behaviours, resumably, into a folder.
 
-:func:`train_declared` trains every declared behaviour (or the one named) in the world and
-under the protocol its training declares (:mod:`.protocol`; the robot plant of
-:mod:`fuzzyengine.training.robot_plant` runs it), one after the other, each resumable from its own
-checkpoint, and writes into ``out_dir``:
+:func:`train` trains every behaviour the ruleset's ``training:`` section declares (or the one
+named), each in the world and under the protocol its training declares (:mod:`.protocol`; the
+robot plant of :mod:`fuzzyengine.training.robot_plant` runs it), one after the other.  A
+behaviour the ruleset does not declare a training for trains in the world given, a world that
+declares its own trials (the cart-pole; :class:`~.protocol.WorldTrials`).  Each behaviour is
+resumable from its own checkpoint.  It writes into ``out_dir``:
 
-- ``checkpoint-BEHAVIOUR.npz``: that behaviour's session (:func:`~.train.run_resumable`);
-  running the same call again continues from it (and skips a behaviour already done);
+- ``checkpoint-BEHAVIOUR.npz``: that behaviour's session (:func:`~.resumable.run_resumable`);
+  running the same call again continues from it (and skips a behaviour already done); a larger
+  budget of trials or steps then extends a finished run;
 - ``learned.yaml`` (``learned-agentK.yaml`` for several agents): the whole ruleset with every
-  trained behaviour's learned centres written into its rules (:mod:`fuzzyengine.learning.export`), including
-  behaviours trained into the same folder by an earlier call (from their checkpoints);
-- ``metrics.csv``: one row per ended trial: behaviour, agent, trial, start (episodic), steps,
-  failed, cause, total_steps;
-- ``metrics.jsonl``: the same trials as JSON lines (:data:`~.train.TRIAL_KEYS`), appended as
-  training goes (:func:`~.train.run_resumable`): first the behaviours not trained by this call
-  (from their checkpoints), then each trained one in turn;
+  trained behaviour's learned centres written into its rules (:mod:`fuzzyengine.learning.export`),
+  including behaviours trained into the same folder by an earlier call (from their checkpoints);
+- ``metrics.csv``: one row per ended trial (:func:`~.resumable.metrics_csv`): behaviour, agent,
+  trial, start (episodic protocols; else empty), steps, failed, cause, total_steps;
+- ``metrics.jsonl``: the same trials as JSON lines (:data:`~.resumable.TRIAL_KEYS`), appended as
+  training goes (:func:`~.resumable.run_resumable`): first the behaviours not trained by this
+  call (from their checkpoints), then each trained one in turn;
 - ``curve-BEHAVIOUR-W.csv`` for each declared curve window W: per agent and window of W
   steps, the failures, the ends without failure (e.g. ``trapped``), the distance travelled,
-  the cells visited and the world's free cells (:class:`~fuzzyengine.training.robot_plant.RobotPlant`).
+  the cells visited and the world's free cells
+  (:class:`~fuzzyengine.training.robot_plant.RobotPlant`).
 """
 
 from __future__ import annotations
@@ -36,10 +40,11 @@ from numpy.typing import NDArray
 from ..atomic import remove_stale_temporaries, write_text_atomic
 from ..config.source import Document, load_document
 from ..config.validation import load
-from ..errors import ConfigError
+from ..errors import FuzzyEngineError
 from ..learning.loop import TrialCallback, prepare
+from ..learning.plant import TrainingWorld
 from ..learning.session import Context, Session, TrialRecord
-from .protocol import BehaviourTraining, Episodic, build_training
+from .protocol import BehaviourTraining, Episodic, WorldTrials, build_training
 from .resumable import (
     METRICS,
     TRIAL_LOG,
@@ -52,6 +57,7 @@ from .resumable import (
     restore_session,
     run_resumable,
 )
+from .worlds import load_training_world
 
 NO_TRIAL_LIMIT = 2**62
 """The trial limit of a continuing protocol, whose runs end at their step budget."""
@@ -74,19 +80,26 @@ class Trained:
 
 
 @dataclass(frozen=True)
-class DeclaredResult:
+class TrainingResult:
     """Every behaviour trained, in training order, and the files written."""
 
     trained: tuple[Trained, ...]
     files: tuple[Path, ...]
 
 
+class TrainingRequestError(FuzzyEngineError, ValueError):
+    """A call of :func:`train` that does not say where or how long to train a behaviour the
+    ruleset declares no training for (a usage error, not a config error)."""
+
+
 def limits_of(training: BehaviourTraining) -> TrialLimits:
-    """When a run under ``training``'s protocol is over: after all its trials (episodic) or its
-    step budget (continuing)."""
+    """When a run under ``training``'s protocol is over: after all its trials (episodic, world
+    trials) or its step budget (continuing, world trials)."""
     protocol = training.protocol
     if isinstance(protocol, Episodic):
         return TrialLimits(protocol.trials)
+    if isinstance(protocol, WorldTrials):
+        return TrialLimits(protocol.trials, protocol.steps)
     return TrialLimits(NO_TRIAL_LIMIT, protocol.steps)
 
 
@@ -96,37 +109,71 @@ def declared_trainings(ruleset_path: str | Path) -> tuple[BehaviourTraining, ...
     return build_training(document, load(ruleset_path))
 
 
-def train_declared(ruleset_path: str | Path, out_dir: str | Path, seed: int = 0, *,
-                   behaviour: str | None = None, world: str | Path | None = None,
-                   steps: int | None = None, trials: int | None = None, agents: int = 1,
-                   progress: TrialCallback | None = None, monitor: Monitor | None = None,
-                   checkpoint_every: int | None = None) -> DeclaredResult:
-    """Train the declared behaviours (module docstring); ConfigError for bad configs.
+def train(ruleset_path: str | Path, out_dir: str | Path, seed: int = 0, *,
+          behaviour: str | None = None, world: str | Path | TrainingWorld | None = None,
+          steps: int | None = None, trials: int | None = None, agents: int = 1,
+          progress: TrialCallback | None = None, monitor: Monitor | None = None,
+          checkpoint_every: int | None = None) -> TrainingResult:
+    """Train ``agents`` independent agents of each behaviour (module docstring).
 
     ``behaviour``: only that one.  ``world`` replaces the world of ``behaviour`` (or, without
-    it, of the first declared behaviour).  ``steps`` replaces continuing protocols' step
-    budget, ``trials`` episodic protocols' trials per start.
+    it, of the first declared behaviour); for a behaviour without a declared training it is
+    required, a world file that declares its own trials or a plant built in code.  ``steps``
+    replaces continuing protocols' step budget (and bounds world trials), ``trials`` episodic
+    protocols' trials per start (and is the number of world trials).
+
+    Raises ConfigError for bad configs (and for training that diverges, E513),
+    TrainingRequestError when a behaviour without a declared training is given no world or
+    no budget, CheckpointError for a checkpoint of another run, and
+    :class:`~.resumable.TrainingInterrupted` on SIGINT or SIGTERM.
     """
     document = load_document(ruleset_path)
     everything = build_training(document, load(ruleset_path))
-    chosen = _chosen(document, everything, behaviour)
+    chosen = everything if behaviour is None else tuple(
+        t for t in everything if t.behaviour == behaviour)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    names = [t.behaviour for t in chosen]
     log = TrialLog(out / TRIAL_LOG)
+    runs = [(_context(ruleset_path, document, t, seed), t) for t in (
+        declared.with_overrides(world=_world_file(world) if not number else None, steps=steps,
+                                trials=trials) for number, declared in enumerate(chosen))
+            ] or [_in_world(ruleset_path, everything, behaviour, world, (seed, trials, steps))]
+    names = [training.behaviour for _, training in runs]
     kept = [_restored(ruleset_path, document, t, seed, out / _checkpoint(t), agents, log)
             for t in everything if t.behaviour not in names and (out / _checkpoint(t)).exists()]
-    trained = []
-    for number, declared in enumerate(chosen):
-        training = declared.with_overrides(world=Path(world) if world and not number else None,
-                                           steps=steps, trials=trials)
-        trained.append(_train_one(ruleset_path, document, training, seed, out, agents,
-                                  (progress, monitor, checkpoint_every, log)))
+    trained = [_train_one(context, training, out, agents,
+                          (progress, monitor, checkpoint_every, log))
+               for context, training in runs]
     files = [out / _checkpoint(t.training) for t in trained]
-    order = [t.behaviour for t in everything]
+    order = [*(t.behaviour for t in everything), *names]
     files += _write_results(sorted([*trained, *kept],
                                    key=lambda t: order.index(t.training.behaviour)), out)
-    return DeclaredResult(tuple(trained), tuple(files))
+    return TrainingResult(tuple(trained), tuple(files))
+
+
+def _world_file(world: str | Path | TrainingWorld | None) -> Path | None:
+    """The world file replacing a declared training's world (a robot world is a file)."""
+    if isinstance(world, TrainingWorld):
+        raise TrainingRequestError("a declared training runs in a world file, not a plant "
+                                   "built in code")
+    return Path(world) if world is not None else None
+
+
+def _in_world(ruleset_path: str | Path, declared: tuple[BehaviourTraining, ...],
+              behaviour: str | None, world: str | Path | TrainingWorld | None,
+              budget: tuple[int, int | None, int | None]) -> tuple[Context, BehaviourTraining]:
+    """The context and training of ``behaviour`` (None: the only learning one), which the
+    ruleset declares no training for, in ``world`` for the budget (seed, trials, steps)."""
+    seed, trials, steps = budget
+    if world is None or (trials is None and steps is None):
+        what = (f"behaviour '{behaviour}' has no declared training (the ruleset trains "
+                f"{', '.join(t.behaviour for t in declared)})" if declared
+                else "the ruleset declares no training")
+        raise TrainingRequestError(f"{what}: give a world and trials (or steps)")
+    plant = world if isinstance(world, TrainingWorld) else load_training_world(world)
+    context = prepare(ruleset_path, plant, seed, behaviour)
+    return context, BehaviourTraining(context.behaviour.name, plant, WorldTrials(
+        trials if trials is not None else NO_TRIAL_LIMIT, steps), None)
 
 
 def _checkpoint(training: BehaviourTraining) -> str:
@@ -140,29 +187,18 @@ def _start_of(training: BehaviourTraining) -> Callable[[int], str] | None:
     return protocol.start_of if isinstance(protocol, Episodic) else None
 
 
-def _chosen(document: Document, trainings: tuple[BehaviourTraining, ...], behaviour: str | None
-            ) -> tuple[BehaviourTraining, ...]:
-    """All trainings, or the one of ``behaviour`` (E523 if the ruleset declares none)."""
-    names = [t.behaviour for t in trainings]
-    if behaviour is None and trainings:
-        return trainings
-    if behaviour in names:
-        return tuple(t for t in trainings if t.behaviour == behaviour)
-    wanted = f"no training for behaviour '{behaviour}'" if behaviour else "no training"
-    given = f"; it trains {', '.join(names)}" if names else (
-        "; declare a 'training' section, or give a world that declares its own protocol")
-    raise ConfigError([document.diagnostic(("training",), "E523",
-                                           f"the ruleset declares {wanted}{given}")])
+def _context(ruleset_path: str | Path, document: Document, training: BehaviourTraining,
+             seed: int) -> Context:
+    """The run's constants for a declared training, in its robot world."""
+    from .robot_plant import robot_world
+
+    return prepare(ruleset_path, robot_world(training, document), seed, training.behaviour)
 
 
-def _train_one(ruleset_path: str | Path, document: Document, training: BehaviourTraining,
-               seed: int, out: Path, agents: int,
+def _train_one(context: Context, training: BehaviourTraining, out: Path, agents: int,
                reporting: tuple[TrialCallback | None, Monitor | None, int | None, TrialLog]
                ) -> Trained:
     """Train one behaviour in its world, resuming from its checkpoint."""
-    from .robot_plant import robot_world
-
-    context = prepare(ruleset_path, robot_world(training, document), seed, training.behaviour)
     progress, monitor, checkpoint_every, log = reporting
     trial_log: Log = partial(log.write, context, start_of=_start_of(training))
     session, records = run_resumable(context, out / _checkpoint(training), limits_of(training),
@@ -178,9 +214,7 @@ def _restored(ruleset_path: str | Path, document: Document, training: BehaviourT
     """A behaviour trained earlier into the same folder, as its checkpoint left it (so that
     learned.yaml keeps its centres), its records given to ``log``; CheckpointError if it is
     not this run's."""
-    from .robot_plant import robot_world
-
-    context = prepare(ruleset_path, robot_world(training, document), seed, training.behaviour)
+    context = _context(ruleset_path, document, training, seed)
     session, records = restore_session(checkpoint, context, agents)
     log.write(context, records, _start_of(training))
     return Trained(training, context, session,
