@@ -73,6 +73,14 @@ def test_train_writes_the_learned_ruleset_metrics_curves_and_checkpoints(
     assert int(curve["failures"]) == failures
     assert not [d for d in validate(tmp_path / "learned.yaml") if d.severity == "error"]
     assert_jsonl_holds_the_trials_of_the_csv(tmp_path)
+    # The summary per behaviour, from the same rows (its arithmetic: test_training_summary).
+    reached = sum(r["cause"] == "goal" for r in goal)
+    assert (f"goal_seeking: 8 trials, {reached} reached the goal, "
+            f"{sum(r['failed'] == '1' for r in goal)} failed") in err
+    trials = sum(r["behaviour"] == "avoidance" for r in rows(tmp_path / "metrics.csv"))
+    rate = 1000 * failures / 300  # 300 steps, shorter than the 1,000-step window
+    assert (f"avoidance: 300 steps, {trials} trials; failures per 1,000 steps {rate:.1f} in the "
+            f"first 1,000 steps, {rate:.1f} in the last 1,000") in err
 
 
 def assert_jsonl_holds_the_trials_of_the_csv(tmp_path: Path) -> None:

@@ -8,7 +8,9 @@ without one (or a ``--behaviour`` it does not declare) trains in ``--world``, a 
 declares its own trials, e.g. the cart-pole, for ``--trials`` trials (or ``--steps`` steps).
 Running the same command again resumes from the checkpoints in DIR.  Progress goes to stderr
 (``--quiet``: none), one bar per behaviour on a terminal, a line every few seconds elsewhere
-(:mod:`fuzzyengine.progress`); the files written are listed on stdout.  Ctrl-C (SIGINT) or
+(:mod:`fuzzyengine.progress`); at the end, a summary line per behaviour (``--quiet``: none) and
+a warning where learning did not take (:mod:`fuzzyengine.training.summary`); the files written
+are listed on stdout.  Ctrl-C (SIGINT) or
 SIGTERM saves a checkpoint at the current step, says where, and exits with 128 + the signal's
 number (130 for Ctrl-C, 143 for SIGTERM).
 """
@@ -20,7 +22,6 @@ import signal
 import sys
 import time
 from collections.abc import Sequence
-from pathlib import Path
 from typing import TYPE_CHECKING
 
 from ..progress import Progress
@@ -29,6 +30,7 @@ from ._common import positive_int, ruleset_file
 if TYPE_CHECKING:
     from ..learning.session import Context, Session, TrialRecord
     from ..training.resumable import TrialLimits
+    from ..training.train import TrainingResult
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
@@ -59,10 +61,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
 def handle_train(args: argparse.Namespace) -> int:
     """Train as declared (or in ``--world``), then list the files written."""
     from ..training.resumable import TrainingInterrupted
+    from ..training.summary import summarize
 
     monitor = None if args.quiet else TrainingProgress()
     try:
-        files = _train(args, monitor)
+        result = _train(args, monitor)
     except TrainingInterrupted as stop:
         if monitor is not None:
             monitor.close()
@@ -70,24 +73,30 @@ def handle_train(args: argparse.Namespace) -> int:
               f"{stop.steps:,} steps; checkpoint saved to {stop.checkpoint}; run the same "
               "command again to resume", file=sys.stderr)
         return 128 + stop.signal_number
-    if files is None:
+    if result is None:
         return 2
     if monitor is not None:
         monitor.finish()
-    for file in files:
+    for trained in result.trained:
+        summary = summarize(trained)
+        if not args.quiet:
+            print(summary.line, file=sys.stderr)
+        if summary.warning is not None:
+            print(f"fuzzyengine train: warning: {summary.warning}", file=sys.stderr)
+    for file in result.files:
         print(file)
     return 0
 
 
 def _train(args: argparse.Namespace, monitor: TrainingProgress | None
-           ) -> Sequence[Path] | None:
-    """Train; the files written, or None (after saying why) if the arguments do not say how."""
+           ) -> TrainingResult | None:
+    """Train; the result, or None (after saying why) if the arguments do not say how."""
     from ..training.train import TrainingRequestError, train
 
     try:
         return train(ruleset_file(args.ruleset), args.out, args.seed, behaviour=args.behaviour,
                      world=args.world, steps=args.steps, trials=args.trials, monitor=monitor,
-                     checkpoint_every=args.checkpoint_every).files
+                     checkpoint_every=args.checkpoint_every)
     except TrainingRequestError as exc:
         print(f"fuzzyengine train: error: {exc} (--world, --trials, --steps)", file=sys.stderr)
         return None
