@@ -146,7 +146,7 @@ import json, sys
 from pathlib import Path
 if sys.argv[1] == "after-imports":
     import fuzzyengine.cli, fuzzyengine.world, fuzzyengine.plants.cartpole
-    import fuzzyengine.reproduction, fuzzyengine.training.declared, fuzzyengine.runs.episodes
+    import fuzzyengine.reproduction, fuzzyengine.training.train, fuzzyengine.runs.episodes
 from fuzzyengine import validate
 print(json.dumps([d.render() for d in validate(sys.argv[2])]))
 """
