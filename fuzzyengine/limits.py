@@ -45,3 +45,20 @@ compiled set tables may hold, about 200 MB each (the semantic pass refuses more)
 MAX_BATCH_BYTES = 64 * 1024 * 1024
 """Refuse larger ``--batch`` files before reading them: every row is held in memory (about
 twenty times its size in Python objects); split bigger batches."""
+
+MAX_FAMILY_WORLDS = 1000
+"""The most worlds a world family may generate, summed over its kinds (each is generated,
+checked reachable and run: a thousand is hours of episodes, far beyond a generalisation suite)."""
+
+MAX_STARTS_PER_WORLD = 100
+"""The most start poses a generated world may have (each gets its own shortest path)."""
+
+MAX_FAMILY_RETRIES = 100
+"""The most times a family may ask for one world to be generated again before it gives up."""
+
+MAX_CLUTTER_DISCS = 500
+"""The most discs a clutter world may hold (each placed by rejection against the others)."""
+
+MAX_GRID_CELLS = 400_000
+"""The most cells of the occupancy grid of the shortest-path search (cell side <= R / 2 over
+the bounds): a pure-Python Dijkstra over that many cells takes a few seconds."""

@@ -33,6 +33,7 @@ class DocumentKind:
 KINDS: dict[str, DocumentKind] = {
     "ruleset": DocumentKind("ruleset", "fuzzyengine.semantics.passes:check_ruleset_document"),
     "world": DocumentKind("world", "fuzzyengine.world.build:check_world"),
+    "world_family": DocumentKind("world_family", "fuzzyengine.world.family:check_world_family"),
     "cartpole": DocumentKind("cartpole", "fuzzyengine.plants.cartpole:check_cartpole",
                              plant="fuzzyengine.plants.cartpole:cartpole_world"),
     "reproduction": DocumentKind("reproduction",
