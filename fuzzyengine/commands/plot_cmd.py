@@ -1,9 +1,10 @@
-"""``fuzzyengine plot terms|surface|run|learning``: figures as PNG/SVG/PDF (and GIF).
+"""``fuzzyengine plot terms|surface|run|learning|family``: figures as PNG/SVG/PDF (and GIF).
 
 ``terms`` and ``surface`` draw a ruleset's membership functions and control surfaces; ``run``
 a trajectory file of ``fuzzyengine run --trajectory`` in its world (``--gif``: animated);
 ``learning`` the learning curves or steps per trial of ``fuzzyengine train`` folders, with the
-spread over them.  matplotlib is optional: without it the command says how to install it and
+spread over them; ``family`` one generated world per kind of a world family with its shortest
+paths.  matplotlib is optional: without it the command says how to install it and
 exits 2.
 """
 
@@ -64,6 +65,22 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
     surface.set_defaults(handler=handle_plot_surface)
     _register_run(figures)
     _register_learning(figures)
+    _register_family(figures)
+
+
+def _register_family(figures: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    family = figures.add_parser(
+        "family", help="a sample of a world family: one generated world per kind",
+        description="One generated world of each kind of a world family, with its starts, "
+                    "goal and each start's shortest collision-free path.")
+    family.add_argument("family", metavar="FAMILY", help="a world family YAML file")
+    family.add_argument("-o", "--output", required=True, type=_figure_path,
+                        metavar="OUT" + "|".join(FORMATS), help="the figure to write")
+    family.add_argument("--index", type=_whole_at_least(0), default=0, metavar="K",
+                        help="which world of each kind (default 0, the first)")
+    family.add_argument("--seed", type=_whole_at_least(0), metavar="N",
+                        help="the family's seed (default: its own)")
+    family.set_defaults(handler=handle_plot_family)
 
 
 def _register_run(figures: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
@@ -266,6 +283,18 @@ def _chosen_behaviour(kinds: dict[str, str], given: str | None) -> str:
     if given not in kinds:
         raise InputError(f"the runs trained no behaviour '{given}'; they trained: {names}")
     return given
+
+
+def handle_plot_family(args: argparse.Namespace) -> int:
+    """Write one generated world per kind of the family, with the shortest paths."""
+    from ..plots.family import figure_family
+    from ..world.family import generate_world, load_family
+
+    family = load_family(args.family).overridden(seed=args.seed)
+    sample = [generate_world(family, spec, args.index) for spec in family.kinds]
+    return _write(args, lambda: figure_family(
+        sample, title=f"World family '{family.name}' (seed {family.seed}), world {args.index} "
+                      "of each kind"))
 
 
 def handle_plot_learning(args: argparse.Namespace) -> int:

@@ -134,7 +134,9 @@ def trap_extent(params: Mapping[str, Any]) -> float:
     return math.hypot(params["depth"][1] + wall, params["width"][1] + 2 * wall)
 
 
-def _trap(rng: np.random.Generator, params: Mapping[str, Any], bounds: Bounds) -> Polygon:
+def _trap(rng: np.random.Generator, params: Mapping[str, Any],
+          bounds: Bounds) -> tuple[Polygon, float]:
+    """A trap drawn near the middle of the bounds, and the y of its centre."""
     depth, width = draw(rng, params["depth"]), draw(rng, params["width"])
     angle = math.radians(draw(rng, params["opening_degrees"]))
     wall = float(params.get("wall_thickness", 0.2))
@@ -143,21 +145,32 @@ def _trap(rng: np.random.Generator, params: Mapping[str, Any], bounds: Bounds) -
     jitter = max(0.0, min(room, y1 - y0 - math.hypot(depth + wall, width + 2 * wall))) / 2
     centre = (rounded((x0 + x1) / 2 + rng.uniform(-jitter, jitter)),
               rounded((y0 + y1) / 2 + rng.uniform(-jitter, jitter)))
-    return trap_polygon(depth, width, wall, centre, angle)
+    return trap_polygon(depth, width, wall, centre, angle), centre[1]
+
+
+def _facing(bounds: Bounds, y: float, half: float) -> tuple[Region, Region]:
+    """The start and goal strips cut to ``y +- half``: the start in front of the trap's
+    opening, the goal behind it."""
+    start, _, goal = _strips(bounds)
+    low, high = max(bounds.y[0], y - half), min(bounds.y[1], y + half)
+    return (start[0], low, start[2], high), (goal[0], low, goal[2], high)
 
 
 def trap_layout(rng: np.random.Generator, params: Mapping[str, Any], bounds: Bounds,
                 radius: float) -> Layout | None:
-    """A U near the middle, opening towards the start strip (turned by its opening angle)."""
-    start, _, goal = _strips(bounds)
-    return Layout((_trap(rng, params, bounds),), start, goal, 1.5 * radius)
+    """A U near the middle, opening towards the start strip (turned by its opening angle); the
+    starts and the goal within the U's largest inside width of its centre's y."""
+    trap, y = _trap(rng, params, bounds)
+    start, goal = _facing(bounds, y, params["width"][1] / 2)
+    return Layout((trap,), start, goal, 1.5 * radius)
 
 
 def mixed_layout(rng: np.random.Generator, params: Mapping[str, Any], bounds: Bounds,
                  radius: float) -> Layout | None:
     """A trap, then clutter around it (at least ``min_gap`` from it too)."""
-    start, middle, goal = _strips(bounds)
-    trap = _trap(rng, params["trap"], bounds)
+    _, middle, _ = _strips(bounds)
+    trap, y = _trap(rng, params["trap"], bounds)
+    start, goal = _facing(bounds, y, params["trap"]["width"][1] / 2)
     discs = place_discs(rng, params["clutter"], bounds, middle, (trap,))
     return None if discs is None else Layout((trap, *discs), start, goal, 1.5 * radius)
 

@@ -158,6 +158,11 @@ def shortest_path(field: Field, world: World, start: Point) -> ShortestPath | No
     raw = np.array(points, float)
     grid_length = float(np.hypot(*np.diff(raw, axis=0).T).sum())
     short = _shortened(world, grid, raw)
+    while len(short) > 2:  # the look-ahead is bounded: shorten the kept points again
+        again = _shortened(world, grid, short)
+        if len(again) == len(short):
+            break
+        short = again
     return ShortestPath(short, float(np.hypot(*np.diff(short, axis=0).T).sum()), grid_length)
 
 
