@@ -5,7 +5,8 @@ under five rulesets of rulesets/navigator - learning with the 27 expert seeds (`
 scratch (``no_seeds``), with the seeds frozen (``frozen``), without learning (``no_learning``:
 alpha = 0) and without exploration noise (``no_explore``) - and the goal-seeking behaviour (8
 starts x 10 trials in worlds/paper_goal_seeking.yaml) as declared (``F2=pi/2``) and with the
-declared fix of its zig-zag (``F2=pi/8``, variant_fine_steering.yaml).  Prints, with the
+declared fix of its zig-zag (``F2=pi/8``, variant_fine_steering.yaml), and that with expert
+goal-seeking seeds (``seeded``, navigator.yaml, the navigator the README ships).  Prints, with the
 spread over seeds (median [min, max]):
 
 - avoidance: failures per 1,000 steps over the first 1,000, the first 5,000 and the last 5,000
@@ -86,7 +87,8 @@ NAVIGATOR = ROOT / "rulesets" / "navigator"
 AVOIDANCE = {"seeds": "ruleset.yaml", "no_seeds": "ablation_no_seeds.yaml",
              "frozen": "ablation_frozen_seeds.yaml", "no_learning": "ablation_no_learning.yaml",
              "no_explore": "ablation_no_exploration.yaml"}
-GOAL = {"F2=pi/2": "ruleset.yaml", "F2=pi/8": "variant_fine_steering.yaml"}
+GOAL = {"F2=pi/2": "ruleset.yaml", "F2=pi/8": "variant_fine_steering.yaml",
+        "seeded": "navigator.yaml"}   # F2 = pi/8 and expert goal-seeking seeds
 NEW_WORLD = ROOT / "worlds" / "new_environment.yaml"
 NAVIGATOR_RULES = NAVIGATOR / "variant_fine_steering.yaml"   # both behaviours, F2 = pi/8
 NAVIGATOR_WORLDS = {"local_minimum": ROOT / "worlds" / "local_minimum.yaml",

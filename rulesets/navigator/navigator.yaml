@@ -1,0 +1,29 @@
+# yaml-language-server: $schema=../../schemas/ruleset.schema.json
+# The navigator the README ships: the paper's (ruleset.yaml, as reproduced) with the declared
+# changes that make it dependable, each with the figure that chose it.  The reproduction keeps
+# ruleset.yaml and its variants as the paper has them.
+# 1. variant_fine_steering.yaml: goal seeking's steering scale F_2 = pi/8 instead of pi/2 (with
+#    pi/2 the learned goal seeking circles; see that file).
+# 2. Expert seeds for goal seeking (goal_seeds.rules): with the paper's learning alone, goal
+#    seeking never learned from starts s1-s5 on seed 1 (50 of its 80 trials ended at the
+#    2,000-step cap; 100,000 of its 102,925 steps), because eq. 18 rewards only a shrinking or
+#    small heading error and a robot that turns the wrong way from a start never finds that
+#    reward.  Seeded, all 80 trials reached the goal on each of seeds 0-9, in 6,762-6,849 steps
+#    per seed (unseeded, seed 0: 8,130); benchmarks/bench_navigator_training.py, variant
+#    'seeded'.
+kind: ruleset
+name: navigator-shipped
+description: >-
+  The paper's navigator with fine goal-seeking steering (F_2 = pi/8) and expert goal-seeking
+  seeds, the configuration the README trains and runs.
+include: [variant_fine_steering.yaml]
+behaviours:
+  goal_seeking:
+    rules:
+      # The grid of goal_seeking.yaml, every one of whose 28 cells a seed replaces.
+      - "grid psi, z then v is ?, dtheta is ?"
+      - {file: goal_seeds.rules, tag: seed, enabled: true}
+learning:
+  behaviours:
+    goal_seeking:
+      seeds: {seed: initial}   # learning starts at the expert's centres, as avoidance's does
