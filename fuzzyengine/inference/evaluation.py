@@ -21,12 +21,13 @@ from ..arrays import Array
 from ..compiler.tables import BehaviourTables
 from ..errors import InputError, NoRuleFiredError
 from .aggregation import aggregate_grid, fired_entries, raw_outputs
-from .firing import Firing, cells_apply, firing, memberships
+from .firing import Firing, cells_apply, dense_firing, firing, memberships
 from .one_sample import inside_universes, single_firing, single_outputs
 
 __all__ = ["Evaluation", "Firing", "aggregate_grid", "apply_no_fire_policy",
-           "apply_range_policy", "as_batch", "defuzzify", "evaluate", "fired_entries", "firing",
-           "infer_one", "inputs_from_mapping", "memberships"]
+           "apply_range_policy", "as_batch", "defuzzify", "dense_firing", "evaluate",
+           "fired_entries", "firing", "infer_fired", "infer_one", "inputs_from_mapping",
+           "memberships"]
 
 ROW_BUDGET = 1 << 21
 """Rows are processed in chunks so that no intermediate array exceeds about this many items."""
@@ -183,3 +184,21 @@ def infer_one(tables: BehaviourTables, x: Array, centres: Array | None = None) -
         return out
     raw = single_outputs(tables, fired[0], fired[1], centres)
     return raw if not np.isnan(raw).any() else apply_no_fire_policy(tables, raw[None, :], row)[0]
+
+
+def infer_fired(tables: BehaviourTables, x: Array, strengths: Array,
+                centres: Array | None = None) -> Array:
+    """:func:`infer_one` of the input vector ``x`` (I,) whose rule strengths (R,) the caller
+    already has (:func:`dense_firing` of ``x`` under the range policy), without firing again.
+
+    Where the fast path applies and the aggregation does not depend on the rules' order
+    (``max``), the fired rules' sets are aggregated straight from ``strengths``; otherwise this
+    is :func:`infer_one` itself.
+    """
+    if (tables.consequents.aggregation != "max" or not tables.one_sample.fast_single
+            or inside_universes(tables, x) is None):
+        return infer_one(tables, x, centres)
+    rules = np.flatnonzero(strengths)
+    raw = single_outputs(tables, rules, strengths[rules], centres)
+    return raw if not np.isnan(raw).any() else apply_no_fire_policy(tables, raw[None, :],
+                                                                    x[None, :])[0]

@@ -20,7 +20,7 @@ from ..compiler.tables import AND, NOT, PUSH, BehaviourTables
 from ..fuzzy.norms import SNORMS, TNORMS, apply_hedges
 from ..fuzzy.shapes import SHAPES
 
-__all__ = ["DENSE_ITEMS", "Firing", "cells_apply", "firing", "memberships"]
+__all__ = ["DENSE_ITEMS", "Firing", "cells_apply", "dense_firing", "firing", "memberships"]
 
 
 
@@ -157,3 +157,20 @@ def firing(tables: BehaviourTables, x: Array) -> Firing:
     degrees = degrees * tables.premises.weights[rules]
     keep = (degrees > 0) & (degrees >= tables.premises.threshold)
     return Firing(rows[keep], rules[keep], degrees[keep], len(x), tables.n_rules)
+
+
+def dense_firing(tables: BehaviourTables, x: Array) -> Array:
+    """The strengths (N, R) of :func:`firing` as a dense array, without building the sparse
+    form where the premise matrix is read densely (a learner's few agents): the same degrees,
+    weights and threshold, so the same numbers as ``firing(tables, x).dense()``."""
+    if _use_cells(tables, len(x)):
+        return firing(tables, x).dense()
+    m = memberships(tables, x)
+    degrees = np.zeros((len(x), tables.n_rules))
+    dense = np.flatnonzero(tables.premises.conjunctive)
+    degrees[:, dense] = _dense_degrees(tables, m, dense)
+    degrees[:, tables.premises.program_rules] = _program_degrees(tables, m)
+    weighted = degrees * tables.premises.weights
+    keep = (degrees > 0) & (weighted > 0) & (weighted >= tables.premises.threshold)
+    weighted[~keep] = 0.0
+    return weighted

@@ -16,7 +16,7 @@ from numpy.typing import NDArray
 
 from ..arrays import FloatArray
 from ..compiler.tables import BehaviourTables
-from ..inference.evaluation import apply_range_policy, defuzzify, firing, infer_one
+from ..inference.evaluation import apply_range_policy, defuzzify, dense_firing, infer_fired
 from .spec import ActionSpec
 from .state import LearnerState
 from .tables import LearningTables
@@ -40,7 +40,7 @@ from .updates import (
 def strengths(behaviour: BehaviourTables, inputs: FloatArray) -> FloatArray:
     """Firing strengths μ ``(N, R)`` of inputs ``(N, I)``, under the behaviour's declared
     ``out_of_range`` policy (the outputs are defuzzified later, with the learned centres)."""
-    return firing(behaviour, apply_range_policy(behaviour, inputs)).dense()
+    return dense_firing(behaviour, apply_range_policy(behaviour, inputs))
 
 
 def critique(tables: LearningTables, state: LearnerState, mu: FloatArray, reinforcement: FloatArray,
@@ -105,14 +105,16 @@ def outputs(tables: LearningTables, behaviour: BehaviourTables, state: LearnerSt
 
     Inference takes one set of centres ``(R, O)``, so agents are done one by one: from the
     strengths ``mu`` (:func:`~fuzzyengine.inference.evaluation.defuzzify`), or, given the ``inputs`` they
-    came from, by the single-sample fast path (:func:`~fuzzyengine.inference.evaluation.infer_one`, the
-    same numbers several times faster).
+    came from, by the single-sample fast path from those strengths
+    (:func:`~fuzzyengine.inference.evaluation.infer_fired`, the same numbers several times
+    faster).
     """
     if not len(mu):
         return np.zeros((0, len(behaviour.output_names)))
     centres = learned_centres(tables, state.actor)
     if inputs is not None:
-        return np.stack([infer_one(behaviour, inputs[k], centres[k]) for k in range(len(mu))])
+        return np.stack([infer_fired(behaviour, inputs[k], mu[k], centres[k])
+                         for k in range(len(mu))])
     return np.concatenate([defuzzify(behaviour, mu[k:k + 1], centres[k])
                            for k in range(len(mu))])
 
