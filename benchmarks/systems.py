@@ -35,14 +35,16 @@ from fuzzyengine.model.declarations import (
 R = 0.2
 
 
-def median_time(run: Callable[[], object], repeats: int) -> float:
-    """Median wall time of ``run`` over ``repeats`` calls (after one warm-up)."""
+def median_time(run: Callable[[], object], repeats: int,
+                clock: Callable[[], float] = time.perf_counter) -> float:
+    """Median time of ``run`` over ``repeats`` calls (after one warm-up), by ``clock`` (wall
+    time; ``time.process_time`` for CPU time, steadier on a shared machine)."""
     run()
     times = []
     for _ in range(repeats):
-        start = time.perf_counter()
+        start = clock()
         run()
-        times.append(time.perf_counter() - start)
+        times.append(clock() - start)
     return statistics.median(times)
 
 

@@ -29,10 +29,12 @@ from typing import Any, cast
 import numpy as np
 from numpy.typing import NDArray
 
+from ..arrays import FloatArray
 from ..compiler.behaviour import compile_behaviour
 from ..config.source import Document, load_document
 from ..config.validation import load
 from ..errors import ConfigError, Diagnostic
+from ..expressions.expression import Expression
 from ..model.declarations import Behaviour
 from .learner import act, critique, exploration_scale, outputs, strengths
 from .plant import EndingPlant, PlantState, TrainingWorld
@@ -170,9 +172,8 @@ def _step(context: Context, s: Session) -> list[TrialRecord]:
     plant, spec, learning = context.world.plant, context.spec, context.learning
     observed = plant.observe(s.plant)
     prev = {n: np.where(s.learner.first, observed[n], s.previous[n]) for n in context.prev_names}
-    env = {**context.constants, **observed}
-    reinforcement = np.array([a.reinforcement.evaluate(env, prev) for a in spec.actions]).T
-    causes = [*(f.condition.evaluate(env, prev) for f in spec.failures), plant.failed(s.plant)]
+    reinforcement, causes = _signals(context, {**context.constants, **observed}, prev)
+    causes.append(plant.failed(s.plant))
     failed = causes[0]
     for cause in causes[1:]:
         failed = failed | cause
@@ -185,8 +186,9 @@ def _step(context: Context, s: Session) -> list[TrialRecord]:
     ended = failed | (ending > 0)
     if limit is not None:
         ended = ended | (steps >= limit)
-    noise = exploration_scale(spec.actions, s.counters["total_steps"]) \
-        * s.noise.draw(learning.actions)
+    noise = s.noise.draw(learning.actions)
+    if any(a.schedule is not None and a.sigma > 0.0 for a in spec.actions):  # else σ(k) = σ(0)
+        noise = exploration_scale(spec.actions, s.counters["total_steps"]) * noise
     given = outputs(learning, context.tables, learner, mu, inputs) if context.passthrough \
         else None
     action, learner = act(learning, context.tables, learner, mu, noise, inputs, given)
@@ -206,6 +208,20 @@ def _step(context: Context, s: Session) -> list[TrialRecord]:
     s.counters["total_steps"] += ~ended
     s.plant = _restarted(s.plant, plant.reset(before, ended, s.plant_rngs), ended)
     return _end_trials(context, s, ended, (failed, ending), causes)
+
+
+def _signals(context: Context, env: dict[str, Any], prev: dict[str, NDArray[Any]]
+             ) -> tuple[FloatArray, list[NDArray[Any]]]:
+    """The reinforcements r(t) ``(N, M)`` and the declared failure conditions at x(t); an
+    expression declared twice (the same text) is evaluated once."""
+    values: dict[str, NDArray[Any]] = {}
+    def value(expression: Expression) -> NDArray[Any]:
+        if expression.text not in values:
+            values[expression.text] = expression.evaluate(env, prev)
+        return values[expression.text]
+    spec = context.spec
+    return (np.array([value(a.reinforcement) for a in spec.actions]).T,
+            [value(f.condition) for f in spec.failures])
 
 
 def _check_finite(context: Context, s: Session, learner: LearnerState,

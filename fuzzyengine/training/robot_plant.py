@@ -274,8 +274,10 @@ class RobotPlant:
     def cells_of(self, poses: FloatArray, size: float) -> NDArray[np.int64]:
         """The cell of side ``size`` (numbered x-major) each pose's centre is in."""
         nx, ny = self.cell_count(size)
-        ix = np.clip(((poses[:, 0] - self.world.bounds.x[0]) / size).astype(np.int64), 0, nx - 1)
-        iy = np.clip(((poses[:, 1] - self.world.bounds.y[0]) / size).astype(np.int64), 0, ny - 1)
+        ix = np.minimum(np.maximum(((poses[:, 0] - self.world.bounds.x[0]) / size)
+                                   .astype(np.int64), 0), nx - 1)  # np.clip, cheaper on ints
+        iy = np.minimum(np.maximum(((poses[:, 1] - self.world.bounds.y[0]) / size)
+                                   .astype(np.int64), 0), ny - 1)
         cells: NDArray[np.int64] = ix * ny + iy
         return cells
 

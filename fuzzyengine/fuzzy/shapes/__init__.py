@@ -95,8 +95,9 @@ def rule_set_params(shape: str, centres: Array, half_width: float) -> Array:
     singleton: (c,).
     """
     c = np.asarray(centres, dtype=float)
-    columns = {"triangle": (c - half_width, c, c + half_width),
-               "rectangle": (c - half_width, c + half_width),
+    if shape == "triangle":  # the one a learner places every step: only its columns
+        return np.stack((c - half_width, c, c + half_width), axis=-1)
+    columns = {"rectangle": (c - half_width, c + half_width),
                "gaussian": (c, np.full_like(c, half_width)), "singleton": (c,)}[shape]
     return np.stack(columns, axis=-1)
 
