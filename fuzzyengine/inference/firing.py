@@ -166,11 +166,17 @@ def dense_firing(tables: BehaviourTables, x: Array) -> Array:
     if _use_cells(tables, len(x)):
         return firing(tables, x).dense()
     m = memberships(tables, x)
-    degrees = np.zeros((len(x), tables.n_rules))
-    dense = np.flatnonzero(tables.premises.conjunctive)
-    degrees[:, dense] = _dense_degrees(tables, m, dense)
-    degrees[:, tables.premises.program_rules] = _program_degrees(tables, m)
-    weighted = degrees * tables.premises.weights
-    keep = (degrees > 0) & (weighted > 0) & (weighted >= tables.premises.threshold)
-    weighted[~keep] = 0.0
+    premises = tables.premises
+    dense = np.flatnonzero(premises.conjunctive)
+    if len(dense) == tables.n_rules:  # every rule conjunctive: no scatter
+        degrees = _dense_degrees(tables, m, dense)
+    else:
+        degrees = np.zeros((len(x), tables.n_rules))
+        degrees[:, dense] = _dense_degrees(tables, m, dense)
+        degrees[:, premises.program_rules] = _program_degrees(tables, m)
+    if premises.unit_weights and premises.threshold <= 0:  # d·1 = d, and d > 0 ⇒ d ≥ threshold
+        degrees[~(degrees > 0)] = 0.0
+        return degrees
+    weighted = degrees * premises.weights
+    weighted[~((degrees > 0) & (weighted > 0) & (weighted >= premises.threshold))] = 0.0
     return weighted
