@@ -28,6 +28,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import systems
+
 from fuzzyengine.config.source import load_document
 from fuzzyengine.config.validation import load
 from fuzzyengine.learning.loop import prepare, run
@@ -96,7 +97,7 @@ class HandWritten:
     def step(self) -> None:
         """One learning step of every cart and its physics."""
         p, rows, box = self.plant, self.rows, self.boxes()
-        x, x_dot, theta, theta_dot = self.state
+        x, theta = self.state[0], self.state[2]
         failed = (np.abs(x) > p.x_limit) | (np.abs(theta) > p.theta_limit)
         prediction = np.where(failed, 0.0, self.v[rows, box])
         td = np.where(self.first, 0.0, -1.0 * failed + self.GAMMA * prediction - self.previous)

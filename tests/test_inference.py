@@ -341,3 +341,27 @@ def test_the_engine_takes_a_dict_of_arrays_and_gives_each_row_s_single_result() 
     assert broadcast[1] == singles[1]["tip"] and broadcast.shape == (4,)
     with pytest.raises(InputError, match="missing food; unknown fod"):
         engine.infer({"service": service, "fod": food})
+
+
+@pytest.mark.parametrize(("ruleset", "name"), [("rulesets/navigator/ruleset.yaml", "avoidance"),
+                                               ("rulesets/cartpole/cartpole.yaml", "balance")])
+def test_dense_firing_and_infer_fired_equal_the_sparse_path(ruleset: str, name: str) -> None:
+    """The learner's dense strengths equal firing().dense(), and outputs from them equal
+    infer_one, bit for bit (inputs inside and outside the universes)."""
+    from fuzzyengine.config.validation import load
+    from fuzzyengine.inference.evaluation import apply_range_policy, dense_firing, firing, infer_fired
+
+    model = load(Path(__file__).resolve().parent.parent / ruleset).behaviour(name)
+    assert model is not None
+    tables = compile_behaviour(model)
+    low, high = tables.inputs.universes[:, 0], tables.inputs.universes[:, 1]
+    rng = np.random.default_rng(0)
+    x = rng.uniform(low - 0.1 * (high - low), high + 0.1 * (high - low), (200, len(low)))
+    clamped = apply_range_policy(tables, x)
+    mu = dense_firing(tables, clamped)
+    np.testing.assert_array_equal(mu, firing(tables, clamped).dense())
+    centres = np.array(tables.consequents.centres) + rng.uniform(-0.05, 0.05,
+                                                                 tables.consequents.centres.shape)
+    for k in range(len(x)):
+        np.testing.assert_array_equal(infer_fired(tables, x[k], mu[k], centres),
+                                      infer_one(tables, x[k], centres))
