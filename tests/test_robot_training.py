@@ -257,3 +257,12 @@ training:
                  "only learning behaviours can be trained; there are no learning behaviours"),
         ("E520", "no behaviour 'goal_seking' in the ruleset: only learning behaviours can be "
                  "trained; there are no learning behaviours")]
+
+
+def test_the_shipped_goal_seeking_reaches_the_goal_in_every_trial(tmp_path: Path) -> None:
+    # navigator.yaml's point 2: seeded, all 8 x 10 trials reach the goal; seed 1 is the one on
+    # which the unseeded goal seeking (variant_fine_steering.yaml) left 50 trials at the cap.
+    result = train(NAVIGATOR / "navigator.yaml", tmp_path, 1, behaviour="goal_seeking")
+    (trained,) = result.trained
+    assert [r.cause for r in trained.records] == ["goal"] * 80
+    assert not any(r.failed for r in trained.records)

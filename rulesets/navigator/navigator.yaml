@@ -8,13 +8,13 @@
 #    seeking never learned from starts s1-s5 on seed 1 (50 of its 80 trials ended at the
 #    2,000-step cap; 100,000 of its 102,925 steps), because eq. 18 rewards only a shrinking or
 #    small heading error and a robot that turns the wrong way from a start never finds that
-#    reward.  Seeded, all 80 trials reached the goal on each of seeds 0-9 (6,762-6,849 steps per
-#    seed; unseeded, seed 0: 8,130).
+#    reward.  Seeded, all 80 trials reach the goal on each of seeds 0-9 (6,839-6,957 steps per
+#    seed; unseeded, seed 0: 8,130; tests/test_robot_training.py checks seed 1).
 # 3. Learning tunes the seeds by at most F_2/(K_m + 1) = 0.089 rad (F_2 = pi/32): with pi/8's
 #    +-0.357 rad the paper's rewards (which only ever push a used rule's centre further the way
 #    it points, learning.yaml) moved the straight-ahead ZZ cells to +0.32 rad on seed 1, so the
 #    robot turned 18 degrees a step with the goal dead ahead; with pi/32 they stay within
-#    +-0.06 rad (seeds 0-2) and all 80 trials still reach the goal.
+#    +-0.06 rad (seeds 0-9).
 # Measured with benchmarks/bench_navigator_training.py, goal-seeking variant 'seeded'.
 kind: ruleset
 name: navigator-shipped
