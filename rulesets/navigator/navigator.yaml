@@ -21,7 +21,7 @@ name: navigator-shipped
 description: >-
   The paper's navigator with fine goal-seeking steering (F_2 = pi/8) and expert goal-seeking
   seeds, the configuration the README trains and runs.
-include: [variant_fine_steering.yaml]
+include: [variant_fine_steering.yaml, selector_bug.yaml]
 behaviours:
   goal_seeking:
     rules:

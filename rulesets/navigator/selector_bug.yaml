@@ -1,0 +1,84 @@
+# yaml-language-server: $schema=../../schemas/ruleset.schema.json
+# Beyond the paper (issue 13): the behaviour selector of selector.yaml (eqs. 27-29, Gamma
+# floored) with a Bug-family boundary-following mode (Lumelsky & Stepanov 1987; the leaving
+# test of "tangent bug"/DistBug: leave when the way to the goal is seen to be free and the robot
+# is nearer the goal than where it met the obstacle). Every name not redefined here, and every
+# constant's derivation, is selector.yaml's.
+# Why: eq. 29's one-step prediction cannot see a trap or a wall with a door in it; the
+# blocked-way memory of selector.yaml (hold avoidance while the way is blocked, for at most
+# max_latch steps) leaves the choice of path to the learned avoider, which circled inside the
+# local-minimum world's U for 2,000 steps (seed 1, /tmp/nav1) and reached the goal in none of
+# the suite's 12 rooms episodes. A boundary follower with a hit-point memory always makes
+# progress round an obstacle and cannot re-enter the U it has left (it leaves only nearer the
+# goal than it met the obstacle).
+kind: ruleset
+name: navigator-bug
+description: >-
+  The navigator's selector (eqs. 27-29) with a Bug-family boundary-following mode: follow
+  the boundary met on the way to the goal until the way is free and the goal nearer than at
+  the hit point.
+include: [selector.yaml, boundary_following.yaml]
+constants:
+  # The blocked-way memory of selector.yaml is off (held is never 1): the boundary-following
+  # mode below replaces it; eq. 29 (Gamma floored) still chooses between avoidance and goal
+  # seeking outside that mode, for obstacles off the straight line to the goal.
+  max_latch: 0
+  # hit: the way to the goal is blocked by an obstacle point within D_hit of the robot's
+  # centre along the straight line to the goal (and within `clearance` of it, selector.yaml).
+  # D_hit = 0.8 m = 4R: the follower's front suit starts turning at 0.9 m (boundary_following.yaml),
+  # so the follower takes over before its own turn would have begun.
+  D_hit: 0.8
+  # leave (DistBug's test, Kamon & Rivlin 1997): the free way F towards the goal would bring the
+  # robot nearer the goal than the nearest it has been since the hit point by leave_margin:
+  # z - F < z_min - leave_margin. F = the distance along the straight line to the goal to the
+  # nearest obstacle point within `clearance` of it (the sensors' reach R + max_range = 1.8 m
+  # when none), less D_follow, where goal seeking would hand back to the follower.
+  # leave_margin = 2R = 0.4 m (DistBug's "step": at least the follow distance, or the follower
+  # would leave the back wall of a U it is following, where z - F = z_min - D_follow).
+  leave_margin: 0.4
+  D_follow: 0.4     # m, the follow distance D of boundary_following.yaml
+  # and F itself beyond D_hit + 0.2 m: a leave that a hit would undo at the next step would
+  # re-choose the side at every step
+  F_leave: 1.0
+  # a reading at least open_range counts as a free way when choosing the side (below)
+  open_range: 1.6
+selector:
+  state:
+    # following: 1 while the boundary-following mode is on
+    following: {initial: 0.0, update: follow}
+    # the nearest the goal has been since the boundary was met (DistBug's d_min)
+    z_min: {initial: 0.0, update: "z when hit > 0 else min(z_min, z)"}
+    # the side the boundary is kept on: +1 right (go round to the left), -1 left
+    side: {initial: 1.0, update: side_now}
+  terms:
+    # an obstacle point on the straight line to the goal within D_hit (along_goal, across_goal
+    # of selector.yaml); the goal must lie in the sensors' fan for the line to be seen
+    on_line: >-
+      1 when any(readings < max_range and along_goal > 0 and along_goal < min(z, D_hit)
+                 and across_goal < clearance)
+      else 0
+    hit: "1 when following < 1 and on_line > 0 else 0"
+    # DistBug's leaving test (constants above); nothing can be seen free with the goal outside
+    # the sensors' fan
+    in_fan: "1 when abs(psi) <= max_over(sensor_angles) else 0"
+    F_seen: >-
+      min(min_over(along_goal where readings < max_range and along_goal > 0
+                   and across_goal < clearance),
+          max_range + robot_radius)
+    leave: >-
+      1 when following > 0 and in_fan > 0 and F_seen > F_leave
+             and z - (F_seen - D_follow) < z_min - leave_margin
+      else 0
+    follow: "1 when hit > 0 or (following > 0 and leave < 1) else 0"
+    # the side (decided at the hit point, as tangent bug turns towards the nearer end of the
+    # blocking boundary): the free ray (reading >= open_range) nearest the goal's bearing on
+    # either side; go round on the side whose free ray is nearer the goal, left on a tie or if
+    # none is free
+    free_left: min_over(sensor_angles - psi where readings >= open_range and sensor_angles > psi)
+    free_right: min_over(psi - sensor_angles where readings >= open_range and sensor_angles < psi)
+    side_now: "(1 when free_left <= free_right else -1) when hit > 0 else side"
+  choose:
+    - {behaviour: follow_right, when: "follow > 0 and side_now > 0"}   # go round to the left
+    - {behaviour: follow_left, when: "follow > 0"}                     # go round to the right
+    - {behaviour: avoidance, when: "avoid > 0"}   # eq. 29 outside the mode (selector.yaml)
+    - {behaviour: goal_seeking}
