@@ -9,6 +9,7 @@ holds one per behaviour).  The compiler assumes a validated model; what it still
 """
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -26,6 +27,7 @@ from .premises import (
     compile_rules,
     fail,
     input_slots,
+    rule_codes,
     scalar_terms,
 )
 from .tables import (
@@ -228,7 +230,11 @@ def compile_behaviour(behaviour: Behaviour) -> BehaviourTables:
     one_sample = OneSampleTables(
         scalar_terms=scalar_terms(behaviour, rules.strides),
         universe_list=tuple((float(v.universe[0]), float(v.universe[1])) for v in behaviour.inputs),
-        fast_single=_fast_single(behaviour, rules, len(combos[0]) if combos.size else 0))
+        fast_single=(fast := _fast_single(behaviour, rules, len(combos[0]) if combos.size else 0)),
+        python_single=not fast and _python_single(behaviour),
+        derived_list=tuple((key[0], key[1]) for key, _ in derived),
+        rule_codes=rule_codes(rules), weight_list=tuple(float(r.weight) for r in behaviour.rules),
+        grid_bounds=tuple(int(b) for b in np.cumsum([0] + [c[2].shape[1] for c in compiled])))
     consequents = ConsequentTables(
         centres=frozen_array(np.stack([c[1] for c in compiled], axis=1)
                              .reshape(len(behaviour.rules), -1)),
@@ -255,3 +261,33 @@ def _fast_single(behaviour: Behaviour, rules: CompiledRules, n_combos: int) -> b
     return (behaviour.kind == "mamdani" and grid_only and not hedged and n_combos > 0
             and behaviour.operators.aggregation in ("max", "unbounded_sum")
             and n_cells == len(behaviour.rules) and len(rules.cell_lookup) > 0)
+
+
+PIECEWISE_TWINS = frozenset({"triangle", "trapezoid", "left_shoulder", "right_shoulder", "ramp",
+                             "rectangle", "singleton"})
+"""Input shapes whose scalar twin does the kernel's arithmetic (+, -, *, /, comparisons) in the
+same order, so it gives the kernel's numbers bit for bit."""
+
+
+@functools.cache
+def _exact_twins() -> frozenset[str]:
+    """:data:`PIECEWISE_TWINS`, and the gaussian when this machine's ``math.exp`` and
+    ``np.exp`` agree bit for bit (numpy uses the C library's exp unless it has a SIMD one of its
+    own, as with AVX-512)."""
+    z = np.linspace(-40.0, 0.0, 4001) ** 2 * -0.5
+    same = np.array_equal(np.exp(z), [math.exp(v) for v in z.tolist()])
+    return PIECEWISE_TWINS | ({"gaussian"} if same else set())
+
+
+def _python_single(behaviour: Behaviour) -> bool:
+    """Whether :func:`~fuzzyengine.inference.evaluation.infer_one` may fire the rules in plain
+    Python where the cell path does not apply: the batch path's numbers exactly (Mamdani grid
+    outputs aggregated by max, min/max connectives, implication min or product, exact scalar
+    twins, no consequent hedges)."""
+    ops = behaviour.operators
+    return (behaviour.kind == "mamdani"
+            and all(DEFUZZIFIERS[v.defuzzifier.method].kind == "grid" for v in behaviour.outputs)
+            and not any(c.hedges for r in behaviour.rules for c in r.consequents)
+            and (ops.conjunction, ops.disjunction, ops.aggregation) == ("min", "max", "max")
+            and ops.implication in ("min", "product")
+            and all(t.shape in _exact_twins() for v in behaviour.inputs for t in v.terms))

@@ -22,10 +22,10 @@ from ..dsl.statements import And, Atom, Not, Premise
 from ..errors import ConfigError, Diagnostic, Location
 from ..fuzzy.shapes import SHAPES, zones
 from ..model.declarations import Behaviour
-from .tables import AND, NOT, OR, PUSH, ScalarTerm, frozen_array
+from .tables import AND, NOT, OR, PUSH, RuleCode, ScalarTerm, frozen_array
 
 __all__ = ["MAX_COMBOS", "Columns", "combo_select", "compile_rules", "fail", "input_slots",
-           "scalar_terms"]
+           "rule_codes", "scalar_terms"]
 
 
 MAX_COMBOS = 4096
@@ -189,6 +189,18 @@ def scalar_terms(behaviour: Behaviour, strides: Array) -> tuple[tuple[ScalarTerm
             terms.append((k * stride, scalar, tuple(t.params), t.height))
         out.append(tuple(terms))
     return tuple(out)
+
+
+def rule_codes(rules: CompiledRules) -> tuple[RuleCode, ...]:
+    """Every rule's premise as a plain-Python postfix program (:data:`~.tables.RuleCode`): a
+    conjunctive rule reads its whole premise row, as the batch path does, then one AND."""
+    program = [(int(op), int(arg)) for op, arg in rules.program.tolist()]
+    starts = rules.program_starts.tolist()
+    codes: list[RuleCode] = [(*((PUSH, int(c)) for c in row), (AND, len(row)))
+                             for row in rules.premise.tolist()]
+    for j, r in enumerate(rules.program_rules.tolist()):
+        codes[r] = tuple(program[starts[j]:starts[j + 1]])
+    return tuple(codes)
 
 
 def combo_select(slots: Array) -> Array:

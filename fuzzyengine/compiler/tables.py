@@ -158,15 +158,32 @@ ScalarTerm = tuple[int, Callable[[float, Sequence[float], float], float], tuple[
 params, height)."""
 
 
+RuleCode = tuple[tuple[int, int], ...]
+"""One rule's premise as a postfix program over the membership columns, in plain Python:
+(PUSH, column), (NOT, 0), (AND, n) or (OR, n); a conjunctive rule is its premise row pushed
+(the ones column included) and one AND."""
+
+
 @dataclass(frozen=True, eq=False)
 class OneSampleTables:
     """The single-sample path: ``scalar_terms`` per input, per term; ``universe_list`` the
     universes as floats; ``fast_single`` whether the path applies (Mamdani grid outputs, max or
-    sum aggregation, every rule in the cell index's lookup table)."""
+    sum aggregation, every rule in the cell index's lookup table).
+
+    ``python_single``: whether any other rule base is fired in plain Python instead
+    (Mamdani grid outputs aggregated by max, min/max connectives, input shapes whose scalar
+    twin is the kernel's arithmetic exactly): ``derived_list`` the derived columns as (base
+    column, hedges), ``rule_codes`` (R,) every rule's :data:`RuleCode`, ``weight_list`` (R,)
+    the weights as floats; ``grid_bounds`` (O + 1,) the grid offsets as ints."""
 
     scalar_terms: tuple[tuple[ScalarTerm, ...], ...]
     universe_list: tuple[tuple[float, float], ...]
     fast_single: bool
+    python_single: bool = False
+    derived_list: tuple[tuple[int, tuple[str, ...]], ...] = ()
+    rule_codes: tuple[RuleCode, ...] = ()
+    weight_list: tuple[float, ...] = ()
+    grid_bounds: tuple[int, ...] = ()
 
 
 @dataclass(frozen=True, eq=False)

@@ -11,6 +11,7 @@ Hedges (``very``, ``somewhat``...) are unary modifiers of a membership degree.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -153,6 +154,32 @@ HEDGES: dict[str, Callable[[Array], Array]] = {
 }
 """Hedges: not = 1 - x, very = x^2, somewhat = sqrt(x), extremely (see :func:`_extremely`),
 seldom (see :func:`_seldom`)."""
+
+
+def _extremely_s(x: float) -> float:
+    return 2.0 * x * x if x <= 0.5 else 1.0 - 2.0 * (1.0 - x) * (1.0 - x)
+
+
+def _seldom_s(x: float) -> float:
+    return math.sqrt(0.5 * x) if x <= 0.5 else 1.0 - math.sqrt(0.5 * (1.0 - x))
+
+
+SCALAR_HEDGES: dict[str, Callable[[float], float]] = {
+    "not": lambda x: 1.0 - x,
+    "very": lambda x: x * x,
+    "somewhat": math.sqrt,
+    "extremely": _extremely_s,
+    "seldom": _seldom_s,
+}
+"""The hedges on one float, with the arithmetic of :data:`HEDGES` in the same order (so the
+same numbers: +, -, * and sqrt are correctly rounded in both); ValueError below 0 for sqrt."""
+
+
+def apply_scalar_hedges(hedges: tuple[str, ...], value: float) -> float:
+    """:func:`apply_hedges` on one float (:data:`SCALAR_HEDGES`)."""
+    for hedge in reversed(hedges):
+        value = SCALAR_HEDGES[hedge](value)
+    return value
 
 
 def apply_hedges(hedges: tuple[str, ...], values: Array) -> Array:

@@ -74,6 +74,10 @@ class Engine:
         """
         tables = self.behaviour(behaviour)
         if isinstance(inputs, Mapping):
+            floats = _floats(tables, inputs)
+            if floats is not None:
+                return dict(zip(tables.output_names, inference.infer_values(tables, floats),
+                                strict=True))
             if all(np.ndim(value) == 0 for value in inputs.values()):
                 values = inference.infer_one(tables, inference.inputs_from_mapping(tables, inputs))
                 return dict(zip(tables.output_names, (float(v) for v in values), strict=True))
@@ -86,6 +90,18 @@ class Engine:
         if array.ndim == 1:
             return inference.infer_one(tables, array)
         return inference.evaluate(tables, array).outputs
+
+
+def _floats(tables: BehaviourTables, inputs: Mapping[str, Any]) -> list[float] | None:
+    """The values of a dict naming exactly the behaviour's inputs, when all are Python floats
+    (the common case, checked cheaply); None otherwise (the general path checks the rest)."""
+    if len(inputs) != len(tables.input_names):
+        return None
+    try:
+        values = [inputs[name] for name in tables.input_names]
+    except KeyError:
+        return None
+    return values if all(type(v) is float for v in values) else None
 
 
 def compile_ruleset(ruleset: Ruleset) -> Engine:

@@ -22,11 +22,11 @@ from ..compiler.tables import BehaviourTables
 from ..errors import InputError, NoRuleFiredError
 from .aggregation import aggregate_grid, fired_entries, raw_outputs
 from .firing import Firing, cells_apply, dense_firing, firing, memberships
-from .one_sample import inside_universes, single_firing, single_outputs
+from .one_sample import inside_universes, python_firing, single_firing, single_outputs, single_values
 
 __all__ = ["Evaluation", "Firing", "aggregate_grid", "apply_no_fire_policy",
            "apply_range_policy", "as_batch", "defuzzify", "dense_firing", "evaluate",
-           "fired_entries", "firing", "infer_fired", "infer_one", "inputs_from_mapping",
+           "fired_entries", "firing", "infer_fired", "infer_one", "infer_values", "inputs_from_mapping",
            "memberships"]
 
 ROW_BUDGET = 1 << 21
@@ -177,13 +177,45 @@ def infer_one(tables: BehaviourTables, x: Array, centres: Array | None = None) -
     active, and aggregates only their sets.  Equals ``evaluate(tables, x[None]).outputs[0]``.
     """
     row = as_batch(tables, x)
-    values = inside_universes(tables, row[0]) if tables.one_sample.fast_single else None
-    fired = single_firing(tables, values) if values is not None else None
-    if fired is None:
-        out: Array = evaluate(tables, row, centres).outputs[0]
+    return np.array(_infer_row(tables, row[0].tolist(), centres, row))
+
+
+def infer_values(tables: BehaviourTables, values: list[float]) -> list[float]:
+    """:func:`infer_one` of the input vector given as a list of I floats (``Engine.infer`` on a
+    dict), as a list, without making an array unless the batch path takes over."""
+    if len(values) != len(tables.input_names):
+        out: list[float] = infer_one(tables, np.array(values, dtype=float)).tolist()
         return out
-    raw = single_outputs(tables, fired[0], fired[1], centres)
-    return raw if not np.isnan(raw).any() else apply_no_fire_policy(tables, raw[None, :], row)[0]
+    return _infer_row(tables, values, None, None)
+
+
+def _fast_raw(tables: BehaviourTables, values: list[float], centres: Array | None
+              ) -> list[float] | None:
+    """Raw outputs (O,) of one sample inside the universes by a single-sample path (the cell
+    table, or plain-Python firing), or None where the batch path must take over."""
+    one = tables.one_sample
+    if one.fast_single:
+        fired = single_firing(tables, values)
+    elif one.python_single and centres is None:
+        fired = python_firing(tables, values)
+    else:
+        return None
+    return None if fired is None else single_values(tables, fired[0], fired[1], centres)
+
+
+def _infer_row(tables: BehaviourTables, values: list[float], centres: Array | None,
+               row: Array | None) -> list[float]:
+    """Outputs (O,) of one sample ``values`` (``row`` the same as a (1, I) array, if made)."""
+    inside = inside_universes(tables, values)
+    raw = _fast_raw(tables, inside, centres) if inside is not None else None
+    if raw is not None and all(v == v for v in raw):  # no NaN: some rule fired for every output
+        return raw
+    x = np.array([values], dtype=float) if row is None else row
+    if raw is None:
+        out: list[float] = evaluate(tables, x, centres).outputs[0].tolist()
+        return out
+    fixed: list[float] = apply_no_fire_policy(tables, np.array([raw]), x)[0].tolist()
+    return fixed
 
 
 def infer_fired(tables: BehaviourTables, x: Array, strengths: Array,

@@ -15,23 +15,79 @@ import math
 import numpy as np
 
 from ..arrays import Array
-from ..compiler.tables import BehaviourTables
+from ..compiler.tables import AND, NOT, PUSH, BehaviourTables
 from ..fuzzy.defuzzifiers import DEFUZZIFIERS
-from ..fuzzy.norms import TNORMS, aggregate
+from ..fuzzy.norms import TNORMS, aggregate, apply_scalar_hedges
 from .aggregation import rule_rows
 
-__all__ = ["inside_universes", "single_firing", "single_outputs"]
+__all__ = ["inside_universes", "python_firing", "python_memberships", "single_firing",
+           "single_outputs", "single_values"]
 
 
 
-def inside_universes(tables: BehaviourTables, x: Array) -> list[float] | None:
+def inside_universes(tables: BehaviourTables, x: Array | list[float]) -> list[float] | None:
     """The inputs as floats if all are inside their universes (else None: the batch policy
     code handles the rest)."""
-    values: list[float] = x.tolist()
+    values: list[float] = x.tolist() if isinstance(x, np.ndarray) else x
     for v, (low, high) in zip(values, tables.one_sample.universe_list, strict=True):
         if not low <= v <= high:
             return None
     return values
+
+
+def python_memberships(tables: BehaviourTables, x: list[float]) -> list[float] | None:
+    """The membership columns of one sample in plain Python (base terms, derived atoms, the
+    ones column), or None where one is NaN or negative or a formula raises (the batch path
+    then gives numpy's numbers)."""
+    try:
+        m = [scalar(v, params, height) for v, terms in zip(x, tables.one_sample.scalar_terms, strict=True)
+             for _, scalar, params, height in terms]
+        if not all(mu >= 0.0 for mu in m):
+            return None
+        derived = tables.one_sample.derived_list
+        if derived:
+            m += [apply_scalar_hedges(hedges, m[base]) for base, hedges in derived]
+            if not all(mu >= 0.0 for mu in m):
+                return None
+    except (ArithmeticError, ValueError):
+        return None
+    m.append(1.0)
+    return m
+
+
+def _run(code: tuple[tuple[int, int], ...], m: list[float]) -> float:
+    """One rule's degree: its postfix program on the memberships (min for AND, max for OR, as
+    the batch path's min/max reductions: exact, so order does not matter)."""
+    stack: list[float] = []
+    for op, arg in code:
+        if op == PUSH:
+            stack.append(m[arg])
+        elif op == NOT:
+            stack.append(1.0 - stack.pop())
+        else:
+            top = stack[-arg:]
+            del stack[-arg:]
+            stack.append(min(top) if op == AND else max(top))
+    return stack.pop()
+
+
+def python_firing(tables: BehaviourTables, x: list[float]) -> tuple[Array, Array] | None:
+    """(rules, strengths) of one sample, fired in plain Python (``python_single`` rule bases),
+    with the batch path's weight and threshold; None where :func:`python_memberships` is."""
+    m = python_memberships(tables, x)
+    if m is None:
+        return None
+    one = tables.one_sample
+    threshold = tables.premises.threshold
+    rules, strengths = [], []
+    for r, (code, weight) in enumerate(zip(one.rule_codes, one.weight_list, strict=True)):
+        degree = _run(code, m)
+        if degree > 0.0:
+            degree = degree * weight
+            if degree > 0.0 and degree >= threshold:
+                rules.append(r)
+                strengths.append(degree)
+    return np.array(rules, dtype=np.int64), np.array(strengths)
 
 
 def single_firing(tables: BehaviourTables, x: list[float]) -> tuple[Array, Array] | None:
@@ -67,6 +123,12 @@ def single_firing(tables: BehaviourTables, x: list[float]) -> tuple[Array, Array
 def single_outputs(tables: BehaviourTables, rules: Array, strength: Array,
                     centres: Array | None) -> Array:
     """Raw outputs (O,) of the fast path: every output's grid aggregated at once."""
+    return np.array(single_values(tables, rules, strength, centres))
+
+
+def single_values(tables: BehaviourTables, rules: Array, strength: Array,
+                  centres: Array | None) -> list[float]:
+    """:func:`single_outputs` as a list of floats."""
     sets = tables.consequents.rule_grid[rules]
     if centres is not None:
         for o in range(len(tables.outputs)):
@@ -75,7 +137,7 @@ def single_outputs(tables: BehaviourTables, rules: Array, strength: Array,
     implied = TNORMS[tables.consequents.implication].binary(strength[:, None], sets)
     aggregated = aggregate(tables.consequents.aggregation, implied)
     moment = aggregated * tables.consequents.grids
-    bounds = tables.consequents.grid_offsets.tolist()
+    bounds = tables.one_sample.grid_bounds
     values = []
     for o, out in enumerate(tables.outputs):
         mu = aggregated[bounds[o]:bounds[o + 1]]
@@ -86,4 +148,4 @@ def single_outputs(tables: BehaviourTables, rules: Array, strength: Array,
             kernel = DEFUZZIFIERS[out.method].kernel
             assert kernel is not None
             values.append(float(kernel(out.grid, mu)))
-    return np.array(values)
+    return values
