@@ -76,11 +76,49 @@ def fired_entries(tables: BehaviourTables, o: int, f: Firing) -> tuple[Array, Ar
     return rows, rules, degrees
 
 
+SCATTER_COST = 15
+"""Rough cost of one scattered grid point (index, implication, ``np.maximum.at``) in dense
+passes: :func:`_dense_pays` weighs the two ways of aggregating by max."""
+
+
+def _dense_pays(tables: BehaviourTables, o: int, f: Firing, rules: Array, centres: Array | None
+                ) -> bool:
+    """Whether max aggregation of output ``o`` is cheaper rule by rule over whole rows (few
+    rules: two passes over (N, P) per rule) than scattering each firing's window; only for the
+    compiled sets (no moved centres) and no consequent hedges."""
+    out = tables.outputs[o]
+    if (tables.consequents.aggregation != "max" or out.rule_hedges or not len(rules)
+            or (centres is not None and out.set_shape is not None)):
+        return False
+    distinct = len(np.unique(rules))
+    return bool(2 * distinct * f.n_rows * len(out.grid) <= SCATTER_COST * len(rules) * out.window.shape[1])
+
+
+def _dense_max(tables: BehaviourTables, o: int, n_rows: int, fired: tuple[Array, Array, Array]
+               ) -> Array:
+    """Max aggregation of output ``o``, (N, P), as the fold over fired rules of T(degree, set)
+    on whole rows (degree 0 where a rule did not fire: T(0, set) = 0, the empty grid's value);
+    max is exact in any order, so this equals the scattered windows bit for bit."""
+    rows, rules, degrees = fired
+    implication = TNORMS[tables.consequents.implication].binary
+    lo, hi = tables.consequents.grid_offsets[o], tables.consequents.grid_offsets[o + 1]
+    acc = np.zeros((n_rows, hi - lo))
+    column = np.zeros((n_rows, 1))
+    for rule in np.unique(rules):
+        at = rules == rule
+        column[:] = 0.0
+        column[rows[at], 0] = degrees[at]
+        np.maximum(acc, implication(column, tables.consequents.rule_grid[rule, lo:hi]), out=acc)
+    return acc
+
+
 def aggregate_grid(tables: BehaviourTables, o: int, f: Firing, centres: Array | None) -> Array:
     """The aggregated set of output ``o`` on its grid, (N, P): S-fold of T(degree, set)."""
     rows, rules, degrees = fired_entries(tables, o, f)
     implication = TNORMS[tables.consequents.implication].binary
     grid = tables.outputs[o].grid
+    if _dense_pays(tables, o, f, rules, centres):
+        return _dense_max(tables, o, f.n_rows, (rows, rules, degrees))
     if tables.consequents.aggregation in ("max", "unbounded_sum"):
         starts, window = _windows(tables, o, rules, centres)
         width = len(grid) + window.shape[1]
