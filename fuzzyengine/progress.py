@@ -19,8 +19,6 @@ import time
 from types import TracebackType
 from typing import Any, TextIO, final
 
-from tqdm import tqdm
-
 LINE_SECONDS = 3.0
 """Seconds between two plain lines (not on a terminal)."""
 clock = time.monotonic
@@ -89,6 +87,8 @@ class Progress:
     def _bar(self, done: float) -> Any:
         """The tqdm bar, made at the first update so that it starts at ``done``."""
         if self.bar is None:
+            from tqdm import tqdm  # only on a terminal: logs, pipes and --quiet never load it
+
             self.bar = tqdm(total=self.total, initial=done, desc=self.description,
                             unit=f" {self.unit}", file=self.stream, dynamic_ncols=True,
                             leave=True)
