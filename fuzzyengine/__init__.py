@@ -22,10 +22,34 @@ order (``engine.behaviour().input_names``)::
 
 from __future__ import annotations
 
-from .config.validation import load, validate
+from typing import TYPE_CHECKING, Any
+
 from .errors import ConfigError, Diagnostic, FuzzyEngineError, InputError, Location
-from .inference.engine import Engine, compile_ruleset
+
+if TYPE_CHECKING:
+    from .config.validation import load, validate
+    from .inference.engine import Engine, compile_ruleset
 
 __all__ = ["ConfigError", "Diagnostic", "Engine", "FuzzyEngineError", "InputError", "Location",
            "compile_ruleset", "load", "validate"]
 __version__ = "0.1.0"
+
+
+def __getattr__(name: str) -> Any:
+    """The front door's heavy names (jsonschema, lark, numpy, the compiler), imported when first
+    used: ``import fuzzyengine.cli`` runs this package's ``__init__`` first, and ``fuzzyengine
+    --help`` should not pay for the compiler (tests/test_startup.py)."""
+    if name in ("load", "validate"):
+        from .config import validation
+        value = getattr(validation, name)
+    elif name in ("Engine", "compile_ruleset"):
+        from .inference import engine
+        value = getattr(engine, name)
+    else:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted({*globals(), *__all__})
