@@ -10,15 +10,17 @@ import stat
 import sys
 from typing import TYPE_CHECKING, TextIO
 
-import numpy as np
-
-from ..arrays import Array
-from ..compiler.tables import BehaviourTables
 from ..limits import MAX_BATCH_BYTES
 from ._common import parse_assignments, ruleset_file
 
 if TYPE_CHECKING:
     import _csv
+
+    from ..arrays import Array
+    from ..compiler.tables import BehaviourTables
+
+# numpy, the compiler and the inference are imported inside the handlers: `fuzzyengine --help`
+# and `fuzzyengine validate` do not need them (tests/test_startup.py).
 
 
 
@@ -72,6 +74,8 @@ def _input_vector(tables: BehaviourTables, args: argparse.Namespace) -> Array:
             problems.append(f"no input called {', '.join(unknown)}")
         raise SystemExit(f"fuzzyengine {args.command}: error: {'; '.join(problems)} "
                          f"(behaviour '{tables.name}' takes {', '.join(names)})")
+    import numpy as np
+
     return np.array([given[n] for n in names], dtype=float)
 
 
@@ -126,6 +130,8 @@ def _read_batch(source: TextIO, input_names: tuple[str, ...], file: str
 
 def _parse_batch(reader: _csv.Reader, input_names: tuple[str, ...], file: str
                  ) -> tuple[list[str], list[list[str]], Array]:
+    import numpy as np
+
     header = next(reader, None)
     if header is None:
         raise SystemExit(f"fuzzyengine infer: error: {file} is empty (expected a header row)")

@@ -18,7 +18,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from ..errors import InputError
-from ..plots import FORMATS, STYLES, PlottingUnavailableError
+from ..plots.style import FORMATS, STYLES, PlottingUnavailableError
 from ._common import parse_assignments, ruleset_file
 
 if TYPE_CHECKING:

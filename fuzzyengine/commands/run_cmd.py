@@ -10,23 +10,20 @@ from __future__ import annotations
 
 import argparse
 import json
-from typing import Any
-
-import numpy as np
-from numpy.typing import NDArray
+from typing import TYPE_CHECKING, Any
 
 from ..errors import InputError
-from ..runs.episodes import (
-    Episode,
-    EpisodeLimits,
-    limits_dict,
-    random_starts,
-    run_episodes,
-    save_trajectory,
-    summarize,
-)
-from ..world import Goal, World
 from ._common import ruleset_file
+
+if TYPE_CHECKING:
+    import numpy as np
+    from numpy.typing import NDArray
+
+    from ..runs.episodes import Episode
+    from ..world import Goal, World
+
+# numpy, the simulator and the worlds are imported inside the handler: `fuzzyengine --help`
+# does not need them (tests/test_startup.py).
 
 START_GOAL_DISTANCE = 1.0
 """Random starts lie at least this far (m) from the goal."""
@@ -85,6 +82,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
 def handle_run(args: argparse.Namespace) -> int:
     """Run the episodes and print their results (and a summary when there are several)."""
     from ..control.controllers import load_controller
+    from ..runs.episodes import EpisodeLimits, limits_dict, run_episodes, save_trajectory
     from ..world import load_world
 
     _check_counts(args)
@@ -124,6 +122,8 @@ def _goal(world: World, given: str | None) -> Goal:
         except ValueError:
             raise SystemExit(f"fuzzyengine run: error: --goal must be a name or X,Y,TOL "
                              f"(three numbers); found '{given}'") from None
+        from ..world import Goal
+
         return Goal("given", x, y, tolerance)
     names = ", ".join(g.name for g in world.goals) or "none"
     if given is None:
@@ -138,6 +138,10 @@ def _goal(world: World, given: str | None) -> Goal:
 
 
 def _starts(world: World, args: argparse.Namespace, goal: Goal) -> NDArray[np.float64]:
+    import numpy as np
+
+    from ..runs.episodes import random_starts
+
     if args.random_starts:
         seed = np.random.SeedSequence(args.seed if args.seed is not None else 0)
         rng = np.random.default_rng(seed.spawn(1)[0])  # apart from the noise stream
@@ -156,6 +160,8 @@ def _starts(world: World, args: argparse.Namespace, goal: Goal) -> NDArray[np.fl
 
 def _report(episodes: list[Episode], starts: NDArray[np.float64], about: dict[str, Any],
             as_json: bool) -> str:
+    from ..runs.episodes import summarize
+
     results = [{"start": [round(float(v), 4) for v in start], **e.metrics()}
                for start, e in zip(starts, episodes, strict=True)]
     if as_json:

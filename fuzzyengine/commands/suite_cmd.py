@@ -16,9 +16,10 @@ import json
 from pathlib import Path
 
 from ..limits import MAX_FAMILY_WORLDS, MAX_STARTS_PER_WORLD
-from ..runs.episodes import EpisodeLimits
-from ..runs.suite import episode_rows, run_suite, summarize_suite, summary_table, write_suite
 from ._common import positive_int, ruleset_file
+
+# The simulator, the suite and the worlds are imported inside the handler: `fuzzyengine --help`
+# does not need them (tests/test_startup.py).
 
 DEFINITIONS = {
     "reached": "reached the goal with no collision",
@@ -71,6 +72,8 @@ def _check(args: argparse.Namespace, kinds: int) -> None:
 def handle_suite(args: argparse.Namespace) -> int:
     """Generate, run, print the per-kind table (and write the results with --out)."""
     from ..control.controllers import load_controller
+    from ..runs.episodes import EpisodeLimits
+    from ..runs.suite import episode_rows, run_suite, summarize_suite, summary_table, write_suite
     from ..world.family import generate, load_family
 
     family = load_family(args.family)

@@ -13,15 +13,20 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from ..errors import FuzzyEngineError
-from ..model.declarations import Variable
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
-__all__ = ["FORMATS", "PlottingUnavailableError", "axis_label", "new_figure", "save_figure", "unit_of"]
+    from ..model.declarations import Variable
+
+__all__ = ["FORMATS", "STYLES", "PlottingUnavailableError", "axis_label", "new_figure",
+           "save_figure", "unit_of"]
 
 FORMATS = (".png", ".svg", ".pdf")
 """File types a figure can be written as (by the file name's suffix)."""
+STYLES = ("3d", "heatmap")
+"""How :func:`~fuzzyengine.plots.surface.plot_surface` draws a surface; here, with FORMATS, so
+that the command line's choices need neither numpy nor the compiler."""
 
 INSTALL_HINT = "plotting needs matplotlib: pip install 'fuzzyengine[plot]'"
 

@@ -20,7 +20,7 @@ from ..compiler.tables import BehaviourTables
 from ..errors import InputError
 from ..inference.evaluation import evaluate
 from ..model.declarations import Behaviour, Variable
-from .style import axis_label, new_figure
+from .style import STYLES, axis_label, new_figure
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -28,8 +28,6 @@ if TYPE_CHECKING:
 
 __all__ = ["STYLES", "draw_surface_panel", "output_variables", "plot_surface", "surface_inputs",
            "surface_values"]
-
-STYLES = ("3d", "heatmap")
 
 
 def _universe(tables: BehaviourTables, name: str) -> tuple[float, float]:
