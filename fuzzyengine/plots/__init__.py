@@ -9,7 +9,6 @@ matplotlib is missing.
 
 from __future__ import annotations
 
-import importlib
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
@@ -27,31 +26,17 @@ __all__ = ["FORMATS", "STYLES", "PlottingUnavailableError", "RunPanel", "Surface
            "save_run_gif", "surface_inputs", "surface_values", "term_curves",
            "trained_behaviours", "trial_steps", "unit_of"]
 
-_HOMES = {
-    "save_run_gif": "animation",
-    **dict.fromkeys(("SurfacePanel", "figure_curves", "figure_surface_grid", "figure_trials"),
-                    "learning"),
-    **dict.fromkeys(("curve_counts", "read_trajectory", "trained_behaviours", "trial_steps"),
-                    "run_files"),
-    **dict.fromkeys(("RunPanel", "figure_runs"), "runs"),
-    **dict.fromkeys(("FORMATS", "STYLES", "PlottingUnavailableError", "axis_label", "save_figure",
-                     "unit_of"), "style"),
-    **dict.fromkeys(("plot_surface", "surface_inputs", "surface_values"), "surface"),
-    **dict.fromkeys(("plot_terms", "term_curves"), "terms"),
-}
-"""The submodule each public name is defined in.  They are imported when a name is first
-used, so that ``from fuzzyengine.plots.style import FORMATS`` (the command line's choices)
-does not load numpy, the compiler, the simulator's worlds and the run files
-(tests/test_startup.py)."""
-
-
 def __getattr__(name: str) -> Any:
-    home = _HOMES.get(name)
-    if home is None:
+    """A public name, from its submodule: they are all imported at the first use of one, so
+    that ``from fuzzyengine.plots.style import FORMATS`` (the command line's choices) loads
+    neither numpy, the compiler, the worlds nor the run files (tests/test_startup.py)."""
+    if name not in __all__:
         raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    value = getattr(importlib.import_module(f".{home}", __name__), name)
-    globals()[name] = value
-    return value
+    from . import animation, learning, run_files, runs, style, surface, terms
+
+    for module in (animation, learning, run_files, runs, style, surface, terms):
+        globals().update({n: getattr(module, n) for n in __all__ if hasattr(module, n)})
+    return globals()[name]
 
 
 def __dir__() -> list[str]:
