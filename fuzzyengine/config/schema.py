@@ -17,7 +17,7 @@ from referencing.jsonschema import DRAFT202012
 
 from ..errors import Diagnostic, did_you_mean
 from .resources import load_schema, schema_dir
-from .source import Document
+from .source import Document, Same, memoized
 
 
 @cache
@@ -30,10 +30,21 @@ def schema_registry() -> Registry:
                                      for s in schemas if "$id" in s)
 
 
+@cache
+def _validator(kind: str) -> jsonschema.Draft202012Validator:
+    """The validator of the ``kind`` schema, made once per process."""
+    return jsonschema.Draft202012Validator(load_schema(kind), registry=schema_registry())
+
+
 def check_schema(document: Document, kind: str) -> list[Diagnostic]:
-    """Every schema violation of ``document`` against the ``kind`` schema, in file order."""
-    validator = jsonschema.Draft202012Validator(load_schema(kind), registry=schema_registry())
-    diagnostics = [d for error in validator.iter_errors(document.data)
+    """Every schema violation of ``document`` against the ``kind`` schema, in file order (once
+    per document in a :func:`~fuzzyengine.config.source.session`: ``validate`` checks a
+    reproduction's variants, which it has checked as files already)."""
+    return list(memoized(("schema", Same(document), kind), lambda: tuple(_check(document, kind))))
+
+
+def _check(document: Document, kind: str) -> list[Diagnostic]:
+    diagnostics = [d for error in _validator(kind).iter_errors(document.data)
                    for d in _diagnostics(document, error)]
     return sorted(set(diagnostics), key=lambda d: (d.location.file, d.location.line,
                                                    d.location.column, d.message))

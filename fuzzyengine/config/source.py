@@ -14,10 +14,12 @@ from __future__ import annotations
 
 import re
 import stat
-from collections.abc import Iterable
+from collections.abc import Callable, Hashable, Iterable, Iterator
+from contextlib import contextmanager
+from contextvars import ContextVar
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 import yaml
 
@@ -25,6 +27,7 @@ from ..errors import ConfigError, Diagnostic, Location
 from ..limits import MAX_DEPTH, MAX_FILE_BYTES, MAX_NODES
 
 JsonPath = tuple[str | int, ...]
+T = TypeVar("T")
 
 
 _SAFE_TAGS = {
@@ -339,21 +342,90 @@ def load_document(path: str | Path, *, allow_outside: bool = False,
     """Load ``path`` and every document it ``include``s, merged (the includer wins).
 
     Includes are resolved relative to the including file and may not leave the top document's
-    directory unless ``allow_outside``; include cycles are reported.
+    directory unless ``allow_outside``; include cycles are reported.  Inside a :func:`session`
+    each file's tree is loaded once (the navigator's ruleset reaches avoidance.yaml through
+    six includes, and ``validate`` loads it again for every ruleset that includes it).
     """
-    path = Path(path)
+    return _load_tree(Path(path), allow_outside, _seen)[0]
+
+
+_SESSION: ContextVar[dict[Hashable, Any] | None] = ContextVar("fuzzyengine_session", default=None)
+
+
+@contextmanager
+def session() -> Iterator[None]:
+    """Within it, the files read are taken not to change: :func:`load_document` loads each
+    one once, and :func:`memoized` results are kept, until the outermost session ends.  The
+    documents it returns are shared, so they must not be modified (nothing does)."""
+    token = _SESSION.set({}) if _SESSION.get() is None else None
+    try:
+        yield
+    finally:
+        if token is not None:
+            _SESSION.reset(token)
+
+
+class Same:
+    """A key part that is its object by identity (a Document is mutable, so unhashable); the
+    key keeps the object alive, so its ``id`` is not reused while the key is kept."""
+
+    __slots__ = ("thing",)
+
+    def __init__(self, thing: object) -> None:
+        self.thing = thing
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, Same) and other.thing is self.thing
+
+    def __hash__(self) -> int:
+        return id(self.thing)
+
+
+def memoized(key: Hashable, compute: Callable[[], T]) -> T:
+    """``compute()``, once per ``key`` inside a :func:`session` (every time outside one).  A
+    key naming a document holds ``Same(document)``; callers must not modify the result (give
+    them a copy)."""
+    memo = _SESSION.get()
+    if memo is None:
+        return compute()
+    if key not in memo:
+        memo[key] = compute()
+    result: T = memo[key]
+    return result
+
+
+def _load_tree(path: Path, allow_outside: bool, seen: tuple[Path, ...]
+               ) -> tuple[Document, frozenset[Path]]:
+    """The document at ``path`` with its includes merged, and every file it was made of.  In
+    a session, a tree loaded before is used again unless one of its files is in ``seen`` (an
+    include cycle, reported by loading it afresh); failures are not kept."""
+    memo = _SESSION.get()
+    if memo is None:
+        return _read_tree(path, allow_outside, seen)
+    root = seen[0].parent if seen else None
+    key = ("document", str(path), resolved(path), allow_outside, root)  # str: the file names
+    # in its locations are as given
+    found: tuple[Document, frozenset[Path]] | None = memo.get(key)
+    if found is None or not found[1].isdisjoint(seen):
+        found = memo[key] = _read_tree(path, allow_outside, seen)
+    return found
+
+
+def _read_tree(path: Path, allow_outside: bool, seen: tuple[Path, ...]
+               ) -> tuple[Document, frozenset[Path]]:
     document = parse_yaml(read_text(path), str(path))
+    files = {resolved(path) or path}
     data = document.data
     if not isinstance(data, dict) or "include" not in data:
-        return document
+        return document, frozenset(files)
     includes = data["include"]
     if not isinstance(includes, list) or not all(isinstance(i, str) for i in includes):
         raise ConfigError([document.diagnostic(("include",), "E101",
                                                "'include' must be a list of file paths")])
-    root = _seen[0].parent if _seen else path.resolve().parent
+    root = seen[0].parent if seen else path.resolve().parent
     merged = Document(document.path, {}, {}, {}, {}, {})
     problems: list[Diagnostic] = []
-    seen = (*_seen, path.resolve())
+    seen = (*seen, path.resolve())
     for index, name in enumerate(includes):
         target = resolved(path.parent / name)
         problem = _include_problem(name, target, None if allow_outside else root, seen)
@@ -362,16 +434,19 @@ def load_document(path: str | Path, *, allow_outside: bool = False,
             continue
         assert target is not None  # one that does not resolve is a problem above
         try:
-            _merge_into(merged, load_document(target, allow_outside=allow_outside, _seen=seen))
+            included, its_files = _load_tree(target, allow_outside, seen)
         except ConfigError as exc:
             problems.extend(exc.diagnostics)
+            continue
+        _merge_into(merged, included)
+        files |= its_files
     if problems:
         raise ConfigError(problems)
     without_include = {k: v for k, v in data.items() if k != "include"}
     _merge_into(merged, Document(document.path, without_include, document.locations,
                                  document.key_locations, document.lines, document.text_origins))
     merged.path = document.path
-    return merged
+    return merged, frozenset(files)
 
 
 def _include_problem(name: str, target: Path | None, root: Path | None,

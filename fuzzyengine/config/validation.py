@@ -23,7 +23,7 @@ from typing import TYPE_CHECKING
 from ..errors import ConfigError, Diagnostic, did_you_mean
 from .kinds import KINDS, resolve
 from .schema import check_schema
-from .source import Document, load_document, parse_yaml, read_text, resolved
+from .source import Document, load_document, parse_yaml, read_text, resolved, session
 
 if TYPE_CHECKING:  # the model is built by a later layer, resolved through RULESET_PASSES
     from ..model.declarations import Ruleset
@@ -52,7 +52,8 @@ def validate(*paths: str | Path, skip_without_kind: bool = False) -> list[Diagno
     files = _config_files([Path(path) for path in paths])
     if skip_without_kind:
         files = [file for file in files if not _without_kind(file)]
-    return list(dict.fromkeys(d for file in files for d in _check_file(file)))
+    with session():  # each file loaded and checked once, however many configs include it
+        return list(dict.fromkeys(d for file in files for d in _check_file(file)))
 
 
 _TOP_LEVEL_KIND = re.compile(r"^kind[ \t]*:", re.MULTILINE)
@@ -70,11 +71,12 @@ def _without_kind(file: Path) -> bool:
 def load_with_diagnostics(path: str | Path) -> tuple[Ruleset, list[Diagnostic]]:
     """The ruleset at ``path`` and its warnings; raises ConfigError with every diagnostic
     (errors and warnings) of the first pass that found an error."""
-    document = _load(path)
-    problems = _dispatch(document, "ruleset") or check_schema(document, "ruleset")
-    if problems:
-        raise ConfigError(_with_context(problems, document))
-    ruleset, diagnostics = resolve(RULESET_PASSES)(document)
+    with session():
+        document = _load(path)
+        problems = _dispatch(document, "ruleset") or check_schema(document, "ruleset")
+        if problems:
+            raise ConfigError(_with_context(problems, document))
+        ruleset, diagnostics = resolve(RULESET_PASSES)(document)
     diagnostics = _with_context(diagnostics, document)
     if _errors(diagnostics):
         raise ConfigError(diagnostics)

@@ -8,7 +8,7 @@ no error, the semantic pass (:mod:`.checks`) and the checks of the ruleset's sec
 from __future__ import annotations
 
 from ..config.kinds import SECTIONS, resolve
-from ..config.source import Document
+from ..config.source import Document, Same, memoized
 from ..errors import Diagnostic
 from ..model.build import build_ruleset
 from ..model.declarations import Ruleset
@@ -16,12 +16,20 @@ from .checks import check_ruleset
 
 
 def ruleset_passes(document: Document) -> tuple[Ruleset, list[Diagnostic]]:
-    """The built ruleset and every diagnostic of the passes, sorted by position."""
+    """The built ruleset and every diagnostic of the passes, sorted by position (once per
+    document in a :func:`~fuzzyengine.config.source.session`: ``validate`` checks a ruleset
+    file, then loads it again as a reproduction's variant)."""
+    ruleset, diagnostics = memoized(("ruleset passes", Same(document)),
+                                    lambda: _passes(document))
+    return ruleset, list(diagnostics)
+
+
+def _passes(document: Document) -> tuple[Ruleset, tuple[Diagnostic, ...]]:
     ruleset, diagnostics = build_ruleset(document)
     if not any(d.severity == "error" for d in diagnostics):
         diagnostics += check_ruleset(ruleset) + _check_sections(document, ruleset)
-    return ruleset, sorted(diagnostics, key=lambda d: (d.location.file, d.location.line,
-                                                       d.location.column))
+    return ruleset, tuple(sorted(diagnostics, key=lambda d: (d.location.file, d.location.line,
+                                                             d.location.column)))
 
 
 def check_ruleset_document(document: Document) -> list[Diagnostic]:
