@@ -9,7 +9,6 @@ import json
 import os
 import stat
 import sys
-import threading
 from functools import cache
 from importlib import resources
 from pathlib import Path
@@ -85,11 +84,11 @@ def build_lalr_parser(name: str, lexer: str, folder: Path | None, **options: boo
     no cache) or built and saved there.
 
     The file's name holds a digest of the grammar, the options and the lark and Python
-    versions, so a changed grammar never reads an old file (and lark checks its own key and
-    the imported grammars inside).  A new file is written under a temporary name and renamed,
-    so that processes starting together never read half a file.  A file lark cannot read
-    (garbage, no permission) is rebuilt, and rewritten if the folder allows; a file that is not
-    the user's own is not read at all.
+    versions, so a changed grammar never reads an old file (and lark checks its own key, which
+    includes the file's path, and the imported grammars inside).  lark writes the file in place
+    (its key names the file, so it cannot be renamed): a process that reads it half written,
+    like one that finds garbage or no permission, builds the tables itself and rewrites the
+    file if the folder allows.  A file that is not the user's own is not read at all.
     """
     from lark import Lark
 
@@ -100,23 +99,15 @@ def build_lalr_parser(name: str, lexer: str, folder: Path | None, **options: boo
     if folder is None or target is None:
         return Lark.open(str(path), **settings)
     try:
-        if target.exists():
-            if not _private(target):
-                return Lark.open(str(path), **settings)
-            return Lark.open(str(path), cache=str(target), **settings)
-        if not os.access(folder, os.W_OK):
-            return Lark.open(str(path), **settings)
-    except OSError:  # the cache file vanished or cannot be examined
+        usable = _private(target) if target.exists() else os.access(folder, os.W_OK)
+    except OSError:  # the file vanished or cannot be examined
+        usable = False
+    if not usable:
         return Lark.open(str(path), **settings)
-    partial = target.with_name(f".{target.name}.{os.getpid()}.{threading.get_ident()}.tmp")
-    with contextlib.suppress(OSError):
-        partial.unlink()
-    parser = Lark.open(str(path), cache=str(partial), **settings)
-    try:
-        os.replace(partial, target)
-    except OSError:  # lark could not write it (lark says nothing), or the rename failed
-        with contextlib.suppress(OSError):
-            partial.unlink()
+    parser = Lark.open(str(path), cache=str(target), **settings)
+    with contextlib.suppress(OSError):  # lark writes it with the umask's mode (0o664 often)
+        if target.stat().st_mode & (stat.S_IWGRP | stat.S_IWOTH):
+            target.chmod(stat.S_IRUSR | stat.S_IWUSR)
     return parser
 
 
