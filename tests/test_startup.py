@@ -269,3 +269,43 @@ def test_a_file_written_under_a_loose_umask_is_still_used(tmp_path: Path,
     builds.clear()
     build("rules", tmp_path)
     assert builds == []
+
+
+# --- validate loads each file once -----------------------------------------------------------
+
+
+def test_validate_parses_each_file_once(monkeypatch: pytest.MonkeyPatch) -> None:
+    from fuzzyengine.config import source, validation
+
+    parsed_files: list[str] = []
+    original = source.parse_yaml
+
+    def counted(text: str, file: str) -> source.Document:
+        parsed_files.append(file)  # as named: a file validated and included is named twice
+        return original(text, file)
+
+    monkeypatch.setattr(source, "parse_yaml", counted)
+    assert [d for d in validation.validate("rulesets/navigator") if d.severity == "error"] == []
+    assert len(parsed_files) == len(set(parsed_files))  # avoidance.yaml was parsed 72 times
+    assert len({str(Path(f).resolve()) for f in parsed_files}) == len(
+        list(Path("rulesets/navigator").glob("*.yaml")))
+
+
+def test_a_shared_include_still_reports_cycles_and_its_own_file_names(tmp_path: Path) -> None:
+    from fuzzyengine.config.source import load_document, session
+    from fuzzyengine.config.validation import validate
+
+    (tmp_path / "a.yaml").write_text("include: [b.yaml]\nkind: world\n", encoding="utf-8")
+    (tmp_path / "b.yaml").write_text("include: [a.yaml]\nname: b\n", encoding="utf-8")
+    (tmp_path / "c.yaml").write_text("include: [b.yaml]\nkind: world\n", encoding="utf-8")
+    alone = {name: [d.code for d in validate(tmp_path / name)] for name in ("a.yaml", "c.yaml")}
+    together = validate(tmp_path / "a.yaml", tmp_path / "c.yaml")
+    assert "E103" in alone["a.yaml"] and "E103" in alone["c.yaml"]
+    assert sorted(d.code for d in together) == sorted(alone["a.yaml"] + alone["c.yaml"])
+    (tmp_path / "d.yaml").write_text("name: d\n", encoding="utf-8")
+    with session():
+        spelled = load_document(tmp_path / "d.yaml")
+        other = load_document(tmp_path / "." / "d.yaml")
+        assert load_document(tmp_path / "d.yaml") is spelled
+    assert spelled.path == str(tmp_path / "d.yaml") and other.path == str(tmp_path / "." / "d.yaml")
+    assert load_document(tmp_path / "d.yaml") is not spelled  # no session: read afresh
