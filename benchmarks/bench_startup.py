@@ -10,7 +10,8 @@ load.  Targets, on a quiet machine: ``fuzzyengine --help`` <= 0.3 s, ``validate`
 Figures are medians over the runs of the wall time of each process, with the CPU time of the
 process beside it (user + system, from ``wait4``): on a loaded machine the wall time waits for
 a CPU, the CPU time much less.  The first run of each command is not counted (it may write
-lark's parser cache, ``~/.cache/fuzzyengine``, and the bytecode).  pyfuzzylite's import time is
+lark's parser cache, ``~/.cache/fuzzyengine``, and the bytecode: the runs have bytecode as an
+installed package does, even under PYTHONDONTWRITEBYTECODE).  pyfuzzylite's import time is
 given for reference when it is installed (``--no-peers``: not).
 """
 
@@ -22,6 +23,7 @@ import os
 import statistics
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -35,6 +37,11 @@ COMMANDS = {
     "fuzzyengine validate rulesets worlds": [*CLI, "validate", "rulesets", "worlds"],
     "python -c pass (the interpreter alone)": [sys.executable, "-c", "pass"],
 }
+ENV = {**{k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"},
+       "PYTHONPATH": str(ROOT),
+       "PYTHONPYCACHEPREFIX": str(Path(tempfile.gettempdir()) / "fuzzyengine-bench-pycache")}
+"""As installed: with bytecode (pip writes it at install; compiling the package's modules
+afresh costs ~0.2 s a run), kept apart from the source tree."""
 PEERS = {"python -c 'import fuzzylite' (pyfuzzylite)": ("fuzzylite",
                                                         [sys.executable, "-c", "import fuzzylite"])}
 
@@ -43,8 +50,7 @@ def timed(command: list[str]) -> tuple[float, float]:
     """(wall, CPU) seconds of one run of ``command`` in ROOT, its output discarded."""
     start = time.perf_counter()
     process = subprocess.Popen(command, cwd=ROOT, stdout=subprocess.DEVNULL,
-                               stderr=subprocess.DEVNULL, env={**os.environ,
-                                                               "PYTHONPATH": str(ROOT)})
+                               stderr=subprocess.DEVNULL, env=ENV)
     _, status, usage = os.wait4(process.pid, 0)
     wall = time.perf_counter() - start
     process.returncode = os.waitstatus_to_exitcode(status)
