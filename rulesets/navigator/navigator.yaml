@@ -17,17 +17,18 @@
 #    +-0.06 rad (seeds 0-9).
 # Measured with benchmarks/bench_navigator_training.py, goal-seeking variant 'seeded'.
 # 4. selector_bug.yaml: a Bug-family boundary-following mode (boundary_following.yaml, expert
-#    rules, D = 2R; DistBug's leaving test) over the eq. 27-29 selector. Seed 1: local_minimum
-#    reached in 220 steps (before: 2,000 steps circling in the U), new_environment in 241, 0
-#    collisions; worlds/families/generalisation.yaml: 38 of 60 episodes reached collision-free
-#    (before: 33), 0 collisions (before: 7); clutter 12/12, trap 11/12, mixed 12/12, rooms
-#    3/12, corridors 0/12 (the follower U-turns at an L bend: its "blocked ahead, nothing on my
-#    side" cell turns away from its side).
+#    rules, D = 2R; DistBug's leaving test) over the eq. 27-29 selector. Seed 1 with the
+#    family's first 20 worlds x 3 starts: local_minimum reached in 220 steps (before: 2,000
+#    steps circling in the U), new_environment in 241, 0 collisions; 38 of 60 episodes reached
+#    collision-free (before: 33), 0 collisions (before: 7); corridors 0/12 (the follower
+#    U-turns at an L bend: its "blocked ahead, nothing on my side" cell turns away from its
+#    side). Every seed, over the whole family: docs/navigator.md (tools/navigator_suite.py).
 kind: ruleset
 name: navigator-shipped
 description: >-
-  The paper's navigator with fine goal-seeking steering (F_2 = pi/8) and expert goal-seeking
-  seeds, the configuration the README trains and runs.
+  The paper's navigator with expert-seeded goal seeking (tuned within 0.09 rad) and a
+  Bug-family boundary-following mode in its selector, the configuration the README trains and
+  runs.
 include: [variant_fine_steering.yaml, selector_bug.yaml]
 behaviours:
   goal_seeking:

@@ -7,8 +7,8 @@
 # Why: eq. 29's one-step prediction cannot see a trap or a wall with a door in it; the
 # blocked-way memory of selector.yaml (hold avoidance while the way is blocked, for at most
 # max_latch steps) leaves the choice of path to the learned avoider, which circled inside the
-# local-minimum world's U for 2,000 steps (seed 1, /tmp/nav1) and reached the goal in none of
-# the suite's 12 rooms episodes. A boundary follower with a hit-point memory always makes
+# local-minimum world's U for 2,000 steps (seed 1) and reached the goal in none of the
+# generalisation suite's 12 rooms episodes (20 worlds x 3 starts then). A boundary follower with a hit-point memory always makes
 # progress round an obstacle and cannot re-enter the U it has left (it leaves only nearer the
 # goal than it met the obstacle).
 kind: ruleset
