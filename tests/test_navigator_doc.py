@@ -1,0 +1,37 @@
+"""docs/navigator.md's tables are what tools/navigator_suite.py renders from the committed
+measurement (docs/navigator/results.json), and that measurement covers what the page claims."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+TOOL = ROOT / "tools" / "navigator_suite.py"
+
+
+def tool():
+    spec = importlib.util.spec_from_file_location("navigator_suite", TOOL)
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_the_page_holds_the_tables_rendered_from_the_results() -> None:
+    assert tool().render(check=True) == 0
+
+
+def test_the_results_cover_every_kind_of_the_shipped_family_and_200_episodes() -> None:
+    results = json.loads((ROOT / "docs" / "navigator" / "results.json").read_text())
+    from fuzzyengine.world.family import load_family
+
+    family = load_family(ROOT / results["family"])
+    kinds = [k.name for k in family.kinds]
+    episodes = sum(k.worlds for k in family.kinds) * family.starts_per_world
+    assert episodes >= 200
+    for entry in [results["force_field"], *results["seeds"].values()]:
+        assert list(entry["suite"]) == [*kinds, "all"]
+        assert entry["suite"]["all"]["episodes"] == episodes
+        assert sum(entry["suite"]["all"][o] for o in tool().OUTCOMES) == episodes
