@@ -60,7 +60,8 @@ from .resumable import (
 from .worlds import load_training_world
 
 NO_TRIAL_LIMIT = 2**62
-"""The trial limit of a continuing protocol, whose runs end at their step budget."""
+"""The trial limit of a run that ends at its step budget (a continuing protocol, or world
+trials given only steps)."""
 
 
 @dataclass(frozen=True)
@@ -72,11 +73,6 @@ class Trained:
     context: Context
     session: Session
     records: tuple[TrialRecord, ...]
-
-    @property
-    def limits(self) -> TrialLimits:
-        """When its agents' runs are over."""
-        return limits_of(self.training)
 
 
 @dataclass(frozen=True)
@@ -134,10 +130,13 @@ def train(ruleset_path: str | Path, out_dir: str | Path, seed: int = 0, *,
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     log = TrialLog(out / TRIAL_LOG)
-    runs = [(_context(ruleset_path, document, t, seed), t) for t in (
-        declared.with_overrides(world=_world_file(world) if not number else None, steps=steps,
-                                trials=trials) for number, declared in enumerate(chosen))
-            ] or [_in_world(ruleset_path, everything, behaviour, world, (seed, trials, steps))]
+    if chosen:
+        first_world = _world_file(world)
+        overridden = [t.with_overrides(world=first_world if not number else None, steps=steps,
+                                       trials=trials) for number, t in enumerate(chosen)]
+        runs = [(_context(ruleset_path, document, t, seed), t) for t in overridden]
+    else:
+        runs = [_in_world(ruleset_path, everything, behaviour, world, (seed, trials, steps))]
     names = [training.behaviour for _, training in runs]
     kept = [_restored(ruleset_path, document, t, seed, out / _checkpoint(t), agents, log)
             for t in everything if t.behaviour not in names and (out / _checkpoint(t)).exists()]
