@@ -177,6 +177,14 @@ def test_plot_run_of_a_folder_draws_one_panel_per_trajectory(capsys, tmp_path: P
     assert (tmp_path / "all.png").stat().st_size > 0
     code, _, err = run(capsys, "plot", "run", str(tmp_path), "--gif", str(tmp_path / "a.gif"))
     assert code == 2 and "--gif animates one run" in err and not (tmp_path / "a.gif").exists()
+    # with a folder, --title names the figure; each panel keeps its file's name
+    svg = tmp_path / "all.svg"
+    code, _, err = run(capsys, "plot", "run", str(tmp_path), "--title", "three runs",
+                       "-o", str(svg))
+    text = svg.read_text(encoding="utf-8")
+    assert code == 0, err
+    assert "three runs" in text and "Runs in" not in text and all(
+        f"{name} (" in text for name in "abc")
 
 
 def test_plot_run_errors(capsys, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]

@@ -99,7 +99,8 @@ def _register_run(figures: argparse._SubParsersAction) -> None:  # type: ignore[
     run.add_argument("--gif", type=_gif_path, metavar="OUT.gif", help="an animation to write")
     run.add_argument("--frames", type=_whole_at_least(2), default=120, metavar="N",
                      help="at most N frames in the GIF (default 120)")
-    run.add_argument("--title", help="the panel's title (default: the world's name)")
+    run.add_argument("--title", help="the panel's title (default: the world's name); with a "
+                     "folder, the figure's (default: 'Runs in FOLDER')")
     run.set_defaults(handler=handle_plot_run)
 
 
@@ -260,10 +261,11 @@ def handle_plot_run(args: argparse.Namespace) -> int:
     panels = []
     for file, document in zip(files, documents, strict=True):
         world = _run_world(args.world, document, file)
-        title = args.title or (world.name if len(files) == 1 else f"{file.stem} ({world.name})")
+        title = (args.title or world.name) if len(files) == 1 else f"{file.stem} ({world.name})"
         panels.append(RunPanel(world, document, title))
     if args.output is not None:
-        title = run_title(documents[0]) if len(files) == 1 else f"Runs in {trajectory}"
+        title = run_title(documents[0]) if len(files) == 1 else (args.title
+                                                                 or f"Runs in {trajectory}")
         code = _drawn(lambda: save_figure(
             figure_runs(panels, title=title, columns=min(len(panels), 2)), args.output))
         if code:
