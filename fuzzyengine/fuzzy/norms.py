@@ -43,7 +43,8 @@ class Norm:
 
 def _bounded_difference(a: Array, b: Array) -> Array:
     """max(0, a + b - 1) (Lukasiewicz T-norm)."""
-    return np.maximum(0.0, a + b - 1.0)
+    difference: Array = np.maximum(0.0, a + b - 1.0)
+    return difference
 
 
 def _drastic_product(a: Array, b: Array) -> Array:
@@ -87,7 +88,8 @@ def _drastic_sum(a: Array, b: Array) -> Array:
 
 def _einstein_sum(a: Array, b: Array) -> Array:
     """(a + b) / (1 + a b)."""
-    return (a + b) / (1.0 + a * b)
+    total: Array = (a + b) / (1.0 + a * b)
+    return total
 
 
 def _hamacher_sum(a: Array, b: Array) -> Array:

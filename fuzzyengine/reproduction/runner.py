@@ -157,8 +157,8 @@ def run_all(spec: Spec, seeds: Sequence[int], out: Path, workers: int,
     trained = _pooled(run_training, [trainings[i] for i in order], workers, done)
     by_job = dict(zip(order, trained, strict=True))
     evaluated = _pooled(run_evaluation, evaluations, workers, done)
-    return _gather(spec, seeds, [(trainings[i], *by_job[i]) for i in range(len(trainings))],
-                   list(zip(evaluations, evaluated, strict=True)))
+    trained_jobs = [(trainings[i], by_job[i][0], by_job[i][1]) for i in range(len(trainings))]
+    return _gather(spec, seeds, trained_jobs, list(zip(evaluations, evaluated, strict=True)))
 
 
 def _cost(variant: Variant) -> tuple[bool, int, bool, int]:
