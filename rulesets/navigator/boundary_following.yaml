@@ -1,11 +1,13 @@
 # yaml-language-server: $schema=../../schemas/ruleset.schema.json
 # Beyond the paper (issue 13): a third behaviour that follows an obstacle's boundary at a
 # declared distance D on a declared side, as the Bug family's "boundary following" mode
-# (Lumelsky & Stepanov 1987); selector_bug.yaml chooses it. Two rule bases, one per side,
-# mirror images of each other: follow_right keeps the boundary on the robot's right (it goes
-# round an obstacle anticlockwise), follow_left on its left. Expert rules with fixed centres:
-# nothing here learns (learning.yaml names only avoidance and goal seeking), so training leaves
-# these tables as written.
+# (Lumelsky & Stepanov 1987); selector_bug.yaml chooses it. Rule bases per side, mirror
+# images of each other: follow_right keeps the boundary on the robot's right (it goes round an
+# obstacle anticlockwise), follow_left on its left; acquire_right / acquire_left take over from
+# the hit point until the boundary is on that side (they differ from follow_* in two cells; the
+# rest is shared, follow_right_shared.rules / follow_left_shared.rules). Expert rules with
+# fixed centres: nothing here learns (learning.yaml names only avoidance and goal seeking), so
+# training leaves these tables as written.
 # Inputs: the wall-side suit (d1 right / d5 left, phi = -+90 deg), the front-side suit (d2 / d4,
 # -+45 deg; its nearest ray, -+67.5 deg, meets a wall parallel at D at D / sin 67.5 = 1.08 D)
 # and the front suit d3; metres from the robot's centre (eq. 2), as avoidance.yaml reads them.
@@ -18,6 +20,7 @@ kind: ruleset
 name: navigator-boundary-following
 description: >-
   Boundary following at D = 0.4 m (2R) on the right (follow_right) or the left (follow_left),
+  with an acquisition phase for each (acquire_right, acquire_left),
   from the side, front-side and front sensor suits; expert rules, fixed centres.
 behaviours:
   follow_right:
@@ -26,7 +29,7 @@ behaviours:
       boundary is nearer than D or converging, right when it recedes or is lost (round a
       convex corner), straight when parallel at D.
     inputs:
-      # side suit: near (< D), at D, far (>= D + 0.2: lost, the corner has passed)
+      # side suit: near (< D), at D, far (>= D + 0.2: receding, or lost once a corner has passed)
       d1: &side
         description: The wall-side suit, R + its nearest reading, m (eq. 2).
         universe: [0.2, 1.8]
@@ -34,7 +37,7 @@ behaviours:
           N: {shape: left_shoulder, params: [0.3, 0.4]}
           M: {shape: triangle, params: [0.3, 0.4, 0.6]}
           F: {shape: right_shoulder, params: [0.4, 0.6]}
-      # front-side suit: the same three terms shifted by the factor 1.08 of a parallel wall
+      # front-side suit: near, at D, far shifted by the factor 1.08 of a parallel wall
       d2: &front_side
         description: The front-side suit, R + its nearest reading, m (eq. 2).
         universe: [0.2, 1.8]
@@ -64,60 +67,52 @@ behaviours:
         rule_sets: {shape: triangle, half_width: 0.1, initial_centre: 0.0}
         defuzzifier: {method: centroid, points: 101}
         no_rule_fired: {action: error}
-    operators: {conjunction: min, disjunction: max, implication: min, aggregation: max}
+    operators: &operators {conjunction: min, disjunction: max, implication: min, aggregation: max}
     out_of_range: {action: clamp}
-    rules: |
-      # Something ahead: slow, turn away from the boundary's side (an inside corner, or the
-      # obstacle met head on, which then lies on the right).
-      if d3 is BLK and d1 is N and d2 is N then v is 0.05, dtheta is 0.7
-      if d3 is BLK and d1 is N and d2 is M then v is 0.05, dtheta is 0.7
-      if d3 is BLK and d1 is N and d2 is F then v is 0.05, dtheta is 0.7
-      if d3 is BLK and d1 is M and d2 is N then v is 0.05, dtheta is 0.6
-      if d3 is BLK and d1 is M and d2 is M then v is 0.05, dtheta is 0.6
-      if d3 is BLK and d1 is M and d2 is F then v is 0.05, dtheta is 0.6
-      if d3 is BLK and d1 is F and d2 is N then v is 0.05, dtheta is 0.6
-      if d3 is BLK and d1 is F and d2 is M then v is 0.05, dtheta is 0.6
-      if d3 is BLK and d1 is F and d2 is F then v is 0.05, dtheta is 0.6
-      # Clear ahead: hold D and parallel. Converging (d2 near) or too near: turn left.
-      if d3 is CLR and d1 is N and d2 is N then v is 0.12, dtheta is 0.35
-      if d3 is CLR and d1 is N and d2 is M then v is 0.2, dtheta is 0.15
-      if d3 is CLR and d1 is N and d2 is F then v is 0.2, dtheta is 0.05
-      if d3 is CLR and d1 is M and d2 is N then v is 0.15, dtheta is 0.25
-      if d3 is CLR and d1 is M and d2 is M then v is 0.3, dtheta is 0.0
-      # receding (the boundary turns away, a convex corner begins): turn right gently
-      if d3 is CLR and d1 is M and d2 is F then v is 0.2, dtheta is -0.12
-      if d3 is CLR and d1 is F and d2 is N then v is 0.15, dtheta is 0.25
-      if d3 is CLR and d1 is F and d2 is M then v is 0.2, dtheta is 0.0
-      # lost (the corner has passed behind): circle right at about D (0.12 m/s = 0.03 m a step
-      # over 0.08 rad: radius 0.37 m) until the boundary is seen again
-      if d3 is CLR and d1 is F and d2 is F then v is 0.12, dtheta is -0.08
+    rules:
+      - {file: follow_right_shared.rules}
+      - |
+        # Something ahead but nothing near ahead-right (a wall met ahead would be seen there
+        # too: at a gap g ahead, the front-right suit's nearest ray meets it at 1.08 g): what
+        # blocks is ahead-left, and the way on is to the right, the boundary's side; with the
+        # boundary far or lost, a convex corner has passed behind (an L bend of a corridor, a
+        # door jamb): turn right, round it. Turning left here, as at a hit point, U-turned at
+        # every such bend.
+        if d3 is BLK and d1 is M and d2 is F then v is 0.05, dtheta is -0.3
+        if d3 is BLK and d1 is F and d2 is F then v is 0.05, dtheta is -0.5
   follow_left:
     description: The mirror image of follow_right (boundary on the left; d5, d4, d3; dtheta negated).
-    inputs:
-      d5: *side
-      d4: *front_side
-      d3: *front
-    outputs:
-      v: *v
-      dtheta: *dtheta
-    operators: {conjunction: min, disjunction: max, implication: min, aggregation: max}
+    inputs: {d5: *side, d4: *front_side, d3: *front}
+    outputs: {v: *v, dtheta: *dtheta}
+    operators: *operators
     out_of_range: {action: clamp}
-    rules: |
-      if d3 is BLK and d5 is N and d4 is N then v is 0.05, dtheta is -0.7
-      if d3 is BLK and d5 is N and d4 is M then v is 0.05, dtheta is -0.7
-      if d3 is BLK and d5 is N and d4 is F then v is 0.05, dtheta is -0.7
-      if d3 is BLK and d5 is M and d4 is N then v is 0.05, dtheta is -0.6
-      if d3 is BLK and d5 is M and d4 is M then v is 0.05, dtheta is -0.6
-      if d3 is BLK and d5 is M and d4 is F then v is 0.05, dtheta is -0.6
-      if d3 is BLK and d5 is F and d4 is N then v is 0.05, dtheta is -0.6
-      if d3 is BLK and d5 is F and d4 is M then v is 0.05, dtheta is -0.6
-      if d3 is BLK and d5 is F and d4 is F then v is 0.05, dtheta is -0.6
-      if d3 is CLR and d5 is N and d4 is N then v is 0.12, dtheta is -0.35
-      if d3 is CLR and d5 is N and d4 is M then v is 0.2, dtheta is -0.15
-      if d3 is CLR and d5 is N and d4 is F then v is 0.2, dtheta is -0.05
-      if d3 is CLR and d5 is M and d4 is N then v is 0.15, dtheta is -0.25
-      if d3 is CLR and d5 is M and d4 is M then v is 0.3, dtheta is 0.0
-      if d3 is CLR and d5 is M and d4 is F then v is 0.2, dtheta is 0.12
-      if d3 is CLR and d5 is F and d4 is N then v is 0.15, dtheta is -0.25
-      if d3 is CLR and d5 is F and d4 is M then v is 0.2, dtheta is 0.0
-      if d3 is CLR and d5 is F and d4 is F then v is 0.12, dtheta is 0.08
+    rules:
+      - {file: follow_left_shared.rules}
+      - |
+        if d3 is BLK and d5 is M and d4 is F then v is 0.05, dtheta is 0.3
+        if d3 is BLK and d5 is F and d4 is F then v is 0.05, dtheta is 0.5
+  # Acquisition (selector_bug.yaml chooses these from the hit point until the side suit first
+  # sees the boundary within D + 0.2 m): as follow_*, except that with the boundary not yet
+  # seen on the side, something ahead is the obstacle just met, to be turned away from.
+  acquire_right:
+    description: Put the obstacle met ahead on the right (follow_right until it is there).
+    inputs: {d1: *side, d2: *front_side, d3: *front}
+    outputs: {v: *v, dtheta: *dtheta}
+    operators: *operators
+    out_of_range: {action: clamp}
+    rules:
+      - {file: follow_right_shared.rules}
+      - |
+        if d3 is BLK and d1 is M and d2 is F then v is 0.05, dtheta is 0.6
+        if d3 is BLK and d1 is F and d2 is F then v is 0.05, dtheta is 0.6
+  acquire_left:
+    description: The mirror image of acquire_right.
+    inputs: {d5: *side, d4: *front_side, d3: *front}
+    outputs: {v: *v, dtheta: *dtheta}
+    operators: *operators
+    out_of_range: {action: clamp}
+    rules:
+      - {file: follow_left_shared.rules}
+      - |
+        if d3 is BLK and d5 is M and d4 is F then v is 0.05, dtheta is -0.6
+        if d3 is BLK and d5 is F and d4 is F then v is 0.05, dtheta is -0.6

@@ -50,6 +50,8 @@ selector:
     z_min: {initial: 0.0, update: "z when hit > 0 else min(z_min, z)"}
     # the side the boundary is kept on: +1 right (go round to the left), -1 left
     side: {initial: 1.0, update: side_now}
+    # 1 once the boundary has been seen on the side since the hit point (acquired_now)
+    acquired: {initial: 0.0, update: acquired_now}
   terms:
     # an obstacle point on the straight line to the goal within D_hit (along_goal, across_goal
     # of selector.yaml); the goal must lie in the sensors' fan for the line to be seen
@@ -77,7 +79,30 @@ selector:
     free_left: min_over(sensor_angles - psi where readings >= open_range and sensor_angles > psi)
     free_right: min_over(psi - sensor_angles where readings >= open_range and sensor_angles < psi)
     side_now: "(1 when free_left <= free_right else -1) when hit > 0 else side"
+    # Acquisition (boundary_following.yaml's acquire_*): from the hit point until the side suit
+    # first sees the boundary within D + 0.2 m = 0.6 m (the follower's F term), something ahead
+    # is the obstacle just met and is turned away from; afterwards it is a boundary going on
+    # round a convex corner, turned towards. One rule base for both turned every corridor's L
+    # bend into a U-turn (seed 1, the family's 40 corridor episodes: 1 reached); one that
+    # always turned towards spun on the spot at the hit point (rooms: 0 of 40).
+    # side_gap: R + the nearest reading of the side suit (d1: sensors beyond -67.5 deg, d5:
+    # beyond +67.5 deg), as the follower reads it.
+    side_gap: >-
+      min_over(readings where sensor_angles < -1.1781) + robot_radius when side_now > 0
+      else min_over(readings where sensor_angles > 1.1781) + robot_radius
+    # opposite_gap: R + the nearest reading on the side away from the boundary (beyond the
+    # front suit's 22.5 deg), which the follower does not read. Within 0.33 m (a gap of 0.13 m)
+    # avoidance takes over until it is clear: seed 1, a pillar beside the wall followed in the
+    # family's mixed kind, was hit while the follower sped up with its front clear. Not more:
+    # in a corridor 0.8 m wide, following at D = 0.4 m leaves 0.4 m to the other wall.
+    opposite_gap: >-
+      min_over(readings where sensor_angles > 0.3927) + robot_radius when side_now > 0
+      else min_over(readings where sensor_angles < -0.3927) + robot_radius
+    acquired_now: "1 when (acquired > 0 and hit < 1) or side_gap < 0.6 else 0"
   choose:
+    - {behaviour: avoidance, when: "follow > 0 and opposite_gap < 0.33"}
+    - {behaviour: acquire_right, when: "follow > 0 and side_now > 0 and acquired_now < 1"}
+    - {behaviour: acquire_left, when: "follow > 0 and acquired_now < 1"}
     - {behaviour: follow_right, when: "follow > 0 and side_now > 0"}   # go round to the left
     - {behaviour: follow_left, when: "follow > 0"}                     # go round to the right
     - {behaviour: avoidance, when: "avoid > 0"}   # eq. 29 outside the mode (selector.yaml)
