@@ -81,7 +81,7 @@ behaviours:
         if d3 is BLK and d1 is M and d2 is F then v is 0.05, dtheta is -0.3
         if d3 is BLK and d1 is F and d2 is F then v is 0.05, dtheta is -0.5
   follow_left:
-    description: The mirror image of follow_right (boundary on the left; d5, d4, d3; dtheta negated).
+    description: The mirror image of follow_right (the boundary on the left; d5, d4, d3).
     inputs: {d5: *side, d4: *front_side, d3: *front}
     outputs: {v: *v, dtheta: *dtheta}
     operators: *operators
@@ -116,3 +116,27 @@ behaviours:
       - |
         if d3 is BLK and d5 is M and d4 is F then v is 0.05, dtheta is -0.6
         if d3 is BLK and d5 is F and d4 is F then v is 0.05, dtheta is -0.6
+# Turning round on the spot, 0.5 rad a step (a half turn in about 6 steps), to follow the same
+# boundary the other way (selector_bug.yaml, when the robot is back at its hit point).
+controllers:
+  turn_left:
+    kind: expression
+    description: Turn left on the spot, 0.5 rad a step.
+    inputs: {}
+    outputs: {v: "0", dtheta: "0.5"}
+  turn_right:
+    kind: expression
+    description: Turn right on the spot, 0.5 rad a step.
+    inputs: {}
+    outputs: {v: "0", dtheta: "-0.5"}
+  # Something near on the side the follower does not read (selector_bug.yaml): turn on the
+  # spot away from the nearest reading, which a turn on the spot cannot hit.
+  evade:
+    kind: expression
+    description: Turn on the spot, 0.5 rad a step, away from the nearest reading.
+    inputs: {readings: vector, sensor_angles: vector}
+    terms:
+      nearest_angle: "min_over(sensor_angles where readings <= min_over(readings))"
+    outputs:
+      v: "0.05 when abs(nearest_angle) > 0.8 else 0"   # creep on only with it well to the side
+      dtheta: "-0.5 when nearest_angle > 0 else 0.5"

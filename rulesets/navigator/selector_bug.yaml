@@ -8,9 +8,10 @@
 # blocked-way memory of selector.yaml (hold avoidance while the way is blocked, for at most
 # max_latch steps) leaves the choice of path to the learned avoider, which circled inside the
 # local-minimum world's U for 2,000 steps (seed 1) and reached the goal in none of the
-# generalisation suite's 12 rooms episodes (20 worlds x 3 starts then). A boundary follower with a hit-point memory always makes
-# progress round an obstacle and cannot re-enter the U it has left (it leaves only nearer the
-# goal than it met the obstacle).
+# generalisation suite's 12 rooms episodes (20 worlds x 3 starts then). A boundary follower
+# with a hit-point memory always makes progress round an obstacle and cannot re-enter the U it
+# has left (it leaves only nearer the goal than it met the obstacle); where it comes back to
+# the hit point without leaving (Bug1's test), it turns round and goes the other way.
 kind: ruleset
 name: navigator-bug
 description: >-
@@ -28,6 +29,14 @@ constants:
   # D_hit = 0.8 m = 4R: the follower's front suit starts turning at 0.9 m (boundary_following.yaml),
   # so the follower takes over before its own turn would have begun.
   D_hit: 0.8
+  # or: eq. 29 has chosen avoidance for hit_latch steps in a row (selector.yaml's latch) with
+  # the way to the goal blocked (its `blocked`). Why: a learned avoider that turns away before
+  # the obstacle comes within D_hit slides along a wall at about 1 m and never makes a hit;
+  # seed 2 did so at the long walls of the family's rooms and corridors (181 of 200 reached;
+  # rooms 30 of 40). With this test: 196 (rooms 40); seed 1 the same 195. hit_latch = 20 steps
+  # (5 s, about 1 m at avoidance's speeds): a short swerve stays eq. 29's; a slide along a
+  # wall becomes a hit.
+  hit_latch: 20
   # leave (DistBug's test, Kamon & Rivlin 1997): the free way F towards the goal would bring the
   # robot nearer the goal than the nearest it has been since the hit point by leave_margin:
   # z - F < z_min - leave_margin. F = the distance along the straight line to the goal to the
@@ -52,6 +61,17 @@ selector:
     side: {initial: 1.0, update: side_now}
     # 1 once the boundary has been seen on the side since the hit point (acquired_now)
     acquired: {initial: 0.0, update: acquired_now}
+    # Dead reckoning in a frame of the robot's own (the selector reads no coordinates): the
+    # heading is the sum of the turns so far (turn_then_move applies dtheta whole, and no
+    # behaviour here asks for more than the robot's 90 degrees); terms x, y below.
+    heading: {initial: 0.0, update: "heading + dtheta"}
+    # the hit point, the heading there, and the steps since (all reset where a loop is found)
+    hit_x: {initial: 0.0, update: "x when hit > 0 or looping > 0 else hit_x"}
+    hit_y: {initial: 0.0, update: "y when hit > 0 or looping > 0 else hit_y"}
+    hit_heading: {initial: 0.0, update: "heading when hit > 0 or looping > 0 else hit_heading"}
+    followed: {initial: 0.0, update: "0 when hit > 0 or looping > 0 else followed + 1"}
+    # 1 while turning round on the spot after a loop (turning_now)
+    turning: {initial: 0.0, update: turning_now}
   terms:
     # an obstacle point on the straight line to the goal within D_hit (along_goal, across_goal
     # of selector.yaml); the goal must lie in the sensors' fan for the line to be seen
@@ -59,7 +79,8 @@ selector:
       1 when any(readings < max_range and along_goal > 0 and along_goal < min(z, D_hit)
                  and across_goal < clearance)
       else 0
-    hit: "1 when following < 1 and on_line > 0 else 0"
+    hit: >-
+      1 when following < 1 and (on_line > 0 or (blocked > 0 and latch >= hit_latch)) else 0
     # DistBug's leaving test (constants above); nothing can be seen free with the goal outside
     # the sensors' fan
     in_fan: "1 when abs(psi) <= max_over(sensor_angles) else 0"
@@ -67,8 +88,11 @@ selector:
       min(min_over(along_goal where readings < max_range and along_goal > 0
                    and across_goal < clearance),
           max_range + robot_radius)
+    # and not in the first 8 steps (2 s) after the hit: a hit by hit_latch, with the blocking
+    # point beyond F_leave, met the leaving test at once, and the robot changed mode at every
+    # step in a corridor's corner (seed 2, the family's corridor 6: 3 of 4 starts timed out)
     leave: >-
-      1 when following > 0 and in_fan > 0 and F_seen > F_leave
+      1 when following > 0 and followed >= 8 and in_fan > 0 and F_seen > F_leave
              and z - (F_seen - D_follow) < z_min - leave_margin
       else 0
     follow: "1 when hit > 0 or (following > 0 and leave < 1) else 0"
@@ -78,7 +102,24 @@ selector:
     # none is free
     free_left: min_over(sensor_angles - psi where readings >= open_range and sensor_angles > psi)
     free_right: min_over(psi - sensor_angles where readings >= open_range and sensor_angles < psi)
-    side_now: "(1 when free_left <= free_right else -1) when hit > 0 else side"
+    # the robot's position from the goal, in the dead-reckoned frame: the goal lies at
+    # heading + psi, z away
+    x: "-z * cos(heading + psi)"
+    y: "-z * sin(heading + psi)"
+    # A loop (Bug1's test): back within D of the hit point after 40 steps, heading the same
+    # way (within 60 degrees; a pass back down a corridor 0.8 m wide comes within D of it the
+    # other way). The leaving test never held on the way round, so go round the other way:
+    # flip the side, and turn round on the spot until the new side suit sees the boundary
+    # within 0.6 m, or half a turn. Seed 1 (its behaviours learned before this test), the
+    # family's clutter: 36 of 40 reached, the rest circling two pillars for 2,000 steps; with
+    # it 40 (trap 39 -> 40).
+    looping: >-
+      1 when following > 0 and followed > 40 and sqrt((x - hit_x)^2 + (y - hit_y)^2) < 0.4
+             and cos(heading - hit_heading) > 0.5
+      else 0
+    side_now: >-
+      (1 when free_left <= free_right else -1) when hit > 0
+      else (-side when looping > 0 else side)
     # Acquisition (boundary_following.yaml's acquire_*): from the hit point until the side suit
     # first sees the boundary within D + 0.2 m = 0.6 m (the follower's F term), something ahead
     # is the obstacle just met and is turned away from; afterwards it is a boundary going on
@@ -92,17 +133,33 @@ selector:
       else min_over(readings where sensor_angles > 1.1781) + robot_radius
     # opposite_gap: R + the nearest reading on the side away from the boundary (beyond the
     # front suit's 22.5 deg), which the follower does not read. Within 0.33 m (a gap of 0.13 m)
-    # avoidance takes over until it is clear: seed 1, a pillar beside the wall followed in the
-    # family's mixed kind, was hit while the follower sped up with its front clear. Not more:
-    # in a corridor 0.8 m wide, following at D = 0.4 m leaves 0.4 m to the other wall.
+    # the robot turns away from it on the spot (boundary_following.yaml's evade) until it is
+    # clear: seed 1, a pillar beside the wall followed in the family's mixed kind, was hit
+    # while the follower sped up with its front clear. The learned avoidance in evade's place
+    # drove on between two pillars on seed 0 (3 of the clutter's 40 episodes collided). Not
+    # more than 0.33: in a corridor 0.8 m wide, following at D = 0.4 m leaves 0.4 m to the
+    # other wall.
     opposite_gap: >-
       min_over(readings where sensor_angles > 0.3927) + robot_radius when side_now > 0
       else min_over(readings where sensor_angles < -0.3927) + robot_radius
-    acquired_now: "1 when (acquired > 0 and hit < 1) or side_gap < 0.6 else 0"
+    # Acquiring with nothing within 0.9 m (the front suit's CLR): goal seeking, towards the
+    # obstacle met on the way. A hit by hit_latch can come at up to 1.8 m, where acquire_*'s
+    # gentle circle towards its side (radius 0.37 m) never reached it: seed 1 circled in the
+    # open beside the family's trap 0 for 2,000 steps.
+    nearest: "min_over(readings) + robot_radius"
+    acquired_now: "1 when (acquired > 0 and hit < 1 and looping < 1) or side_gap < 0.6 else 0"
+    turning_now: >-
+      1 when looping > 0 or (turning > 0 and follow > 0 and acquired_now < 1
+                             and cos(heading - hit_heading) > -0.9)
+      else 0
   choose:
-    - {behaviour: avoidance, when: "follow > 0 and opposite_gap < 0.33"}
-    - {behaviour: acquire_right, when: "follow > 0 and side_now > 0 and acquired_now < 1"}
-    - {behaviour: acquire_left, when: "follow > 0 and acquired_now < 1"}
+    - {behaviour: evade, when: "follow > 0 and opposite_gap < 0.33"}
+    - {behaviour: turn_left, when: "turning_now > 0 and side_now < 0"}
+    - {behaviour: turn_right, when: "turning_now > 0"}
+    - behaviour: acquire_right
+      when: "follow > 0 and side_now > 0 and acquired_now < 1 and nearest < 0.9"
+    - {behaviour: acquire_left, when: "follow > 0 and acquired_now < 1 and nearest < 0.9"}
+    - {behaviour: goal_seeking, when: "follow > 0 and acquired_now < 1"}
     - {behaviour: follow_right, when: "follow > 0 and side_now > 0"}   # go round to the left
     - {behaviour: follow_left, when: "follow > 0"}                     # go round to the right
     - {behaviour: avoidance, when: "avoid > 0"}   # eq. 29 outside the mode (selector.yaml)
