@@ -24,6 +24,7 @@ def test_the_page_holds_the_tables_rendered_from_the_results() -> None:
 
 
 def test_the_results_cover_every_kind_of_the_shipped_family_and_200_episodes() -> None:
+    """Every controller of the tool, seeds 0-4 (issue 13's), the whole family."""
     results = json.loads((ROOT / "docs" / "navigator" / "results.json").read_text())
     from fuzzyengine.world.family import load_family
 
@@ -31,7 +32,20 @@ def test_the_results_cover_every_kind_of_the_shipped_family_and_200_episodes() -
     kinds = [k.name for k in family.kinds]
     episodes = sum(k.worlds for k in family.kinds) * family.starts_per_world
     assert episodes >= 200
-    for entry in [results["force_field"], *results["seeds"].values()]:
+    measured = tool()
+    assert [int(seed) for seed in results["seeds"]] == [0, 1, 2, 3, 4]
+    assert all(list(entry) == list(measured.CONTROLLERS) for entry in results["seeds"].values())
+    assert results["rulesets"] == {name: str(path.relative_to(ROOT))
+                                   for name, path in measured.CONTROLLERS.items()}
+    for entry in [results["force_field"],
+                  *(e for seed in results["seeds"].values() for e in seed.values())]:
         assert list(entry["suite"]) == [*kinds, "all"]
         assert entry["suite"]["all"]["episodes"] == episodes
         assert sum(entry["suite"]["all"][o] for o in tool().OUTCOMES) == episodes
+
+
+def test_the_page_shows_the_trajectory_figure_the_tool_draws() -> None:
+    page = (ROOT / "docs" / "navigator.md").read_text(encoding="utf-8")
+    figure = tool().FIGURE
+    assert f"]({figure.relative_to(ROOT / 'docs').as_posix()})" in page
+    assert figure.read_bytes().startswith(b"\x89PNG\r\n\x1a\n")

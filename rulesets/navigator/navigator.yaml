@@ -17,12 +17,12 @@
 #    +-0.06 rad (seeds 0-9).
 # Measured with benchmarks/bench_navigator_training.py, goal-seeking variant 'seeded'.
 # 4. selector_bug.yaml: a Bug-family boundary-following mode (boundary_following.yaml, expert
-#    rules, D = 2R; DistBug's leaving test) over the eq. 27-29 selector. Seed 1 with the
-#    family's first 20 worlds x 3 starts: local_minimum reached in 220 steps (before: 2,000
-#    steps circling in the U), new_environment in 241, 0 collisions; 38 of 60 episodes reached
-#    collision-free (before: 33), 0 collisions (before: 7); corridors 0/12 (the follower
-#    U-turns at an L bend: its "blocked ahead, nothing on my side" cell turns away from its
-#    side). Every seed, over the whole family: docs/navigator.md (tools/navigator_suite.py).
+#    rules, D = 2R, with an acquisition phase from the hit point; DistBug's leaving test,
+#    Bug1's loop test) over the eq. 27-29 selector; each of its decisions is commented there
+#    with the figure that chose it. Every seed over the whole generalisation family and both
+#    hand-made worlds, beside the force field, the paper's navigator and this one without
+#    boundary following (ablation_no_boundary_following.yaml): docs/navigator.md
+#    (tools/navigator_suite.py).
 kind: ruleset
 name: navigator-shipped
 description: >-
