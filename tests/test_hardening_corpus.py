@@ -21,7 +21,7 @@ from fuzzyengine.cli import main
 REPO = Path(__file__).resolve().parent.parent
 CORPUS = REPO / "tests" / "fixtures" / "invalid"
 FIXTURES = sorted(CORPUS.glob("*.yaml"))
-WARNINGS_ONLY = {"semantic_coverage_gap", "semantic_warnings"}
+WARNINGS_ONLY = {"semantic_coverage_gap", "semantic_warnings", "selector_unchosen_candidate"}
 """Fixtures of warnings alone (``load_with_diagnostics`` tests use them): valid, exit 0."""
 
 

@@ -104,7 +104,7 @@ def check_selector(document: Document, ruleset: Ruleset) -> list[Diagnostic]:
 def build_selector(document: Document, ruleset: Ruleset) -> SelectorSpec:
     """The frozen selector of ``document``; ConfigError if it has errors."""
     spec, problems = _Reader(document, ruleset).read()
-    if problems:
+    if any(problem.severity == "error" for problem in problems):
         raise ConfigError(problems)
     return spec
 
@@ -137,6 +137,7 @@ class _Reader(ExpressionReader):
         terms = tuple(self.bindings((*ROOT, "terms"), scope, taken, "a selector term")) \
             if "terms" in data else ()
         choose = self.choose(data["choose"], scope)
+        self.unchosen(candidates, data["choose"])
         scope.update(dict.fromkeys(actions, False))
         state = tuple(self.state_variable(name, scope) for name in state_names)
         spec = SelectorSpec(data["name"], tuple(inputs.items()), actions, candidates, potential,
@@ -238,6 +239,22 @@ class _Reader(ExpressionReader):
             if "when" not in rule or when is not None:
                 result.append(ChoiceRule(rule["behaviour"], when, self.document.locate(path)))
         return tuple(result)
+
+    def unchosen(self, candidates: tuple[tuple[str, str], ...], rules: list[dict[str, Any]]
+                 ) -> None:
+        """W710 for a candidate that no choice rule chooses: its action is compared, another
+        acts, a mismatch an include makes easily (a mapping such as ``candidates`` merges key
+        by key, a list such as ``choose`` is replaced whole)."""
+        chosen = [rule["behaviour"] for rule in rules]
+        for key, name in candidates:
+            if name in self.outputs and name not in chosen:   # (an unknown one is E701)
+                self.problems.append(self.document.diagnostic(
+                    (*ROOT, "candidates", key), "W710",
+                    f"candidate '{key}' is behaviour '{name}', which no choose: rule chooses "
+                    f"(they choose {', '.join(dict.fromkeys(chosen))}): the potential compares "
+                    f"the action of '{name}', but another behaviour acts; name '{name}' in "
+                    "choose: too (an included choose: list is replaced whole, not merged)",
+                    severity="warning"))
 
     def state_variable(self, name: str, scope: Scope) -> StateVariable | None:
         path = (*ROOT, "state", name)
