@@ -29,13 +29,17 @@ constants:
   # D_hit = 0.8 m = 4R: the follower's front suit starts turning at 0.9 m (boundary_following.yaml),
   # so the follower takes over before its own turn would have begun.
   D_hit: 0.8
-  # or: eq. 29 has chosen avoidance for hit_latch steps in a row (selector.yaml's latch) with
-  # the way to the goal blocked (its `blocked`). Why: a learned avoider that turns away before
+  # or: avoidance has acted for hit_latch steps in a row (state `avoided`: chosen by eq. 29
+  # outside the following mode) with the way to the goal blocked (selector.yaml's `blocked`). Why: a learned avoider that turns away before
   # the obstacle comes within D_hit slides along a wall at about 1 m and never makes a hit;
   # seed 2 did so at the long walls of the family's rooms and corridors (181 of 200 reached;
   # rooms 30 of 40). With this test: 196 (rooms 40); seed 1 the same 195. hit_latch = 20 steps
   # (5 s, about 1 m at avoidance's speeds): a short swerve stays eq. 29's; a slide along a
-  # wall becomes a hit.
+  # wall becomes a hit. Counted from the step avoidance takes over, not from when eq. 29 first
+  # preferred it (selector.yaml's latch): counted that way, a leave was followed by a hit at the
+  # next step, and at a corridor's mouth the robot left, hit and turned back (seed 4, the
+  # family's corridor 8: 4 of 4 starts timed out; counted from the takeover, 40 of 40 corridor
+  # episodes reached).
   hit_latch: 20
   # leave (DistBug's test, Kamon & Rivlin 1997): the free way F towards the goal would bring the
   # robot nearer the goal than the nearest it has been since the hit point by leave_margin:
@@ -72,6 +76,8 @@ selector:
     followed: {initial: 0.0, update: "0 when hit > 0 or looping > 0 else followed + 1"}
     # 1 while turning round on the spot after a loop (turning_now)
     turning: {initial: 0.0, update: turning_now}
+    # steps in a row that avoidance acted (chosen outside the following mode)
+    avoided: {initial: 0.0, update: "avoided + 1 when follow < 1 and avoid > 0 else 0"}
   terms:
     # an obstacle point on the straight line to the goal within D_hit (along_goal, across_goal
     # of selector.yaml); the goal must lie in the sensors' fan for the line to be seen
@@ -80,7 +86,7 @@ selector:
                  and across_goal < clearance)
       else 0
     hit: >-
-      1 when following < 1 and (on_line > 0 or (blocked > 0 and latch >= hit_latch)) else 0
+      1 when following < 1 and (on_line > 0 or (blocked > 0 and avoided >= hit_latch)) else 0
     # DistBug's leaving test (constants above); nothing can be seen free with the goal outside
     # the sensors' fan
     in_fan: "1 when abs(psi) <= max_over(sensor_angles) else 0"
@@ -117,8 +123,17 @@ selector:
       1 when following > 0 and followed > 40 and sqrt((x - hit_x)^2 + (y - hit_y)^2) < 0.4
              and cos(heading - hit_heading) > 0.5
       else 0
+    # A hit within D of the last hit point, heading the same way: this boundary was gone round
+    # on that side before without reaching the goal, so take the other side. Seed 4, in
+    # worlds/new_environment.yaml: it left the chevron near the goal, met the L-shaped wall
+    # round it, and went back round the chevron on the same side for 2,000 steps; with this
+    # test it reached the goal in 761.
+    repeat_hit: >-
+      1 when hit > 0 and sqrt((x - hit_x)^2 + (y - hit_y)^2) < D_follow
+             and cos(heading - hit_heading) > 0.5
+      else 0
     side_now: >-
-      (1 when free_left <= free_right else -1) when hit > 0
+      (-side when repeat_hit > 0 else (1 when free_left <= free_right else -1)) when hit > 0
       else (-side when looping > 0 else side)
     # Acquisition (boundary_following.yaml's acquire_*): from the hit point until the side suit
     # first sees the boundary within D + 0.2 m = 0.6 m (the follower's F term), something ahead
