@@ -47,6 +47,30 @@ def test_duplicate_keys_are_reported_not_overwritten() -> None:
         "d.yaml:3:1: error[E004]: duplicate key 'a' (first given at line 1)"
 
 
+def test_keys_and_yaml_1_1_boolean_words_stay_text_as_yaml_1_2_reads_them() -> None:
+    # YAML 1.1 reads yes/no/on/off (and y/n) as booleans, so a term `off` became False and a
+    # key `on` the text 'True'; YAML 1.2's core schema keeps them text, true/false booleans.
+    doc = parse_yaml("terms: {off: 1, on: 2, yes: 3, 0x10: 4, null: 5, 1.0: 6}\n"
+                     "values: [off, on, yes, no, y, n, true, False, TRUE]\n", "b.yaml")
+    assert list(doc.data["terms"]) == ["off", "on", "yes", "0x10", "null", "1.0"]
+    assert doc.data["values"] == ["off", "on", "yes", "no", "y", "n", True, False, True]
+
+
+@pytest.mark.parametrize(("value", "message"), [
+    ("!!int abc", "the value 'abc' is not a YAML int: write an integer, or drop the tag"),
+    ("!!float abc", "the value 'abc' is not a YAML float: write a number, or drop the tag"),
+    ("!!bool maybe", "the value 'maybe' is not a YAML bool: write true or false, or drop the tag"),
+    ("1" + "0" * 5000, "the integer '10000000000000000000...0000000000 (5,001 characters)' is "
+                       "too long to read: write a number of at most 4,300 digits"),
+])
+def test_a_value_that_cannot_be_constructed_is_a_located_error(value: str, message: str) -> None:
+    with pytest.raises(ConfigError) as caught:
+        parse_yaml(f"a: 1\nb: [0, {value}]\n", "v.yaml")
+    (problem,) = caught.value.diagnostics
+    assert (problem.code, problem.location, problem.message) == (
+        "E006", Location("v.yaml", 2, 8), message)
+
+
 def test_yaml_syntax_errors_have_position_and_context() -> None:
     with pytest.raises(ConfigError) as caught:
         parse_yaml("a: [1, 2\nb: 3\n", "s.yaml")

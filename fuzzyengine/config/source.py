@@ -3,7 +3,10 @@
 PyYAML's composer gives nodes with marks; we construct plain Python data from them ourselves so
 that (1) every value and every mapping key keeps its ``Location``, (2) only the YAML core
 schema's tags are accepted (``!!python/object`` and friends are refused with our error, never
-constructed), and (3) duplicate keys are reported instead of silently overwritten.
+constructed), (3) duplicate keys are reported instead of silently overwritten, (4) keys are
+names, read as their text, and only ``true``/``false`` are booleans, as YAML 1.2's core schema
+reads them (YAML 1.1 would make a term ``off`` the boolean False), and (5) a value its tag
+cannot make (``!!int abc``) or an integer too long to read is a located E006, not a traceback.
 
 Documents may ``include:`` other documents of the same kind; the includer's values override the
 included ones by deep merge (mappings merged key by key, everything else replaced).  Each value
@@ -98,7 +101,16 @@ class _FastLoader(getattr(yaml, "CSafeLoader", _Loader)):  # type: ignore[misc]
     taken from it (:func:`_compose`)."""
 
 
+_BOOL = "tag:yaml.org,2002:bool"
 for _loader in (_Loader, _FastLoader):
+    # YAML 1.2's core schema for booleans: only true and false (in any of three cases). YAML 1.1
+    # also reads yes, no, on, off, y, n as booleans, so a term or value named `off` would
+    # become False; here they stay text (a boolean field then says it wants a boolean).
+    _loader.yaml_implicit_resolvers = {
+        first: [(tag, pattern) for tag, pattern in resolvers if tag != _BOOL]
+        for first, resolvers in _loader.yaml_implicit_resolvers.items()}
+    _loader.add_implicit_resolver(_BOOL, re.compile(r"^(?:true|True|TRUE|false|False|FALSE)$"),
+                                  list("tTfF"))
     _loader.add_implicit_resolver(
         "tag:yaml.org,2002:float",
         re.compile(r"^[-+]?(?:\.[0-9]+|[0-9]+(?:\.[0-9]*)?)[eE][-+]?[0-9]+$"),
@@ -115,6 +127,18 @@ def _tag_problem(node: yaml.Node, implicit: bool) -> str:
                 "use: quote it to mean the text")
     return (f"YAML tag '{node.tag}' is not allowed: configs may only use plain mappings, "
             "lists, strings, numbers, booleans and null")
+
+
+def _unreadable(node: yaml.Node, problem: Exception) -> str:
+    """Why a scalar could not be made a value: a tag it does not fit (``!!int abc``,
+    ``!!bool maybe``) or an integer too long for Python to read (``problem`` says which)."""
+    text = str(node.value)
+    shown = text if len(text) <= 40 else f"{text[:20]}...{text[-10:]} ({len(text):,} characters)"
+    kind = node.tag.rsplit(":", 1)[-1]
+    if kind == "int" and "digits" in str(problem):
+        return f"the integer '{shown}' is too long to read: write a number of at most 4,300 digits"
+    wanted = {"int": "an integer", "float": "a number", "bool": "true or false"}.get(kind, kind)
+    return f"the value '{shown}' is not a YAML {kind}: write {wanted}, or drop the tag"
 
 
 def _loc(file: str, node: yaml.Node) -> Location:
@@ -142,7 +166,12 @@ class _Builder:
             return self._mapping(node, path)
         if isinstance(node, yaml.SequenceNode):
             return [self.build(item, (*path, i)) for i, item in enumerate(node.value)]
-        value = self._scalars.construct_object(node)
+        try:
+            value = self._scalars.construct_object(node)
+        except (ValueError, KeyError, OverflowError) as problem:
+            self.problems.append(Diagnostic(_loc(self.file, node), "E006",
+                                            _unreadable(node, problem)))
+            return None
         if isinstance(value, str) and isinstance(node, yaml.ScalarNode):
             self.text_origins[path] = self._text_origin(node)
         return value
@@ -182,7 +211,7 @@ class _Builder:
                 self.problems.append(Diagnostic(
                     _loc(self.file, key_node), "E003", "mapping keys must be plain scalars"))
                 continue
-            key = str(self._scalars.construct_object(key_node))
+            key = key_node.value   # a key is a name: its text, as YAML 1.2 reads it
             if key in result:
                 first = self.key_locations[(*path, key)]
                 self.problems.append(Diagnostic(
