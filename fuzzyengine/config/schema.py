@@ -7,6 +7,7 @@ was found instead.
 
 from __future__ import annotations
 
+import math
 from functools import cache
 from typing import Any
 
@@ -30,10 +31,26 @@ def schema_registry() -> Registry:
                                      for s in schemas if "$id" in s)
 
 
+def _finite_number(checker: Any, instance: Any) -> bool:
+    """JSON's numbers: YAML's .nan and .inf are not among them (JSON has neither). NaN compares
+    false with every bound, so a .nan radius would pass every check of a number > 0."""
+    base = jsonschema.Draft202012Validator.TYPE_CHECKER
+    return bool(base.is_type(instance, "number")) and (
+        not isinstance(instance, float) or math.isfinite(instance))
+
+
+_FiniteValidator = jsonschema.validators.extend(  # type: ignore[no-untyped-call]
+    jsonschema.Draft202012Validator,
+    type_checker=jsonschema.Draft202012Validator.TYPE_CHECKER.redefine("number", _finite_number))
+"""The validator of every kind but rulesets, whose semantic pass says where .nan and .inf may
+stand (a trapezoid's open end, a no_rule_fired value) and why not elsewhere (E302, E308)."""
+
+
 @cache
-def _validator(kind: str) -> jsonschema.Draft202012Validator:
+def _validator(kind: str) -> Any:
     """The validator of the ``kind`` schema, made once per process."""
-    return jsonschema.Draft202012Validator(load_schema(kind), registry=schema_registry())
+    validator = jsonschema.Draft202012Validator if kind == "ruleset" else _FiniteValidator
+    return validator(load_schema(kind), registry=schema_registry())
 
 
 def check_schema(document: Document, kind: str) -> list[Diagnostic]:
@@ -79,8 +96,7 @@ _TYPE_WORDS = {"object": "a mapping", "array": "a list", "string": "a string",
 def _expected(error: ValidationError) -> str:
     kind, value = error.validator, _value(error)
     if kind == "type":
-        types = value if isinstance(value, list) else [value]
-        return " or ".join(_TYPE_WORDS.get(t, str(t)) for t in types)
+        return _type_expected(error.instance, value)
     if kind == "enum":
         return "one of " + ", ".join(repr(v) for v in value)
     if kind == "const":
@@ -100,6 +116,13 @@ def _expected(error: ValidationError) -> str:
     if kind == "minProperties":
         return f"a mapping with at least {value} entr{'ies' if value != 1 else 'y'}"
     return str(error.message)
+
+
+def _type_expected(instance: Any, value: Any) -> str:
+    if isinstance(instance, float) and not math.isfinite(instance):
+        return "a finite number"   # (_finite_number)
+    types = value if isinstance(value, list) else [value]
+    return " or ".join(_TYPE_WORDS.get(t, str(t)) for t in types)
 
 
 def _value(error: ValidationError) -> Any:
