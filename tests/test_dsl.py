@@ -229,6 +229,11 @@ def messages(text: str) -> list[str]:
 
 GOLDEN = [
     ("if x is low", "1:12 E401 expected 'then' after the premise, found end of text"),
+    # keywords are lower case: a capitalised one is named, with the word to write
+    ("If x is low then v is 1", "1:1 E401 expected a new rule ('if' or 'grid'), found 'If': "
+                                "keywords are lower case (write 'if')"),
+    ("if x IS low then v is 1", "1:6 E401 expected 'is' after 'x', found 'IS': keywords are "
+                                "lower case (write 'is')"),
     ("if x is low v is 1", "1:13 E401 expected 'then' after the premise, found 'v'"),
     ("if x is then v is 1", "1:9 E401 expected a term name after 'is', found 'then'"),
     ("if x low then v is 1", "1:6 E401 expected 'is' after 'x', found 'low'"),

@@ -93,6 +93,9 @@ def report_unexpected(source: RuleSource, err: UnexpectedToken, interactive: Int
         message = f"expected {_expectation(expected, cursor, source)}, found {what}"
         if found.type == "RPAR" and not cursor.parens:
             message += " with no matching '('"
+        lower = str(found.value).lower()
+        if lower != found.value and lower in KEYWORDS:
+            message += f": keywords are lower case (write '{lower}')"
     source.report(found.line or 1, found.column or 1, "E401", message)
     return reserved
 
