@@ -267,6 +267,7 @@ def parse_yaml(text: str, file: str) -> Document:
         mark = exc.problem_mark or exc.context_mark
         line, column = (mark.line + 1, mark.column + 1) if mark else (1, 1)
         problem = _syntax_problem(exc)
+        line, column, problem = _indentation_problem(lines, exc) or (line, column, problem)
     except yaml.reader.ReaderError as exc:  # a character YAML does not allow, anywhere
         line = text.count("\n", 0, exc.position) + 1
         column = exc.position - text.rfind("\n", 0, exc.position)
@@ -310,6 +311,76 @@ def _syntax_problem(exc: yaml.MarkedYAMLError) -> str:
         if exc.context.startswith(prefix):
             return f"{exc.problem} (in {exc.context.removeprefix(prefix)} that starts at {at})"
     return f"{exc.context} ({at}), {exc.problem}"
+
+
+_INDENTATION_PROBLEMS = ("mapping values are not allowed here", "could not find expected ':'",
+                         "expected <block end>")
+_BLOCK_HEADER = re.compile(r"^( *)(?:- )?([^#\s][^#]*?):\s*[|>][-+0-9]*\s*(?:#.*)?$")
+
+
+def _indent(text: str) -> int:
+    return len(text) - len(text.lstrip(" "))
+
+
+def _indentation_problem(lines: list[str], exc: yaml.MarkedYAMLError
+                         ) -> tuple[int, int, str] | None:
+    """Our words for PyYAML's indentation refusals, at the line that causes them: a line that
+    left a ``key: |`` block, one indented deeper than the line above (whose value is given),
+    or one that lines up with no key above it.  None when it is none of these."""
+    if not str(exc.problem).startswith(_INDENTATION_PROBLEMS) or exc.problem_mark is None:
+        return None
+    keyed = exc.problem == "could not find expected ':'" and exc.context_mark is not None
+    number = (exc.context_mark if keyed else exc.problem_mark).line   # type: ignore[union-attr]
+    if number >= len(lines):
+        return None
+    indent = _indent(lines[number])
+    above = [i for i in range(number) if lines[i].strip() and not lines[i].lstrip().startswith("#")]
+    if not above:
+        return None
+    block = _enclosing_block(lines, above, indent, at_key=keyed)
+    if block is not None:
+        header, key, content = block
+        return (number + 1, indent + 1,
+                f"this line left the `{key}: |` block of line {header + 1}: it is indented "
+                f"{indent} spaces, the block's lines {content}; indent it as the block's "
+                "first line")
+    if keyed:
+        return (number + 1, indent + 1,
+                "this line stands where a key is expected but has no ':' after it: write "
+                "`key: value`, or indent it under the value it continues")
+    previous = lines[above[-1]]
+    if indent > _indent(previous) and not previous.rstrip().endswith(":") \
+            and ": " in previous and not previous.lstrip().startswith("- "):
+        return (number + 1, indent + 1,
+                f"this line is indented deeper ({indent} spaces) than the line above "
+                f"({_indent(previous)}), whose value is given there: the keys of one mapping "
+                "start in the same column, and a nested mapping goes under a key ending in ':'")
+    levels = sorted({_indent(lines[i]) for i in above})
+    if indent not in levels and indent < _indent(previous):
+        return (number + 1, indent + 1,
+                f"this line is indented {indent} spaces, in line with no key above it (they "
+                f"start at {', '.join(map(str, levels))} spaces): line it up with the keys of "
+                "its mapping")
+    return None
+
+
+def _enclosing_block(lines: list[str], above: list[int], indent: int, *, at_key: bool
+                     ) -> tuple[int, str, int] | None:
+    """The ``key: |`` block the lines just above belong to, if this line (``indent`` spaces)
+    is indented less than its lines and more than its key (or, ``at_key``: a line with no ':'
+    in line with the key, which YAML read as a key): (header line, key, content indent)."""
+    for k in range(len(above) - 1, -1, -1):   # upwards, each line looked at once
+        header = above[k]
+        match = _BLOCK_HEADER.match(lines[header])
+        if match and k + 1 < len(above):
+            content = _indent(lines[above[k + 1]])
+            if len(match.group(1)) < indent < content or (
+                    at_key and len(match.group(1)) == indent):
+                return header, match.group(2), content
+            return None
+        if _indent(lines[header]) <= indent:
+            return None
+    return None
 
 
 def _check_size(events: Iterable[yaml.Event], file: str) -> None:
