@@ -62,6 +62,9 @@ def test_keys_and_yaml_1_1_boolean_words_stay_text_as_yaml_1_2_reads_them() -> N
     ("!!bool maybe", "the value 'maybe' is not a YAML bool: write true or false, or drop the tag"),
     ("1" + "0" * 5000, "the integer '10000000000000000000...0000000000 (5,001 characters)' is "
                        "too long to read: write a number of at most 4,300 digits"),
+    # 10^400: Python reads it, but no float holds it (a world's radius: OverflowError before)
+    ("-1" + "0" * 400, "the integer '-1000000000000000000...0000000000 (402 characters)' is "
+                       "beyond the largest number a config can hold (1.8e+308)"),
 ])
 def test_a_value_that_cannot_be_constructed_is_a_located_error(value: str, message: str) -> None:
     with pytest.raises(ConfigError) as caught:

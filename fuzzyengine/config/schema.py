@@ -8,7 +8,6 @@ was found instead.
 from __future__ import annotations
 
 import math
-import sys
 from functools import cache
 from typing import Any
 
@@ -33,17 +32,12 @@ def schema_registry() -> Registry:
 
 
 def _finite_number(checker: Any, instance: Any) -> bool:
-    """JSON's numbers, as a float can hold them: YAML's .nan and .inf are not among them (JSON
-    has neither; NaN compares false with every bound, so a .nan radius would pass every check
-    of a number > 0), nor an integer beyond the largest float (1e400 radius: no float)."""
+    """JSON's numbers: YAML's .nan and .inf are not among them (JSON has neither). NaN compares
+    false with every bound, so a .nan radius would pass every check of a number > 0.  (An
+    integer beyond the largest float never gets here: the loader refuses it, E006.)"""
     base = jsonschema.Draft202012Validator.TYPE_CHECKER
-    return bool(base.is_type(instance, "number")) and _finite(instance)
-
-
-def _finite(number: Any) -> bool:
-    if isinstance(number, float):
-        return math.isfinite(number)
-    return not isinstance(number, int) or abs(number) <= sys.float_info.max
+    return bool(base.is_type(instance, "number")) and (
+        not isinstance(instance, float) or math.isfinite(instance))
 
 
 _FiniteValidator = jsonschema.validators.extend(  # type: ignore[no-untyped-call]
@@ -87,9 +81,7 @@ def _found(value: Any) -> str:
     if isinstance(value, bool):
         return f"boolean {str(value).lower()}"
     if isinstance(value, (int, float)):
-        text = repr(value)
-        return f"number {text}" if len(text) <= 40 else \
-            f"number {text[:12]}...{text[-4:]} ({len(text):,} digits)"
+        return f"number {value!r}"
     if isinstance(value, str):
         return f"string {value!r}"
     if isinstance(value, list):
@@ -128,8 +120,7 @@ def _expected(error: ValidationError) -> str:
 
 
 def _type_expected(instance: Any, value: Any) -> str:
-    if isinstance(instance, (int, float)) and not isinstance(instance, bool) \
-            and not _finite(instance):
+    if isinstance(instance, float) and not math.isfinite(instance):
         return "a finite number"   # (_finite_number)
     types = value if isinstance(value, list) else [value]
     return " or ".join(_TYPE_WORDS.get(t, str(t)) for t in types)

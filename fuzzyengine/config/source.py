@@ -6,7 +6,8 @@ schema's tags are accepted (``!!python/object`` and friends are refused with our
 constructed), (3) duplicate keys are reported instead of silently overwritten, (4) keys are
 names, read as their text, and only ``true``/``false`` are booleans, as YAML 1.2's core schema
 reads them (YAML 1.1 would make a term ``off`` the boolean False), and (5) a value its tag
-cannot make (``!!int abc``) or an integer too long to read is a located E006, not a traceback.
+cannot make (``!!int abc``), an integer too long to read or beyond the largest float is a
+located E006, not a traceback.
 
 Documents may ``include:`` other documents of the same kind; the includer's values override the
 included ones by deep merge (mappings merged key by key, everything else replaced).  Each value
@@ -17,6 +18,7 @@ from __future__ import annotations
 
 import re
 import stat
+import sys
 from collections.abc import Callable, Hashable, Iterable, Iterator
 from contextlib import contextmanager
 from contextvars import ContextVar
@@ -137,6 +139,9 @@ def _unreadable(node: yaml.Node, problem: Exception) -> str:
     kind = node.tag.rsplit(":", 1)[-1]
     if kind == "int" and "digits" in str(problem):
         return f"the integer '{shown}' is too long to read: write a number of at most 4,300 digits"
+    if isinstance(problem, OverflowError):
+        return (f"the integer '{shown}' is beyond the largest number a config can hold "
+                f"({sys.float_info.max:.3g})")
     wanted = {"int": "an integer", "float": "a number", "bool": "true or false"}.get(kind, kind)
     return f"the value '{shown}' is not a YAML {kind}: write {wanted}, or drop the tag"
 
@@ -171,6 +176,11 @@ class _Builder:
         except (ValueError, KeyError, OverflowError) as problem:
             self.problems.append(Diagnostic(_loc(self.file, node), "E006",
                                             _unreadable(node, problem)))
+            return None
+        if isinstance(value, int) and not isinstance(value, bool) \
+                and abs(value) > sys.float_info.max:
+            self.problems.append(Diagnostic(_loc(self.file, node), "E006", _unreadable(
+                node, OverflowError("beyond the largest float"))))
             return None
         if isinstance(value, str) and isinstance(node, yaml.ScalarNode):
             self.text_origins[path] = self._text_origin(node)
