@@ -131,19 +131,21 @@ def _tag_problem(node: yaml.Node, implicit: bool) -> str:
             "lists, strings, numbers, booleans and null")
 
 
+def _shown(node: yaml.Node) -> str:
+    """A scalar's text as a message quotes it: a long one cut in the middle, its size said."""
+    text = str(node.value)
+    return text if len(text) <= 40 else f"{text[:20]}...{text[-10:]} ({len(text):,} characters)"
+
+
 def _unreadable(node: yaml.Node, problem: Exception) -> str:
     """Why a scalar could not be made a value: a tag it does not fit (``!!int abc``,
     ``!!bool maybe``) or an integer too long for Python to read (``problem`` says which)."""
-    text = str(node.value)
-    shown = text if len(text) <= 40 else f"{text[:20]}...{text[-10:]} ({len(text):,} characters)"
     kind = node.tag.rsplit(":", 1)[-1]
     if kind == "int" and "digits" in str(problem):
-        return f"the integer '{shown}' is too long to read: write a number of at most 4,300 digits"
-    if isinstance(problem, OverflowError):
-        return (f"the integer '{shown}' is beyond the largest number a config can hold "
-                f"({sys.float_info.max:.3g})")
+        return (f"the integer '{_shown(node)}' is too long to read: write a number of at most "
+                "4,300 digits")
     wanted = {"int": "an integer", "float": "a number", "bool": "true or false"}.get(kind, kind)
-    return f"the value '{shown}' is not a YAML {kind}: write {wanted}, or drop the tag"
+    return f"the value '{_shown(node)}' is not a YAML {kind}: write {wanted}, or drop the tag"
 
 
 def _loc(file: str, node: yaml.Node) -> Location:
@@ -173,14 +175,15 @@ class _Builder:
             return [self.build(item, (*path, i)) for i, item in enumerate(node.value)]
         try:
             value = self._scalars.construct_object(node)
-        except (ValueError, KeyError, OverflowError) as problem:
+        except (ValueError, KeyError) as problem:
             self.problems.append(Diagnostic(_loc(self.file, node), "E006",
                                             _unreadable(node, problem)))
             return None
         if isinstance(value, int) and not isinstance(value, bool) \
-                and abs(value) > sys.float_info.max:
-            self.problems.append(Diagnostic(_loc(self.file, node), "E006", _unreadable(
-                node, OverflowError("beyond the largest float"))))
+                and abs(value) > sys.float_info.max:   # every number ends up a float
+            self.problems.append(Diagnostic(
+                _loc(self.file, node), "E006", f"the integer '{_shown(node)}' is beyond the "
+                f"largest number a config can hold ({sys.float_info.max:.3g})"))
             return None
         if isinstance(value, str) and isinstance(node, yaml.ScalarNode):
             self.text_origins[path] = self._text_origin(node)
