@@ -8,6 +8,7 @@ tests train the shipped navigator (rulesets/navigator) on short runs with fixed 
 from __future__ import annotations
 
 import math
+import shutil
 from dataclasses import replace
 from pathlib import Path
 
@@ -32,6 +33,7 @@ from fuzzyengine.training.protocol import (
 from fuzzyengine.training.robot_plant import RobotPlant, robot_world
 from fuzzyengine.training.train import curve_rows, train
 from fuzzyengine.world import load_world
+from fuzzyengine.world.geometry import obstacle_clearances
 
 ROOT = Path(__file__).resolve().parent.parent
 NAVIGATOR = ROOT / "rulesets" / "navigator"
@@ -56,7 +58,7 @@ def pose(state: dict) -> tuple[float, float, float]:
 
 
 def test_a_failed_trial_restarts_from_the_pose_of_t_minus_2_reversed() -> None:
-    plant = RobotPlant(ARENA, CONTINUING)
+    plant = RobotPlant((ARENA,), CONTINUING)
     state = drive(plant, plant.placed([(5.0, 5.0, 0.0)]), 0.2, 0.0, 3)   # x: 5.05, 5.10, 5.15
     assert pose(state) == pytest.approx((5.15, 5.0, 0.0))
     restarted = plant.reset(state, np.array([True]), rngs())
@@ -66,7 +68,7 @@ def test_a_failed_trial_restarts_from_the_pose_of_t_minus_2_reversed() -> None:
 
 
 def test_a_young_trial_restarts_from_its_first_pose_and_a_stillborn_one_anew() -> None:
-    plant = RobotPlant(ARENA, CONTINUING)
+    plant = RobotPlant((ARENA,), CONTINUING)
     one = drive(plant, plant.placed([(5.0, 5.0, 0.5)]), 0.2, 0.0, 1)
     assert pose(plant.reset(one, np.array([True]), rngs())) == pytest.approx(
         (5.0, 5.0, 0.5 - math.pi))
@@ -77,7 +79,7 @@ def test_a_young_trial_restarts_from_its_first_pose_and_a_stillborn_one_anew() -
 
 
 def test_a_trapped_robot_ends_its_trial_and_gets_a_new_start() -> None:
-    plant = RobotPlant(ARENA, CONTINUING)
+    plant = RobotPlant((ARENA,), CONTINUING)
     circling = drive(plant, plant.placed([(5.0, 5.0, 0.0)]), 0.1, 1.0, 19)   # a 2.5 cm circle
     assert plant.ends(circling).tolist() == [0]                     # 19 < window
     circling = drive(plant, circling, 0.1, 1.0, 1)
@@ -91,7 +93,7 @@ def test_a_trapped_robot_ends_its_trial_and_gets_a_new_start() -> None:
 
 def test_a_robot_lapping_a_small_circuit_is_trapped_too() -> None:
     looping = Trapped(looping=Looping(steps=200, cells=12, cell_size=0.5))
-    plant = RobotPlant(ARENA, replace(CONTINUING, trapped=looping))
+    plant = RobotPlant((ARENA,), replace(CONTINUING, trapped=looping))
     state, cells = plant.placed([(5.0, 5.0, 0.0)]), []
     for step in range(450):                                         # laps of 0.5 m radius
         state = drive(plant, state, 0.2, 0.1, 1)
@@ -104,7 +106,7 @@ def test_a_robot_lapping_a_small_circuit_is_trapped_too() -> None:
 
 
 def test_the_trapped_window_spans_failure_restarts() -> None:
-    plant = RobotPlant(ARENA, CONTINUING)
+    plant = RobotPlant((ARENA,), CONTINUING)
     state = drive(plant, plant.placed([(5.0, 5.0, 0.0)]), 0.1, 1.0, 12)
     state = plant.reset(state, np.array([True]), rngs())            # a failure: t - 2 reversed
     assert state["confined.count"][0] == 12
@@ -114,7 +116,7 @@ def test_the_trapped_window_spans_failure_restarts() -> None:
 def test_collisions_fail_or_only_stop_the_robot_as_declared() -> None:
     into_wall = [(9.5, 5.0, 0.0)]                                   # rim 0.3 m from the wall
     for collisions, fails in (("fail", True), ("stop", False)):
-        plant = RobotPlant(ARENA, replace(CONTINUING, collisions=collisions))
+        plant = RobotPlant((ARENA,), replace(CONTINUING, collisions=collisions))
         state = drive(plant, plant.placed(into_wall), 0.35, 0.0, 5)
         assert state["sim.x"][0] == pytest.approx(9.8)              # stopped at the contact
         assert plant.failed(state).tolist() == [fails] and state["contacts"][0] >= 1
@@ -127,7 +129,7 @@ def test_episodic_trials_follow_the_declared_schedule() -> None:
     assert [episodic.start_of(k) for k in range(5)] == ["s1", "s1", "s2", "s2", "s2"]
     rotating = replace(episodic, order="rotating")
     assert [rotating.start_of(k) for k in range(4)] == ["s1", "s2", "s1", "s2"]
-    plant = RobotPlant(world, episodic)
+    plant = RobotPlant((world,), episodic)
     state = plant.start(1, rngs())
     s1, s2 = world.start("s1"), world.start("s2")
     assert pose(state) == pytest.approx((s1.x, s1.y, s1.heading))
@@ -139,12 +141,32 @@ def test_episodic_trials_follow_the_declared_schedule() -> None:
 
 
 def test_odometry_counts_distance_and_cells_per_window() -> None:
-    plant = RobotPlant(ARENA, CONTINUING, Curve(windows=(10,), cell_size=0.5))
+    plant = RobotPlant((ARENA,), CONTINUING, Curve(windows=(10,), cell_size=0.5))
     state = drive(plant, plant.placed([(5.1, 5.1, 0.0)]), 0.2, 0.0, 25)   # x 5.15 .. 6.35
     assert state["travel.10"][0, :3] == pytest.approx([0.5, 0.5, 0.25])
     # cells of 0.5 m: x 5.15..5.60 | 5.65..6.10 | 6.15..6.35, each window counting its own
     assert state["cells.10"][0, :3].tolist() == [2, 2, 1]
     assert plant.free_cells() == 400                                # the empty arena: all fit
+
+
+def test_an_agent_moves_to_another_world_every_new_world_steps() -> None:
+    training_world = load_world(ROOT / "worlds" / "paper_training.yaml")
+    protocol = replace(CONTINUING, new_world=5)
+    plant = RobotPlant((ARENA, training_world), protocol)
+    assert plant.endings == ("trapped", "new_world")
+    generators = rngs()
+    state = plant.start(1, generators)
+    first = int(state["sim.world"][0])
+    state = drive(plant, state, 0.0, 0.0, 4)
+    assert plant.ends(state).tolist() == [0]
+    state = drive(plant, state, 0.0, 0.0, 1)                      # the fifth step in this world
+    assert plant.ends(state).tolist() == [2]                      # endings[1]: new_world
+    state = plant.reset(state, np.array([True]), generators)
+    assert state["sim.world"].tolist() == [1 - first]             # the other of the two
+    assert state["world_steps"].tolist() == [0]
+    moved_to = plant.worlds[1 - first]
+    clearance = obstacle_clearances(moved_to, np.array([pose(state)[:2]])).min()
+    assert clearance >= ARENA.robot.radius + protocol.clearance   # a new start there
 
 
 def test_grown_plant_arrays_merge_back() -> None:
@@ -222,6 +244,30 @@ def test_without_exploration_steering_never_learns() -> None:
     assert np.abs(leaked).max() > 1e-3
 
 
+def test_agents_batched_over_generated_worlds_equal_their_runs_one_by_one() -> None:
+    """The shipped avoidance training (the paper's world and a generated family), each agent
+    moving to another world every 150 steps: two agents stepped together learn what each
+    learns alone (their worlds and starts are drawn from their own generators)."""
+    ruleset = NAVIGATOR / "navigator.yaml"
+    declared = _training("avoidance", ruleset)
+    assert isinstance(declared.world, tuple) and len(declared.world) == 2
+    training = replace(declared, protocol=replace(declared.protocol, new_world=150))
+    context = prepare(ruleset, robot_world(training, load_document(ruleset)), 3, "avoidance")
+    assert len(context.world.plant.worlds) == 21                 # 1 + 5 kinds x 4 worlds
+    together = Session.start(context, [0, 1])
+    records = run(context, together, 2**62, steps=600)
+    for row, agent in enumerate([0, 1]):
+        alone = Session.start(context, [agent])
+        own = run(context, alone, 2**62, steps=600)
+        assert [(r.trial, r.steps, r.cause) for r in own] == [
+            (r.trial, r.steps, r.cause) for r in records if r.agent == agent]
+        np.testing.assert_array_equal(alone.learner.actor[0], together.learner.actor[row])
+        # 600 steps at 150 per world: three moves (a failure on a 150th step would hide one)
+        assert [r.cause for r in own].count("new_world") >= 2
+    worlds = together.plant["sim.world"].tolist()
+    assert all(0 <= w < 21 for w in worlds)
+
+
 def test_goal_seeking_steps_fall_over_trials_from_one_start() -> None:
     training = _training("goal_seeking")
     one_start = replace(training, protocol=replace(training.protocol, starts=("s1",),
@@ -257,6 +303,91 @@ training:
                  "only learning behaviours can be trained; there are no learning behaviours"),
         ("E520", "no behaviour 'goal_seking' in the ruleset: only learning behaviours can be "
                  "trained; there are no learning behaviours")]
+
+
+LIST = "[../../worlds/paper_training.yaml, ../../worlds/families/avoidance_training.yaml]"
+
+
+@pytest.mark.parametrize(("avoidance", "expected"), [
+    (f"world: {LIST}  # <-\n      protocol:\n        steps: 100",
+     "over a list of worlds the protocol says when an agent moves to another: add "
+     "'new_world: {steps: N}' to it"),
+    ("world: ../../worlds/paper_training.yaml\n      protocol:\n"
+     "        new_world: {steps: 100}  # <-",
+     "'new_world' moves agents between the worlds of a list, but 'world' is one file"),
+    (f"world: {LIST}\n      protocol:\n        new_world: {{steps: 100}}\n"
+     "        first_start: {start: s1}  # <-",
+     "over a list of worlds the first start is 'random' (a start pose's name belongs to "
+     "one world)"),
+])
+def test_a_list_of_training_worlds_is_checked_where_it_is_written(
+        tmp_path: Path, avoidance: str, expected: str) -> None:
+    """E523 at the line marked ``# <-``: the shipped navigator with its avoidance training
+    replaced (in a copy of rulesets/ and worlds/, so that its relative paths hold)."""
+    for folder in ("rulesets", "worlds"):
+        shutil.copytree(ROOT / folder, tmp_path / folder)
+    ruleset = tmp_path / "rulesets" / "navigator" / "navigator.yaml"
+    text = ruleset.read_text()
+    ruleset.write_text(text[:text.index("\ntraining:\n")]
+                       + f"\ntraining:\n  behaviours:\n    avoidance:\n      {avoidance}\n")
+    marked = next(n for n, row in enumerate(ruleset.read_text().splitlines(), 1)
+                  if row.endswith("# <-"))
+    with pytest.raises(ConfigError) as caught:
+        build_training(load_document(ruleset), load(ruleset))
+    [problem] = caught.value.diagnostics
+    assert (problem.code, problem.message, problem.location.line) == ("E523", expected, marked)
+
+
+def test_every_world_of_a_list_is_a_world_of_the_same_robot(tmp_path: Path) -> None:
+    """E524 at the list's entry: a file of another kind, a world of another robot, a list
+    that gives one world (nowhere to move to)."""
+    ruleset = NAVIGATOR / "navigator.yaml"
+    document = load_document(ruleset)
+    declared = _training("avoidance", ruleset)
+    big = tmp_path / "worlds" / "big_robot.yaml"
+    shutil.copytree(ROOT / "worlds" / "robots", tmp_path / "worlds" / "robots")
+    big.write_text((ROOT / "worlds" / "paper_training.yaml").read_text())
+    (tmp_path / "worlds" / "robots" / "paper_robot.yaml").write_text(
+        (ROOT / "worlds" / "robots" / "paper_robot.yaml").read_text().replace(
+            "radius: 0.20 ", "radius: 0.25 "))
+    paper = ROOT / "worlds" / "paper_training.yaml"
+    cases = [((paper, ROOT / "worlds" / "cartpole.yaml"), 1,
+              "cartpole.yaml is a 'cartpole' document: a training world is a 'world' or a "
+              "'world_family' file"),
+             ((paper, big), 1, "world 'paper_training' declares another robot, sensors or "
+              "sensor groups than 'paper_training': the worlds of one training share them"),
+             ((paper,), None, "the list gives 1 world: 'new_world' moves an agent to another, "
+              "so it needs two or more")]
+    for worlds, entry, expected in cases:
+        where = ("training", "behaviours", "avoidance", "world")
+        with pytest.raises(ConfigError) as caught:
+            robot_world(replace(declared, world=worlds), document)
+        [problem] = caught.value.diagnostics
+        assert (problem.code, problem.message) == ("E524", expected)
+        spot = document.locate(where if entry is None else (*where, entry))
+        assert (problem.location.line, problem.location.column) == (spot.line, spot.column)
+
+
+def test_an_episodic_protocol_trains_in_one_world(tmp_path: Path) -> None:
+    ruleset = NAVIGATOR / "ruleset.yaml"
+    declared = _training("goal_seeking", ruleset)
+    assert isinstance(declared.world, Path)
+    copy = tmp_path / "worlds"
+    shutil.copytree(ROOT / "worlds", copy)
+    (tmp_path / "rulesets").mkdir()
+    shutil.copytree(NAVIGATOR, tmp_path / "rulesets" / "navigator")
+    learning = tmp_path / "rulesets" / "navigator" / "learning.yaml"
+    text = learning.read_text()
+    one = "world: ../../worlds/paper_goal_seeking.yaml"
+    assert text.count(one) == 1
+    learning.write_text(text.replace(one, f"world: [{one[7:]}, {one[7:]}]"))
+    copied = tmp_path / "rulesets" / "navigator" / "ruleset.yaml"
+    with pytest.raises(ConfigError) as caught:
+        build_training(load_document(copied), load(copied))
+    [problem] = caught.value.diagnostics
+    assert problem.code == "E523" and problem.message.startswith(
+        "a list of worlds needs a continuing protocol"), problem.message
+    assert problem.location.file.endswith("learning.yaml")
 
 
 def test_the_shipped_goal_seeking_reaches_the_goal_in_every_trial(tmp_path: Path) -> None:

@@ -9,7 +9,8 @@ parameterises them, and :mod:`fuzzyengine.training.robot_plant` runs them (a thi
 - :class:`Continuing`: one long run up to a step budget, cut into trials by failures; the trial
   after a failure starts from the pose ``steps_back`` steps before it, heading reversed or
   kept; a trapped robot (its recent positions all near one spot, or in a few cells) gets a
-  new random start.
+  new random start.  Declared over a list of worlds (world files and world families), each
+  agent moves to another world every ``new_world`` steps.
 - :class:`Episodic`: trials from named start poses to a goal, a fixed number per start, each
   ending at the goal, at a failure or after ``max_steps``.
 
@@ -64,7 +65,8 @@ class Continuing:
     """A run of ``steps`` steps (module docstring).  ``first_start``: a start pose's name, or
     None for a random one; new random starts keep the rim ``clearance`` (m) from obstacles.
     ``collisions``: ``fail`` (a collision ends the trial as a failure) or ``stop`` (the robot
-    only stops at the contact)."""
+    only stops at the contact).  ``new_world``: over several worlds, the steps an agent makes
+    in one before its trial ends and the next starts in another (None: one world)."""
 
     steps: int = field(compare=False)
     """The step budget; not part of what a checkpoint must match (a run may be extended)."""
@@ -74,12 +76,14 @@ class Continuing:
     clearance: float
     trapped: Trapped | None
     collisions: str = "fail"
+    new_world: int | None = None
     kind: str = "continuing"
 
     @property
     def endings(self) -> tuple[str, ...]:
-        """How a trial ends without failing: trapped (if declared)."""
-        return ("trapped",) if self.trapped is not None else ()
+        """How a trial ends without failing: trapped, moved to a new world (each if declared)."""
+        return ((("trapped",) if self.trapped is not None else ())
+                + (("new_world",) if self.new_world is not None else ()))
 
 
 @dataclass(frozen=True)
@@ -140,17 +144,18 @@ class Curve:
 @dataclass(frozen=True)
 class BehaviourTraining:
     """Where and how one behaviour trains: its world (a file; for :class:`WorldTrials`, a file
-    or a plant built in code), protocol and learning curve."""
+    or a plant built in code; for a continuing protocol with ``new_world``, several world and
+    world-family files), protocol and learning curve."""
 
     behaviour: str
-    world: Path | TrainingWorld
+    world: Path | tuple[Path, ...] | TrainingWorld
     protocol: TrialProtocol | WorldTrials
     curve: Curve | None
     loc: Location = located()
 
     def with_overrides(self, *, world: Path | None = None, steps: int | None = None,
                        trials: int | None = None) -> BehaviourTraining:
-        """The same training with another world, step budget (continuing, world trials) or
+        """The same training with another world (one file), step budget (continuing, world trials) or
         number of trials (per start, episodic); None keeps the declared one."""
         protocol: TrialProtocol | WorldTrials = self.protocol
         if steps is not None and isinstance(protocol, Continuing | WorldTrials):
@@ -192,18 +197,52 @@ def _read(document: Document, ruleset: Ruleset) -> tuple[tuple[BehaviourTraining
                 f"{what}: only learning behaviours can be trained"
                 + suggest(name, learners, "learning behaviours")), key=True))
             continue
-        trainings.append(_behaviour(document, path, name, section))
+        training, found = _behaviour(document, path, name, section)
+        problems += found
+        if training is not None:
+            trainings.append(training)
     return tuple(trainings), problems
 
 
 def _behaviour(document: Document, path: JsonPath, name: str, data: dict[str, Any]
-               ) -> BehaviourTraining:
+               ) -> tuple[BehaviourTraining | None, list[Diagnostic]]:
+    problems = _place_problems(document, path, data)
+    if problems:
+        return None, problems
     here = Path(document.locate((*path, "world")).file).parent
+    given = data["world"]
+    world = here / given if isinstance(given, str) else tuple(here / w for w in given)
     curve = data.get("curve")
     return BehaviourTraining(
-        behaviour=name, world=here / data["world"], protocol=_protocol(data["protocol"]),
+        behaviour=name, world=world, protocol=_protocol(data["protocol"]),
         curve=Curve(tuple(int(w) for w in curve["windows"]), float(curve["cell_size"]))
-        if curve else None, loc=document.locate(path, key=True))
+        if curve else None, loc=document.locate(path, key=True)), problems
+
+
+def _place_problems(document: Document, path: JsonPath, data: dict[str, Any]
+                    ) -> list[Diagnostic]:
+    """E523: a list of worlds only for a continuing protocol with a ``new_world`` and a
+    random first start; ``new_world`` only with a list."""
+    protocol = data["protocol"]
+    several = isinstance(data["world"], list)
+    moves = protocol["kind"] == "continuing" and protocol.get("new_world") is not None
+    if several and protocol["kind"] != "continuing":
+        return [document.diagnostic((*path, "world"), "E523", (
+            "a list of worlds needs a continuing protocol: an episodic one runs in one world "
+            "(its named starts and goal are that world's)"))]
+    if several and not moves:
+        return [document.diagnostic((*path, "world"), "E523", (
+            "over a list of worlds the protocol says when an agent moves to another: add "
+            "'new_world: {steps: N}' to it"))]
+    if several and protocol["first_start"] != "random":
+        return [document.diagnostic((*path, "protocol", "first_start"), "E523", (
+            "over a list of worlds the first start is 'random' (a start pose's name belongs "
+            "to one world)"))]
+    if moves and not several:
+        return [document.diagnostic((*path, "protocol", "new_world"), "E523", (
+            "'new_world' moves agents between the worlds of a list, but 'world' is one file"),
+            key=True)]
+    return []
 
 
 def _protocol(data: dict[str, Any]) -> TrialProtocol:
@@ -217,7 +256,8 @@ def _protocol(data: dict[str, Any]) -> TrialProtocol:
         steps_back=int(restart["steps_back"]), reverse_heading=restart["heading"] == "reversed",
         clearance=float(data["new_start"]["clearance"]),
         trapped=_trapped(trapped) if trapped else None,
-        collisions=str(data["collisions"]))
+        collisions=str(data["collisions"]),
+        new_world=int(data["new_world"]["steps"]) if data.get("new_world") else None)
 
 
 def _trapped(data: dict[str, Any]) -> Trapped:

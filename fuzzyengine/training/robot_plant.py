@@ -1,4 +1,5 @@
-"""The robot simulator as a learning plant: N robots in one world, under a declared protocol.
+"""The robot simulator as a learning plant: N robots in one world or several, under a declared
+protocol.
 
 :class:`RobotPlant` implements :class:`~fuzzyengine.learning.plant.EndingPlant` over
 :class:`~fuzzyengine.world.simulator.Simulator`, running the two protocol kinds of
@@ -8,7 +9,10 @@
   a failure starts from the pose ``steps_back`` steps before the failing state (the trial's
   first pose if it is younger), heading reversed or kept; a trial that fails in its first
   state, or a trapped robot (the ending ``trapped``: its last positions, across failure
-  restarts, all near their mean, or in a few cells), gets a new random free start;
+  restarts, all near their mean, or in a few cells), gets a new random free start; over
+  several worlds, each agent's first world is drawn from its generator, and once it has made
+  ``new_world`` steps in one, its trial ends (the ending ``new_world``) and the next starts at
+  a random free pose of another, drawn likewise;
 - **episodic**: trial k starts at the protocol's k-th scheduled start pose and ends at the
   goal (the ending ``goal``), at a failure, or after ``max_steps`` (the loop's cut-off).
 
@@ -21,7 +25,8 @@ Signals are the world's sensor groups, ``z`` and ``psi``; actions ``v`` and ``dt
 state (a dict of arrays, batch axis first, so it is checkpointed with the learner) holds the
 simulator's state (``sim.*``), the last observations (``obs.*``), the collisions so far
 (``contacts``), the pose history and the trapped tests' windows (``confined.*``,
-``looping.*``), the episodic trial number, and, with a declared curve, the odometry of each
+``looping.*``), the steps made in the current world (``world_steps``, over several worlds),
+the episodic trial number, and, with a declared curve, the odometry of each
 window: distance travelled (``travel.W``) and cells visited (``cells.W``, each cell counted
 once per window; ``stamp.W`` remembers the last window that counted it).  Sensor noise is not
 supported yet (E605): a step draws no random numbers.
@@ -39,14 +44,15 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..arrays import FloatArray
-from ..config.source import Document
-from ..errors import ConfigError, Diagnostic, InputError
+from ..config.source import Document, JsonPath, load_document
+from ..errors import ConfigError, Diagnostic, InputError, Location
 from ..learning.plant import PlantState, TrainingWorld
 from ..world.build import load_world
 from ..world.geometry import obstacle_clearances
 from ..world.model import World
 from ..world.simulator import ACTIONS, SimState, Simulator, wrap_angle
 from .protocol import (
+    ROOT,
     BehaviourTraining,
     Confined,
     Continuing,
@@ -69,19 +75,30 @@ CELL_SAMPLES = 6
 
 @dataclass(frozen=True, eq=False)
 class RobotPlant:
-    """N robots of ``world`` trained under ``protocol`` (module docstring)."""
+    """N robots in ``worlds`` (the same robot, sensors and groups in each) trained under
+    ``protocol`` (module docstring); several worlds only under a continuing protocol with a
+    ``new_world``."""
 
-    world: World
+    worlds: tuple[World, ...]
     protocol: TrialProtocol
     curve: Curve | None = None
     simulator: Simulator = field(init=False, compare=False, repr=False)
 
     def __post_init__(self) -> None:
-        if self.world.sensors.noise is not None:
-            raise ConfigError([Diagnostic(self.world.sensors.loc, "E605", (
-                f"world '{self.world.name}' declares sensor noise, which training does not "
-                "support yet: a plant step draws no random numbers (remove 'sensors.noise')"))])
-        object.__setattr__(self, "simulator", Simulator(self.world))
+        for world in self.worlds:
+            if world.sensors.noise is not None:
+                raise ConfigError([Diagnostic(world.sensors.loc, "E605", (
+                    f"world '{world.name}' declares sensor noise, which training does not "
+                    "support yet: a plant step draws no random numbers (remove "
+                    "'sensors.noise')"))])
+        assert len(self.worlds) == 1 or (isinstance(self.protocol, Continuing)
+                                         and self.protocol.new_world is not None)
+        object.__setattr__(self, "simulator", Simulator(self.worlds))
+
+    @property
+    def world(self) -> World:
+        """The first world (the only one, but under a continuing protocol with new_world)."""
+        return self.worlds[0]
 
     @property
     def signals(self) -> tuple[str, ...]:
@@ -106,8 +123,19 @@ class RobotPlant:
         elif protocol.first_start is not None:
             sim = self.simulator.start_state([protocol.first_start] * agents)
         else:
-            sim = self.simulator.initial_state([self.random_pose(rng) for rng in rngs[:agents]])
+            worlds = [self._first_world(rng) for rng in rngs[:agents]]
+            sim = self.simulator.initial_state(
+                [self.random_pose(rng, w) for rng, w in zip(rngs, worlds, strict=False)],
+                world=worlds)
         return self._started(sim)
+
+    def _first_world(self, rng: np.random.Generator) -> int:
+        """An agent's first world: drawn from its generator over several (no draw for one)."""
+        return int(rng.integers(len(self.worlds))) if len(self.worlds) > 1 else 0
+
+    def _next_world(self, rng: np.random.Generator, world: int) -> int:
+        """Another world than ``world``, drawn uniformly from ``rng``."""
+        return (world + 1 + int(rng.integers(len(self.worlds) - 1))) % len(self.worlds)
 
     def placed(self, poses: ArrayLike) -> PlantState:
         """Robots at ``poses`` ((N, 3): x, y, θ in radians), each at its first trial's start
@@ -130,6 +158,8 @@ class RobotPlant:
         else:
             state.update(self._history(sim.poses(), protocol))
             state.update(self._trap_window(agents))
+            if protocol.new_world is not None:
+                state["world_steps"] = np.zeros(agents, dtype=np.int64)
         if self.curve is not None:
             state.update(self._odometry(agents))
         return state
@@ -146,11 +176,19 @@ class RobotPlant:
             sim = self.simulator.start_state([protocol.start_of(int(t)) for t in trial],
                                              goal=protocol.goal)
             return _scatter(state, rows, {**self._fresh(sim), "trial": trial})
-        relocate = self.trapped(state)[rows] | (state["history_count"][rows] <= 1)
-        poses = [self.random_pose(rngs[row]) if moved else self._restart_pose(state, row)
-                 for row, moved in zip(rows.tolist(), relocate.tolist(), strict=True)]
-        sim = self.simulator.initial_state(poses)
+        moving = self.moving(state)[rows]
+        relocate = self.trapped(state)[rows] | (state["history_count"][rows] <= 1) | moving
+        worlds = state["sim.world"][rows].tolist()
+        worlds = [self._next_world(rngs[row], world) if move else world
+                  for row, world, move in zip(rows.tolist(), worlds, moving.tolist(),
+                                              strict=True)]
+        poses = [self.random_pose(rngs[row], world) if moved else self._restart_pose(state, row)
+                 for row, world, moved in zip(rows.tolist(), worlds, relocate.tolist(),
+                                              strict=True)]
+        sim = self.simulator.initial_state(poses, world=worlds)
         part = {**self._fresh(sim), **self._history(sim.poses(), protocol)}
+        if protocol.new_world is not None:
+            part["world_steps"] = np.where(moving, 0, state["world_steps"][rows])
         fresh = self._trap_window(len(rows))          # forgotten at a new start, else kept
         part.update({name: np.where(relocate.reshape(-1, *[1] * (value.ndim - 1)), value,
                                     state[name][rows]) for name, value in fresh.items()})
@@ -173,6 +211,8 @@ class RobotPlant:
             stepped["history_count"] = np.minimum(state["history_count"] + 1,
                                                   state["history"].shape[1])
         stepped.update(self._trap_step(state, poses))
+        if "world_steps" in state:
+            stepped["world_steps"] = state["world_steps"] + 1
         if self.curve is not None:
             stepped.update(self._account(state, poses))
         return stepped
@@ -183,12 +223,26 @@ class RobotPlant:
         return collided if self.protocol.collisions == "fail" else np.zeros_like(collided)
 
     def ends(self, state: PlantState) -> NDArray[np.int64]:
-        """1 where a trial ends without failing: the robot is trapped (continuing) or at the
-        goal (episodic); else 0."""
+        """Where a trial ends without failing, the number of its ending in :attr:`endings`
+        (from 1): the robot is trapped or due in a new world (continuing), or at the goal
+        (episodic); else 0."""
         if isinstance(self.protocol, Episodic):
             reached = state["obs.z"] <= state["sim.goal_tolerance"]
             return reached.astype(np.int64)
-        return self.trapped(state).astype(np.int64)
+        ending = np.zeros(len(state["sim.x"]), dtype=np.int64)
+        if self.protocol.new_world is not None:
+            ending[self.moving(state)] = len(self.protocol.endings)
+        if self.protocol.trapped is not None:
+            ending[self.trapped(state)] = 1
+        return ending
+
+    def moving(self, state: PlantState) -> NDArray[np.bool_]:
+        """Whether each robot has made the protocol's ``new_world`` steps in its world."""
+        limit = self.protocol.new_world if isinstance(self.protocol, Continuing) else None
+        if limit is None:
+            return np.zeros(len(state["sim.x"]), dtype=bool)
+        moving: NDArray[np.bool_] = state["world_steps"] >= limit
+        return moving
 
     def trapped(self, state: PlantState) -> NDArray[np.bool_]:
         """Whether each robot is trapped by a declared test (:class:`~fuzzyengine.learning.
@@ -249,50 +303,66 @@ class RobotPlant:
                          "looping.distinct": distinct, "looping.count": count + 1})
         return part
 
-    def random_pose(self, rng: np.random.Generator) -> tuple[float, float, float]:
-        """A pose drawn uniformly from ``rng`` until the robot's rim clears every obstacle and
-        wall by the protocol's ``clearance`` (InputError if none is found)."""
+    def random_pose(self, rng: np.random.Generator, world: int = 0
+                    ) -> tuple[float, float, float]:
+        """A pose in world ``world`` drawn uniformly from ``rng`` until the robot's rim clears
+        every obstacle and wall by the protocol's ``clearance`` (InputError if none is found)."""
         clearance = self.protocol.clearance if isinstance(self.protocol, Continuing) else 0.0
-        (x0, x1), (y0, y1) = self.world.bounds.x, self.world.bounds.y
-        margin = self.world.robot.radius + clearance
+        chosen = self.worlds[world]
+        (x0, x1), (y0, y1) = chosen.bounds.x, chosen.bounds.y
+        margin = chosen.robot.radius + clearance
         for _ in range(ATTEMPTS):
             points = np.column_stack([rng.uniform(x0 + margin, x1 - margin, DRAWS),
                                       rng.uniform(y0 + margin, y1 - margin, DRAWS)])
             heading = float(rng.uniform(-math.pi, math.pi))
-            free = obstacle_clearances(self.world, points).min(axis=1) >= margin
+            free = obstacle_clearances(chosen, points).min(axis=1) >= margin
             if free.any():
                 x, y = points[int(np.argmax(free))]
                 return float(x), float(y), heading
-        raise InputError(f"no pose in world '{self.world.name}' leaves {clearance:g} m around "
+        raise InputError(f"no pose in world '{chosen.name}' leaves {clearance:g} m around "
                          f"the robot ({ATTEMPTS * DRAWS} tried): lower new_start.clearance")
 
+    def _extent(self) -> tuple[tuple[float, float], tuple[float, float]]:
+        """The box (x0, x1), (y0, y1) around every world's bounds, which the cells cover."""
+        bounds = [w.bounds for w in self.worlds]
+        return ((min(b.x[0] for b in bounds), max(b.x[1] for b in bounds)),
+                (min(b.y[0] for b in bounds), max(b.y[1] for b in bounds)))
+
     def cell_count(self, size: float) -> tuple[int, int]:
-        """Square cells of side ``size`` along x and y over the world's bounds."""
-        (x0, x1), (y0, y1) = self.world.bounds.x, self.world.bounds.y
+        """Square cells of side ``size`` along x and y over the worlds' bounds."""
+        (x0, x1), (y0, y1) = self._extent()
         return math.ceil((x1 - x0) / size - 1e-9), math.ceil((y1 - y0) / size - 1e-9)
 
     def cells_of(self, poses: FloatArray, size: float) -> NDArray[np.int64]:
         """The cell of side ``size`` (numbered x-major) each pose's centre is in."""
         nx, ny = self.cell_count(size)
-        ix = np.minimum(np.maximum(((poses[:, 0] - self.world.bounds.x[0]) / size)
+        (x0, _), (y0, _) = self._extent()
+        ix = np.minimum(np.maximum(((poses[:, 0] - x0) / size)
                                    .astype(np.int64), 0), nx - 1)  # np.clip, cheaper on ints
-        iy = np.minimum(np.maximum(((poses[:, 1] - self.world.bounds.y[0]) / size)
+        iy = np.minimum(np.maximum(((poses[:, 1] - y0) / size)
                                    .astype(np.int64), 0), ny - 1)
         cells: NDArray[np.int64] = ix * ny + iy
         return cells
 
     def free_cells(self) -> int:
         """How many of the curve's cells the robot's centre can enter (sampled on a
-        :data:`CELL_SAMPLES` grid per cell): the coverage a run could reach."""
+        :data:`CELL_SAMPLES` grid per cell): the coverage a run could reach; over several
+        worlds, the mean over them, rounded."""
         size = self.curve.cell_size if self.curve is not None else 1.0
         nx, ny = self.cell_count(size)
+        (x0, _), (y0, _) = self._extent()
         offsets = (np.arange(CELL_SAMPLES) + 0.5) / CELL_SAMPLES * size
         ix, iy, ox, oy = np.meshgrid(np.arange(nx), np.arange(ny), offsets, offsets,
                                      indexing="ij")
-        points = np.column_stack([(self.world.bounds.x[0] + ix * size + ox).ravel(),
-                                  (self.world.bounds.y[0] + iy * size + oy).ravel()])
-        fits = obstacle_clearances(self.world, points).min(axis=1) >= self.world.robot.radius
-        return int(fits.reshape(nx * ny, -1).any(axis=1).sum())
+        points = np.column_stack([(x0 + ix * size + ox).ravel(), (y0 + iy * size + oy).ravel()])
+        counts = []
+        for world in self.worlds:
+            (wx0, wx1), (wy0, wy1) = world.bounds.x, world.bounds.y
+            inside = ((points[:, 0] >= wx0) & (points[:, 0] <= wx1)
+                      & (points[:, 1] >= wy0) & (points[:, 1] <= wy1))
+            fits = inside & (obstacle_clearances(world, points).min(axis=1) >= world.robot.radius)
+            counts.append(int(fits.reshape(nx * ny, -1).any(axis=1).sum()))
+        return round(sum(counts) / len(counts))
 
     def _sim_state(self, state: PlantState) -> SimState:
         return SimState(**{name: state[f"sim.{name}"] for name in SIM_FIELDS})
@@ -374,15 +444,58 @@ def _scatter(state: PlantState, rows: NDArray[np.int64], part: PlantState) -> Pl
 
 
 def robot_world(training: BehaviourTraining, document: Document) -> TrainingWorld:
-    """The world of ``training`` (its ``kind: world`` file) with a :class:`RobotPlant` running
-    its protocol; ConfigError if the file is invalid or lacks a start or goal it names
+    """The world or worlds of ``training`` (``kind: world`` files; ``kind: world_family``
+    files give every world they generate) with a :class:`RobotPlant` running its protocol;
+    ConfigError if a file is invalid or of another kind, if the worlds declare different
+    robots, sensors or groups, or if the world lacks a start or goal the protocol names
     (located in ``document``, the ruleset declaring the training)."""
-    protocol, path = training.protocol, training.world
-    assert isinstance(protocol, Continuing | Episodic) and isinstance(path, Path), \
+    protocol, place = training.protocol, training.world
+    assert isinstance(protocol, Continuing | Episodic) and isinstance(place, Path | tuple), \
         "world trials run in their own world, not a robot's"
-    world = load_world(path)
-    check_world_names(training, document, tuple(p.name for p in world.starts),
-                      tuple(g.name for g in world.goals), world.name)
-    plant = RobotPlant(world, protocol, training.curve)
+    if isinstance(place, Path):
+        worlds: tuple[World, ...] = (load_world(place),)
+        check_world_names(training, document, tuple(p.name for p in worlds[0].starts),
+                          tuple(g.name for g in worlds[0].goals), worlds[0].name)
+        name = worlds[0].name
+    else:
+        where = (*ROOT, training.behaviour, "world")
+        found = [(w, document.locate((*where, k))) for k, path in enumerate(place)
+                 for w in _worlds_in(path, document, (*where, k))]
+        _check_alike(found)
+        worlds = tuple(w for w, _ in found)
+        if len(worlds) < 2:
+            raise ConfigError([document.diagnostic(where, "E524", (
+                f"the list gives {len(worlds)} world: 'new_world' moves an agent to another, "
+                "so it needs two or more"))])
+        name = f"{len(worlds)} worlds of " + ", ".join(p.stem for p in place)
+    plant = RobotPlant(worlds, protocol, training.curve)
     limit = protocol.max_steps if isinstance(protocol, Episodic) else None
-    return TrainingWorld(name=world.name, plant=plant, max_steps=limit, stop_at_max_steps=False)
+    return TrainingWorld(name=name, plant=plant, max_steps=limit, stop_at_max_steps=False)
+
+
+def _worlds_in(path: Path, document: Document, where: JsonPath) -> tuple[World, ...]:
+    """The world of a world file, or every world a world-family file generates; ConfigError
+    E524 at ``where`` for another kind (the file's own problems located in it)."""
+    from ..world.family import generate, load_family
+
+    kind = load_document(path).data.get("kind") if path.is_file() else "world"
+    if kind == "world_family":
+        return tuple(generated.world for generated in generate(load_family(path)))
+    if kind != "world":
+        raise ConfigError([document.diagnostic(where, "E524", (
+            f"{path.name} is a '{kind}' document: a training world is a 'world' or a "
+            "'world_family' file"))])
+    return (load_world(path),)
+
+
+def _check_alike(found: list[tuple[World, Location]]) -> None:
+    """E524 unless every world declares the first one's robot, sensors and sensor groups (the
+    simulator steps them together and the behaviour reads the same signals), located at the
+    entry of the list that gave the first that does not."""
+    first = found[0][0]
+    for world, loc in found[1:]:
+        if (world.robot, world.sensors, world.groups) != (first.robot, first.sensors,
+                                                          first.groups):
+            raise ConfigError([Diagnostic(loc, "E524", (
+                f"world '{world.name}' declares another robot, sensors or sensor groups than "
+                f"'{first.name}': the worlds of one training share them"))])

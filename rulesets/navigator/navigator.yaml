@@ -43,3 +43,14 @@ learning:
       outputs:
         dtheta:
           F: 0.09817477042468103   # F_2 = pi/32 (point 3 above); eq. 26 range +-0.089 rad
+training:
+  behaviours:
+    avoidance:
+      # 5. Avoidance trains over the paper's training world and the 20 generated worlds of
+      #    avoidance_training.yaml (another seed than the suite's), a new one every 1,000
+      #    steps (35 worlds visited in the 35,000 steps). Beside the same navigator with
+      #    avoidance trained in the paper's world alone (ablation_paper_training_world.yaml):
+      #    docs/navigator.md.
+      world: [../../worlds/paper_training.yaml, ../../worlds/families/avoidance_training.yaml]
+      protocol:
+        new_world: {steps: 1000}
