@@ -314,6 +314,24 @@ def test_exact_centroid_of_discrete_and_binary_sets(ops):
     np.testing.assert_allclose(exact, fine, atol=1e-6)
 
 
+def test_discrete_terms_of_different_inputs_read_their_own_input():
+    """Each input's discrete term at its own value (they were all read at the first input's).
+    x1 = 0.3 on rise (0, 0)-(1, 1): 0.3; x2 = 0.8 on fall (0, 1)-(1, 0.2): 1 - 0.8 * 0.8 = 0.36.
+    With A (y in [0, 1]) from x1 and B (y in [3, 4]) from x2, the centroid on the points
+    0..4 is (0.3 * (0 + 1) + 0.36 * (3 + 4)) / (2 * 0.3 + 2 * 0.36) = 2.82 / 1.32."""
+    rise = Term("rise", "discrete", (0.0, 0.0, 1.0, 1.0))
+    fall = Term("fall", "discrete", (0.0, 1.0, 1.0, 0.2))
+    b = behaviour([unit("x1", rise, fall), unit("x2", rise, fall)], [output(terms=(A, B))],
+                  [rule(Atom("x1", "rise"), ("y", "A")), rule(Atom("x2", "fall"), ("y", "B"))])
+    tables = compile_behaviour(b)
+    got = explain(tables, np.array([0.3, 0.8]))
+    assert sorted(r.strength for r in got.fired) == pytest.approx([0.3, 0.36])
+    assert infer_one(tables, np.array([0.3, 0.8]))[0] == pytest.approx(2.82 / 1.32)
+    batch = evaluate(tables, np.array([[0.3, 0.8], [0.8, 0.3]])).outputs[:, 0]
+    # second row: x1 = 0.8 -> 0.8; x2 = 0.3 -> 1 - 0.8 * 0.3 = 0.76: (0.8 + 0.76 * 7) / 3.12
+    assert batch == pytest.approx([2.82 / 1.32, (0.8 + 0.76 * 7) / (2 * 0.8 + 2 * 0.76)])
+
+
 def test_tsukamoto_weighs_where_each_monotonic_set_reaches_its_degree():
     """A = ramp(0, 1) reaches w at w, b = ramp(4, 2) at 4 - 2w.  At x = 0.25: w_a = 0.25,
     w_b = 0.75 -> (0.25 * 0.25 + 0.75 * 2.5) / 1 = 1.9375."""

@@ -29,9 +29,11 @@ def points(params: Sequence[float]) -> tuple[Sequence[float], Sequence[float]]:
 def _discrete(x: Array, params: Array, heights: Array) -> Array:
     r"""Discrete(x1, y1, ..., xn, yn) = h interp(x; x_i, y_i): y_i + (y_{i+1} - y_i)
     (x - x_i) / (x_{i+1} - x_i) on [x_i, x_{i+1}]; y1 before x1 and yn after xn."""
-    flat = x[:, 0]
-    curves = [np.interp(flat, *points(row)) for row in params.tolist()]
-    y = np.stack(curves, axis=1) if curves else np.zeros((len(flat), 0))
+    # x is (N, 1), one input for every term, or (N, k), term j's input in column j (terms of
+    # several inputs evaluated together)
+    inputs = np.broadcast_to(x, (len(x), len(params)))
+    curves = [np.interp(inputs[:, j], *points(row)) for j, row in enumerate(params.tolist())]
+    y = np.stack(curves, axis=1) if curves else np.zeros((len(x), 0))
     return finish(x, y, heights)
 
 
