@@ -332,6 +332,21 @@ def test_discrete_terms_of_different_inputs_read_their_own_input():
     assert batch == pytest.approx([2.82 / 1.32, (0.8 + 0.76 * 7) / (2 * 0.8 + 2 * 0.76)])
 
 
+@pytest.mark.parametrize("conjunction", ["bounded_difference", "nilpotent_minimum",
+                                         "drastic_product", "hamacher_product", "min"])
+def test_a_rule_over_some_inputs_fires_at_its_own_degree(conjunction):
+    """x1 = 2.6e-18 on up (mu = x): the rule mentions only x1, so its degree is 2.6e-18
+    under every t-norm (folding in x2's absent slot as a membership of 1 gave
+    bounded_difference max(0, 1 + 2.6e-18 - 1) = 0: no rule fired).  Its output is B's
+    centroid on the points 0..4: (3 + 4) / 2 = 3.5."""
+    b = behaviour([unit("x1"), unit("x2")], [output(terms=(A, B))],
+                  [rule(Atom("x1", "up"), ("y", "B"))], conjunction=conjunction)
+    tables = compile_behaviour(b)
+    x = np.array([[2.6e-18, 0.3], [2.6e-18, 1.0]])
+    assert evaluate(tables, x).outputs[:, 0] == pytest.approx([3.5, 3.5], abs=1e-12)
+    assert explain(tables, x[0]).fired[0].strength == 2.6e-18
+
+
 def test_tsukamoto_weighs_where_each_monotonic_set_reaches_its_degree():
     """A = ramp(0, 1) reaches w at w, b = ramp(4, 2) at 4 - 2w.  At x = 0.25: w_a = 0.25,
     w_b = 0.75 -> (0.25 * 0.25 + 0.75 * 2.5) / 1 = 1.9375."""
