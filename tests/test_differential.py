@@ -5,6 +5,8 @@ Conventions matched (see fuzzylite's sources): centroid_midpoint at fuzzylite's 
 pyfuzzylite fires every rule (threshold 0); rule weights multiply the degree; hedges apply
 right to left; Takagi-Sugeno firings of the same term merge by the aggregation S-norm;
 inputs are not clamped (out_of_range: evaluate), and a linear term reads the raw inputs.
+One deliberate difference: the Hamacher sum, rearranged near 1 where pyfuzzylite's formula
+cancels (:func:`_rearranged_hamacher_sums`).
 """
 
 from __future__ import annotations
@@ -169,6 +171,29 @@ def fll(b: Behaviour) -> str:
     return "\n".join(lines) + "\n"
 
 
+def _rearranged_hamacher_sums(engine) -> None:
+    """Give ``engine`` fuzzyengine's Hamacher sum where pyfuzzylite's has one.  pyfuzzylite
+    computes (a + b - 2ab) / (1 - ab), which cancels when a b is near 1 (a = 1, b one ulp
+    below: a + b rounds to 2, and the result is 2, outside [0, 1]); fuzzyengine rearranges it
+    where max(a, b) >= 1/2 as 1 - (1 - a)(1 - b) / (1 - ab) (tests/test_norms.py).  Everything
+    else stays pyfuzzylite's."""
+    class Rearranged(fl.HamacherSum):
+        def compute(self, a, b):
+            a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                near_one = 1.0 - (1.0 - a) * (1.0 - b) / (1.0 - a * b)
+                near_zero = (a + b - 2.0 * a * b) / (1.0 - a * b)
+                return np.where(a * b != 1.0, np.where(np.maximum(a, b) >= 0.5, near_one,
+                                                       near_zero), 1.0)
+
+    for block in engine.rule_blocks:
+        if isinstance(block.disjunction, fl.HamacherSum):
+            block.disjunction = Rearranged()
+    for variable in engine.output_variables:
+        if isinstance(variable.fuzzy.aggregation, fl.HamacherSum):
+            variable.fuzzy.aggregation = Rearranged()
+
+
 def _inputs(b: Behaviour, seed: int) -> np.ndarray:
     rng = np.random.default_rng(seed + 1000)
     columns = []
@@ -187,6 +212,7 @@ def test_fuzzyengine_matches_pyfuzzylite(seed, kind, grid):
     system = random_system(seed, kind, grid)
     x = _inputs(system, seed)
     engine = fl.FllImporter().from_string(fll(system))
+    _rearranged_hamacher_sums(engine)
     engine.input_values = x
     engine.process()
     # per variable: pyfuzzylite's output_values cannot stack an output that came out scalar

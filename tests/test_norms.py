@@ -91,3 +91,43 @@ def test_hedges_apply_right_to_left():
     np.testing.assert_allclose(apply_hedges(("very", "not"), x[:1]), [0.64])
     np.testing.assert_allclose(apply_hedges(("not", "very"), x[:1]), [0.96])
     assert set(HEDGES) == set(DECLARED_HEDGES)
+
+
+EDGES = np.array([0.0, np.nextafter(0.0, 1.0), 1e-300, 0.5, np.nextafter(1.0, 0.0), 1.0])
+"""0, 1 and one ulp from each (and a tiny normal number): where formulas cancel or divide."""
+
+
+ROUNDED_AT_ONE = {"bounded_difference", "nilpotent_minimum"}
+"""T-norms whose fuzzylite formula sums its operands, kept as fuzzylite has it (the conformance
+tests compare with it): 1 + b rounds to 1 for b below 1.1e-16, so T(1, b) is 0 there, and
+bounded_difference(1, 1 - u) = (1 + 1 - u) - 1 rounds to 1, an ulp above the minimum.  An input
+a rule does not mention is never folded in as a 1 (tests/test_inference.py)."""
+
+
+@pytest.mark.parametrize("name", list(TNORMS))
+def test_tnorms_at_the_edges_stay_between_zero_and_the_minimum(name):
+    """A t-norm lies in [0, min(a, b)], is commutative, and has 1 as identity, at every pair
+    of edge values (exactly: these are comparisons, not approximations)."""
+    a, b = np.meshgrid(EDGES, EDGES)
+    t = TNORMS[name].binary(a, b)
+    slack = np.spacing(1.0) / 2 if name in ROUNDED_AT_ONE else 0.0   # one ulp below 1
+    above = t > np.minimum(a, b) + slack
+    assert np.all((t >= 0.0) & ~above), (a[above], b[above])
+    np.testing.assert_array_equal(t, TNORMS[name].binary(b, a))
+    identity = TNORMS[name].binary(np.ones_like(EDGES), EDGES)
+    if name in ROUNDED_AT_ONE:   # within an ulp of 1 (0 for the tiny ones, 1 for 1 - u)
+        np.testing.assert_allclose(identity, EDGES, rtol=0, atol=np.spacing(1.0))
+    else:
+        np.testing.assert_array_equal(identity, EDGES)
+
+
+@pytest.mark.parametrize("name", [n for n in SNORMS if n != "unbounded_sum"])
+def test_snorms_at_the_edges_stay_between_the_maximum_and_one(name):
+    """An s-norm lies in [max(a, b), 1], is commutative, has 0 as identity and 1 absorbs,
+    at every pair of edge values (the plain sum is not bounded by 1)."""
+    a, b = np.meshgrid(EDGES, EDGES)
+    s = SNORMS[name].binary(a, b)
+    assert np.all((s <= 1.0) & (s >= np.maximum(a, b))), (a[s > 1.0], b[s > 1.0])
+    np.testing.assert_array_equal(s, SNORMS[name].binary(b, a))
+    np.testing.assert_array_equal(SNORMS[name].binary(np.zeros_like(EDGES), EDGES), EDGES)
+    np.testing.assert_array_equal(SNORMS[name].binary(np.ones_like(EDGES), EDGES), 1.0)

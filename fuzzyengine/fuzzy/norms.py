@@ -42,7 +42,8 @@ class Norm:
 
 
 def _bounded_difference(a: Array, b: Array) -> Array:
-    """max(0, a + b - 1) (Lukasiewicz T-norm)."""
+    """max(0, a + b - 1) (Lukasiewicz T-norm), fuzzylite's formula: it rounds 1 + b - 1 to 0
+    for b below 1.1e-16, as fuzzylite does (the firing never folds in an absent input's 1)."""
     difference: Array = np.maximum(0.0, a + b - 1.0)
     return difference
 
@@ -65,7 +66,8 @@ def _hamacher_product(a: Array, b: Array) -> Array:
 
 
 def _nilpotent_minimum(a: Array, b: Array) -> Array:
-    """min(a, b) if a + b > 1, else 0."""
+    """min(a, b) if a + b > 1, else 0, fuzzylite's formula: 1 + b rounds to 1 for b below
+    1.1e-16, as in fuzzylite (the firing never folds in an absent input's 1)."""
     return np.where(a + b > 1.0, np.minimum(a, b), 0.0)
 
 
@@ -93,9 +95,15 @@ def _einstein_sum(a: Array, b: Array) -> Array:
 
 
 def _hamacher_sum(a: Array, b: Array) -> Array:
-    """(a + b - 2 a b) / (1 - a b), and 1 when a b = 1."""
+    """(a + b - 2 a b) / (1 - a b), and 1 when a b = 1.  Near 1 that form cancels (a = 1, b one
+    ulp below: a + b rounds to 2, and 2u / u = 2), so where either operand is at least 1/2 it
+    is computed as 1 - (1 - a)(1 - b) / (1 - a b), the same rearranged, which is exact at 1 but
+    cancels near 0 (where the first form is exact)."""
     with np.errstate(divide="ignore", invalid="ignore"):
-        return np.where(a * b != 1.0, (a + b - 2.0 * a * b) / (1.0 - a * b), 1.0)
+        near_one = 1.0 - (1.0 - a) * (1.0 - b) / (1.0 - a * b)
+        near_zero = (a + b - 2.0 * a * b) / (1.0 - a * b)
+        return np.where(a * b != 1.0, np.where(np.maximum(a, b) >= 0.5, near_one, near_zero),
+                        1.0)
 
 
 def _nilpotent_maximum(a: Array, b: Array) -> Array:
