@@ -19,6 +19,7 @@ import pytest
 from fuzzyengine.compiler.behaviour import compile_behaviour
 from fuzzyengine.dsl.statements import And, Atom, Consequent, Or, Rule
 from fuzzyengine.inference.evaluation import evaluate
+from fuzzyengine.inference.firing import firing
 from fuzzyengine.model.declarations import (
     Behaviour,
     Defuzzifier,
@@ -226,3 +227,93 @@ def test_fuzzyengine_matches_pyfuzzylite(seed, kind, grid):
             want = np.where(np.isnan(got) & (want == 0.0), np.nan, want)
         np.testing.assert_allclose(got, want, rtol=0, atol=1e-6, equal_nan=True,
                                    err_msg=f"{variable.name} of\n{fll(system)}")
+
+
+INPUT_SHAPES = ["triangle", "trapezoid", "gaussian", "bell", "sigmoid", "ramp", "rectangle",
+                "left_shoulder", "right_shoulder", "discrete"]
+
+
+def _points(rng: np.random.Generator, low: float, high: float) -> tuple[float, ...]:
+    """A discrete term's points: 2 to 4 sorted x in the universe, each with a random height."""
+    xs = np.sort(rng.uniform(low, high, int(rng.integers(2, 5))))
+    return tuple(v for x in xs for v in (float(x), float(rng.uniform(0, 1))))
+
+
+def coverage_system(seed: int, conjunction: str) -> Behaviour:
+    """Three inputs whose terms cover every input shape at every input position (term k of
+    input i has shape (seed + i + k) mod the shapes, so that over the seeds each shape lands
+    on each input), and conjunctive rules over random non-empty subsets of the inputs under
+    ``conjunction``: what the first random systems missed (discrete terms read the first
+    input, absent inputs folded in as 1)."""
+    rng = np.random.default_rng(seed + 7000)
+    inputs = []
+    for i in range(3):
+        low = float(rng.uniform(-5, 5))
+        high = low + float(rng.uniform(1, 10))
+        terms = []
+        for k in range(4):
+            shape = INPUT_SHAPES[(seed + i + 3 * k) % len(INPUT_SHAPES)]
+            term = _random_term(rng, f"t{k}", low, high, [shape]) if shape != "discrete" else \
+                Term(f"t{k}", "discrete", _points(rng, low, high))
+            terms.append(term)
+        inputs.append(Variable(f"x{i}", (low, high), tuple(terms)))
+    shapes = ["triangle", "trapezoid", "gaussian", "bell", "rectangle"]
+    out = OutputVariable("y", (0.0, 10.0),
+                         tuple(_random_term(rng, f"s{k}", 0.0, 10.0, shapes) for k in range(3)),
+                         defuzzifier=Defuzzifier("centroid_midpoint", resolution=200),
+                         no_rule_fired=NoFirePolicy("default", float("nan")))
+    rules = []
+    for _ in range(8):
+        some = [v for v in inputs if rng.random() < 0.5] or [inputs[int(rng.integers(3))]]
+        premise = And(tuple(Atom(v.name, v.terms[int(rng.integers(4))].name) for v in some))
+        rules.append(Rule(premise, (Consequent("y", f"s{int(rng.integers(3))}"),), 1.0))
+    return Behaviour(f"c{seed}", tuple(inputs), (out,), tuple(rules),
+                     Operators(conjunction, "max", "min", "max"), RangePolicy("evaluate"),
+                     "mamdani")
+
+
+def _discrete_fl_terms(text: str, system: Behaviour) -> str:
+    """``fll(system)`` with each discrete input term written as fuzzylite's Discrete."""
+    for v in system.inputs:
+        for t in v.terms:
+            if t.shape == "discrete":
+                wrong = f"  {_fl_term(t)}"
+                text = text.replace(wrong, f"  term: {t.name} Discrete "
+                                           + " ".join(repr(p) for p in t.params), 1)
+    return text
+
+
+def _tails(system: Behaviour, x: np.ndarray) -> np.ndarray:
+    """Rows of ``x`` with one input moved into a Gaussian term's far tail, 8.8 widths out,
+    where its membership is about 1e-17: a rule over that input alone fires at that degree
+    (folded with an absent input's 1 under bounded_difference it was 1 + 1e-17 - 1 = 0)."""
+    rows = []
+    for i, v in enumerate(system.inputs):
+        for t in v.terms:
+            if t.shape == "gaussian":
+                row = x[i % len(x)].copy()
+                row[i] = t.params[0] + 8.8 * t.params[1]
+                rows.append(row)
+    return np.array(rows).reshape(-1, x.shape[1])
+
+
+@pytest.mark.parametrize("conjunction", list(T_NAMES))
+@pytest.mark.parametrize("seed", range(len(INPUT_SHAPES)))
+def test_every_input_shape_at_every_position_and_rules_over_some_inputs(seed, conjunction):
+    system = coverage_system(seed, conjunction)
+    x = _inputs(system, seed)
+    x = np.concatenate([x, _tails(system, x)])
+    engine = fl.FllImporter().from_string(_discrete_fl_terms(fll(system), system))
+    engine.input_values = x
+    engine.process()
+    want = np.atleast_1d(engine.output_variables[0].value)
+    tables = compile_behaviour(system)
+    got = evaluate(tables, x).outputs[:, 0]
+    np.testing.assert_allclose(got, np.broadcast_to(want, got.shape), rtol=0, atol=1e-6,
+                               equal_nan=True, err_msg=fll(system))
+    # every rule's degree, relative: a degree of 1e-17 is not 0 (it decides whether a rule
+    # fires at all, which the outputs show only where nothing else fires)
+    degrees = np.stack([np.broadcast_to(np.atleast_1d(r.activation_degree), len(x))
+                        for r in engine.rule_blocks[0].rules], axis=1)
+    np.testing.assert_allclose(firing(tables, x).dense(), degrees, rtol=1e-9, atol=0,
+                               err_msg=fll(system))
