@@ -68,6 +68,17 @@ def test_grid_points():
     np.testing.assert_allclose(grid_points("bisector", 0, 10, None, 2), [2.5, 7.5])
 
 
+def test_midpoints_are_fuzzylites_to_the_last_bit():
+    """Midpoints as fuzzylite's Op::midpoints gives them (its documented formula):
+    start + (i + 0.5) * ((end - start) / resolution).  On [-1, 2] at resolution 3 the step
+    is 1.0 exactly, so the points are -0.5, 0.5, 1.5 exactly; on [0.1, 0.7] at 3 the step 0.6 / 3 rounds to
+    0.19999999999999998, and the first point 0.1 + 0.5 * that rounds to 0.2 (the weighted
+    mean of the ends used before, (2.5 * 0.1 + 0.5 * 0.7) / 3, gave 0.19999999999999998)."""
+    assert grid_points("centroid_midpoint", -1.0, 2.0, None, 3).tolist() == [-0.5, 0.5, 1.5]
+    assert (0.7 - 0.1) / 3 == 0.19999999999999998
+    assert grid_points("centroid_midpoint", 0.1, 0.7, None, 3)[0] == 0.2
+
+
 def _exact(sets, degrees, implication="min", aggregation="max", low=0.0, high=3.0):
     pieces = [set_segments(shape, params, 1.0, low, high) for shape, params in sets]
     owner = np.concatenate([np.full(len(p[0]), k) for k, p in enumerate(pieces)])

@@ -55,17 +55,21 @@ def grid_points(method: str, low: float, high: float, points: int | None,
     """Sample points of a grid method: ``linspace(low, high, points)`` (``points`` given) or
     fuzzylite's midpoints ``low + (i + 0.5)(high - low)/resolution``, i = 0..resolution-1.
 
-    Each point is computed as the weighted mean ``((n - t) low + t high) / n`` of the ends, so
-    a universe symmetric about 0 gets a grid exactly symmetric about 0 (``low + t step`` is
-    not: ``linspace(-1, 1, 11)`` has -0.19999999999999996 but 0.20000000000000018), and
-    mirror-symmetric rule bases give mirror-symmetric outputs.
+    The midpoints are computed as fuzzylite computes them, ``low + (i + 0.5) * dx`` with
+    ``dx = (high - low) / resolution``, to the last bit (an ulp decides which of two tied
+    maxima mean_of_maximum takes).  The ``points`` grid is the weighted mean
+    ``((n - 1 - i) low + i high) / (n - 1)`` of the ends, so that a universe symmetric about 0
+    gets a grid exactly symmetric about 0 (``low + i step`` is not: ``linspace(-1, 1, 11)``
+    has -0.19999999999999996 but 0.20000000000000018), and mirror-symmetric rule bases give
+    mirror-symmetric outputs.
     """
     n = grid_size(method, points, resolution)
+    grid: Array
     if _midpoints(method, points, resolution):
-        t, total = np.arange(n) + 0.5, float(n)
+        grid = low + (np.arange(n) + 0.5) * ((high - low) / n)
     else:
         t, total = np.arange(n, dtype=float), float(max(n - 1, 1))
-    grid: Array = ((total - t) * low + t * high) / total
+        grid = ((total - t) * low + t * high) / total
     return grid
 
 
