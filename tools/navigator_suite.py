@@ -1,7 +1,8 @@
 """Measure the shipped navigator where it was never trained, and write docs/navigator.md's tables.
 
-``run`` trains, for each seed, the shipped navigator, its ablation without boundary following
-and the paper's navigator as reproduced (``fuzzyengine train RULESET --seed S``; CONTROLLERS),
+``run`` trains, for each seed, the shipped navigator, its ablations (without boundary
+following; with avoidance trained in the paper's training world only) and the paper's navigator
+as reproduced (``fuzzyengine train RULESET --seed S``; CONTROLLERS),
 then runs each, and the force-field baseline, over the generalisation suite (``fuzzyengine
 suite FAMILY``: every generated world x start) and in the two hand-made worlds
 (worlds/local_minimum.yaml, worlds/new_environment.yaml; ``fuzzyengine run --json``), and keeps
@@ -39,9 +40,11 @@ NAVIGATOR = ROOT / "rulesets" / "navigator"
 CONTROLLERS = {   # what is trained and measured for every seed, by its name in results.json
     "navigator": NAVIGATOR / "navigator.yaml",
     "no_boundary_following": NAVIGATOR / "ablation_no_boundary_following.yaml",
+    "paper_training_world": NAVIGATOR / "ablation_paper_training_world.yaml",
     "paper": NAVIGATOR / "ruleset.yaml",
 }
 LABELS = {"navigator": "navigator", "no_boundary_following": "without boundary following",
+          "paper_training_world": "avoidance trained in the paper's world only",
           "paper": "paper's navigator"}
 BASELINE = NAVIGATOR / "selector.yaml"   # declares the force field
 FIGURE = ROOT / "docs" / "navigator" / "trajectories.png"

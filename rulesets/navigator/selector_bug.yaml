@@ -55,6 +55,12 @@ constants:
   F_leave: 1.0
   # a reading at least open_range counts as a free way when choosing the side (below)
   open_range: 1.6
+  # goal in reach (term go_goal): the goal within the sensors' reach (R + max_range = 1.8 m),
+  # within 45 degrees of the heading, and no obstacle point nearer than the goal within
+  # goal_clearance of the straight line to it; goal_clearance = R + 0.1 m, the swept disc and
+  # half a radius to spare (selector.yaml's clearance, 2R, is the margin for deciding that the
+  # way is blocked further off).
+  goal_clearance: 0.3
 selector:
   state:
     # following: 1 while the boundary-following mode is on
@@ -74,6 +80,13 @@ selector:
     hit_y: {initial: 0.0, update: "y when hit > 0 or looping > 0 else hit_y"}
     hit_heading: {initial: 0.0, update: "heading when hit > 0 or looping > 0 else hit_heading"}
     followed: {initial: 0.0, update: "0 when hit > 0 or looping > 0 else followed + 1"}
+    # where (and heading which way) the boundary was first seen on the side since the hit
+    # point: the start of the lap that the loop test (looping) closes
+    lap_x: {initial: 0.0, update: "x when acquired_now > 0 and acquired < 1 else lap_x"}
+    lap_y: {initial: 0.0, update: "y when acquired_now > 0 and acquired < 1 else lap_y"}
+    lap_heading:
+      initial: 0.0
+      update: "heading when acquired_now > 0 and acquired < 1 else lap_heading"
     # 1 while turning round on the spot after a loop (turning_now)
     turning: {initial: 0.0, update: turning_now}
     # steps in a row that avoidance acted (chosen outside the following mode)
@@ -85,11 +98,27 @@ selector:
       1 when any(readings < max_range and along_goal > 0 and along_goal < min(z, D_hit)
                  and across_goal < clearance)
       else 0
-    hit: >-
-      1 when following < 1 and (on_line > 0 or (blocked > 0 and avoided >= hit_latch)) else 0
-    # DistBug's leaving test (constants above); nothing can be seen free with the goal outside
-    # the sensors' fan
+    # whether the goal lies in the sensors' fan
     in_fan: "1 when abs(psi) <= max_over(sensor_angles) else 0"
+    # Goal in reach (constants above): nothing to go round, drive at it. Without it, a goal at
+    # the end of a dead-end pocket 0.8-1.2 m wide was never reached: the pocket's walls lie
+    # within selector.yaml's clearance (2R) of the line to the goal, so the way looked blocked,
+    # the robot hit, followed the wall out of the pocket and round the corridor for 2,000 steps
+    # (the family's corridors 0, 5 and 6: all 12 starts timed out on seed 1 with avoidance
+    # trained over the generated worlds; corridor 0's 4 on seed 4). With it, the family's 40
+    # corridor episodes: seed 1 28 -> 36 reached, seed 4 37 -> 40; with the lap point of the
+    # loop test below as well, 40 on both.
+    go_goal: >-
+      1 when in_fan > 0 and abs(psi) < 0.7854 and z < max_range + robot_radius
+             and not any(readings < max_range and along_goal > 0 and along_goal < z
+                         and across_goal < goal_clearance)
+      else 0
+    hit: >-
+      1 when following < 1 and go_goal < 1
+             and (on_line > 0 or (blocked > 0 and avoided >= hit_latch))
+      else 0
+    # DistBug's leaving test (constants above); in_fan (above) since nothing can be seen free
+    # with the goal outside the sensors' fan
     F_seen: >-
       min(min_over(along_goal where readings < max_range and along_goal > 0
                    and across_goal < clearance),
@@ -98,8 +127,9 @@ selector:
     # point beyond F_leave, met the leaving test at once, and the robot changed mode at every
     # step in a corridor's corner (seed 2, the family's corridor 6: 3 of 4 starts timed out)
     leave: >-
-      1 when following > 0 and followed >= 8 and in_fan > 0 and F_seen > F_leave
-             and z - (F_seen - D_follow) < z_min - leave_margin
+      1 when following > 0
+             and (go_goal > 0 or (followed >= 8 and in_fan > 0 and F_seen > F_leave
+                                  and z - (F_seen - D_follow) < z_min - leave_margin))
       else 0
     follow: "1 when hit > 0 or (following > 0 and leave < 1) else 0"
     # the side (decided at the hit point, as tangent bug turns towards the nearer end of the
@@ -112,16 +142,20 @@ selector:
     # heading + psi, z away
     x: "-z * cos(heading + psi)"
     y: "-z * sin(heading + psi)"
-    # A loop (Bug1's test): back within D of the hit point after 40 steps, heading the same
-    # way (within 60 degrees; a pass back down a corridor 0.8 m wide comes within D of it the
-    # other way). The leaving test never held on the way round, so go round the other way:
-    # flip the side, and turn round on the spot until the new side suit sees the boundary
-    # within 0.6 m, or half a turn. Seed 1 (its behaviours learned before this test), the
-    # family's clutter: 36 of 40 reached, the rest circling two pillars for 2,000 steps; with
-    # it 40 (trap 39 -> 40).
+    # A loop (Bug1's test): back within D of the lap's start (lap_x, lap_y: where the boundary
+    # was first seen on the side after the hit) after 40 steps, heading the same way (within
+    # 60 degrees; a pass back down a corridor 0.8 m wide comes within D of it the other way).
+    # The leaving test never held on the way round, so go round the other way: flip the side,
+    # and turn round on the spot until the new side suit sees the boundary within 0.6 m, or
+    # half a turn. Seed 1 (its behaviours learned before this test), the family's clutter: 36
+    # of 40 reached, the rest circling two pillars for 2,000 steps; with it 40 (trap 39 -> 40).
+    # Why the lap's start, not the hit point: a hit by on_line is up to D_hit = 0.8 m off the
+    # boundary, which the follower then keeps at D = 0.4 m, so the laps never came back within
+    # D of it: seed 4 (avoidance trained over the generated worlds) circled the new
+    # environment's chevron for 2,000 steps; from the lap's start it reached the goal in 763.
     looping: >-
-      1 when following > 0 and followed > 40 and sqrt((x - hit_x)^2 + (y - hit_y)^2) < 0.4
-             and cos(heading - hit_heading) > 0.5
+      1 when following > 0 and followed > 40 and acquired > 0
+             and sqrt((x - lap_x)^2 + (y - lap_y)^2) < 0.4 and cos(heading - lap_heading) > 0.5
       else 0
     # A hit within D of the last hit point, heading the same way: this boundary was gone round
     # on that side before without reaching the goal, so take the other side. Seed 4, in
@@ -168,6 +202,7 @@ selector:
                              and cos(heading - hit_heading) > -0.9)
       else 0
   choose:
+    - {behaviour: goal_seeking, when: "go_goal > 0"}
     - {behaviour: evade, when: "follow > 0 and opposite_gap < 0.33"}
     - {behaviour: turn_left, when: "turning_now > 0 and side_now < 0"}
     - {behaviour: turn_right, when: "turning_now > 0"}
