@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 from fuzzyengine.config.source import load_document
-from fuzzyengine.config.validation import load
+from fuzzyengine.config.validation import load, validate
 from fuzzyengine.errors import ConfigError
 from fuzzyengine.learning.loop import prepare, run
 from fuzzyengine.learning.session import Context, Session, assign_rows
@@ -366,6 +366,32 @@ def test_every_world_of_a_list_is_a_world_of_the_same_robot(tmp_path: Path) -> N
         assert (problem.code, problem.message) == ("E524", expected)
         spot = document.locate(where if entry is None else (*where, entry))
         assert (problem.location.line, problem.location.column) == (spot.line, spot.column)
+
+
+@pytest.mark.parametrize(("avoidance", "expected"), [
+    ("world: ../../worlds/no_such_world.yaml  # <-",
+     "no file no_such_world.yaml (at {folder}/../../worlds/no_such_world.yaml): expected a "
+     "'world' file"),
+    ("world: ../../worlds/families/generalisation.yaml  # <-",
+     "generalisation.yaml is a 'world_family' document: expected a 'world' file"),
+    ("world:\n        - ../../worlds/paper_training.yaml\n        - ruleset.yaml  # <-\n"
+     "      protocol:\n        new_world: {steps: 100}",
+     "ruleset.yaml is a 'ruleset' document: expected a 'world' file or a 'world_family' file"),
+])
+def test_validate_checks_that_a_training_world_is_a_world(
+        tmp_path: Path, avoidance: str, expected: str) -> None:
+    """E525 from validate, at the line marked ``# <-``: train would refuse these worlds."""
+    for folder in ("rulesets", "worlds"):
+        shutil.copytree(ROOT / folder, tmp_path / folder)
+    ruleset = tmp_path / "rulesets" / "navigator" / "navigator.yaml"
+    text = ruleset.read_text()
+    ruleset.write_text(text[:text.index("\ntraining:\n")]
+                       + f"\ntraining:\n  behaviours:\n    avoidance:\n      {avoidance}\n")
+    marked = next(n for n, row in enumerate(ruleset.read_text().splitlines(), 1)
+                  if row.endswith("# <-"))
+    [problem] = [d for d in validate(ruleset) if d.severity == "error"]
+    assert (problem.code, problem.message, problem.location.line) == (
+        "E525", expected.format(folder=ruleset.parent), marked)
 
 
 def test_an_episodic_protocol_trains_in_one_world(tmp_path: Path) -> None:

@@ -168,8 +168,41 @@ class BehaviourTraining:
 
 
 def check_training(document: Document, ruleset: Ruleset) -> list[Diagnostic]:
-    """Every problem of the (schema-valid) ``training`` section that needs the ruleset."""
-    return _read(document, ruleset)[1]
+    """Every problem of the (schema-valid) ``training`` section that needs the ruleset, and
+    E525 for a declared world that is not there or not a world (so that ``validate`` does not
+    pass what ``train`` refuses; the worlds' robots are compared when training loads them)."""
+    trainings, problems = _read(document, ruleset)
+    for training in trainings:
+        where: JsonPath = (*ROOT, training.behaviour, "world")
+        world = training.world
+        if isinstance(world, Path):
+            problems += _world_file_problems(document, where, world, ("world",))
+        elif isinstance(world, tuple):
+            for k, path in enumerate(world):
+                problems += _world_file_problems(document, (*where, k), path,
+                                                 ("world", "world_family"))
+    return problems
+
+
+def _world_file_problems(document: Document, where: JsonPath, path: Path,
+                         kinds: tuple[str, ...]) -> list[Diagnostic]:
+    """E525 at ``where`` unless ``path`` is a readable document of one of ``kinds`` (its own
+    problems are its own file's, reported when it is validated)."""
+    from ..config.source import load_document
+
+    expected = " or ".join(f"a '{k}' file" for k in kinds)
+    if not path.is_file():
+        return [document.diagnostic(where, "E525", (
+            f"no file {path.name} (at {path}): expected {expected}"))]
+    try:
+        kind = load_document(path, allow_outside=True).data.get("kind")
+    except (ConfigError, OSError, AttributeError):
+        return [document.diagnostic(where, "E525", (
+            f"{path.name} cannot be read as a document (validate it): expected {expected}"))]
+    if kind not in kinds:
+        return [document.diagnostic(where, "E525", (
+            f"{path.name} is a '{kind}' document: expected {expected}"))]
+    return []
 
 
 def build_training(document: Document, ruleset: Ruleset) -> tuple[BehaviourTraining, ...]:
