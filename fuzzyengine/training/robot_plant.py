@@ -83,6 +83,9 @@ class RobotPlant:
     protocol: TrialProtocol
     curve: Curve | None = None
     simulator: Simulator = field(init=False, compare=False, repr=False)
+    extent: tuple[tuple[float, float], tuple[float, float]] = field(init=False, compare=False,
+                                                                    repr=False)
+    """The box (x0, x1), (y0, y1) around every world's bounds, which the cells cover."""
 
     def __post_init__(self) -> None:
         for world in self.worlds:
@@ -94,6 +97,10 @@ class RobotPlant:
         assert len(self.worlds) == 1 or (isinstance(self.protocol, Continuing)
                                          and self.protocol.new_world is not None)
         object.__setattr__(self, "simulator", Simulator(self.worlds))
+        bounds = [w.bounds for w in self.worlds]
+        object.__setattr__(self, "extent", (
+            (min(b.x[0] for b in bounds), max(b.x[1] for b in bounds)),
+            (min(b.y[0] for b in bounds), max(b.y[1] for b in bounds))))
 
     @property
     def world(self) -> World:
@@ -322,21 +329,15 @@ class RobotPlant:
         raise InputError(f"no pose in world '{chosen.name}' leaves {clearance:g} m around "
                          f"the robot ({ATTEMPTS * DRAWS} tried): lower new_start.clearance")
 
-    def _extent(self) -> tuple[tuple[float, float], tuple[float, float]]:
-        """The box (x0, x1), (y0, y1) around every world's bounds, which the cells cover."""
-        bounds = [w.bounds for w in self.worlds]
-        return ((min(b.x[0] for b in bounds), max(b.x[1] for b in bounds)),
-                (min(b.y[0] for b in bounds), max(b.y[1] for b in bounds)))
-
     def cell_count(self, size: float) -> tuple[int, int]:
         """Square cells of side ``size`` along x and y over the worlds' bounds."""
-        (x0, x1), (y0, y1) = self._extent()
+        (x0, x1), (y0, y1) = self.extent
         return math.ceil((x1 - x0) / size - 1e-9), math.ceil((y1 - y0) / size - 1e-9)
 
     def cells_of(self, poses: FloatArray, size: float) -> NDArray[np.int64]:
         """The cell of side ``size`` (numbered x-major) each pose's centre is in."""
         nx, ny = self.cell_count(size)
-        (x0, _), (y0, _) = self._extent()
+        (x0, _), (y0, _) = self.extent
         ix = np.minimum(np.maximum(((poses[:, 0] - x0) / size)
                                    .astype(np.int64), 0), nx - 1)  # np.clip, cheaper on ints
         iy = np.minimum(np.maximum(((poses[:, 1] - y0) / size)
@@ -350,7 +351,7 @@ class RobotPlant:
         worlds, the mean over them, rounded."""
         size = self.curve.cell_size if self.curve is not None else 1.0
         nx, ny = self.cell_count(size)
-        (x0, _), (y0, _) = self._extent()
+        (x0, _), (y0, _) = self.extent
         offsets = (np.arange(CELL_SAMPLES) + 0.5) / CELL_SAMPLES * size
         ix, iy, ox, oy = np.meshgrid(np.arange(nx), np.arange(ny), offsets, offsets,
                                      indexing="ij")
