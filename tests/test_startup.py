@@ -287,8 +287,12 @@ def test_validate_parses_each_file_once(monkeypatch: pytest.MonkeyPatch) -> None
     monkeypatch.setattr(source, "parse_yaml", counted)
     assert [d for d in validation.validate("rulesets/navigator") if d.severity == "error"] == []
     assert len(parsed_files) == len(set(parsed_files))  # avoidance.yaml was parsed 72 times
-    assert len({str(Path(f).resolve()) for f in parsed_files}) == len(
-        list(Path("rulesets/navigator").glob("*.yaml")))
+    parsed = {Path(f).resolve() for f in parsed_files}
+    folder = {p.resolve() for p in Path("rulesets/navigator").glob("*.yaml")}
+    assert folder <= parsed
+    # besides, only the declared training worlds (their kinds are checked) and their includes
+    assert {p.relative_to(Path("worlds").resolve()).parts[0] for p in parsed - folder} <= {
+        "paper_training.yaml", "paper_goal_seeking.yaml", "families", "robots"}
 
 
 def test_a_shared_include_still_reports_cycles_and_its_own_file_names(tmp_path: Path) -> None:
