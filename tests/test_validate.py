@@ -184,6 +184,27 @@ def test_folders_are_walked_and_included_fragments_are_checked_with_their_includ
     assert [(Path(d.location.file).name, d.code) for d in diagnostics] == [("notes.yml", "E010")]
 
 
+def test_a_file_named_or_reached_only_by_a_cycle_is_checked(tmp_path: Path) -> None:
+    """A fragment named on the command line is checked itself, though its includer is checked
+    too; two files that include each other (and nothing else includes) were both dropped as
+    included, and the folder passed as valid."""
+    base = (FIXTURES / "valid" / "parts" / "base.yaml").read_text(encoding="utf-8")
+    top = tmp_path / "top.yaml"
+    top.write_text("include: [fragment.yaml]\n" + base, encoding="utf-8")
+    fragment = tmp_path / "fragment.yaml"
+    fragment.write_text("description: no kind, but included\n", encoding="utf-8")
+    (tmp_path / "keep.rules").write_text("if x is any then y is mid\n", encoding="utf-8")
+    assert validate(tmp_path) == []                    # the fragment is checked with top.yaml
+    assert [(Path(d.location.file).name, d.code) for d in validate(top, fragment)] == [
+        ("fragment.yaml", "E010")]                     # named: checked as a document itself
+    cycle = tmp_path / "cycle"
+    cycle.mkdir()
+    (cycle / "a.yaml").write_text("kind: ruleset\nname: a\ninclude: [b.yaml]\n")
+    (cycle / "b.yaml").write_text("kind: ruleset\nname: b\ninclude: [a.yaml]\n")
+    assert {(Path(d.location.file).name, d.code) for d in validate(cycle)} == {
+        ("a.yaml", "E103"), ("b.yaml", "E103")}
+
+
 def test_unreadable_files_are_diagnostics_not_exceptions(tmp_path: Path) -> None:
     binary = tmp_path / "binary.yaml"
     binary.write_bytes(b"kind: \xff\n")

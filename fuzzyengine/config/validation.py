@@ -142,10 +142,23 @@ def _dispatch(document: Document, expected: str | None = None) -> list[Diagnosti
 
 def _config_files(paths: list[Path]) -> list[Path]:
     """The files named in ``paths`` and the config files of its folders, in order, without the
-    ones another of them includes (those are checked as part of their includer)."""
+    folders' files that a checked file includes (those are checked as part of it).  A file
+    named itself is always checked, and so is a file that only an include cycle reaches (no
+    checked file would cover it: a cycle's error went unreported)."""
+    named = {path.resolve() for path in paths if not path.is_dir()}
     files = list(dict.fromkeys(file for path in paths for file in _walk(path)))
-    included = {target for file in files for target in _includes(file)}
-    return [file for file in files if not file.is_file() or file.resolve() not in included]
+    edges = {file.resolve(): _includes(file) for file in files if file.is_file()}
+    included = {target for targets in edges.values() for target in targets}
+    roots = [file for file in edges if file not in included or file in named]
+    covered: set[Path] = set()
+    stack = [target for root in roots for target in edges[root]]
+    while stack:
+        target = stack.pop()
+        if target not in covered:
+            covered.add(target)
+            stack += edges.get(target, [])
+    return [file for file in files
+            if not file.is_file() or file.resolve() in named or file.resolve() not in covered]
 
 
 def _walk(path: Path) -> Iterator[Path]:
