@@ -137,6 +137,24 @@ def test_import_then_export_round_trips_through_the_cli(capsys, tmp_path) -> Non
     assert load(reimported).behaviours == load(imported).behaviours
 
 
+def test_import_writes_nothing_that_does_not_validate(capsys, tmp_path) -> None:
+    """An 'or' under fuzzylite's UnboundedSum disjunction converts, but fuzzyengine refuses it
+    (E428): import exits 1 with that error, located in the YAML it would have written, and
+    writes nothing (it used to exit 0, and infer refused the file later)."""
+    fll = (tmp_path / "tipper.fll")
+    text = Path("tests/fixtures/interop/tipper.fll").read_text(encoding="utf-8")
+    assert "disjunction: Maximum" in text and " or " in text
+    fll.write_text(text.replace("disjunction: Maximum", "disjunction: UnboundedSum"),
+                   encoding="utf-8")
+    out = tmp_path / "tipper.yaml"
+    code, _, err = run(capsys, "import", str(fll), "-o", str(out))
+    assert code == 1 and not out.exists()
+    first, second = err.splitlines()[:2]
+    assert first == (f"{fll}:1:1: error[E085]: tipper.fll converts to a ruleset that does not "
+                     "validate (its 1 error below); nothing was written")
+    assert second.startswith(f"{out} (not written):") and "error[E428]" in second
+
+
 def test_import_reports_syntax_errors_with_their_position(capsys, tmp_path) -> None:
     bad = tmp_path / "bad.fll"
     bad.write_text("if x\n", encoding="utf-8")

@@ -39,11 +39,25 @@ def _emit(text: str, output: str | None) -> None:
 
 
 def handle_import(args: argparse.Namespace) -> int:
-    """Print or write the imported ruleset YAML (ConfigError → located diagnostics, exit 1)."""
+    """Print or write the imported ruleset YAML (ConfigError → located diagnostics, exit 1).
+
+    The YAML is validated before anything is written: an engine that converts but is not a
+    valid ruleset (a feature fuzzyengine refuses, a rule base with a contradiction...) exits 1
+    with the ruleset's errors, located in the YAML it would have written, and writes nothing."""
+    from ..config.validation import validate_text
+    from ..errors import ConfigError, Diagnostic, Location
     from ..interop import import_file
 
-    _emit(import_file(args.file, activation_threshold=args.threshold,
-                      resolution=args.resolution), args.output)
+    text = import_file(args.file, activation_threshold=args.threshold,
+                       resolution=args.resolution)
+    name = f"{args.output or Path(args.file).name + '.yaml'} (not written)"
+    errors = [d for d in validate_text(text, name) if d.severity == "error"]
+    if errors:
+        raise ConfigError([Diagnostic(Location(args.file, 1, 1), "E085", (
+            f"{Path(args.file).name} converts to a ruleset that does not validate (its "
+            f"{len(errors)} error{'s' if len(errors) > 1 else ''} below); nothing was written")),
+            *errors])
+    _emit(text, args.output)
     return 0
 
 

@@ -37,10 +37,11 @@ def validate(*paths: str | Path, skip_without_kind: bool = False) -> list[Diagno
     """Every diagnostic of every config file under ``paths`` (files, or folders walked for
     ``*.yaml``/``*.yml``), each reported once.  Never raises on a bad config.
 
-    A file ``include``d by another file being checked is checked as part of its includer only
-    (like ``.rules`` files, which are checked as part of their ruleset); named alone, it is
-    checked on its own.  With ``skip_without_kind``, files with no top-level ``kind:`` line are
-    not fuzzyengine configs and are skipped (for pre-commit hooks over every YAML file of a
+    A file of a folder ``include``d by another file being checked is checked as part of its
+    includer only (like ``.rules`` files, which are checked as part of their ruleset); named
+    itself, or reached only through an include cycle, it is checked on its own too.  With
+    ``skip_without_kind``, files with no top-level ``kind:`` line are not fuzzyengine configs
+    and are skipped (for pre-commit hooks over every YAML file of a
     repository); a ``kind`` that is present but unknown is still an error.
 
     >>> validate("rulesets/examples/tipper.yaml")
@@ -108,11 +109,26 @@ def _load(path: str | Path) -> Document:
         raise ConfigError(_with_context(exc.diagnostics, None)) from None
 
 
+def validate_text(text: str, file: str) -> list[Diagnostic]:
+    """Every diagnostic of a config given as ``text`` (named ``file`` in the messages, which
+    carry their source lines): what an importer checks before it writes what it made."""
+    try:
+        document = parse_yaml(text, file)
+    except ConfigError as exc:
+        return exc.diagnostics
+    with session():
+        return _check_document(document)
+
+
 def _check_file(file: Path) -> list[Diagnostic]:
     try:
         document = _load(file)
     except ConfigError as exc:
         return exc.diagnostics
+    return _check_document(document)
+
+
+def _check_document(document: Document) -> list[Diagnostic]:
     problems = _dispatch(document)
     if problems:
         return _with_context(problems, document)
