@@ -308,6 +308,21 @@ training:
 LIST = "[../../worlds/paper_training.yaml, ../../worlds/families/avoidance_training.yaml]"
 
 
+def _navigator_training(tmp_path: Path, avoidance: str) -> tuple[Path, int]:
+    """The shipped navigator with its avoidance training replaced by the YAML ``avoidance``
+    (in a copy of rulesets/ and worlds/, so that its relative paths hold), and the number of
+    the line marked ``# <-`` in it."""
+    for folder in ("rulesets", "worlds"):
+        shutil.copytree(ROOT / folder, tmp_path / folder)
+    ruleset = tmp_path / "rulesets" / "navigator" / "navigator.yaml"
+    text = ruleset.read_text()
+    ruleset.write_text(text[:text.index("\ntraining:\n")]
+                       + f"\ntraining:\n  behaviours:\n    avoidance:\n      {avoidance}\n")
+    marked = next(n for n, row in enumerate(ruleset.read_text().splitlines(), 1)
+                  if row.endswith("# <-"))
+    return ruleset, marked
+
+
 @pytest.mark.parametrize(("avoidance", "expected"), [
     (f"world: {LIST}  # <-\n      protocol:\n        steps: 100",
      "over a list of worlds the protocol says when an agent moves to another: add "
@@ -322,16 +337,8 @@ LIST = "[../../worlds/paper_training.yaml, ../../worlds/families/avoidance_train
 ])
 def test_a_list_of_training_worlds_is_checked_where_it_is_written(
         tmp_path: Path, avoidance: str, expected: str) -> None:
-    """E523 at the line marked ``# <-``: the shipped navigator with its avoidance training
-    replaced (in a copy of rulesets/ and worlds/, so that its relative paths hold)."""
-    for folder in ("rulesets", "worlds"):
-        shutil.copytree(ROOT / folder, tmp_path / folder)
-    ruleset = tmp_path / "rulesets" / "navigator" / "navigator.yaml"
-    text = ruleset.read_text()
-    ruleset.write_text(text[:text.index("\ntraining:\n")]
-                       + f"\ntraining:\n  behaviours:\n    avoidance:\n      {avoidance}\n")
-    marked = next(n for n, row in enumerate(ruleset.read_text().splitlines(), 1)
-                  if row.endswith("# <-"))
+    """E523 at the line marked ``# <-``."""
+    ruleset, marked = _navigator_training(tmp_path, avoidance)
     with pytest.raises(ConfigError) as caught:
         build_training(load_document(ruleset), load(ruleset))
     [problem] = caught.value.diagnostics
@@ -381,14 +388,7 @@ def test_every_world_of_a_list_is_a_world_of_the_same_robot(tmp_path: Path) -> N
 def test_validate_checks_that_a_training_world_is_a_world(
         tmp_path: Path, avoidance: str, expected: str) -> None:
     """E525 from validate, at the line marked ``# <-``: train would refuse these worlds."""
-    for folder in ("rulesets", "worlds"):
-        shutil.copytree(ROOT / folder, tmp_path / folder)
-    ruleset = tmp_path / "rulesets" / "navigator" / "navigator.yaml"
-    text = ruleset.read_text()
-    ruleset.write_text(text[:text.index("\ntraining:\n")]
-                       + f"\ntraining:\n  behaviours:\n    avoidance:\n      {avoidance}\n")
-    marked = next(n for n, row in enumerate(ruleset.read_text().splitlines(), 1)
-                  if row.endswith("# <-"))
+    ruleset, marked = _navigator_training(tmp_path, avoidance)
     [problem] = [d for d in validate(ruleset) if d.severity == "error"]
     assert (problem.code, problem.message, problem.location.line) == (
         "E525", expected.format(folder=ruleset.parent), marked)
