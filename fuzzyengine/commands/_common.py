@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+from collections.abc import Callable
 from pathlib import Path
 
 RULESET_ENTRY = "ruleset.yaml"
@@ -36,12 +37,19 @@ def parse_assignments(items: list[str] | None, option: str) -> dict[str, float]:
     return values
 
 
-def positive_int(text: str) -> int:
-    """An argparse type: a whole number >= 1 (step budgets, seeds, jobs)."""
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number, found '{text}'") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"expected a number >= 1, found {value}")
-    return value
+def whole_at_least(low: int) -> Callable[[str], int]:
+    """An argparse type: a whole number >= ``low``."""
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            value = low - 1
+        if value < low:
+            raise argparse.ArgumentTypeError(f"must be a whole number >= {low}; found '{text}'")
+        return value
+
+    return parse
+
+
+positive_int = whole_at_least(1)
+"""An argparse type: a whole number >= 1 (step budgets, counts, jobs)."""

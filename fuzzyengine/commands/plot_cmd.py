@@ -19,7 +19,7 @@ from typing import TYPE_CHECKING
 
 from ..errors import InputError
 from ..plots.style import FORMATS, STYLES, PlottingUnavailableError
-from ._common import parse_assignments, ruleset_file
+from ._common import parse_assignments, ruleset_file, whole_at_least
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -76,9 +76,9 @@ def _register_family(figures: argparse._SubParsersAction) -> None:  # type: igno
     family.add_argument("family", metavar="FAMILY", help="a world family YAML file")
     family.add_argument("-o", "--output", required=True, type=_figure_path,
                         metavar="OUT" + "|".join(FORMATS), help="the figure to write")
-    family.add_argument("--index", type=_whole_at_least(0), default=0, metavar="K",
+    family.add_argument("--index", type=whole_at_least(0), default=0, metavar="K",
                         help="which world of each kind (default 0, the first)")
-    family.add_argument("--seed", type=_whole_at_least(0), metavar="N",
+    family.add_argument("--seed", type=whole_at_least(0), metavar="N",
                         help="the family's seed (default: its own)")
     family.set_defaults(handler=handle_plot_family)
 
@@ -97,7 +97,7 @@ def _register_run(figures: argparse._SubParsersAction) -> None:  # type: ignore[
     run.add_argument("-o", "--output", type=_figure_path, metavar="OUT" + "|".join(FORMATS),
                      help="the figure to write")
     run.add_argument("--gif", type=_gif_path, metavar="OUT.gif", help="an animation to write")
-    run.add_argument("--frames", type=_whole_at_least(2), default=120, metavar="N",
+    run.add_argument("--frames", type=whole_at_least(2), default=120, metavar="N",
                      help="at most N frames in the GIF (default 120)")
     run.add_argument("--title", help="the panel's title (default: the world's name); with a "
                      "folder, the figure's (default: 'Runs in FOLDER')")
@@ -116,7 +116,7 @@ def _register_learning(figures: argparse._SubParsersAction) -> None:  # type: ig
                           metavar="OUT" + "|".join(FORMATS), help="the file to write")
     learning.add_argument("--behaviour", metavar="NAME",
                           help="which trained behaviour (needed when the runs trained several)")
-    learning.add_argument("--window", type=_whole_at_least(1), metavar="N",
+    learning.add_argument("--window", type=whole_at_least(1), metavar="N",
                           help="the curve window in steps (default: the smallest written)")
     learning.set_defaults(handler=handle_plot_learning)
 
@@ -149,21 +149,7 @@ def _gif_path(text: str) -> Path:
     return path
 
 
-def _whole_at_least(low: int) -> Callable[[str], int]:
-    """An argparse type: a whole number >= ``low``."""
-    def parse(text: str) -> int:
-        try:
-            value = int(text)
-        except ValueError:
-            value = low - 1
-        if value < low:
-            raise argparse.ArgumentTypeError(f"must be a whole number >= {low}; found '{text}'")
-        return value
-
-    return parse
-
-
-_points = _whole_at_least(2)
+_points = whole_at_least(2)
 
 
 def _behaviour(args: argparse.Namespace) -> tuple[Behaviour, BehaviourTables]:
