@@ -10,7 +10,9 @@ import argparse
 import sys
 from collections.abc import Sequence
 
+from . import __version__
 from .commands import COMMANDS
+from .commands._common import UsageError
 from .errors import ConfigError, FuzzyEngineError, render_diagnostics
 
 EXIT_OK, EXIT_INVALID, EXIT_USAGE = 0, 1, 2
@@ -21,6 +23,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="fuzzyengine",
         description="Declarative fuzzy rule engine: validate, infer, explain, learn.")
+    parser.add_argument("--version", action="version", version=f"fuzzyengine {__version__}")
     subparsers = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     for command in COMMANDS:
         command.register(subparsers)
@@ -34,6 +37,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         code: int = args.handler(args)
         return code
+    except UsageError as exc:
+        print(f"fuzzyengine {args.command}: error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
     except ConfigError as exc:
         print(render_diagnostics(exc.diagnostics, getattr(args, "format", "text")), file=sys.stderr)
         return EXIT_INVALID

@@ -59,12 +59,13 @@ def test_infer_prints_outputs_as_json(capsys) -> None:
 
 
 def test_infer_refuses_missing_and_unknown_inputs_by_name(capsys) -> None:
-    with pytest.raises(SystemExit, match=r"missing --input for food.*takes service, food"):
-        main(["infer", TIPPER, "--input", "service=3"])
-    with pytest.raises(SystemExit, match="no input called speed"):
-        main(["infer", TIPPER, "--input", "service=3", "--input", "food=1", "--input", "speed=2"])
-    with pytest.raises(SystemExit, match="expected a number, found 'lots'"):
-        main(["infer", TIPPER, "--input", "service=lots", "--input", "food=1"])
+    for argv, message in [(["--input", "service=3"], "missing --input for food"),
+                          (["--input", "service=3", "--input", "food=1", "--input", "speed=2"],
+                           "no input called speed"),
+                          (["--input", "service=lots", "--input", "food=1"],
+                           "expected a number, found 'lots'")]:
+        code, _, err = run(capsys, "infer", TIPPER, *argv)
+        assert code == 2 and message in err, err
 
 
 def test_infer_needs_a_behaviour_name_when_there_are_several(capsys) -> None:
@@ -160,3 +161,53 @@ def test_import_reports_syntax_errors_with_their_position(capsys, tmp_path) -> N
     bad.write_text("if x\n", encoding="utf-8")
     code, _, err = run(capsys, "import", str(bad))
     assert code == 1 and f"{bad}:1:4: error[E080]: expected ':', found 'x'" in err
+
+
+LOCAL_MINIMUM = ("--world", "worlds/local_minimum.yaml")
+FORCE_FIELD = ("run", "rulesets/navigator/selector.yaml", "--controller", "force-field")
+
+
+@pytest.mark.parametrize(("argv", "message"), [
+    (("train", "rulesets/navigator/navigator.yaml", "--seed", "-1", "--out", "x"),
+     "argument --seed: must be a whole number >= 0; found '-1'"),
+    (("import", "tests/fixtures/interop/tipper.fll", "--threshold", "nan"),
+     "argument --threshold: must be a finite number in [0, 1]; found 'nan'"),
+    (("import", "tests/fixtures/interop/tipper.fll", "--resolution", "0"),
+     "argument --resolution: must be a whole number >= 1; found '0'"),
+    (("infer", TIPPER, "--input", "service"), "--input must look like NAME=VALUE; found 'service'"),
+    (("infer", TIPPER, "--input", "service=3", "--input", "service=4", "--input", "food=2"),
+     "--input service is given twice (3 and 4)"),
+    (("infer", TIPPER, "--input", "service=3"), "missing --input for food"),
+    (("infer", TIPPER, "--input", "service=3", "--batch", "x.csv"),
+     "give --input or --batch, not both"),
+    ((*FORCE_FIELD, *LOCAL_MINIMUM, "--episodes", "0"),
+     "argument --episodes: must be a whole number >= 1; found '0'"),
+    ((*FORCE_FIELD, *LOCAL_MINIMUM, "--seed", "-3"),
+     "argument --seed: must be a whole number >= 0; found '-3'"),
+    ((*FORCE_FIELD, *LOCAL_MINIMUM, "--near-collision", "0"),
+     "argument --near-collision: must be a finite number in (0, inf]; found '0'"),
+    ((*FORCE_FIELD, *LOCAL_MINIMUM, "--goal", "1,2"),
+     "--goal must be a name or X,Y,TOL (three numbers); found '1,2'"),
+    (("suite", "worlds/families/generalisation.yaml", "--ruleset", TIPPER, "--seed", "-1"),
+     "argument --seed: must be a whole number >= 0; found '-1'"),
+])
+def test_a_bad_option_or_value_exits_2_with_the_option_named(capsys, argv, message) -> None:
+    """docs/cli.md's contract: 2 for every bad option or option value, per command."""
+    try:
+        code = main(list(argv))
+    except SystemExit as exc:   # argparse's own usage errors
+        code = int(exc.code or 0)
+    err = capsys.readouterr().err
+    assert code == 2 and message in err, err
+
+
+def test_version_and_a_csv_with_a_byte_order_mark(capsys, tmp_path) -> None:
+    with pytest.raises(SystemExit) as stopped:
+        main(["--version"])
+    assert stopped.value.code == 0 and capsys.readouterr().out.strip() == "fuzzyengine 0.1.0"
+    batch = tmp_path / "bom.csv"
+    batch.write_bytes(b"\xef\xbb\xbfservice,food\n3,8\n")   # as spreadsheet programs write it
+    code, out, _ = run(capsys, "infer", TIPPER, "--batch", str(batch))
+    plain = tmp_path / "plain.csv"
+    plain.write_text("service,food\n3,8\n", encoding="utf-8")
+    assert code == 0 and out == run(capsys, "infer", TIPPER, "--batch", str(plain))[1]

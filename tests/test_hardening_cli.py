@@ -104,7 +104,7 @@ def test_batch_paths_that_are_missing_a_folder_or_unreadable(
     code, printed = cli(capsys, "infer", TIPPER, "--batch", str(tmp_path / "missing.csv"))
     assert code == 2 and "No such file or directory" in printed
     code, printed = cli(capsys, "infer", TIPPER, "--batch", str(tmp_path))
-    assert code == 1 and f"{tmp_path} is not a regular file" in printed
+    assert code == 2 and f"{tmp_path} is not a regular file" in printed
     batch = tmp_path / "locked.csv"
     batch.write_text("service,food\n1,2\n", encoding="utf-8")
 
@@ -121,7 +121,7 @@ def test_bad_input_values(capsys: pytest.CaptureFixture[str]) -> None:
     code, printed = cli(capsys, "infer", TIPPER, "--input", "service=1e999", "--input", "food=1")
     assert code == 0 and printed.startswith("tip = ")  # inf, clamped to the universe (declared)
     code, printed = cli(capsys, "explain", TIPPER, "--input", "service=ten", "--input", "food=1")
-    assert code == 1 and "--input service: expected a number, found 'ten'" in printed
+    assert code == 2 and "--input service: expected a number, found 'ten'" in printed
 
 
 def test_the_installed_command_shows_no_traceback_either(tmp_path: Path) -> None:

@@ -272,7 +272,7 @@ def test_a_gigabyte_batch_is_refused_unread(tmp_path: Path,
     before = bytes_read()
     code, printed = cli(capsys, "infer", str(TIPPER), "--batch", str(batch))
     after = bytes_read()
-    assert code == 1
+    assert code == 2   # a file this command cannot take: I/O, like a missing one
     assert (f"{batch} is {GIGABYTE} bytes; batches are limited to "
             f"{inference_cmds.MAX_BATCH_BYTES} bytes") in printed
     assert before is None or after is None or after - before < 2**20  # as above
@@ -390,6 +390,6 @@ def test_devices_and_pipes_are_refused_without_blocking(tmp_path: Path,
         (problem,) = validate(path)
         assert problem.code == "E001" and problem.message.startswith("not a regular file")
     code, printed = cli(capsys, "infer", str(TIPPER), "--batch", str(pipe))
-    assert code == 1 and f"{pipe} is not a regular file" in printed
+    assert code == 2 and f"{pipe} is not a regular file" in printed
     assert [p.name for p in tmp_path.iterdir()] == ["pipe.yaml"]  # the walk skips it:
     assert validate(tmp_path) == []

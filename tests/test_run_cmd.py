@@ -109,17 +109,18 @@ def test_a_goal_may_be_given_as_a_point_in_a_world_without_one(capsys) -> None:
     (("--goal", "H"), 1, "world 'local_minimum' has no goal 'H' (it has: G)"),
     (("--goal", "1,2"), 2, "--goal must be a name or X,Y,TOL (three numbers); found '1,2'"),
     (("--start", "S", "--random-starts"), 2, "give --start or --random-starts, not both"),
-    (("--episodes", "0"), 2, "--episodes must be >= 1; found 0"),
+    (("--episodes", "0"), 2, "argument --episodes: must be a whole number >= 1; found '0'"),
 ])
 def test_usage_errors_are_reported_plainly(capsys, argv: tuple[str, ...], code: int,
                                            message: str) -> None:
-    if code == 2:
-        with pytest.raises(SystemExit) as exc:
-            main(["run", NAVIGATOR, "--world", "worlds/local_minimum.yaml", *argv])
-        assert message in str(exc.value)
-        return
-    found, _, err = run(capsys, "run", NAVIGATOR, "--world", "worlds/local_minimum.yaml", *argv)
-    assert found == code and message in err
+    """1 for what the documents do not hold, 2 for options (argparse's own exit for a value
+    its type refuses)."""
+    try:
+        found, _, err = run(capsys, "run", NAVIGATOR, "--world", "worlds/local_minimum.yaml",
+                            *argv)
+    except SystemExit as exc:
+        found, err = int(exc.code or 0), capsys.readouterr().err
+    assert found == code and message in err, err
 
 
 def test_a_broken_ruleset_reports_its_diagnostics(capsys, tmp_path: Path) -> None:

@@ -1,10 +1,14 @@
-"""Helpers shared by sub-commands: locating rulesets, parsing ``NAME=VALUE`` inputs and counts."""
+"""Helpers shared by sub-commands: locating rulesets, parsing ``NAME=VALUE`` inputs, counts and
+numbers, and the usage error (exit 2) a handler raises for options that do not fit together."""
 
 from __future__ import annotations
 
 import argparse
+import math
 from collections.abc import Callable
 from pathlib import Path
+
+from ..errors import FuzzyEngineError
 
 RULESET_ENTRY = "ruleset.yaml"
 """The file a ruleset folder is loaded from (``fuzzyengine infer rulesets/navigator``)."""
@@ -21,19 +25,26 @@ def ruleset_file(path: str) -> Path:
     return candidate
 
 
+class UsageError(FuzzyEngineError):
+    """Options that are each well formed but do not fit together, or name what is not there
+    (a repeated ``--input``, ``--input`` beside ``--batch``): the CLI exits 2."""
+
+
 def parse_assignments(items: list[str] | None, option: str) -> dict[str, float]:
-    """``["x=1.5", "y=2"]`` → ``{"x": 1.5, "y": 2.0}``; argparse-style errors otherwise."""
+    """``["x=1.5", "y=2"]`` → ``{"x": 1.5, "y": 2.0}``; UsageError for an item that is not
+    NAME=VALUE, a value that is not a number, or a name given twice."""
     values: dict[str, float] = {}
     for item in items or []:
         name, sep, text = item.partition("=")
+        name = name.strip()
         if not sep or not name:
-            raise argparse.ArgumentTypeError(
-                f"{option} must look like NAME=VALUE; found '{item}'")
+            raise UsageError(f"{option} must look like NAME=VALUE; found '{item}'")
+        if name in values:
+            raise UsageError(f"{option} {name} is given twice ({values[name]:g} and {text})")
         try:
-            values[name.strip()] = float(text)
+            values[name] = float(text)
         except ValueError:
-            raise argparse.ArgumentTypeError(
-                f"{option} {name}: expected a number, found '{text}'") from None
+            raise UsageError(f"{option} {name}: expected a number, found '{text}'") from None
     return values
 
 
@@ -53,3 +64,23 @@ def whole_at_least(low: int) -> Callable[[str], int]:
 
 positive_int = whole_at_least(1)
 """An argparse type: a whole number >= 1 (step budgets, counts, jobs)."""
+
+seed_number = whole_at_least(0)
+"""An argparse type: a seed, a whole number >= 0 (numpy's SeedSequence takes no negatives)."""
+
+
+def number_in(low: float, high: float, *, low_open: bool = False) -> Callable[[str], float]:
+    """An argparse type: a finite number in [low, high] ((low, high] with ``low_open``)."""
+    def parse(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            value = math.nan
+        if not (math.isfinite(value) and (value > low if low_open else value >= low)
+                and value <= high):
+            bounds = f"{'(' if low_open else '['}{low:g}, {high:g}]"
+            raise argparse.ArgumentTypeError(f"must be a finite number in {bounds}; found "
+                                             f"'{text}'")
+        return value
+
+    return parse

@@ -11,7 +11,7 @@ import sys
 from typing import TYPE_CHECKING, TextIO
 
 from ..limits import MAX_BATCH_BYTES
-from ._common import parse_assignments, ruleset_file
+from ._common import UsageError, parse_assignments, ruleset_file
 
 if TYPE_CHECKING:
     import _csv
@@ -59,10 +59,7 @@ def _behaviour_tables(args: argparse.Namespace) -> BehaviourTables:
 
 
 def _input_vector(tables: BehaviourTables, args: argparse.Namespace) -> Array:
-    try:
-        given = parse_assignments(args.inputs, "--input")
-    except argparse.ArgumentTypeError as exc:
-        raise SystemExit(f"fuzzyengine {args.command}: error: {exc}") from None
+    given = parse_assignments(args.inputs, "--input")
     names = list(tables.input_names)
     unknown = sorted(set(given) - set(names))
     missing = [n for n in names if n not in given]
@@ -72,8 +69,8 @@ def _input_vector(tables: BehaviourTables, args: argparse.Namespace) -> Array:
             problems.append(f"missing --input for {', '.join(missing)}")
         if unknown:
             problems.append(f"no input called {', '.join(unknown)}")
-        raise SystemExit(f"fuzzyengine {args.command}: error: {'; '.join(problems)} "
-                         f"(behaviour '{tables.name}' takes {', '.join(names)})")
+        raise UsageError(f"{'; '.join(problems)} (behaviour '{tables.name}' takes "
+                         f"{', '.join(names)})")
     import numpy as np
 
     return np.array([given[n] for n in names], dtype=float)
@@ -83,10 +80,13 @@ def handle_infer(args: argparse.Namespace) -> int:
     """Print the outputs for one input vector, or append outputs to every row of a CSV."""
     from ..inference.evaluation import evaluate, infer_one
 
+    if args.batch and args.inputs:
+        raise UsageError("give --input or --batch, not both (a batch's inputs are its columns)")
     tables = _behaviour_tables(args)
     if args.batch:
         _check_batch_file(args.batch)
-        with open(args.batch, newline="", encoding="utf-8") as source:
+        # utf-8-sig: a byte-order mark, as spreadsheet programs write, is not part of the header
+        with open(args.batch, newline="", encoding="utf-8-sig") as source:
             header, rows, matrix = _read_batch(source, tables.input_names, args.batch)
         outputs = evaluate(tables, matrix).outputs
         if args.output:
@@ -109,10 +109,10 @@ def _check_batch_file(file: str) -> None:
     """Refuse a batch that is not a plain file or is over MAX_BATCH_BYTES, before reading."""
     status = os.stat(file)  # OSError (missing, unreadable): exit code 2 from cli.main
     if not stat.S_ISREG(status.st_mode):
-        raise SystemExit(f"fuzzyengine infer: error: {file} is not a regular file")
+        raise UsageError(f"{file} is not a regular file")
     if status.st_size > MAX_BATCH_BYTES:
-        raise SystemExit(f"fuzzyengine infer: error: {file} is {status.st_size} bytes; batches "
-                         f"are limited to {MAX_BATCH_BYTES} bytes (split the file)")
+        raise UsageError(f"{file} is {status.st_size} bytes; batches are limited to "
+                         f"{MAX_BATCH_BYTES} bytes (split the file)")
 
 
 def _read_batch(source: TextIO, input_names: tuple[str, ...], file: str

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from ._common import ruleset_file
+from ._common import number_in, positive_int, ruleset_file
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
@@ -16,9 +16,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
     importer.add_argument("file", metavar="FILE", help="FILE.fll, FILE.fcl or FILE.fis")
     importer.add_argument("-o", "--output", metavar="RULESET.yaml",
                           help="where to write the ruleset (default: stdout)")
-    importer.add_argument("--threshold", type=float, default=0.0, metavar="T",
+    importer.add_argument("--threshold", type=number_in(0, 1), default=0.0, metavar="T",
                           help="rules fire only at degrees >= T (1e-6 reproduces fuzzylite C++)")
-    importer.add_argument("--resolution", type=int, default=1000, metavar="N",
+    importer.add_argument("--resolution", type=positive_int, default=1000, metavar="N",
                           help="centroid resolution when the file gives none (FCL, FIS)")
     importer.set_defaults(handler=handle_import)
     exporter = subparsers.add_parser(

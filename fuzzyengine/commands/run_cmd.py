@@ -10,10 +10,11 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 from typing import TYPE_CHECKING, Any
 
 from ..errors import InputError
-from ._common import ruleset_file
+from ._common import UsageError, number_in, positive_int, ruleset_file, seed_number
 
 if TYPE_CHECKING:
     import numpy as np
@@ -55,22 +56,24 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
     parser.add_argument("--goal", metavar="NAME|X,Y,TOL",
                         help="the world's goal by name (default: its only one), or a point "
                              "and its tolerance in metres")
-    parser.add_argument("--seed", type=int, help="seed of the random starts and sensor noise "
+    parser.add_argument("--seed", type=seed_number, help="seed of the random starts and sensor noise "
                                                  "(default: the world's noise seed, or 0)")
-    parser.add_argument("--max-steps", type=int, default=2000, metavar="M",
+    parser.add_argument("--max-steps", type=positive_int, default=2000, metavar="M",
                         help="end an episode after M steps (default 2000)")
-    parser.add_argument("--episodes", type=int, default=1, metavar="K",
+    parser.add_argument("--episodes", type=positive_int, default=1, metavar="K",
                         help="run K episodes at once (default 1)")
     parser.add_argument("--random-starts", action="store_true",
                         help=f"start each episode at a random free pose (rim >= "
                              f"the robot's radius from obstacles, >= {START_GOAL_DISTANCE} m "
                              "from the goal, uniform heading)")
-    parser.add_argument("--stall-window", type=int, default=40, metavar="W",
+    parser.add_argument("--stall-window", type=positive_int, default=40, metavar="W",
                         help="stalled: within --stall-distance of its position W steps "
                              "before, for all of them (default 40)")
-    parser.add_argument("--stall-distance", type=float, metavar="X",
+    parser.add_argument("--stall-distance", type=number_in(0, math.inf, low_open=True),
+                        metavar="X",
                         help="metres (default: the world robot's radius R)")
-    parser.add_argument("--near-collision", type=float, metavar="D",
+    parser.add_argument("--near-collision", type=number_in(0, math.inf, low_open=True),
+                        metavar="D",
                         help="a reading below D metres is a near collision "
                              "(eq. 17: eps R; default R / 10, eps = 0.1)")
     parser.add_argument("--json", action="store_true", help="print the results as JSON")
@@ -85,7 +88,7 @@ def handle_run(args: argparse.Namespace) -> int:
     from ..runs.episodes import EpisodeLimits, limits_dict, run_episodes, save_trajectory
     from ..world import load_world
 
-    _check_counts(args)
+    _check_starts(args)
     path = ruleset_file(args.ruleset)
     world = load_world(args.world)
     name = args.controller.replace("-", "_") if args.controller else None
@@ -105,13 +108,9 @@ def handle_run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _check_counts(args: argparse.Namespace) -> None:
-    for option, value in (("--max-steps", args.max_steps), ("--episodes", args.episodes),
-                          ("--stall-window", args.stall_window)):
-        if value < 1:
-            raise SystemExit(f"fuzzyengine run: error: {option} must be >= 1; found {value}")
+def _check_starts(args: argparse.Namespace) -> None:
     if args.random_starts and args.start:
-        raise SystemExit("fuzzyengine run: error: give --start or --random-starts, not both")
+        raise UsageError("give --start or --random-starts, not both")
 
 
 def _goal(world: World, given: str | None) -> Goal:
@@ -120,8 +119,8 @@ def _goal(world: World, given: str | None) -> Goal:
         try:
             x, y, tolerance = (float(part) for part in given.split(","))
         except ValueError:
-            raise SystemExit(f"fuzzyengine run: error: --goal must be a name or X,Y,TOL "
-                             f"(three numbers); found '{given}'") from None
+            raise UsageError(f"--goal must be a name or X,Y,TOL (three numbers); found "
+                             f"'{given}'") from None
         from ..world import Goal
 
         return Goal("given", x, y, tolerance)

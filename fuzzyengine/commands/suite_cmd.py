@@ -16,7 +16,7 @@ import json
 from pathlib import Path
 
 from ..limits import MAX_FAMILY_WORLDS, MAX_STARTS_PER_WORLD
-from ._common import positive_int, ruleset_file
+from ._common import UsageError, positive_int, ruleset_file, seed_number
 
 # The simulator, the suite and the worlds are imported inside the handler: `fuzzyengine --help`
 # does not need them (tests/test_startup.py).
@@ -49,7 +49,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
                         help="K worlds of every kind (default: the family's numbers)")
     parser.add_argument("--starts", type=positive_int, metavar="S",
                         help="S starts per world (default: the family's)")
-    parser.add_argument("--seed", type=int, metavar="N", help="the family's seed (default: its own)")
+    parser.add_argument("--seed", type=seed_number, metavar="N", help="the family's seed (default: its own)")
     parser.add_argument("--max-steps", type=positive_int, default=2000, metavar="N",
                         help="end an episode after N steps (default 2000)")
     parser.add_argument("--out", type=Path, metavar="DIR",
@@ -60,13 +60,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
 
 def _check(args: argparse.Namespace, kinds: int) -> None:
     if args.worlds is not None and args.worlds * kinds > MAX_FAMILY_WORLDS:
-        raise SystemExit(f"fuzzyengine suite: error: --worlds {args.worlds} x {kinds} kinds is "
-                         f"over {MAX_FAMILY_WORLDS} worlds")
+        raise UsageError(f"--worlds {args.worlds} x {kinds} kinds is over {MAX_FAMILY_WORLDS} "
+                         "worlds")
     if args.starts is not None and args.starts > MAX_STARTS_PER_WORLD:
-        raise SystemExit(f"fuzzyengine suite: error: --starts must be <= {MAX_STARTS_PER_WORLD}; "
-                         f"found {args.starts}")
-    if args.seed is not None and args.seed < 0:
-        raise SystemExit(f"fuzzyengine suite: error: --seed must be >= 0; found {args.seed}")
+        raise UsageError(f"--starts must be <= {MAX_STARTS_PER_WORLD}; found {args.starts}")
 
 
 def handle_suite(args: argparse.Namespace) -> int:

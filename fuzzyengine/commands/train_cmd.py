@@ -25,7 +25,7 @@ from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
 from ..progress import Progress
-from ._common import positive_int, ruleset_file
+from ._common import positive_int, ruleset_file, seed_number
 
 if TYPE_CHECKING:
     from ..learning.session import Context, Session, TrialRecord
@@ -47,7 +47,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
     parser.add_argument("--trials", type=positive_int, metavar="N",
                         help="trials per start (episodic protocols), or trials in all (a world "
                              "with its own protocol, e.g. the cart-pole)")
-    parser.add_argument("--seed", type=int, default=0, metavar="S",
+    parser.add_argument("--seed", type=seed_number, default=0, metavar="S",
                         help="the seed of every random draw (default 0)")
     parser.add_argument("--behaviour", metavar="NAME", help="train only this behaviour")
     parser.add_argument("--out", required=True, metavar="DIR",
