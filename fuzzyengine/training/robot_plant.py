@@ -104,7 +104,8 @@ class RobotPlant:
 
     @property
     def world(self) -> World:
-        """The first world (the only one, but under a continuing protocol with new_world)."""
+        """The first of the worlds: the only one unless a continuing protocol's new_world moves
+        agents between several."""
         return self.worlds[0]
 
     @property
@@ -236,11 +237,12 @@ class RobotPlant:
         if isinstance(self.protocol, Episodic):
             reached = state["obs.z"] <= state["sim.goal_tolerance"]
             return reached.astype(np.int64)
+        endings = self.protocol.endings
         ending = np.zeros(len(state["sim.x"]), dtype=np.int64)
-        if self.protocol.new_world is not None:
-            ending[self.moving(state)] = len(self.protocol.endings)
-        if self.protocol.trapped is not None:
-            ending[self.trapped(state)] = 1
+        if "new_world" in endings:
+            ending[self.moving(state)] = endings.index("new_world") + 1
+        if "trapped" in endings:   # trapped first: a trapped robot also gets a new start
+            ending[self.trapped(state)] = endings.index("trapped") + 1
         return ending
 
     def moving(self, state: PlantState) -> NDArray[np.bool_]:
