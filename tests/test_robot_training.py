@@ -251,6 +251,9 @@ def test_agents_batched_over_generated_worlds_equal_their_runs_one_by_one() -> N
     ruleset = NAVIGATOR / "navigator.yaml"
     declared = _training("avoidance", ruleset)
     assert isinstance(declared.world, tuple) and len(declared.world) == 2
+    # train --world replaces the list by one world, where there is nowhere to move to
+    one = declared.with_overrides(world=ROOT / "worlds" / "paper_training.yaml")
+    assert one.protocol.new_world is None and one.protocol.endings == ("trapped",)
     training = replace(declared, protocol=replace(declared.protocol, new_world=150))
     context = prepare(ruleset, robot_world(training, load_document(ruleset)), 3, "avoidance")
     assert len(context.world.plant.worlds) == 21                 # 1 + 5 kinds x 4 worlds

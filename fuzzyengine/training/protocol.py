@@ -24,7 +24,7 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
-from ..config.source import Document, JsonPath
+from ..config.source import Document, JsonPath, load_document
 from ..errors import ConfigError, Diagnostic, Location, located, suggest
 from ..learning.plant import TrainingWorld
 from ..model.declarations import Ruleset
@@ -155,9 +155,12 @@ class BehaviourTraining:
 
     def with_overrides(self, *, world: Path | None = None, steps: int | None = None,
                        trials: int | None = None) -> BehaviourTraining:
-        """The same training with another world (one file), step budget (continuing, world trials) or
-        number of trials (per start, episodic); None keeps the declared one."""
+        """The same training with another world (one file: a continuing protocol then stays
+        in it, with no new_world), step budget (continuing, world trials) or number of trials
+        (per start, episodic); None keeps the declared one."""
         protocol: TrialProtocol | WorldTrials = self.protocol
+        if world is not None and isinstance(protocol, Continuing):
+            protocol = replace(protocol, new_world=None)
         if steps is not None and isinstance(protocol, Continuing | WorldTrials):
             protocol = replace(protocol, steps=steps)
         if trials is not None and isinstance(protocol, Episodic):
@@ -188,8 +191,6 @@ def _world_file_problems(document: Document, where: JsonPath, path: Path,
                          kinds: tuple[str, ...]) -> list[Diagnostic]:
     """E525 at ``where`` unless ``path`` is a readable document of one of ``kinds`` (its own
     problems are its own file's, reported when it is validated)."""
-    from ..config.source import load_document
-
     expected = " or ".join(f"a '{k}' file" for k in kinds)
     if not path.is_file():
         return [document.diagnostic(where, "E525", (
