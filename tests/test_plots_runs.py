@@ -223,3 +223,14 @@ def test_render_trajectory_draws_the_run_figure(tmp_path: Path) -> None:
     out = render_trajectory(load_world(WORLD), document(["a", "b"] * 3), tmp_path / "r.svg")
     text = out.read_text(encoding="utf-8")
     assert "behaviour a" in text and "behaviour b" in text and "Run of controller" in text
+
+
+def test_plot_world_draws_a_world_file_and_refuses_another_kind(capsys, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+    pytest.importorskip("matplotlib")
+    out = tmp_path / "world.svg"
+    assert main(["plot", "world", "worlds/new_environment.yaml", "-o", str(out)]) == 0
+    drawn = out.read_text(encoding="utf-8")
+    assert drawn.startswith("<?xml") and "new_environment" in drawn   # the title
+    assert capsys.readouterr().out.strip() == f"wrote {out}"
+    assert main(["plot", "world", "rulesets/examples/tipper.yaml", "-o", str(out)]) == 1
+    assert "'kind' must be 'world'; found string 'ruleset'" in capsys.readouterr().err

@@ -30,8 +30,8 @@ if TYPE_CHECKING:
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
-    """Add the ``plot`` sub-command with its ``terms``, ``surface``, ``run`` and ``learning``
-    figures."""
+    """Add the ``plot`` sub-command with its ``terms``, ``surface``, ``run``, ``learning``,
+    ``family`` and ``world`` figures."""
     plot = subparsers.add_parser(
         "plot", help="draw membership functions, control surfaces, runs or learning curves",
         description="Draw a figure of a ruleset, a run or a training (needs matplotlib: pip "
@@ -66,6 +66,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
     _register_run(figures)
     _register_learning(figures)
     _register_family(figures)
+    world = figures.add_parser(
+        "world", help="a world: its obstacles, bounds, starts and goals",
+        description="A world file drawn as runs draw it: obstacles, bounds, start poses and "
+                    "goals with their tolerance.")
+    world.add_argument("world", metavar="WORLD", help="a world YAML file")
+    world.add_argument("-o", "--output", required=True, type=_figure_path,
+                       metavar="OUT" + "|".join(FORMATS), help="the figure to write")
+    world.set_defaults(handler=handle_plot_world)
 
 
 def _register_family(figures: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
@@ -271,6 +279,15 @@ def _chosen_behaviour(kinds: dict[str, str], given: str | None) -> str:
     if given not in kinds:
         raise InputError(f"the runs trained no behaviour '{given}'; they trained: {names}")
     return given
+
+
+def handle_plot_world(args: argparse.Namespace) -> int:
+    """Write the world."""
+    from ..plots.world import figure_world
+    from ..world.build import load_world
+
+    world = load_world(args.world)
+    return _write(args, lambda: figure_world(world, title=f"World '{world.name}'"))
 
 
 def handle_plot_family(args: argparse.Namespace) -> int:

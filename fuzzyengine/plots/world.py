@@ -16,13 +16,16 @@ import math
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..world.model import Circle, Goal, Polygon, Wall, World
 from ..world.simulator import Simulator
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 OBSTACLE_STYLE = {"facecolor": "0.55", "edgecolor": "0.2", "linewidth": 0.8}
 WALL_STYLE = {"color": "0.2", "linewidth": 2.0, "solid_capstyle": "round"}
@@ -200,11 +203,10 @@ def draw_paths(axes: Any, trajectories: Sequence[Trajectory], radius: float, *,
             axes.add_line(Line2D([], [], color=colour, linewidth=1.6, label=f"behaviour {name}"))
 
 
-def render_world(world: World, path: str | Path, *, trajectories: Sequence[Trajectory] = (),
-                 beams_at: ArrayLike | None = None, title: str | None = None,
-                 dpi: int = 120) -> Path:
-    """Draw ``world`` (and ``trajectories``, and the sensor beams at pose ``beams_at``: x, y,
-    θ in radians) to the PNG file ``path``; returns the path."""
+def figure_world(world: World, *, trajectories: Sequence[Trajectory] = (),
+                 beams_at: ArrayLike | None = None, title: str | None = None) -> Figure:
+    """A figure of ``world`` (and ``trajectories``, and the sensor beams at pose ``beams_at``:
+    x, y, θ in radians), its legend beside it."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
@@ -215,6 +217,14 @@ def render_world(world: World, path: str | Path, *, trajectories: Sequence[Traje
     draw_paths(axes, trajectories, world.robot.radius, world=world)
     axes.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
     figure.tight_layout()
+    return figure
+
+
+def render_world(world: World, path: str | Path, *, trajectories: Sequence[Trajectory] = (),
+                 beams_at: ArrayLike | None = None, title: str | None = None,
+                 dpi: int = 120) -> Path:
+    """:func:`figure_world` written to the PNG file ``path``; returns the path."""
     output = Path(path)
-    figure.savefig(output, dpi=dpi)
+    figure_world(world, trajectories=trajectories, beams_at=beams_at,
+                 title=title).savefig(output, dpi=dpi)
     return output
