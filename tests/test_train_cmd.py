@@ -167,7 +167,7 @@ def test_usage_errors(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> Non
     with pytest.raises(SystemExit) as exited:
         main(["train", str(NAVIGATOR), "--out", str(tmp_path), "--steps", "0"])
     assert exited.value.code == 2
-    assert "argument --steps: expected a number >= 1, found 0" in capsys.readouterr().err
+    assert "argument --steps: must be a whole number >= 1; found '0'" in capsys.readouterr().err
     code, _, err = train(capsys, str(NAVIGATOR), "--behaviour", "avoidance", "--out",
                          str(tmp_path), "--world", str(ROOT / "worlds" / "cartpole.yaml"))
     assert code == 1 and "kind" in err

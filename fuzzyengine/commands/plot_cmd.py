@@ -19,7 +19,7 @@ from typing import TYPE_CHECKING
 
 from ..errors import InputError
 from ..plots.style import FORMATS, STYLES, PlottingUnavailableError
-from ._common import parse_assignments, ruleset_file, whole_at_least
+from ._common import UsageError, parse_assignments, ruleset_file, whole_at_least
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -146,7 +146,11 @@ def _figure_path(text: str) -> Path:
 
 
 def _assignment(text: str) -> tuple[str, float]:
-    ((name, value),) = parse_assignments([text], "--fix").items()
+    """An argparse type: one NAME=VALUE of --fix (a repeated name is caught by the handler)."""
+    try:
+        ((name, value),) = parse_assignments([text], "--fix").items()
+    except UsageError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
     return name, value
 
 
