@@ -156,6 +156,13 @@ def test_a_world_with_its_own_protocol_trains_for_trials(
     assert out.splitlines() == [str(tmp_path / n) for n in (
         "checkpoint-balance.npz", "learned.yaml", "metrics.csv", "metrics.jsonl")]
     assert len(rows(tmp_path / "metrics.csv")) == 3
+    # --quiet: no progress lines, but still the one summary line per behaviour, which says
+    # what the metrics say: 3 trials, each ended by a failure, the longest as long as the
+    # longest row
+    longest = max(int(r["steps"]) for r in rows(tmp_path / "metrics.csv"))
+    failed = sum(int(r["failed"]) for r in rows(tmp_path / "metrics.csv"))
+    assert err.splitlines() == [f"balance: 3 trials, {failed} failed, the longest {longest} "
+                                "steps"]
 
 
 def test_usage_errors(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:

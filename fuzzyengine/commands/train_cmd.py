@@ -8,7 +8,7 @@ without one (or a ``--behaviour`` it does not declare) trains in ``--world``, a 
 declares its own trials, e.g. the cart-pole, for ``--trials`` trials (or ``--steps`` steps).
 Running the same command again resumes from the checkpoints in DIR.  Progress goes to stderr
 (``--quiet``: none), one bar per behaviour on a terminal, a line every few seconds elsewhere
-(:mod:`fuzzyengine.progress`); at the end, a summary line per behaviour (``--quiet``: none) and
+(:mod:`fuzzyengine.progress`); at the end, a summary line per behaviour (with ``--quiet`` too) and
 a warning where learning did not take (:mod:`fuzzyengine.training.summary`); the files written
 are listed on stdout.  Ctrl-C (SIGINT) or
 SIGTERM saves a checkpoint at the current step, says where, and exits with 128 + the signal's
@@ -54,7 +54,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
                         help="folder for checkpoints, learned.yaml and metrics")
     parser.add_argument("--checkpoint-every", type=positive_int, default=2000, metavar="N",
                         help="save a checkpoint every N steps (default 2000)")
-    parser.add_argument("--quiet", action="store_true", help="no progress lines")
+    parser.add_argument("--quiet", action="store_true",
+                        help="no progress lines (the summary per behaviour is still printed)")
     parser.set_defaults(handler=handle_train)
 
 
@@ -79,8 +80,7 @@ def handle_train(args: argparse.Namespace) -> int:
         monitor.finish()
     for trained in result.trained:
         summary = summarize(trained)
-        if not args.quiet:
-            print(summary.line, file=sys.stderr)
+        print(summary.line, file=sys.stderr)
         if summary.warning is not None:
             print(f"fuzzyengine train: warning: {summary.warning}", file=sys.stderr)
     for file in result.files:
