@@ -347,6 +347,19 @@ def test_a_rule_over_some_inputs_fires_at_its_own_degree(conjunction):
     assert explain(tables, x[0]).fired[0].strength == 2.6e-18
 
 
+def test_explain_says_which_inputs_it_clamped_and_from_what():
+    """x1 = 1.5 on [0, 1] under the clamp policy is explained at 1 (up is 1, down 0), with
+    the given 1.5 named; x2 = 0.25 is inside and not mentioned."""
+    b = behaviour([unit("x1"), unit("x2")], [output(terms=(A, B))],
+                  [rule(Atom("x1", "up"), ("y", "B")), rule(Atom("x2", "up"), ("y", "A"))])
+    got = explain(compile_behaviour(b), np.array([1.5, 0.25]))
+    assert got.inputs == {"x1": 1.0, "x2": 0.25} and got.clamped == {"x1": 1.5}
+    assert got.memberships["x1"] == {"up": 1.0, "down": 0.0}
+    assert "x1 = 1   (up 1, clamped from 1.5 into its universe)" in got.render()
+    assert "x2 = 0.25   (up 0.25, down 0.75)" in got.render()
+    assert got.as_dict()["clamped"] == {"x1": 1.5}
+
+
 def test_tsukamoto_weighs_where_each_monotonic_set_reaches_its_degree():
     """A = ramp(0, 1) reaches w at w, b = ramp(4, 2) at 4 - 2w.  At x = 0.25: w_a = 0.25,
     w_b = 0.75 -> (0.25 * 0.25 + 0.75 * 2.5) / 1 = 1.9375."""

@@ -6,7 +6,8 @@ Built from the same pure functions as inference (:mod:`fuzzyengine.inference.eva
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import math
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -60,12 +61,15 @@ class Explanation:
     memberships: dict[str, dict[str, float]]
     fired: tuple[FiredRule, ...]
     outputs: tuple[OutputExplanation, ...]
+    clamped: dict[str, float] = field(default_factory=dict)
+    """The inputs the range policy clamped into their universe, by name, as they were given."""
 
     def as_dict(self) -> dict[str, Any]:
         """A JSON-ready summary (aggregated sets summarised by height and support)."""
         return {
             "behaviour": self.behaviour,
             "inputs": self.inputs,
+            "clamped": self.clamped,
             "memberships": self.memberships,
             "fired": [{"rule": r.index, "text": r.label, "strength": r.strength}
                       for r in self.fired],
@@ -80,7 +84,9 @@ class Explanation:
         lines = [f"behaviour {self.behaviour}", "inputs:"]
         for name, value in self.inputs.items():
             terms = ", ".join(f"{t} {mu:.3g}" for t, mu in self.memberships[name].items() if mu > 0)
-            lines.append(f"  {name} = {value:.6g}   ({terms or 'no term'})")
+            given = (f", clamped from {self.clamped[name]:.6g} into its universe"
+                     if name in self.clamped else "")
+            lines.append(f"  {name} = {value:.6g}   ({terms or 'no term'}{given})")
         lines.append(f"rules fired: {len(self.fired)}")
         lines.extend(f"  {r.strength:.4f}  #{r.index}: {r.label}" for r in self.fired)
         lines.append("outputs:")
@@ -109,7 +115,8 @@ def _explain_output(tables: BehaviourTables, o: int, f: Firing, value: float) ->
 def explain(tables: BehaviourTables, x: Array) -> Explanation:
     """What happened for one input vector (I,): memberships, rules fired (strongest first),
     each output's aggregated set and value (for ``fuzzyengine explain``)."""
-    values = apply_range_policy(tables, as_batch(tables, x))
+    given = as_batch(tables, x)
+    values = apply_range_policy(tables, given)
     evaluation = evaluate(tables, values)
     f = evaluation.firing
     m = memberships(tables, values)[0]
@@ -121,5 +128,7 @@ def explain(tables: BehaviourTables, x: Array) -> Explanation:
                   for k in order)
     outputs = tuple(_explain_output(tables, o, f, float(evaluation.outputs[0, o]))
                     for o in range(len(tables.outputs)))
-    return Explanation(tables.name, dict(zip(tables.input_names, values[0].tolist(), strict=True)), member,
-                       fired, outputs)
+    clamped = {name: float(g) for name, g, v in zip(tables.input_names, given[0], values[0],
+                                                     strict=True) if not math.isnan(g) and g != v}
+    return Explanation(tables.name, dict(zip(tables.input_names, values[0].tolist(), strict=True)),
+                       member, fired, outputs, clamped)
