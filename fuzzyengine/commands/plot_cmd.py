@@ -71,9 +71,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
         description="A world file drawn as runs draw it: obstacles, bounds, start poses and "
                     "goals with their tolerance.")
     world.add_argument("world", metavar="WORLD", help="a world YAML file")
-    world.add_argument("-o", "--output", required=True, type=_figure_path,
-                       metavar="OUT" + "|".join(FORMATS), help="the figure to write")
+    _output_argument(world)
     world.set_defaults(handler=handle_plot_world)
+
+
+def _output_argument(parser: argparse.ArgumentParser, *, required: bool = True) -> None:
+    """The ``-o/--output`` option of a figure: a file whose suffix names a format."""
+    parser.add_argument("-o", "--output", required=required, type=_figure_path,
+                        metavar="OUT" + "|".join(FORMATS), help="the figure to write")
 
 
 def _register_family(figures: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
@@ -82,8 +87,7 @@ def _register_family(figures: argparse._SubParsersAction) -> None:  # type: igno
         description="One generated world of each kind of a world family, with its starts, "
                     "goal and each start's shortest collision-free path.")
     family.add_argument("family", metavar="FAMILY", help="a world family YAML file")
-    family.add_argument("-o", "--output", required=True, type=_figure_path,
-                        metavar="OUT" + "|".join(FORMATS), help="the figure to write")
+    _output_argument(family)
     family.add_argument("--index", type=whole_at_least(0), default=0, metavar="K",
                         help="which world of each kind (default 0, the first)")
     family.add_argument("--seed", type=whole_at_least(0), metavar="N",
@@ -102,8 +106,7 @@ def _register_run(figures: argparse._SubParsersAction) -> None:  # type: ignore[
                           "(one panel each)")
     run.add_argument("--world", metavar="WORLD",
                      help="the world file (default: the one the trajectory names)")
-    run.add_argument("-o", "--output", type=_figure_path, metavar="OUT" + "|".join(FORMATS),
-                     help="the figure to write")
+    _output_argument(run, required=False)
     run.add_argument("--gif", type=_gif_path, metavar="OUT.gif", help="an animation to write")
     run.add_argument("--frames", type=whole_at_least(2), default=120, metavar="N",
                      help="at most N frames in the GIF (default 120)")
@@ -120,8 +123,7 @@ def _register_learning(figures: argparse._SubParsersAction) -> None:  # type: ig
                     "protocol): the mean over the folders (seeds) and their min-max spread.")
     learning.add_argument("run_dirs", nargs="+", metavar="RUN_DIR",
                           help="folders written by fuzzyengine train (one per seed)")
-    learning.add_argument("-o", "--output", required=True, type=_figure_path,
-                          metavar="OUT" + "|".join(FORMATS), help="the file to write")
+    _output_argument(learning)
     learning.add_argument("--behaviour", metavar="NAME",
                           help="which trained behaviour (needed when the runs trained several)")
     learning.add_argument("--window", type=whole_at_least(1), metavar="N",
@@ -133,8 +135,7 @@ def _common_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("ruleset", metavar="RULESET", help="a ruleset YAML file or folder")
     parser.add_argument("--behaviour", metavar="NAME",
                         help="which behaviour (needed when the ruleset has several)")
-    parser.add_argument("-o", "--output", required=True, type=_figure_path,
-                        metavar="OUT" + "|".join(FORMATS), help="the file to write")
+    _output_argument(parser)
 
 
 def _figure_path(text: str) -> Path:
