@@ -9,7 +9,7 @@ time, and the mean log10 trial length per trial over all runs (their Fig. 4).
 Reference (an independent re-implementation run on this machine): 6, 6 and 8 of 10 runs reached
 100,000 steps within 100 trials (20 of 30), with medians of 17-50 steps over the first 10 trials.
 
-    /work/venv/bin/python benchmarks/bench_cartpole.py [--sets 3] [--seed 0] [--csv out.csv]
+    python benchmarks/bench_cartpole.py [--sets 3] [--seed 0] [--csv out.csv]
 """
 
 from __future__ import annotations

@@ -52,7 +52,7 @@ memory seeds 1 and 4 reach it (1421, 483 steps); the force field stalls (131 ste
 starts, learned avoidance: 1/1, 0/0, 2/2, 3/2, 0/0 of 20 failed/collided (bar: <= 4 / <= 2);
 untrained 20/20 for every seed.
 
-    /work/venv/bin/python benchmarks/bench_navigator_training.py [--seeds 0 1 2 3 4]
+    python benchmarks/bench_navigator_training.py [--seeds 0 1 2 3 4]
         [--steps 35000] [--jobs 2] [--json results.json] [--only training|navigator]
 """
 

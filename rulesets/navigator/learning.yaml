@@ -1,7 +1,8 @@
 # yaml-language-server: $schema=../../schemas/ruleset.schema.json
 # How the navigator of Beom & Cho (1995) learns (section III-E) and trains (sections IV-C..E).
-# Included by ruleset.yaml; every choice the paper leaves open is marked "decide" in
-# /work/shared/paper/model.md and declared here with the equation it concerns. Train with
+# Included by ruleset.yaml; every choice the paper leaves open is marked "decide" in the
+# restatement of its model the project was built from (model.md, kept with the paper, not in
+# this repository) and declared here with the equation it concerns. Train with
 #   fuzzyengine train rulesets/navigator --out runs/navigator
 # Variants without editing code: ablation_*.yaml beside this file (no seeds, frozen seeds, no
 # exploration, no learning, a finer goal-seeking steering range).

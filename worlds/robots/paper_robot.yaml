@@ -1,8 +1,9 @@
 # yaml-language-server: $schema=../../schemas/world.schema.json
 # The robot, range sensors and sensor suits of Beom & Cho (1995), shared by every paper world
 # (they `include:` this file and add their own obstacles, starts and goals). On its own it is a
-# valid world too: an empty 10 m x 10 m arena. Every decision below cites the paper page
-# /work/shared/paper/model.md ("Robot, sensors, world").
+# valid world too: an empty 10 m x 10 m arena. Every decision below cites the paper, as its
+# model is restated in model.md ("Robot, sensors, world"; kept with the paper, not in this
+# repository).
 kind: world
 name: paper_robot
 description: >-
