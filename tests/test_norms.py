@@ -131,3 +131,12 @@ def test_snorms_at_the_edges_stay_between_the_maximum_and_one(name):
     np.testing.assert_array_equal(s, SNORMS[name].binary(b, a))
     np.testing.assert_array_equal(SNORMS[name].binary(np.zeros_like(EDGES), EDGES), EDGES)
     np.testing.assert_array_equal(SNORMS[name].binary(np.ones_like(EDGES), EDGES), 1.0)
+
+
+@pytest.mark.parametrize("name", list(TNORMS))
+def test_a_fold_leaves_out_the_identities_it_is_told_to(name):
+    """T(1, 2.6e-18) is 0 for the summing t-norms (ROUNDED_AT_ONE), but a reduction told that
+    the 1 is only a filler gives the other value whole, as every t-norm's identity says."""
+    values = np.array([[1.0, 2.6e-18], [2.6e-18, 1.0]])      # rows: the filler first, last
+    used = np.array([[False, True], [True, False]])
+    np.testing.assert_array_equal(TNORMS[name].reduce(values, axis=1, where=used), 2.6e-18)

@@ -30,14 +30,27 @@ class Norm:
     binary: Binary
     numpy_reduce: Callable[..., Array] | None = None
 
-    def reduce(self, values: Array, axis: int = 0) -> Array:
-        """Combine ``values`` along ``axis`` (numpy's reduction where there is one, else a fold)."""
+    def reduce(self, values: Array, axis: int = 0, where: Array | None = None) -> Array:
+        """Combine ``values`` along ``axis`` (numpy's reduction where there is one, else a fold).
+
+        ``where`` (broadcastable to ``values``) leaves out the values where it is False, which
+        must hold this norm's identity: numpy's
+        reductions (min, product, max, sum) take them as they are, exactly; the fold skips them,
+        since an identity is not exact in floating point for every norm
+        (max(0, 1 + 1e-18 - 1) = 0).  Every slice needs one value kept."""
         if self.numpy_reduce is not None:
             return self.numpy_reduce(values, axis=axis)
         moved = np.moveaxis(np.asarray(values, dtype=float), axis, 0)
-        result = moved[0]
-        for item in moved[1:]:
-            result = self.binary(result, item)
+        if where is None:
+            result = moved[0]
+            for item in moved[1:]:
+                result = self.binary(result, item)
+            return np.asarray(result, dtype=float)
+        kept = np.moveaxis(np.broadcast_to(where, np.shape(values)), axis, 0)
+        result, started = moved[0], kept[0]
+        for item, keep in zip(moved[1:], kept[1:], strict=True):
+            result = np.where(keep, np.where(started, self.binary(result, item), item), result)
+            started = started | keep
         return np.asarray(result, dtype=float)
 
 

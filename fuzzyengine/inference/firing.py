@@ -80,20 +80,11 @@ def _dense_degrees(tables: BehaviourTables, m: Array, rules: Array) -> Array:
 
     An input a rule does not mention reads the ones column.  1 is the identity of every
     t-norm, exactly so for min and product (numpy's reductions), but not in floating point for
-    all: bounded_difference's max(0, 1 + 1e-18 - 1) is 0.  So the others fold over the inputs
-    each rule mentions only, as fuzzylite's rules do."""
-    norm = TNORMS[tables.premises.conjunction]
+    all: bounded_difference's max(0, 1 + 1e-18 - 1) is 0.  So the fold leaves those slots out
+    (``Norm.reduce``'s ``where``), as fuzzylite's rules do."""
     columns = tables.premises.premise[rules]
-    values = m[:, columns]
-    if norm.numpy_reduce is not None:
-        return norm.reduce(values, axis=2)
-    used = columns != tables.inputs.ones_column
-    degree, started = values[:, :, 0], used[:, 0]
-    for i in range(1, columns.shape[1]):
-        folded = np.where(started, norm.binary(degree, values[:, :, i]), values[:, :, i])
-        degree = np.where(used[:, i], folded, degree)
-        started = started | used[:, i]
-    return degree
+    return TNORMS[tables.premises.conjunction].reduce(
+        m[:, columns], axis=2, where=columns != tables.inputs.ones_column)
 
 
 DENSE_ITEMS = 8192
