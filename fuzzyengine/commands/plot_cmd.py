@@ -66,6 +66,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
     _register_run(figures)
     _register_learning(figures)
     _register_family(figures)
+    _register_world(figures)
+
+
+def _register_world(figures: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     world = figures.add_parser(
         "world", help="a world: its obstacles, bounds, starts and goals",
         description="A world file drawn as runs draw it: obstacles, bounds, start poses and "
