@@ -187,6 +187,36 @@ def test_batch_equals_single_bit_for_bit():
         np.testing.assert_array_equal(evaluate(tables, inputs).outputs, single)
 
 
+def weighted_mix(aggregation: str) -> Behaviour:
+    """Weighted averages of named terms and per-rule sets, fired by conjunctions, ``or`` and
+    ``not`` (program rules, which the batch path lists after the conjunctive ones)."""
+    x1, x2 = (lambda t: Atom("x1", t)), (lambda t: Atom("x2", t))
+    rules = [rule(Or((x1("up"), x2("down"))), ("y", 0.5)), rule(And((x1("up"), x2("up"))), ("y", "A")),
+             rule(x2("up"), ("y", 3.0)), rule(x1("down"), ("y", "A"), weight=0.5),
+             rule(Not(x1("up")), ("y", "B")), rule(x2("down"), ("y", 1.5), weight=0.25)]
+    out = output(method="weighted_average", terms=(A, B),
+                 rule_sets=RuleSetShape("triangle", 0.5, 1.0))
+    return behaviour([unit("x1"), unit("x2")], [out], rules, aggregation=aggregation)
+
+
+def test_weighted_outputs_single_equal_batch_bit_for_bit():
+    """The plain-Python path of weighted averages and sums (merging by max or sum, per-rule
+    sets in the batch path's order, Takagi-Sugeno linear terms) gives the batch numbers."""
+    rng = np.random.default_rng(11)
+    x2 = np.concatenate([rng.uniform(0, 1, (300, 2)), [[0, 0], [1, 1], [0.5, 0.5], [0, 1]]])
+    for system, x in ((weighted_mix("max"), x2), (weighted_mix("unbounded_sum"), x2),
+                      (takagi_sugeno("weighted_sum"), x2[:, :1]),
+                      (takagi_sugeno("weighted_average", "unbounded_sum"), x2[:, :1])):
+        tables = compile_behaviour(system)
+        assert tables.one_sample.python_single and tables.one_sample.weighted_single
+        single = np.array([infer_one(tables, row) for row in x])
+        np.testing.assert_array_equal(evaluate(tables, x).outputs, single)
+    tables = compile_behaviour(weighted_mix("max"))
+    moved = rng.uniform(0, 4, (6, 1))
+    np.testing.assert_array_equal(np.array([infer_one(tables, r, moved) for r in x2]),
+                                  evaluate(tables, x2, centres=moved).outputs)
+
+
 def test_a_learner_moves_per_rule_centres_without_recompiling():
     moved = np.array([[0.2], [2.5], [1.5], [3.0]])
     rules = [Rule(r.premise, (Consequent("y", centre=float(c)),))

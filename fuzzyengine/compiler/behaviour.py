@@ -227,6 +227,7 @@ def compile_behaviour(behaviour: Behaviour) -> BehaviourTables:
         strides=rules.strides, other_rules=rules.other_rules,
         slots=frozen_array(slots, np.int64), combos=frozen_array(combos, np.int64),
         slot_width=max(slots, default=1))
+    centres = np.stack([c[1] for c in compiled], axis=1).reshape(len(behaviour.rules), -1)
     one_sample = OneSampleTables(
         scalar_terms=scalar_terms(behaviour, rules.strides),
         universe_list=tuple((float(v.universe[0]), float(v.universe[1])) for v in behaviour.inputs),
@@ -234,10 +235,14 @@ def compile_behaviour(behaviour: Behaviour) -> BehaviourTables:
         python_single=not fast and _python_single(behaviour),
         derived_list=tuple((key[0], key[1]) for key, _ in derived),
         rule_codes=rule_codes(rules), weight_list=tuple(float(r.weight) for r in behaviour.rules),
-        grid_bounds=tuple(int(b) for b in np.cumsum([0] + [c[2].shape[1] for c in compiled])))
+        grid_bounds=tuple(int(b) for b in np.cumsum([0] + [c[2].shape[1] for c in compiled])),
+        fire_order=tuple(np.concatenate([np.flatnonzero(rules.conjunctive),
+                                         rules.program_rules]).tolist()),
+        weighted_single=_weighted_single(behaviour),
+        rule_terms=tuple(tuple(c[0].rule_term.tolist()) for c in compiled),
+        centre_list=tuple(tuple(row) for row in centres.tolist()))
     consequents = ConsequentTables(
-        centres=frozen_array(np.stack([c[1] for c in compiled], axis=1)
-                             .reshape(len(behaviour.rules), -1)),
+        centres=frozen_array(centres),
         rule_grid=frozen_array(np.concatenate(grids, axis=1) if grids
                                else np.zeros((len(behaviour.rules), 0))),
         grid_offsets=frozen_array(np.cumsum([0] + [g.shape[1] for g in grids]), np.int64),
@@ -282,12 +287,23 @@ def _exact_twins() -> frozenset[str]:
 def _python_single(behaviour: Behaviour) -> bool:
     """Whether :func:`~fuzzyengine.inference.evaluation.infer_one` may fire the rules in plain
     Python where the cell path does not apply: the batch path's numbers exactly (Mamdani grid
-    outputs aggregated by max, min/max connectives, implication min or product, exact scalar
-    twins, no consequent hedges)."""
+    outputs aggregated by max with implication min or product, or weighted outputs
+    (:func:`_weighted_single`); min/max connectives, exact scalar twins, no consequent
+    hedges)."""
     ops = behaviour.operators
-    return (behaviour.kind == "mamdani"
-            and all(DEFUZZIFIERS[v.defuzzifier.method].kind == "grid" for v in behaviour.outputs)
-            and not any(c.hedges for r in behaviour.rules for c in r.consequents)
-            and (ops.conjunction, ops.disjunction, ops.aggregation) == ("min", "max", "max")
+    grid = (behaviour.kind == "mamdani" and ops.aggregation == "max"
             and ops.implication in ("min", "product")
+            and all(DEFUZZIFIERS[v.defuzzifier.method].kind == "grid" for v in behaviour.outputs))
+    return ((grid or _weighted_single(behaviour))
+            and not any(c.hedges for r in behaviour.rules for c in r.consequents)
+            and (ops.conjunction, ops.disjunction) == ("min", "max")
             and all(t.shape in _exact_twins() for v in behaviour.inputs for t in v.terms))
+
+
+def _weighted_single(behaviour: Behaviour) -> bool:
+    """Whether every output is a weighted average or sum (not Tsukamoto) whose firings of a
+    term merge by max or by sum: what :func:`~fuzzyengine.inference.one_sample.python_weighted`
+    computes with the batch path's arithmetic, in the batch path's order."""
+    return (bool(behaviour.outputs) and behaviour.operators.aggregation in ("max", "unbounded_sum")
+            and all(v.defuzzifier.method in ("weighted_average", "weighted_sum")
+                    for v in behaviour.outputs))

@@ -171,10 +171,17 @@ class OneSampleTables:
     sum aggregation, every rule in the cell index's lookup table).
 
     ``python_single``: whether any other rule base is fired in plain Python instead
-    (Mamdani grid outputs aggregated by max, min/max connectives, input shapes whose scalar
+    (Mamdani grid outputs aggregated by max or weighted outputs, min/max connectives, input
+    shapes whose scalar
     twin is the kernel's arithmetic exactly): ``derived_list`` the derived columns as (base
     column, hedges), ``rule_codes`` (R,) every rule's :data:`RuleCode`, ``weight_list`` (R,)
-    the weights as floats; ``grid_bounds`` (O + 1,) the grid offsets as ints."""
+    the weights as floats; ``grid_bounds`` (O + 1,) the grid offsets as ints.
+
+    ``fire_order`` (R,): the rules in the order the batch path lists one row's firings
+    (conjunctive rules, then premise programs), which the sums of the weighted methods follow;
+    ``weighted_single``: whether the outputs are weighted averages or sums, defuzzified by
+    :func:`~fuzzyengine.inference.one_sample.python_weighted`; ``rule_terms`` (O, R) and
+    ``centre_list`` (R, O) ``OutputTables.rule_term`` and the compiled centres as lists."""
 
     scalar_terms: tuple[tuple[ScalarTerm, ...], ...]
     universe_list: tuple[tuple[float, float], ...]
@@ -184,6 +191,10 @@ class OneSampleTables:
     rule_codes: tuple[RuleCode, ...] = ()
     weight_list: tuple[float, ...] = ()
     grid_bounds: tuple[int, ...] = ()
+    fire_order: tuple[int, ...] = ()
+    weighted_single: bool = False
+    rule_terms: tuple[tuple[int, ...], ...] = ()
+    centre_list: tuple[tuple[float, ...], ...] = ()
 
 
 @dataclass(frozen=True, eq=False)

@@ -22,7 +22,14 @@ from ..compiler.tables import BehaviourTables
 from ..errors import InputError, NoRuleFiredError
 from .aggregation import aggregate_grid, fired_entries, raw_outputs
 from .firing import Firing, cells_apply, dense_firing, firing, memberships
-from .one_sample import inside_universes, python_firing, single_firing, single_outputs, single_values
+from .one_sample import (
+    inside_universes,
+    python_firing,
+    python_weighted,
+    single_firing,
+    single_outputs,
+    single_values,
+)
 
 __all__ = ["Evaluation", "Firing", "aggregate_grid", "apply_no_fire_policy",
            "apply_range_policy", "as_batch", "defuzzify", "dense_firing", "evaluate",
@@ -195,12 +202,16 @@ def _fast_raw(tables: BehaviourTables, values: list[float], centres: Array | Non
     table, or plain-Python firing), or None where the batch path must take over."""
     one = tables.one_sample
     if one.fast_single:
-        fired = single_firing(tables, values)
-    elif one.python_single and centres is None:
-        fired = python_firing(tables, values)
-    else:
+        cells = single_firing(tables, values)
+        return None if cells is None else single_values(tables, cells[0], cells[1], centres)
+    if not one.python_single or (centres is not None and not one.weighted_single):
         return None
-    return None if fired is None else single_values(tables, fired[0], fired[1], centres)
+    fired = python_firing(tables, values)
+    if fired is None:
+        return None
+    if one.weighted_single:
+        return python_weighted(tables, fired[0], fired[1], values, centres)
+    return single_values(tables, np.array(fired[0], dtype=np.int64), np.array(fired[1]), centres)
 
 
 def _infer_row(tables: BehaviourTables, values: list[float], centres: Array | None,

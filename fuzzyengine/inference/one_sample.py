@@ -15,12 +15,13 @@ import math
 import numpy as np
 
 from ..arrays import Array
-from ..compiler.tables import AND, NOT, PUSH, BehaviourTables
+from ..compiler.tables import AND, NOT, PUSH, RULE_SET, BehaviourTables
 from ..fuzzy.defuzzifiers import DEFUZZIFIERS
 from ..fuzzy.norms import TNORMS, aggregate, apply_scalar_hedges
+from ..fuzzy.shapes.basic import linear_value
 from .aggregation import rule_rows
 
-__all__ = ["inside_universes", "python_firing", "python_memberships", "single_firing",
+__all__ = ["inside_universes", "python_firing", "python_memberships", "python_weighted", "single_firing",
            "single_outputs", "single_values"]
 
 
@@ -71,23 +72,25 @@ def _run(code: tuple[tuple[int, int], ...], m: list[float]) -> float:
     return stack.pop()
 
 
-def python_firing(tables: BehaviourTables, x: list[float]) -> tuple[Array, Array] | None:
+def python_firing(tables: BehaviourTables, x: list[float]
+                  ) -> tuple[list[int], list[float]] | None:
     """(rules, strengths) of one sample, fired in plain Python (``python_single`` rule bases),
-    with the batch path's weight and threshold; None where :func:`python_memberships` is."""
+    with the batch path's weight and threshold, in its order (``fire_order``); None where
+    :func:`python_memberships` is."""
     m = python_memberships(tables, x)
     if m is None:
         return None
     one = tables.one_sample
     threshold = tables.premises.threshold
     rules, strengths = [], []
-    for r, (code, weight) in enumerate(zip(one.rule_codes, one.weight_list, strict=True)):
-        degree = _run(code, m)
+    for r in one.fire_order:
+        degree = _run(one.rule_codes[r], m)
         if degree > 0.0:
-            degree = degree * weight
+            degree = degree * one.weight_list[r]
             if degree > 0.0 and degree >= threshold:
                 rules.append(r)
                 strengths.append(degree)
-    return np.array(rules, dtype=np.int64), np.array(strengths)
+    return rules, strengths
 
 
 def single_firing(tables: BehaviourTables, x: list[float]) -> tuple[Array, Array] | None:
@@ -148,4 +151,43 @@ def single_values(tables: BehaviourTables, rules: Array, strength: Array,
             kernel = DEFUZZIFIERS[out.method].kernel
             assert kernel is not None
             values.append(float(kernel(out.grid, mu)))
+    return values
+
+
+def python_weighted(tables: BehaviourTables, rules: list[int], strengths: list[float],
+                    x: list[float], centres: Array | None) -> list[float]:
+    """Raw outputs (O,) of weighted outputs (``weighted_single``) in plain Python, with the
+    arithmetic of :func:`~fuzzyengine.inference.aggregation._weighted`: firings of a named
+    term merge by max or sum in firing order, the merged terms count in term order, then the
+    per-rule sets in firing order; each sum runs from 0.0 in that order, as ``np.bincount``.
+    NaN where nothing fired for an output."""
+    one = tables.one_sample
+    by_sum = tables.consequents.aggregation == "unbounded_sum"
+    used = one.centre_list if centres is None else np.asarray(centres, dtype=float).tolist()
+    values = []
+    for o, out in enumerate(tables.outputs):
+        terms = one.rule_terms[o]
+        merged: dict[int, float] = {}
+        own: list[tuple[float, float]] = []
+        for r, degree in zip(rules, strengths, strict=True):
+            t = terms[r]
+            if t >= 0:
+                before = merged.get(t, 0.0)
+                merged[t] = before + degree if by_sum else max(before, degree)
+            elif t == RULE_SET:
+                own.append((degree, used[r][o]))
+        if tables.kind == "takagi_sugeno":
+            values_of = out.term_values.tolist()
+            z = {t: linear_value(x, values_of[t]) for t in merged}
+        else:
+            z = dict(enumerate(out.term_centres.tolist()))
+        entries = [(merged[t], z[t]) for t in sorted(merged) if merged[t] > 0.0] + own
+        num = den = 0.0
+        for w, v in entries:
+            num += w * v
+            den += w
+        if den == 0.0:
+            values.append(math.nan)
+        else:
+            values.append(num / den if out.method == "weighted_average" else num)
     return values

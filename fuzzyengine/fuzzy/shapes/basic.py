@@ -195,9 +195,24 @@ def _singleton_s(x: float, p: Sequence[float], h: float) -> float:
 
 @quiet
 def _linear(inputs: Array, params: Array, heights: Array) -> Array:
-    r"""Linear(c_1..c_I, k) = sum_j c_j x_j + k (Takagi-Sugeno; height ignored, as fuzzylite)."""
-    out: Array = inputs @ params[:, :-1].T + params[:, -1]
+    r"""Linear(c_1..c_I, k) = sum_j c_j x_j + k (Takagi-Sugeno; height ignored, as fuzzylite).
+
+    Summed input by input from 0, then k, element by element: the same numbers for one row as
+    for a batch of any size, and as :func:`linear_value` (a matrix product's rounding depends
+    on the batch's shape)."""
+    out = np.zeros((len(inputs), len(params)))
+    for j in range(params.shape[1] - 1):
+        out += inputs[:, j:j + 1] * params[:, j]
+    out += params[:, -1]
     return out
+
+
+def linear_value(x: Sequence[float], params: Sequence[float]) -> float:
+    """Linear(c_1..c_I, k) at one input vector, with :func:`_linear`'s arithmetic."""
+    total = 0.0
+    for value, c in zip(x, params[:-1], strict=True):
+        total += value * c
+    return total + params[-1]
 
 
 def _ramp_inverse(params: Array, y: Array, heights: Array) -> Array:
