@@ -17,10 +17,11 @@ import numpy as np
 
 from ..arrays import Array
 from ..compiler.tables import AND, NOT, PUSH, BehaviourTables
-from ..fuzzy.norms import SNORMS, TNORMS, apply_hedges
+from ..fuzzy.norms import SNORMS, TNORMS, apply_hedges, apply_scalar_hedges
 from ..fuzzy.shapes import SHAPES
 
-__all__ = ["DENSE_ITEMS", "Firing", "cells_apply", "dense_firing", "firing", "memberships"]
+__all__ = ["DENSE_ITEMS", "Firing", "cells_apply", "dense_firing", "firing", "memberships",
+           "python_memberships"]
 
 
 
@@ -52,6 +53,26 @@ def memberships(tables: BehaviourTables, x: Array) -> Array:
     for j, (base, hedges) in enumerate(derived):
         m[:, first + j] = apply_hedges(hedges, m[:, base])
     m[:, -1] = 1.0
+    return m
+
+
+def python_memberships(tables: BehaviourTables, x: list[float]) -> list[float] | None:
+    """The membership columns of one sample in plain Python (base terms, derived atoms, the
+    ones column), or None where one is NaN or negative or a formula raises (the batch path
+    then gives numpy's numbers)."""
+    try:
+        m = [scalar(v, params, height) for v, terms in zip(x, tables.one_sample.scalar_terms, strict=True)
+             for _, scalar, params, height in terms]
+        if not all(mu >= 0.0 for mu in m):
+            return None
+        derived = tables.one_sample.derived_list
+        if derived:
+            m += [apply_scalar_hedges(hedges, m[base]) for base, hedges in derived]
+            if not all(mu >= 0.0 for mu in m):
+                return None
+    except (ArithmeticError, ValueError):
+        return None
+    m.append(1.0)
     return m
 
 

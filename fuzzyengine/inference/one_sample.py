@@ -17,11 +17,12 @@ import numpy as np
 from ..arrays import Array
 from ..compiler.tables import AND, NOT, PUSH, RULE_SET, BehaviourTables
 from ..fuzzy.defuzzifiers import DEFUZZIFIERS
-from ..fuzzy.norms import TNORMS, aggregate, apply_scalar_hedges
+from ..fuzzy.norms import TNORMS, aggregate
 from ..fuzzy.shapes.basic import linear_value
 from .aggregation import rule_rows
+from .firing import python_memberships
 
-__all__ = ["inside_universes", "python_firing", "python_memberships", "python_weighted", "single_firing",
+__all__ = ["inside_universes", "python_firing", "python_weighted", "single_firing",
            "single_outputs", "single_values"]
 
 
@@ -34,26 +35,6 @@ def inside_universes(tables: BehaviourTables, x: Array | list[float]) -> list[fl
         if not low <= v <= high:
             return None
     return values
-
-
-def python_memberships(tables: BehaviourTables, x: list[float]) -> list[float] | None:
-    """The membership columns of one sample in plain Python (base terms, derived atoms, the
-    ones column), or None where one is NaN or negative or a formula raises (the batch path
-    then gives numpy's numbers)."""
-    try:
-        m = [scalar(v, params, height) for v, terms in zip(x, tables.one_sample.scalar_terms, strict=True)
-             for _, scalar, params, height in terms]
-        if not all(mu >= 0.0 for mu in m):
-            return None
-        derived = tables.one_sample.derived_list
-        if derived:
-            m += [apply_scalar_hedges(hedges, m[base]) for base, hedges in derived]
-            if not all(mu >= 0.0 for mu in m):
-                return None
-    except (ArithmeticError, ValueError):
-        return None
-    m.append(1.0)
-    return m
 
 
 def _run(code: tuple[tuple[int, int], ...], m: list[float]) -> float:
