@@ -422,8 +422,9 @@ def test_the_engine_takes_a_dict_of_arrays_and_gives_each_row_s_single_result() 
 @pytest.mark.parametrize(("ruleset", "name"), [("rulesets/navigator/ruleset.yaml", "avoidance"),
                                                ("rulesets/cartpole/cartpole.yaml", "balance")])
 def test_dense_firing_and_infer_fired_equal_the_sparse_path(ruleset: str, name: str) -> None:
-    """The learner's dense strengths equal firing().dense(), and outputs from them equal
-    infer_one, bit for bit (inputs inside and outside the universes)."""
+    """The learner's dense strengths (of many rows, and of a few, whose memberships come from
+    the scalar twins) equal firing().dense(), and outputs from them equal infer_one, bit for
+    bit (inputs inside and outside the universes)."""
     from fuzzyengine.config.validation import load
     from fuzzyengine.inference.evaluation import apply_range_policy, dense_firing, firing, infer_fired
 
@@ -436,6 +437,9 @@ def test_dense_firing_and_infer_fired_equal_the_sparse_path(ruleset: str, name: 
     clamped = apply_range_policy(tables, x)
     mu = dense_firing(tables, clamped)
     np.testing.assert_array_equal(mu, firing(tables, clamped).dense())
+    assert tables.one_sample.exact_scalars  # so a few rows' memberships come from plain Python
+    few = np.concatenate([dense_firing(tables, clamped[k:k + 3]) for k in range(0, len(x), 3)])
+    np.testing.assert_array_equal(few, mu)
     centres = np.array(tables.consequents.centres) + rng.uniform(-0.05, 0.05,
                                                                  tables.consequents.centres.shape)
     for k in range(len(x)):

@@ -240,7 +240,8 @@ def compile_behaviour(behaviour: Behaviour) -> BehaviourTables:
                                          rules.program_rules]).tolist()),
         weighted_single=_weighted_single(behaviour),
         rule_terms=tuple(tuple(c[0].rule_term.tolist()) for c in compiled),
-        centre_list=tuple(tuple(row) for row in centres.tolist()))
+        centre_list=tuple(tuple(row) for row in centres.tolist()),
+        exact_scalars=all(t.shape in _exact_twins() for v in behaviour.inputs for t in v.terms))
     consequents = ConsequentTables(
         centres=frozen_array(centres),
         rule_grid=frozen_array(np.concatenate(grids, axis=1) if grids

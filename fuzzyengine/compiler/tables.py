@@ -181,7 +181,9 @@ class OneSampleTables:
     (conjunctive rules, then premise programs), which the sums of the weighted methods follow;
     ``weighted_single``: whether the outputs are weighted averages or sums, defuzzified by
     :func:`~fuzzyengine.inference.one_sample.python_weighted`; ``rule_terms`` (O, R) and
-    ``centre_list`` (R, O) ``OutputTables.rule_term`` and the compiled centres as lists."""
+    ``centre_list`` (R, O) ``OutputTables.rule_term`` and the compiled centres as lists;
+    ``exact_scalars``: whether every input term's scalar twin gives its kernel's numbers bit
+    for bit (so a few rows' memberships may be computed in plain Python)."""
 
     scalar_terms: tuple[tuple[ScalarTerm, ...], ...]
     universe_list: tuple[tuple[float, float], ...]
@@ -195,6 +197,7 @@ class OneSampleTables:
     weighted_single: bool = False
     rule_terms: tuple[tuple[int, ...], ...] = ()
     centre_list: tuple[tuple[float, ...], ...] = ()
+    exact_scalars: bool = False
 
 
 @dataclass(frozen=True, eq=False)

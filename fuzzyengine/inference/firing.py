@@ -187,13 +187,28 @@ def firing(tables: BehaviourTables, x: Array) -> Firing:
     return Firing(rows[keep], rules[keep], degrees[keep], len(x), tables.n_rules)
 
 
+SCALAR_ROWS = 4
+"""Up to this many rows (a learner's few agents) :func:`dense_firing` computes memberships in
+plain Python, where numpy's per-call cost is most of the time (5 inputs: 8 us against 105)."""
+
+
+def _few_memberships(tables: BehaviourTables, x: Array) -> Array:
+    """:func:`memberships` of ``x``, by :func:`python_memberships` for a few rows when every
+    scalar twin is exact (the same numbers), else by the kernels."""
+    if len(x) <= SCALAR_ROWS and tables.one_sample.exact_scalars:
+        rows = [python_memberships(tables, row) for row in x.tolist()]
+        if all(row is not None for row in rows):
+            return np.array(rows)
+    return memberships(tables, x)
+
+
 def dense_firing(tables: BehaviourTables, x: Array) -> Array:
     """The strengths (N, R) of :func:`firing` as a dense array, without building the sparse
     form where the premise matrix is read densely (a learner's few agents): the same degrees,
     weights and threshold, so the same numbers as ``firing(tables, x).dense()``."""
     if _use_cells(tables, len(x)):
         return firing(tables, x).dense()
-    m = memberships(tables, x)
+    m = _few_memberships(tables, x)
     premises = tables.premises
     dense = np.flatnonzero(premises.conjunctive)
     if len(dense) == tables.n_rules:  # every rule conjunctive: no scatter
