@@ -275,3 +275,24 @@ def test_inverse_memberships_undo_the_kernel(shape):
     x = shape.inverse(np.array([params] * len(y), dtype=float), y, np.full(len(y), 0.8))
     np.testing.assert_allclose(membership(shape.name, x, np.array([params]), [0.8])[:, 0], y,
                                atol=1e-12)
+
+
+@pytest.mark.parametrize("shape", ["triangle", "rectangle", "gaussian"])
+def test_rule_set_rows_are_the_kernels_numbers(shape: str) -> None:
+    """The learner's per-rule sets on a grid equal the shape's kernel bit for bit: centres on
+    grid points (so a, b and c are hit exactly), between them, off the grid, and a width below
+    the centre's rounding (a side of zero length, where the short formula would give NaN)."""
+    from fuzzyengine.fuzzy.shapes import rule_set_params, rule_set_rows
+
+    grid = np.linspace(-1.0, 1.0, 101)
+    rng = np.random.default_rng(4)
+    for width in (0.1, 0.05, 0.02 + 1e-9, 3.0):
+        centres = np.concatenate([grid[::7], rng.uniform(-1.5, 1.5, 40)])
+        params = rule_set_params(shape, centres, width)
+        expected = SHAPES[shape].kernel(grid[:, None], params, np.ones(len(params))).T
+        np.testing.assert_array_equal(rule_set_rows(shape, grid, centres, width), expected)
+    far = np.array([1e6, 0.5])
+    got = rule_set_rows(shape, np.array([1e6, 0.5, 0.0]), far, 1e-12)
+    params = rule_set_params(shape, far, 1e-12)
+    np.testing.assert_array_equal(
+        got, SHAPES[shape].kernel(np.array([[1e6], [0.5], [0.0]]), params, np.ones(2)).T)

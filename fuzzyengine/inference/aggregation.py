@@ -17,7 +17,7 @@ from ..compiler.tables import RULE_SET, BehaviourTables, OutputTables
 from ..errors import InputError
 from ..fuzzy.defuzzifiers import DEFUZZIFIERS, centroid_exact, implicate, set_segments
 from ..fuzzy.norms import SNORMS, TNORMS, apply_hedges
-from ..fuzzy.shapes import SHAPES, rule_set_params, support
+from ..fuzzy.shapes import SHAPES, rule_set_params, rule_set_rows, support
 from .firing import Firing
 
 __all__ = ["aggregate_grid", "fired_entries", "raw_outputs", "rule_rows"]
@@ -60,8 +60,7 @@ def rule_rows(tables: BehaviourTables, o: int, rules: Array, centres: Array | No
     out = tables.outputs[o]
     own = out.rule_term[rules] == RULE_SET
     if centres is not None and out.set_shape is not None and own.any():
-        params = _own_sets(tables, o, rules[own], centres)
-        rows[own] = SHAPES[out.set_shape].kernel(out.grid[:, None], params, np.ones(len(params))).T
+        rows[own] = rule_set_rows(out.set_shape, out.grid, centres[rules[own], o], out.half_width)
     return rows
 
 

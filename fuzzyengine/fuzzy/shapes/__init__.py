@@ -31,8 +31,8 @@ from .curves import CURVES
 from .discrete import DISCRETE
 
 __all__ = ["MAX_MAGNITUDE", "RULE_SET_SHAPES", "SHAPES", "Interval", "Shape", "check_params",
-           "check_rule_sets", "membership", "padded", "rule_set_params", "support", "too_large",
-           "zones"]
+           "check_rule_sets", "membership", "padded", "rule_set_params", "rule_set_rows", "support",
+           "too_large", "zones"]
 
 SHAPES: dict[str, Shape] = {shape.name: shape for shape in (*BASIC, *CURVES, DISCRETE)}
 """Every shape by name, in the schema's order."""
@@ -100,6 +100,26 @@ def rule_set_params(shape: str, centres: Array, half_width: float) -> Array:
     columns = {"rectangle": (c - half_width, c + half_width),
                "gaussian": (c, np.full_like(c, half_width)), "singleton": (c,)}[shape]
     return np.stack(columns, axis=-1)
+
+
+def rule_set_rows(shape: str, grid: Array, centres: Array, half_width: float) -> Array:
+    """Per-rule sets of ``shape`` centred at ``centres`` (R,) on the finite points ``grid``
+    (P,), (R, P): the kernel's numbers bit for bit.
+
+    A learner moves its triangles every step, so they take a shorter formula,
+    max(0, min((x - a)/(b - a), (c - x)/(c - b))): each side is at most 1 below b (above b)
+    and at least 1 above it, both are exactly 1 at b and negative outside [a, c], so the
+    envelope is the kernel's piecewise choice; a side of zero length (a width under the
+    centre's rounding) goes to the kernel, as do the other shapes."""
+    params = rule_set_params(shape, centres, half_width)
+    if shape == "triangle":
+        a, b, c = params[:, 0:1], params[:, 1:2], params[:, 2:3]
+        rise, fall = b - a, c - b
+        if (rise > 0).all() and (fall > 0).all():
+            out: Array = np.maximum(0.0, np.minimum((grid - a) / rise, (c - grid) / fall))
+            return out
+    kernel: Array = SHAPES[shape].kernel(grid[:, None], params, np.ones(len(params))).T
+    return kernel
 
 
 def support(shape: str, params: Array) -> tuple[Array, Array]:
