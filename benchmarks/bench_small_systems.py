@@ -5,8 +5,9 @@ benchmarks/bench_small_systems.py`` (``--quick`` for fewer repeats, ``--only tip
 filter, ``--wall`` for wall time instead of CPU time).  Not part of the test suite.
 
 Systems: each behaviour of every ruleset under ``rulesets/`` that loads (pyfuzzylite runs its
-FLL export) and every engine of pyfuzzylite's own examples (read in place from the installed
-wheel, never copied) that our importer takes (pyfuzzylite runs the file).  Per system, what a
+FLL export; a behaviour exported the same as an earlier one is skipped) and every engine of
+pyfuzzylite's own examples (read in place from the installed wheel, never copied) that our
+importer takes (pyfuzzylite runs the file).  Per system, what a
 user calls: ``Engine.infer`` on a ``{name: float}`` dict, on one row (I,), and on batches of
 10,000 and 100,000 rows (N, I); pyfuzzylite sets each input variable's value and calls
 ``process()`` for one sample, or sets ``engine.input_values`` to the batch.  Inputs are drawn
@@ -54,6 +55,7 @@ def cases() -> Iterator[Case]:
     """The shipped rulesets' behaviours, then the corpus engines, that both sides load."""
     import fuzzylite as fl
 
+    seen: set[str] = set()  # the ablations repeat the navigator's behaviours: each once
     for path in sorted((ROOT / "rulesets").rglob("*.yaml")):
         try:
             ruleset = load(path)
@@ -62,9 +64,13 @@ def cases() -> Iterator[Case]:
             continue
         for b in ruleset.behaviours:
             try:
-                theirs = fl.FllImporter().from_string(export_ruleset(ruleset, "fll", behaviour=b.name))
+                fll = export_ruleset(ruleset, "fll", behaviour=b.name)
+                theirs = fl.FllImporter().from_string(fll)
             except Exception:  # what FLL cannot express
                 continue
+            if fll in seen:
+                continue
+            seen.add(fll)
             yield Case(f"{path.relative_to(ROOT / 'rulesets').with_suffix('')}/{b.name}", engine,
                        (b.name,), theirs)
     examples = Path(str(resources.files("fuzzylite") / "examples"))

@@ -38,6 +38,10 @@ __all__ = ["Evaluation", "Firing", "aggregate_grid", "apply_no_fire_policy",
 
 ROW_BUDGET = 1 << 21
 """Rows are processed in chunks so that no intermediate array exceeds about this many items."""
+GRID_BUDGET = 1 << 17
+"""... and so that one output's aggregated sets (rows, grid points) fit a core's cache (1 MiB):
+measured on 100,000 rows, 1.2-1.9x the rows per second of 8,192-row chunks (the tipper, the
+navigator's two behaviours, fuzzylite's 1,000-point tipper1); 2^16 and 2^18 did worse."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -141,14 +145,15 @@ def defuzzify(tables: BehaviourTables, strengths: Array, centres: Array | None =
 
 
 def _chunk_rows(tables: BehaviourTables) -> int:
-    """Rows per chunk, so that combinations, dense degrees and windows stay within budget."""
+    """Rows per chunk, so that combinations, dense degrees, windows and grids stay within budget."""
     cells = cells_apply(tables)
     combos = math.prod(tables.cells.slots) if cells else 0
     dense = len(tables.cells.other_rules) if cells else int(tables.premises.conjunctive.sum())
     window = max((out.window.shape[1] for out in tables.outputs), default=1)
     fired = combos + dense + len(tables.premises.program_rules)
     width = max(combos * len(tables.cells.slots), dense * len(tables.input_names), fired * window, 1)
-    return max(1, min(8192, ROW_BUDGET // width))
+    grid = max((len(out.grid) for out in tables.outputs), default=1)
+    return max(1, min(8192, ROW_BUDGET // width, GRID_BUDGET // max(grid, 1)))
 
 
 def _evaluate_raw(tables: BehaviourTables, x: Array, centres: Array | None) -> tuple[Array, Firing]:
