@@ -201,14 +201,21 @@ def weighted_mix(aggregation: str) -> Behaviour:
 
 def test_weighted_outputs_single_equal_batch_bit_for_bit():
     """The plain-Python path of weighted averages and sums (merging by max or sum, per-rule
-    sets in the batch path's order, Takagi-Sugeno linear terms) gives the batch numbers."""
+    sets in the batch path's order, Takagi-Sugeno linear terms; fired in Python or by the cell
+    table, as the cart-pole's 162 rules) gives the batch numbers."""
+    from fuzzyengine.config.validation import load
+
     rng = np.random.default_rng(11)
     x2 = np.concatenate([rng.uniform(0, 1, (300, 2)), [[0, 0], [1, 1], [0.5, 0.5], [0, 1]]])
-    for system, x in ((weighted_mix("max"), x2), (weighted_mix("unbounded_sum"), x2),
-                      (takagi_sugeno("weighted_sum"), x2[:, :1]),
-                      (takagi_sugeno("weighted_average", "unbounded_sum"), x2[:, :1])):
+    cartpole = load(Path(__file__).resolve().parent.parent / "rulesets/cartpole/cartpole.yaml")
+    x4 = rng.uniform(-1.5, 1.5, (300, 4)) * [2.4, 2.0, 0.21, 2.0]
+    for system, x, cells in ((weighted_mix("max"), x2, False), (weighted_mix("unbounded_sum"), x2, False),
+                             (takagi_sugeno("weighted_sum"), x2[:, :1], False),  # 2 rules, 1 cell
+                             (takagi_sugeno("weighted_average", "unbounded_sum"), x2[:, :1], False),
+                             (cartpole.behaviours[0], x4, True)):
         tables = compile_behaviour(system)
-        assert tables.one_sample.python_single and tables.one_sample.weighted_single
+        assert tables.one_sample.weighted_single
+        assert (tables.one_sample.fast_single, tables.one_sample.python_single) == (cells, not cells)
         single = np.array([infer_one(tables, row) for row in x])
         np.testing.assert_array_equal(evaluate(tables, x).outputs, single)
     tables = compile_behaviour(weighted_mix("max"))

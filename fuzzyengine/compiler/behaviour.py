@@ -260,11 +260,13 @@ def compile_behaviour(behaviour: Behaviour) -> BehaviourTables:
 
 def _fast_single(behaviour: Behaviour, rules: CompiledRules, n_combos: int) -> bool:
     """Whether :func:`~fuzzyengine.inference.evaluation.infer_one` may take its sparse path: Mamdani grid
-    outputs aggregated by max or sum, every rule in the cell table, few slot combinations."""
+    outputs or weighted ones (:func:`_weighted_single`) aggregated by max or sum, every rule in
+    the cell table, few slot combinations."""
     grid_only = all(DEFUZZIFIERS[v.defuzzifier.method].kind == "grid" for v in behaviour.outputs)
     hedged = any(c.hedges for r in behaviour.rules for c in r.consequents)
     n_cells = len(rules.cell_rules)
-    return (behaviour.kind == "mamdani" and grid_only and not hedged and n_combos > 0
+    return (((behaviour.kind == "mamdani" and grid_only) or _weighted_single(behaviour))
+            and not hedged and n_combos > 0
             and behaviour.operators.aggregation in ("max", "unbounded_sum")
             and n_cells == len(behaviour.rules) and len(rules.cell_lookup) > 0)
 

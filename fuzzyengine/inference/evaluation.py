@@ -208,7 +208,13 @@ def _fast_raw(tables: BehaviourTables, values: list[float], centres: Array | Non
     one = tables.one_sample
     if one.fast_single:
         cells = single_firing(tables, values)
-        return None if cells is None else single_values(tables, cells[0], cells[1], centres)
+        if cells is None:
+            return None
+        if one.weighted_single:  # every rule is in the cell table: the batch lists them in order
+            order = np.argsort(cells[0], kind="stable")
+            return python_weighted(tables, cells[0][order].tolist(), cells[1][order].tolist(),
+                                   values, centres)
+        return single_values(tables, cells[0], cells[1], centres)
     if not one.python_single or (centres is not None and not one.weighted_single):
         return None
     fired = python_firing(tables, values)
@@ -240,13 +246,17 @@ def infer_fired(tables: BehaviourTables, x: Array, strengths: Array,
     already has (:func:`dense_firing` of ``x`` under the range policy), without firing again.
 
     Where the fast path applies and the aggregation does not depend on the rules' order
-    (``max``), the fired rules' sets are aggregated straight from ``strengths``; otherwise this
-    is :func:`infer_one` itself.
+    (``max``), the fired rules' sets are aggregated (or their values weighted) straight from
+    ``strengths``; otherwise this is :func:`infer_one` itself.
     """
     if (tables.consequents.aggregation != "max" or not tables.one_sample.fast_single
             or inside_universes(tables, x) is None):
         return infer_one(tables, x, centres)
     rules = np.flatnonzero(strengths)
-    raw = single_outputs(tables, rules, strengths[rules], centres)
+    if tables.one_sample.weighted_single:
+        raw = np.array(python_weighted(tables, rules.tolist(), strengths[rules].tolist(),
+                                       x.tolist(), centres))
+    else:
+        raw = single_outputs(tables, rules, strengths[rules], centres)
     return raw if not np.isnan(raw).any() else apply_no_fire_policy(tables, raw[None, :],
                                                                     x[None, :])[0]
