@@ -125,11 +125,21 @@ class ConfigError(FuzzyEngineError, ValueError):
 
 
 class InputError(FuzzyEngineError, ValueError):
-    """Inputs given to inference are unusable under the declared policy (NaN, out of range)."""
+    """Inputs given to inference are unusable under the declared policy (NaN, out of range);
+    ``row``: the batch row at fault, where there is one."""
+
+    def __init__(self, message: str, row: int | None = None) -> None:
+        super().__init__(message)
+        self.row = row
 
 
 class NoRuleFiredError(FuzzyEngineError, ArithmeticError):
-    """No rule fired for an output whose declared ``no_rule_fired`` policy is ``error``."""
+    """No rule fired for an output whose declared ``no_rule_fired`` policy is ``error``;
+    ``row``: the first batch row where none fired."""
+
+    def __init__(self, message: str, row: int | None = None) -> None:
+        super().__init__(message)
+        self.row = row
 
 
 class CheckpointError(FuzzyEngineError, OSError):

@@ -42,9 +42,9 @@ MAX_TABLE_ENTRIES = 25_000_000
 """The most entries ``rules x grid points`` (summed over a behaviour's grid outputs) the
 compiled set tables may hold, about 200 MB each (the semantic pass refuses more)."""
 
-MAX_BATCH_BYTES = 64 * 1024 * 1024
-"""Refuse larger ``--batch`` files before reading them: every row is held in memory (about
-twenty times its size in Python objects); split bigger batches."""
+MAX_BATCH_LINE_CHARS = 1 << 20
+"""The longest line of a ``--batch`` file: batches stream in chunks of rows, so a line is
+the only thing read whole (a file of one endless line is refused after this many)."""
 
 MAX_FAMILY_WORLDS = 1000
 """The most worlds a world family may generate, summed over its kinds (each is generated,

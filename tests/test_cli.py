@@ -92,15 +92,15 @@ def test_batch_appends_output_columns_and_matches_single_evaluations(capsys, tmp
     assert code == 0 and stdout.splitlines() == lines
 
 
-def test_batch_errors_name_the_file_and_row(tmp_path: Path) -> None:
+def test_batch_errors_name_the_file_and_row(capsys, tmp_path: Path) -> None:
     bad = tmp_path / "bad.csv"
     bad.write_text("service,food\n1,2\n3,x\n", encoding="utf-8")
-    with pytest.raises(SystemExit, match=r"bad.csv:3: expected 2 numeric columns"):
-        main(["infer", TIPPER, "--batch", str(bad)])
+    code, _, err = run(capsys, "infer", TIPPER, "--batch", str(bad))
+    assert code == 1 and "bad.csv:3: expected 2 numeric columns" in err
     headless = tmp_path / "headless.csv"
     headless.write_text("service\n1\n", encoding="utf-8")
-    with pytest.raises(SystemExit, match="header lacks input column\\(s\\) food"):
-        main(["infer", TIPPER, "--batch", str(headless)])
+    code, _, err = run(capsys, "infer", TIPPER, "--batch", str(headless))
+    assert code == 1 and "header lacks input column(s) food" in err
 
 
 def test_explain_lists_the_rules_that_fired(capsys) -> None:

@@ -24,7 +24,7 @@ import fuzzyengine.config.source as source_module
 import fuzzyengine.dsl.parser as dsl_module
 import fuzzyengine.model.build as build_module
 from fuzzyengine.cli import main
-from fuzzyengine.commands import inference_cmds
+from fuzzyengine.commands import batch_csv
 from fuzzyengine.config.source import load_document, parse_yaml
 from fuzzyengine.config.validation import load, validate
 from fuzzyengine.dsl.parser import parse_rules
@@ -32,7 +32,7 @@ from fuzzyengine.errors import ConfigError
 from fuzzyengine.expressions.expression import parse_expression
 from fuzzyengine.inference.engine import compile_ruleset
 from fuzzyengine.inference.explain import explain
-from fuzzyengine.limits import MAX_DEPTH, MAX_FILE_BYTES, MAX_NESTING, MAX_RULES
+from fuzzyengine.limits import MAX_BATCH_LINE_CHARS, MAX_DEPTH, MAX_FILE_BYTES, MAX_NESTING, MAX_RULES
 
 PACKAGE = Path(fuzzyengine.__file__).resolve().parent
 TIPPER = Path(__file__).resolve().parent.parent / "rulesets" / "examples" / "tipper.yaml"
@@ -266,16 +266,17 @@ def test_a_gigabyte_config_rules_file_or_include_is_refused_unread(
     assert peak < MAX_FILE_BYTES
 
 
-def test_a_gigabyte_batch_is_refused_unread(tmp_path: Path,
-                                            capsys: pytest.CaptureFixture[str]) -> None:
+def test_a_gigabyte_line_is_refused_after_its_first_blocks(tmp_path: Path,
+                                                          capsys: pytest.CaptureFixture[str]) -> None:
+    """Batches stream, so a file's size is no limit; a line is read whole, so one endless line
+    is refused once it passes MAX_BATCH_LINE_CHARS, after a block or two, not a gigabyte."""
     batch = _sparse(tmp_path / "huge.csv")
     before = bytes_read()
     code, printed = cli(capsys, "infer", str(TIPPER), "--batch", str(batch))
     after = bytes_read()
-    assert code == 2   # a file this command cannot take: I/O, like a missing one
-    assert (f"{batch} is {GIGABYTE} bytes; batches are limited to "
-            f"{inference_cmds.MAX_BATCH_BYTES} bytes") in printed
-    assert before is None or after is None or after - before < 2**20  # as above
+    assert code == 1
+    assert f"{batch}:1: line longer than {MAX_BATCH_LINE_CHARS:,} characters" in printed
+    assert before is None or after is None or after - before < 2 * batch_csv.BLOCK_CHARS + 2**20
 
 
 def test_a_ten_million_rule_grid_is_refused_from_its_axes(

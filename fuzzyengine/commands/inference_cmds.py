@@ -4,18 +4,16 @@ from __future__ import annotations
 
 import argparse
 import csv
+import io
 import json
 import os
 import stat
 import sys
-from typing import TYPE_CHECKING, TextIO
+from typing import IO, TYPE_CHECKING, TextIO
 
-from ..limits import MAX_BATCH_BYTES
 from ._common import UsageError, parse_assignments, ruleset_file
 
 if TYPE_CHECKING:
-    import _csv
-
     from ..arrays import Array
     from ..compiler.tables import BehaviourTables
 
@@ -78,22 +76,19 @@ def _input_vector(tables: BehaviourTables, args: argparse.Namespace) -> Array:
 
 def handle_infer(args: argparse.Namespace) -> int:
     """Print the outputs for one input vector, or append outputs to every row of a CSV."""
-    from ..inference.evaluation import evaluate, infer_one
+    from ..inference.evaluation import infer_one
 
     if args.batch and args.inputs:
         raise UsageError("give --input or --batch, not both (a batch's inputs are its columns)")
     tables = _behaviour_tables(args)
     if args.batch:
         _check_batch_file(args.batch)
-        # utf-8-sig: a byte-order mark, as spreadsheet programs write, is not part of the header
-        with open(args.batch, newline="", encoding="utf-8-sig") as source:
-            header, rows, matrix = _read_batch(source, tables.input_names, args.batch)
-        outputs = evaluate(tables, matrix).outputs
         if args.output:
-            with open(args.output, "w", newline="", encoding="utf-8") as sink:
-                _write_batch(sink, header, rows, tables.output_names, outputs)
+            from ..atomic import write_atomic
+
+            write_atomic(args.output, lambda handle: _infer_batch_into(tables, args.batch, handle))
         else:
-            _write_batch(sys.stdout, header, rows, tables.output_names, outputs)
+            _infer_batch(tables, args.batch, sys.stdout)
         return 0
     values = infer_one(tables, _input_vector(tables, args))
     result = {name: float(v) for name, v in zip(tables.output_names, values, strict=True)}
@@ -106,62 +101,51 @@ def handle_infer(args: argparse.Namespace) -> int:
 
 
 def _check_batch_file(file: str) -> None:
-    """Refuse a batch that is not a plain file or is over MAX_BATCH_BYTES, before reading."""
+    """Refuse a batch that is not a plain file (a FIFO or a device may never end)."""
     status = os.stat(file)  # OSError (missing, unreadable): exit code 2 from cli.main
     if not stat.S_ISREG(status.st_mode):
         raise UsageError(f"{file} is not a regular file")
-    if status.st_size > MAX_BATCH_BYTES:
-        raise UsageError(f"{file} is {status.st_size} bytes; batches are limited to "
-                         f"{MAX_BATCH_BYTES} bytes (split the file)")
 
 
-def _read_batch(source: TextIO, input_names: tuple[str, ...], file: str
-                ) -> tuple[list[str], list[list[str]], Array]:
-    reader = csv.reader(source)
+def _infer_batch_into(tables: BehaviourTables, file: str, handle: IO[bytes]) -> None:
+    """:func:`_infer_batch` into a binary handle (the atomic writer's), as UTF-8."""
+    sink = io.TextIOWrapper(handle, encoding="utf-8", newline="")
     try:
-        return _parse_batch(reader, input_names, file)
-    except UnicodeDecodeError:
-        raise SystemExit(f"fuzzyengine infer: error: {file} is not UTF-8 text (near line "
-                         f"{reader.line_num + 1})") from None
-    except csv.Error as exc:
-        raise SystemExit(f"fuzzyengine infer: error: {file}:{reader.line_num}: not valid CSV "
-                         f"({exc})") from None
+        _infer_batch(tables, file, sink)
+    finally:
+        sink.detach()  # the writer flushes, syncs and closes the handle itself
 
 
-def _parse_batch(reader: _csv.Reader, input_names: tuple[str, ...], file: str
-                 ) -> tuple[list[str], list[list[str]], Array]:
-    import numpy as np
+def _infer_batch(tables: BehaviourTables, file: str, sink: TextIO) -> None:
+    """Stream ``file``'s rows through the behaviour into ``sink``, a chunk at a time; a policy
+    error names the line of the row (its index among all rows is in the message too)."""
+    from ..errors import InputError, NoRuleFiredError
+    from ..inference.evaluation import evaluate
+    from .batch_csv import read_chunks, read_header, write_chunk
 
-    header = next(reader, None)
-    if header is None:
-        raise SystemExit(f"fuzzyengine infer: error: {file} is empty (expected a header row)")
-    header = [h.strip() for h in header]
-    missing = [n for n in input_names if n not in header]
-    if missing:
-        raise SystemExit(f"fuzzyengine infer: error: {file}: header lacks input column(s) "
-                         f"{', '.join(missing)}; found {', '.join(header)}")
-    columns = [header.index(n) for n in input_names]
-    rows, lines = [], []  # the rows (blank lines skipped) and the line each one ends on
-    for row in reader:
-        if row:
-            rows.append(row)
-            lines.append(reader.line_num)
-    matrix = np.empty((len(rows), len(columns)))
-    for k, (row, number) in enumerate(zip(rows, lines, strict=True)):
+    # utf-8-sig: a byte-order mark, as spreadsheet programs write, is not part of the header
+    with open(file, newline="", encoding="utf-8-sig") as source:
+        lines = None
         try:
-            matrix[k] = [float(row[c]) for c in columns]
-        except (ValueError, IndexError):
-            raise SystemExit(f"fuzzyengine infer: error: {file}:{number}: expected "
-                             f"{len(header)} numeric columns, found {row}") from None
-    return header, rows, matrix
-
-
-def _write_batch(sink: TextIO, header: list[str], rows: list[list[str]],
-                 output_names: tuple[str, ...], outputs: Array) -> None:
-    writer = csv.writer(sink, lineterminator="\n")
-    writer.writerow([*header, *output_names])
-    for row, values in zip(rows, outputs, strict=True):
-        writer.writerow([*row, *(repr(float(v)) for v in values)])
+            header, columns, lines = read_header(source, tables.input_names, file)
+            head = io.StringIO()  # written with the first chunk: a bad first chunk writes nothing
+            csv.writer(head, lineterminator="\n").writerow([*header, *tables.output_names])
+            done = 0
+            for chunk in read_chunks(lines, header, columns, file):
+                try:
+                    outputs = evaluate(tables, chunk.inputs, first_row=done).outputs
+                except (InputError, NoRuleFiredError) as exc:
+                    line = chunk.numbers[exc.row - done] if exc.row is not None else None
+                    raise type(exc)(f"{file}:{line}: {exc}" if line else str(exc)) from None
+                sink.write(head.getvalue())
+                head = io.StringIO()
+                write_chunk(sink, chunk, outputs)
+                done += len(chunk.numbers)
+            sink.write(head.getvalue())  # a batch of no rows: the header alone
+        except UnicodeDecodeError:
+            near = lines.number + 1 if lines is not None else 1
+            raise InputError(f"{file} is not UTF-8 text (near line {near})") from None
+    sink.flush()
 
 
 def handle_explain(args: argparse.Namespace) -> int:

@@ -81,15 +81,17 @@ def as_batch(tables: BehaviourTables, inputs: Array) -> Array:
     return x
 
 
-def apply_range_policy(tables: BehaviourTables, x: Array) -> Array:
+def apply_range_policy(tables: BehaviourTables, x: Array, first_row: int = 0) -> Array:
     """Inputs (N, I) under the behaviour's ``out_of_range`` policy (InputError naming the input,
-    value and universe for ``error``; clipped for ``clamp``; as given for ``evaluate``)."""
+    value and universe for ``error``; clipped for ``clamp``; as given for ``evaluate``); rows
+    are numbered from ``first_row`` in messages and the error's ``row``."""
     low, high = tables.inputs.universes[:, 0], tables.inputs.universes[:, 1]
     action = tables.inputs.range_action
     if action != "evaluate" and np.isnan(x).any():
         row, col = np.argwhere(np.isnan(x))[0]
         raise InputError(f"behaviour '{tables.name}': input '{tables.input_names[col]}' is NaN "
-                         f"(row {row}); NaN inputs are only allowed with out_of_range: evaluate")
+                         f"(row {first_row + row}); NaN inputs are only allowed with "
+                         "out_of_range: evaluate", first_row + int(row))
     outside = (x < low) | (x > high)
     if not outside.any():
         return x
@@ -97,7 +99,8 @@ def apply_range_policy(tables: BehaviourTables, x: Array) -> Array:
     where = (f"input '{tables.input_names[col]}' = {x[row, col]:g} is outside its universe "
              f"[{low[col]:g}, {high[col]:g}]")
     if action == "error":
-        raise InputError(f"behaviour '{tables.name}': {where} (row {row}; out_of_range: error)")
+        raise InputError(f"behaviour '{tables.name}': {where} (row {first_row + row}; "
+                         "out_of_range: error)", first_row + int(row))
     if tables.inputs.range_warn:
         warnings.warn(f"behaviour '{tables.name}': {where} ({int(outside.sum())} value(s) out of "
                       f"range; out_of_range: {action})", stacklevel=3)
@@ -108,9 +111,11 @@ def _describe(tables: BehaviourTables, x: Array) -> str:
     return ", ".join(f"{n}={v:g}" for n, v in zip(tables.input_names, x, strict=True))
 
 
-def apply_no_fire_policy(tables: BehaviourTables, outputs: Array, x: Array) -> Array:
+def apply_no_fire_policy(tables: BehaviourTables, outputs: Array, x: Array, first_row: int = 0
+                         ) -> Array:
     """Outputs with each NaN (no rule fired) replaced under the output's ``no_rule_fired``
-    policy: NoRuleFiredError for ``error``, else the declared default (warning if asked)."""
+    policy: NoRuleFiredError for ``error`` (its ``row`` numbered from ``first_row``), else the
+    declared default (warning if asked)."""
     for o, out in enumerate(tables.outputs):
         missing = np.isnan(outputs[:, o])
         if not missing.any():
@@ -120,7 +125,7 @@ def apply_no_fire_policy(tables: BehaviourTables, outputs: Array, x: Array) -> A
                  f"{_describe(tables, x[row])}")
         count = f"{int(missing.sum())} of {len(outputs)} evaluation(s)"
         if out.no_fire_action == "error":
-            raise NoRuleFiredError(f"{where} ({count}; no_rule_fired: error)")
+            raise NoRuleFiredError(f"{where} ({count}; no_rule_fired: error)", first_row + row)
         outputs[missing, o] = out.no_fire_value
         if out.no_fire_warn:
             warnings.warn(f"{where} ({count}); using its declared default {out.no_fire_value:g}",
@@ -163,14 +168,16 @@ def _evaluate_raw(tables: BehaviourTables, x: Array, centres: Array | None) -> t
     return raw, f
 
 
-def evaluate(tables: BehaviourTables, inputs: Array, centres: Array | None = None) -> Evaluation:
+def evaluate(tables: BehaviourTables, inputs: Array, centres: Array | None = None,
+             first_row: int = 0) -> Evaluation:
     """Outputs and firing strengths for a batch of inputs (N, I) (or one row (I,)).
 
     Applies the ``out_of_range`` policy first and the ``no_rule_fired`` policy last.  A row
     with a NaN input (only under ``evaluate``) gives NaN outputs before that policy, as
-    fuzzylite.  ``centres`` (R, O) as in :func:`defuzzify`.
+    fuzzylite.  ``centres`` (R, O) as in :func:`defuzzify`.  ``first_row``: the number of the
+    first row in the policies' messages and errors (a chunk of a larger table).
     """
-    x = apply_range_policy(tables, as_batch(tables, inputs))
+    x = apply_range_policy(tables, as_batch(tables, inputs), first_row)
     step = _chunk_rows(tables)
     parts = [_evaluate_raw(tables, x[i:i + step], centres) for i in range(0, len(x), step)] or \
         [_evaluate_raw(tables, x, centres)]
@@ -179,7 +186,7 @@ def evaluate(tables: BehaviourTables, inputs: Array, centres: Array | None = Non
     f = Firing(np.concatenate([p[1].rows + off for p, off in zip(parts, offsets[:-1], strict=True)]),
                np.concatenate([p[1].rules for p in parts]),
                np.concatenate([p[1].degrees for p in parts]), len(x), tables.n_rules)
-    return Evaluation(apply_no_fire_policy(tables, raw, x), f)
+    return Evaluation(apply_no_fire_policy(tables, raw, x, first_row), f)
 
 
 def infer_one(tables: BehaviourTables, x: Array, centres: Array | None = None) -> Array:

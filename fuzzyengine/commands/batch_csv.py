@@ -1,0 +1,230 @@
+"""CSV batches for ``fuzzyengine infer --batch``, streamed in chunks of rows.
+
+A batch is read a chunk of :data:`CHUNK_ROWS` lines at a time, evaluated, and written before
+the next is read, so memory stays bounded whatever the file's size (lines are bounded by
+:data:`~fuzzyengine.limits.MAX_BATCH_LINE_CHARS`).  A chunk of plain lines (no quotes, no
+carriage return inside a line) is parsed by ``np.loadtxt``'s C reader and written back as its
+own text; any other chunk, or one ``np.loadtxt`` refuses, goes through the ``csv`` module row
+by row, which names the line of a bad row.  Both give the same numbers (both parse with
+Python's correctly rounded ``float``) and the same output text (the ``csv`` module writes a
+plain row back as it was).
+"""
+
+from __future__ import annotations
+
+import csv
+import itertools
+import re
+from collections.abc import Iterator
+from dataclasses import dataclass
+from typing import TextIO
+
+import numpy as np
+
+from ..arrays import Array
+from ..errors import InputError
+from ..limits import MAX_BATCH_LINE_CHARS
+
+__all__ = ["CHUNK_ROWS", "Chunk", "read_chunks", "read_header", "write_chunk"]
+
+_LONE_CR = re.compile(r"(?<=\r)(?!\n)")
+"""After a carriage return that ends a line by itself (the csv module reads it as a line end)."""
+
+CHUNK_ROWS = 65_536
+"""Rows read, evaluated and written at a time (about 6 MB of text for five inputs)."""
+
+
+@dataclass
+class Chunk:
+    """Rows of a batch: their text, ``lines`` (plain lines, without their ending) or ``rows``
+    (fields, as the ``csv`` module read them); ``numbers`` the line each ends on; ``inputs``
+    (N, I) the input columns."""
+
+    lines: list[str] | None
+    rows: list[list[str]] | None
+    numbers: list[int]
+    inputs: Array
+
+
+BLOCK_CHARS = 1 << 22
+"""Characters read from the file at a time."""
+
+
+class _Lines:
+    """The file's lines split at each newline, with their endings (a lone carriage return is
+    split by the ``csv`` path), read in blocks, each at most MAX_BATCH_LINE_CHARS long;
+    ``number`` counts the lines handed out."""
+
+    def __init__(self, source: TextIO, file: str) -> None:
+        self.source, self.file, self.number = source, file, 0
+        self._buffer: list[str] = []
+        self._at = 0
+        self._carry = ""
+        self._ended = False
+
+    def _fill(self) -> bool:
+        """Whether a line is buffered, reading blocks as needed (False at the end)."""
+        while self._at >= len(self._buffer):
+            if self._ended:
+                return False
+            block = self.source.read(BLOCK_CHARS)
+            if not block:
+                self._ended = True
+                self._buffer, self._at, self._carry = [self._carry] if self._carry else [], 0, ""
+                continue
+            pieces = (self._carry + block).split("\n")
+            self._carry = pieces.pop()
+            longest = max(map(len, pieces), default=0)
+            if longest > MAX_BATCH_LINE_CHARS or len(self._carry) > MAX_BATCH_LINE_CHARS:
+                first = next((k for k, p in enumerate(pieces) if len(p) > MAX_BATCH_LINE_CHARS),
+                             len(pieces))
+                raise InputError(f"{self.file}:{self.number + first + 1}: line longer than "
+                                 f"{MAX_BATCH_LINE_CHARS:,} characters")
+            self._buffer, self._at = [p + "\n" for p in pieces], 0
+        return True
+
+    def put_back(self, lines: list[str]) -> None:
+        """Hand ``lines`` out next, as new lines (what was one line split at carriage returns)."""
+        self._fill()
+        self._buffer[self._at:self._at] = lines
+
+    def take(self, n: int) -> list[str]:
+        """Up to ``n`` next lines."""
+        out: list[str] = []
+        while len(out) < n and self._fill():
+            taken = self._buffer[self._at:self._at + n - len(out)]
+            self._at += len(taken)
+            self.number += len(taken)
+            out += taken
+        return out
+
+    def __iter__(self) -> Iterator[str]:
+        return self
+
+    def __next__(self) -> str:
+        if not self._fill():
+            raise StopIteration
+        line = self._buffer[self._at]
+        self._at += 1
+        self.number += 1
+        return line
+
+
+def read_header(source: TextIO, input_names: tuple[str, ...], file: str
+                ) -> tuple[list[str], list[int], _Lines]:
+    """The header's fields, the input columns' indices, and the lines after it."""
+    lines = _Lines(source, file)
+    first = next(lines, None)
+    if first is None:
+        raise InputError(f"{file} is empty (expected a header row)")
+    if "\r" in first[:-1]:  # lines ended by carriage returns alone
+        first, *rest = _LONE_CR.split(first)
+        lines.put_back(rest)
+    try:
+        header = [h.strip() for h in next(csv.reader([first]), [])]
+    except csv.Error as exc:
+        raise InputError(f"{file}:1: not valid CSV ({exc})") from None
+    missing = [n for n in input_names if n not in header]
+    if missing:
+        raise InputError(f"{file}: header lacks input column(s) {', '.join(missing)}; "
+                         f"found {', '.join(header)}")
+    return header, [header.index(n) for n in input_names], lines
+
+
+def read_chunks(lines: _Lines, header: list[str], columns: list[int], file: str
+                ) -> Iterator[Chunk]:
+    """The batch's rows after the header, :data:`CHUNK_ROWS` at a time (blank lines skipped)."""
+    while True:
+        start = lines.number
+        text = lines.take(CHUNK_ROWS)
+        if not text:
+            return
+        joined = "".join(text)
+        if '"' in joined or joined.count("\r") != joined.count("\r\n"):
+            yield from _csv_chunks(lines, text, start, header, columns, file)
+            return
+        chunk = _plain_chunk(text, start, columns)
+        if chunk is None:  # one row per line here: no quotes
+            reader = csv.reader(text)
+            try:
+                rows = list(reader)
+            except csv.Error as exc:
+                raise InputError(f"{file}:{start + reader.line_num}: not valid CSV ({exc})"
+                                 ) from None
+            chunk = _parsed(rows, list(range(start + 1, start + 1 + len(rows))), header,
+                            columns, file)
+        yield chunk
+
+
+def _plain_chunk(text: list[str], start: int, columns: list[int]) -> Chunk | None:
+    """Plain lines parsed by ``np.loadtxt``, or None where it refuses them or would read them
+    differently from the ``csv`` module (a line of only blanks)."""
+    if text.count("\n") + text.count("\r\n") == 0:  # no blank line (the usual case)
+        numbers = list(range(start + 1, start + 1 + len(text)))
+        lines = [line.rstrip("\r\n") for line in text]
+    else:
+        kept = [(n, line.rstrip("\r\n")) for n, line in enumerate(text, start + 1)
+                if line not in ("\n", "\r\n")]
+        numbers, lines = [n for n, _ in kept], [line for _, line in kept]
+    if not lines:
+        return Chunk([], None, [], np.empty((0, len(columns))))
+    if not all(line.strip() for line in lines) or max(map(len, lines)) > csv.field_size_limit():
+        return None  # blanks, or a field the csv module refuses as too long (a 200,000-digit number)
+    try:
+        inputs = np.loadtxt(lines, delimiter=",", usecols=columns, comments=None, ndmin=2,
+                            dtype=float)
+    except ValueError:
+        return None
+    if inputs.shape != (len(lines), len(columns)):
+        return None
+    return Chunk(lines, None, numbers, inputs)
+
+
+def _csv_chunks(lines: _Lines, text: list[str], start: int, header: list[str],
+                columns: list[int], file: str) -> Iterator[Chunk]:
+    """The rest of the file through the ``csv`` module (quoted fields may span lines)."""
+    def source() -> Iterator[str]:
+        for line in itertools.chain(text, lines):
+            yield from _LONE_CR.split(line) if "\r" in line[:-1] else (line,)
+    counted = iter(source())
+    reader = csv.reader(counted)
+    rows: list[list[str]] = []
+    numbers: list[int] = []
+    try:
+        for row in reader:
+            if row:
+                rows.append(row)
+                numbers.append(start + reader.line_num)
+            if len(rows) == CHUNK_ROWS:
+                yield _parsed(rows, numbers, header, columns, file)
+                rows, numbers = [], []
+    except csv.Error as exc:
+        raise InputError(f"{file}:{start + reader.line_num}: not valid CSV ({exc})") from None
+    if rows:
+        yield _parsed(rows, numbers, header, columns, file)
+
+
+def _parsed(rows: list[list[str]], numbers: list[int], header: list[str], columns: list[int],
+            file: str) -> Chunk:
+    """A chunk of ``csv`` rows (blank ones dropped), each input field read by ``float``."""
+    kept = [(row, n) for row, n in zip(rows, numbers, strict=True) if row]
+    inputs = np.empty((len(kept), len(columns)))
+    for k, (row, number) in enumerate(kept):
+        try:
+            inputs[k] = [float(row[c]) for c in columns]
+        except (ValueError, IndexError):
+            raise InputError(f"{file}:{number}: expected {len(header)} numeric columns, "
+                             f"found {row}") from None
+    return Chunk(None, [row for row, _ in kept], [n for _, n in kept], inputs)
+
+
+def write_chunk(sink: TextIO, chunk: Chunk, outputs: Array) -> None:
+    """The chunk's rows with the outputs appended (``repr`` of each float: exact)."""
+    values = [",".join(map(repr, row)) for row in outputs.tolist()]
+    if chunk.lines is not None:
+        sink.write("".join(f"{line},{v}\n" for line, v in zip(chunk.lines, values, strict=True)))
+        return
+    assert chunk.rows is not None
+    writer = csv.writer(sink, lineterminator="\n")
+    for row, v in zip(chunk.rows, outputs.tolist(), strict=True):
+        writer.writerow([*row, *map(repr, v)])

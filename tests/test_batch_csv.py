@@ -1,0 +1,104 @@
+"""``infer --batch`` streams CSV in chunks: whatever the chunk and block sizes, and whichever
+parser reads a chunk (``np.loadtxt`` for plain lines, the ``csv`` module otherwise), the
+output file is the same, its numbers are the in-process API's, and errors name the line."""
+
+from __future__ import annotations
+
+import csv
+import io
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from fuzzyengine.cli import main
+from fuzzyengine.commands import batch_csv
+from fuzzyengine.config.validation import load
+from fuzzyengine.inference.engine import compile_ruleset
+
+ROOT = Path(__file__).resolve().parent.parent
+TIPPER = str(ROOT / "rulesets" / "examples" / "tipper.yaml")
+
+
+def batch_text() -> str:
+    """100 rows with what takes each path: plain lines, blank lines, a CRLF stretch, a quoted
+    field in the middle (from there on the csv module reads), numbers in several spellings."""
+    rng = np.random.default_rng(8)
+    spellings = (repr, "{:.3e}".format, " {:.2f}".format, "{:.0f}.".format, "{:+.1f}".format)
+    lines = ["service,food,note"]
+    for k in range(100):
+        service, food = rng.uniform(-1, 11, 2).tolist()
+        lines.append(f"{spellings[k % len(spellings)](service)},{food!r},n{k}")
+        if k % 17 == 3:
+            lines.append("")
+    service, food, _ = lines[60].split(",")
+    lines[60] = f'"{service}",{food},"a, b"'
+    return "\n".join(lines[:40]) + "\n" + "\r\n".join(lines[40:60]) + "\r\n" + \
+        "\n".join(lines[60:]) + "\n"
+
+
+def infer(batch: Path, out: Path) -> int:
+    return main(["infer", TIPPER, "--batch", str(batch), "-o", str(out)])
+
+
+@pytest.mark.parametrize(("rows", "block"), [(7, 64), (1, 10), (3, 1 << 22)])
+def test_any_chunking_writes_the_same_file_with_the_apis_numbers(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch, rows: int, block: int) -> None:
+    batch = tmp_path / "in.csv"
+    batch.write_bytes(batch_text().encode())
+    assert infer(batch, tmp_path / "whole.csv") == 0
+    monkeypatch.setattr(batch_csv, "CHUNK_ROWS", rows)
+    monkeypatch.setattr(batch_csv, "BLOCK_CHARS", block)
+    assert infer(batch, tmp_path / "chunked.csv") == 0
+    whole = (tmp_path / "whole.csv").read_text(encoding="utf-8")
+    assert (tmp_path / "chunked.csv").read_text(encoding="utf-8") == whole
+    rows = list(csv.reader(io.StringIO(whole)))
+    assert rows[0] == ["service", "food", "note", "tip"] and len(rows) == 101
+    assert sum(row[2] == "a, b" for row in rows) == 1 and '"a, b"' in whole  # requoted
+    engine = compile_ruleset(load(TIPPER))
+    for service, food, _, tip in rows[1:]:
+        assert float(tip) == engine.infer({"service": float(service), "food": float(food)})["tip"]
+
+
+@pytest.mark.parametrize("spellings", ["odd", "decimals"])
+def test_both_parsers_read_every_spelling_alike(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+                                                spellings: str) -> None:
+    """Spellings ``float`` takes and ``np.loadtxt`` does not (underscores, other digits) send
+    the chunk to the csv path; what both take (500 decimals of 1-30 digits, exponents to
+    +-330) they read to the same number."""
+    rng = np.random.default_rng(9)
+    digits = ["".join(map(str, rng.integers(0, 10, rng.integers(1, 31)))) for _ in range(500)]
+    values = {"odd": ["1_0", " 2.5", "3.5 ", "+.5e1", "1e-320", "\u0663", "7.", "-0", "inf"],
+              "decimals": [f"{d[:len(d) // 2]}.{d[len(d) // 2:]}e{rng.integers(-330, 330)}"
+                           for d in digits]}[spellings]
+    batch = tmp_path / "in.csv"
+    batch.write_text("service,food\n" + "".join(f"{v},5\n" for v in values), encoding="utf-8")
+    plain = batch_csv._plain_chunk
+    taken: list[bool] = []
+    monkeypatch.setattr(batch_csv, "_plain_chunk",
+                        lambda *args: taken.append((c := plain(*args)) is not None) or c)
+    assert infer(batch, tmp_path / "first.csv") == 0
+    assert taken == [spellings == "decimals"]  # loadtxt read the decimals, refused the odd
+    monkeypatch.setattr(batch_csv, "_plain_chunk", lambda *args: None)
+    assert infer(batch, tmp_path / "csv.csv") == 0
+    first = (tmp_path / "first.csv").read_text(encoding="utf-8")
+    assert first == (tmp_path / "csv.csv").read_text(encoding="utf-8")
+    assert len(first.splitlines()) == len(values) + 1
+
+
+def test_a_policy_error_in_a_later_chunk_names_its_line_and_row(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]) -> None:
+    batch = tmp_path / "in.csv"
+    rows = [f"{k % 10},5" for k in range(40)]
+    rows[29] = "nan,5"
+    batch.write_text("service,food\n" + "\n\n".join(rows[:5]) + "\n" + "\n".join(rows[5:]) + "\n",
+                     encoding="utf-8")
+    monkeypatch.setattr(batch_csv, "CHUNK_ROWS", 7)
+    out = tmp_path / "out.csv"
+    out.write_text("kept\n", encoding="utf-8")
+    assert infer(batch, out) == 1
+    # lines: 1 header; rows 0-4 on lines 2, 4, 6, 8, 10 (a blank line after each of 0-3); row k
+    # >= 5 on line k + 6: row 29 on line 35
+    assert f"{batch}:35: behaviour 'tipping': input 'service' is NaN (row 29)" in \
+        capsys.readouterr().err
+    assert out.read_text(encoding="utf-8") == "kept\n"  # written atomically: untouched
