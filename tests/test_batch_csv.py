@@ -1,5 +1,5 @@
-"""``infer --batch`` streams CSV in chunks: whatever the chunk and block sizes, and whichever
-parser reads a chunk (``np.loadtxt`` for plain lines, the ``csv`` module otherwise), the
+"""``infer --batch`` streams CSV (and Parquet) in chunks: whatever the chunk and block sizes, and
+whichever parser reads a chunk (``np.loadtxt`` for plain lines, the ``csv`` module otherwise), the
 output file is the same, its numbers are the in-process API's, and errors name the line."""
 
 from __future__ import annotations
@@ -102,3 +102,45 @@ def test_a_policy_error_in_a_later_chunk_names_its_line_and_row(
     assert f"{batch}:35: behaviour 'tipping': input 'service' is NaN (row 29)" in \
         capsys.readouterr().err
     assert out.read_text(encoding="utf-8") == "kept\n"  # written atomically: untouched
+
+
+def test_a_parquet_batch_gives_the_csv_batchs_numbers_in_any_chunking(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]) -> None:
+    """Parquet in, Parquet out (the input columns kept, a float64 column per output), streamed
+    by record batches; the numbers are the CSV path's; nulls are NaN under the policy; a
+    column of text, a missing input, a CSV -o and a file that is not Parquet are refused."""
+    pa = pytest.importorskip("pyarrow", reason="Parquet batches need the parquet extra (pyarrow)")
+    import pyarrow.parquet as pq
+
+    rng = np.random.default_rng(10)
+    service, food = rng.uniform(0, 10, 50), rng.integers(0, 11, 50)
+    pq.write_table(pa.table({"food": food, "note": [f"n{k}" for k in range(50)],
+                             "service": service}), tmp_path / "in.parquet")
+    (tmp_path / "in.csv").write_text("service,food\n" + "".join(
+        f"{s!r},{f}\n" for s, f in zip(service.tolist(), food.tolist(), strict=True)),
+        encoding="utf-8")
+    assert infer(tmp_path / "in.csv", tmp_path / "out.csv") == 0
+    expected = np.loadtxt(tmp_path / "out.csv", delimiter=",", skiprows=1)[:, 2]
+    monkeypatch.setattr(batch_csv, "CHUNK_ROWS", 7)
+    assert infer(tmp_path / "in.parquet", tmp_path / "out.parquet") == 0
+    out = pq.read_table(tmp_path / "out.parquet")
+    assert out.column_names == ["food", "note", "service", "tip"]
+    assert out.column("note").to_pylist() == [f"n{k}" for k in range(50)]
+    np.testing.assert_array_equal(out.column("tip").to_numpy(), expected)
+    capsys.readouterr()
+
+    pq.write_table(pa.table({"service": pa.array([1.0, None]), "food": [1, 2]}), tmp_path / "n.pq")
+    assert infer(tmp_path / "n.pq", tmp_path / "n_out.pq") == 1
+    assert "n.pq: behaviour 'tipping': input 'service' is NaN (row 1)" in capsys.readouterr().err
+    assert not (tmp_path / "n_out.pq").exists()
+    pq.write_table(pa.table({"service": ["a"], "food": [1]}), tmp_path / "text.pq")
+    assert infer(tmp_path / "text.pq", tmp_path / "t.pq") == 1
+    assert "input column 'service' holds string; expected numbers" in capsys.readouterr().err
+    pq.write_table(pa.table({"food": [1]}), tmp_path / "lack.pq")
+    assert infer(tmp_path / "lack.pq", tmp_path / "t.pq") == 1
+    assert "lacks input column(s) service; found food" in capsys.readouterr().err
+    assert infer(tmp_path / "in.parquet", tmp_path / "o.csv") == 2
+    assert "a Parquet batch writes Parquet and a CSV batch CSV" in capsys.readouterr().err
+    (tmp_path / "fake.parquet").write_text("service,food\n1,2\n", encoding="utf-8")
+    assert infer(tmp_path / "fake.parquet", tmp_path / "t.pq") == 1
+    assert "fake.parquet: not a Parquet file" in capsys.readouterr().err

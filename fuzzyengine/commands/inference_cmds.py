@@ -30,9 +30,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
         description="Evaluate one behaviour of a ruleset on NAME=VALUE inputs or a CSV batch.")
     _common_arguments(infer)
     infer.add_argument("--json", action="store_true", help='print {"outputs": {...}}')
-    infer.add_argument("--batch", metavar="FILE.csv",
-                       help="CSV with a header of input names; output columns are appended")
-    infer.add_argument("-o", "--output", metavar="OUT.csv", help="where --batch writes (default stdout)")
+    infer.add_argument("--batch", metavar="FILE",
+                       help="CSV with a header of input names, or Parquet (.parquet, .pq; needs "
+                            "pyarrow) with columns of those names; streamed, output columns "
+                            "appended")
+    infer.add_argument("-o", "--output", metavar="OUT",
+                       help="where --batch writes, replaced whole when done (default stdout; "
+                            "Parquet for a Parquet batch)")
     infer.set_defaults(handler=handle_infer)
     explain = subparsers.add_parser(
         "explain", help="show which rules fired, by how much, and how each output was formed")
@@ -82,10 +86,18 @@ def handle_infer(args: argparse.Namespace) -> int:
         raise UsageError("give --input or --batch, not both (a batch's inputs are its columns)")
     tables = _behaviour_tables(args)
     if args.batch:
-        _check_batch_file(args.batch)
-        if args.output:
-            from ..atomic import write_atomic
+        from ..atomic import write_atomic
+        from .batch_parquet import PARQUET_SUFFIXES, infer_parquet
 
+        _check_batch_file(args.batch)
+        parquet_in, parquet_out = (str(name).lower().endswith(PARQUET_SUFFIXES)
+                                   for name in (args.batch, args.output or ""))
+        if parquet_in != parquet_out and (args.output or parquet_in):
+            raise UsageError("a Parquet batch writes Parquet and a CSV batch CSV: give -o "
+                             f"OUT{'.parquet' if parquet_in else '.csv'}")
+        if parquet_in:
+            write_atomic(args.output, lambda handle: infer_parquet(tables, args.batch, handle))
+        elif args.output:
             write_atomic(args.output, lambda handle: _infer_batch_into(tables, args.batch, handle))
         else:
             _infer_batch(tables, args.batch, sys.stdout)
