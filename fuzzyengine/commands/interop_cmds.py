@@ -33,7 +33,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
 
 def _emit(text: str, output: str | None) -> None:
     if output:
-        Path(output).write_text(text, encoding="utf-8")
+        from ..atomic import write_text_atomic
+
+        write_text_atomic(output, text)
     else:
         print(text, end="" if text.endswith("\n") else "\n")
 

@@ -78,5 +78,8 @@ def save_figure(figure: Figure, path: str | Path) -> Path:
     target = Path(path)
     if target.suffix.lower() not in FORMATS:
         raise ValueError(f"a figure is written as {', '.join(FORMATS)}; found '{target.name}'")
-    figure.savefig(target, dpi=150)
+    from ..atomic import write_atomic  # not at import: `fuzzyengine --help` loads this module
+
+    write_atomic(target, lambda handle: figure.savefig(handle, dpi=150,
+                                                       format=target.suffix.lower()[1:]))
     return target

@@ -21,6 +21,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ..atomic import write_atomic
 from ..world.model import Circle, Goal, Polygon, Wall, World
 from ..world.simulator import Simulator
 
@@ -225,6 +226,6 @@ def render_world(world: World, path: str | Path, *, trajectories: Sequence[Traje
                  dpi: int = 120) -> Path:
     """:func:`figure_world` written to the PNG file ``path``; returns the path."""
     output = Path(path)
-    figure_world(world, trajectories=trajectories, beams_at=beams_at,
-                 title=title).savefig(output, dpi=dpi)
+    figure = figure_world(world, trajectories=trajectories, beams_at=beams_at, title=title)
+    write_atomic(output, lambda handle: figure.savefig(handle, dpi=dpi, format="png"))
     return output

@@ -37,6 +37,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..arrays import FloatArray
+from ..atomic import write_text_atomic
 from ..control.controllers import Controller
 from ..control.selector import State
 from ..errors import InputError
@@ -287,8 +288,7 @@ def trajectory_document(episodes: Sequence[Episode], **about: Any) -> dict[str, 
 
 def save_trajectory(path: str | Path, episodes: Sequence[Episode], **about: Any) -> None:
     """Write :func:`trajectory_document` as JSON (for ``plot run``)."""
-    Path(path).write_text(json.dumps(trajectory_document(episodes, **about)) + "\n",
-                          encoding="utf-8")
+    write_text_atomic(path, json.dumps(trajectory_document(episodes, **about)) + "\n")
 
 
 def limits_dict(limits: EpisodeLimits) -> dict[str, Any]:
