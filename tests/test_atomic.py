@@ -41,3 +41,24 @@ def test_stale_temporaries_of_the_named_files_only_are_removed(tmp_path: Path) -
         (tmp_path / name).write_text("torn")
     remove_stale_temporaries(tmp_path, ["metrics.csv", "learned.yaml"])
     assert sorted(p.name for p in tmp_path.iterdir()) == [".other.txt.q.tmp"]
+
+
+def test_the_package_writes_files_only_through_the_atomic_writer() -> None:
+    """No module but fuzzyengine.atomic writes a file by itself: no ``write_text``,
+    ``write_bytes``, ``open`` for writing, or ``savefig`` to a path (figures are saved into the
+    atomic writer's handle).  The one exception is the append-only metrics log, whose lines
+    are each whole (training.resumable)."""
+    import re
+
+    package = Path(__file__).resolve().parent.parent / "fuzzyengine"
+    writes = re.compile(r"\.write_text\(|\.write_bytes\(|\bopen\([^)]*[\"'][wax]b?[\"']|"
+                        r"savefig\((?!handle\b)")
+    found = {}
+    for path in sorted(package.rglob("*.py")):
+        if path.name == "atomic.py":
+            continue
+        for number, line in enumerate(path.read_text(encoding="utf-8").splitlines(), 1):
+            if writes.search(line) and not line.lstrip().startswith(("#", '"', "``")):
+                found[f"{path.relative_to(package)}:{number}"] = line.strip()
+    assert [(where.split(":")[0], line) for where, line in found.items()] == [
+        ("training/resumable.py", 'with self.path.open("a", encoding="utf-8") as handle:')]
