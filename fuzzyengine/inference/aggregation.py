@@ -75,6 +75,13 @@ def fired_entries(tables: BehaviourTables, o: int, f: Firing) -> tuple[Array, Ar
     return rows, rules, degrees
 
 
+def _distinct_rules(rules: Array, n_rules: int) -> Array:
+    """The rule numbers in ``rules``, once each, ascending (``np.unique``'s result, by counting:
+    rule numbers are small, and the batch path asks for them per chunk)."""
+    found: Array = np.flatnonzero(np.bincount(rules, minlength=n_rules))
+    return found
+
+
 SCATTER_COST = 15
 """Rough cost of one scattered grid point (index, implication, ``np.maximum.at``) in dense
 passes: :func:`_dense_pays` weighs the two ways of aggregating by max."""
@@ -89,7 +96,7 @@ def _dense_pays(tables: BehaviourTables, o: int, f: Firing, rules: Array, centre
     if (tables.consequents.aggregation != "max" or out.rule_hedges or not len(rules)
             or (centres is not None and out.set_shape is not None)):
         return False
-    distinct = len(np.unique(rules))
+    distinct = len(_distinct_rules(rules, tables.n_rules))
     return bool(2 * distinct * f.n_rows * len(out.grid) <= SCATTER_COST * len(rules) * out.window.shape[1])
 
 
@@ -102,12 +109,18 @@ def _dense_max(tables: BehaviourTables, o: int, n_rows: int, fired: tuple[Array,
     implication = TNORMS[tables.consequents.implication].binary
     lo, hi = tables.consequents.grid_offsets[o], tables.consequents.grid_offsets[o + 1]
     acc = np.zeros((n_rows, hi - lo))
+    implied = np.empty_like(acc)  # min and product write here: no array allocated per rule
     column = np.zeros((n_rows, 1))
-    for rule in np.unique(rules):
+    for rule in _distinct_rules(rules, tables.n_rules):
         at = rules == rule
         column[:] = 0.0
         column[rows[at], 0] = degrees[at]
-        np.maximum(acc, implication(column, tables.consequents.rule_grid[rule, lo:hi]), out=acc)
+        sets = tables.consequents.rule_grid[rule, lo:hi]
+        if isinstance(implication, np.ufunc):
+            implication(column, sets, out=implied)
+        else:
+            implied = implication(column, sets)
+        np.maximum(acc, implied, out=acc)
     return acc
 
 
@@ -128,7 +141,7 @@ def aggregate_grid(tables: BehaviourTables, o: int, f: Firing, centres: Array | 
         return acc.reshape(f.n_rows, width)[:, :len(grid)]
     snorm = SNORMS[tables.consequents.aggregation].binary
     acc = np.zeros((f.n_rows, len(grid)))
-    for rule in np.unique(rules):
+    for rule in _distinct_rules(rules, tables.n_rules):
         at = rules == rule
         sets = rule_rows(tables, o, np.array([rule]), centres)
         acc[rows[at]] = snorm(acc[rows[at]], implication(degrees[at, None], sets))
@@ -148,7 +161,7 @@ def _weighted(tables: BehaviourTables, o: int, f: Firing, centres: Array, x: Arr
         at(merged, (rows[named], term[named]), degrees[named])
     else:
         snorm = SNORMS[tables.consequents.aggregation].binary
-        for rule in np.unique(rules[named]):
+        for rule in _distinct_rules(rules[named], tables.n_rules):
             k = np.flatnonzero(rules == rule)
             merged[rows[k], term[k]] = snorm(merged[rows[k], term[k]], degrees[k])
     g_rows, g_terms = np.nonzero(merged > 0)
