@@ -147,6 +147,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--steps", type=int, default=1000, help="batched steps per repeat")
     parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--json", type=Path, help="also write the figures here (docs/performance/)")
     args = parser.parse_args(argv)
     nav, pole = avoidance(), cartpole()
     cases = (("avoidance, 1 agent", engine(nav, 1, args.steps), 1, 150.0),
@@ -162,6 +163,13 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{name:36} {figures[name]:18.1f} {bar}", flush=True)
     ratio = figures["cart-pole, 10 agents batched"] / figures["hand-written cart-pole, 10 agents"]
     print(f"10 batched cart-poles / hand-written loop: {ratio:.2f} x (target <= 1.5 x)")
+    if args.json:
+        systems.write_json(args.json, {
+            "command": f"python benchmarks/bench_learning_loop.py --steps {args.steps} "
+                       f"--repeats {args.repeats}",
+            "units": "CPU microseconds per agent-step",
+            "cases": [{"case": name, "us": figures[name], "target": target}
+                      for name, _, _, target in cases]})
     return 0
 
 

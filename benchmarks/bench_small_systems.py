@@ -5,7 +5,7 @@ benchmarks/bench_small_systems.py`` (``--quick`` for fewer repeats, ``--only tip
 filter, ``--wall`` for wall time instead of CPU time).  Not part of the test suite.
 
 Systems: each behaviour of every ruleset under ``rulesets/`` that loads (pyfuzzylite runs its
-FLL export; a behaviour exported the same as an earlier one is skipped) and every engine of
+FLL export; a behaviour exported as an earlier one, but for its names, is skipped) and every engine of
 pyfuzzylite's own examples (read in place from the installed wheel, never copied) that our
 importer takes (pyfuzzylite runs the file).  Per system, what a
 user calls: ``Engine.infer`` on a ``{name: float}`` dict, on one row (I,), and on batches of
@@ -68,9 +68,11 @@ def cases() -> Iterator[Case]:
                 theirs = fl.FllImporter().from_string(fll)
             except Exception:  # what FLL cannot express
                 continue
-            if fll in seen:
+            same = "\n".join(line for line in fll.splitlines()  # but the names and comments
+                             if not line.lstrip().startswith(("#", "Engine:", "description:")))
+            if same in seen:
                 continue
-            seen.add(fll)
+            seen.add(same)
             yield Case(f"{path.relative_to(ROOT / 'rulesets').with_suffix('')}/{b.name}", engine,
                        (b.name,), theirs)
     examples = Path(str(resources.files("fuzzylite") / "examples"))
@@ -142,12 +144,14 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--quick", action="store_true", help="fewer repeats")
     parser.add_argument("--only", default="", help="systems whose name contains this")
     parser.add_argument("--wall", action="store_true", help="wall time (default: CPU time)")
+    parser.add_argument("--json", type=Path, help="also write the figures here (docs/performance/)")
     args = parser.parse_args(argv)
     clock = time.perf_counter if args.wall else time.process_time
     repeats = 3 if args.quick else 7
     print(f"{'system':48} {'dict us':>8} {'fl us':>7} {'x':>5} {'row us':>7} {'x':>5} "
           f"{'10k r/s':>9} {'fl r/s':>9} {'x':>5} {'100k r/s':>9} {'fl r/s':>9} {'x':>5}")
     ratios: dict[str, list[float]] = {"dict": [], "row": [], "10k": [], "100k": []}
+    rows = []
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         for case in cases():
@@ -157,6 +161,8 @@ def main(argv: list[str] | None = None) -> int:
             r = {k: (m[k][1] / m[k][0] if k in ("dict", "row") else m[k][0] / m[k][1]) for k in m}
             for k, v in r.items():
                 ratios[k].append(v)
+            rows.append({"system": case.name, **{k: {"ours": m[k][0], "pyfuzzylite": m[k][1]}
+                                                 for k in m}})
             print(f"{case.name[:48]:48} {m['dict'][0] * 1e6:8.1f} {m['dict'][1] * 1e6:7.1f} "
                   f"{r['dict']:5.1f} {m['row'][0] * 1e6:7.1f} {r['row']:5.1f} "
                   f"{m['10k'][0]:9.0f} {m['10k'][1]:9.0f} {r['10k']:5.1f} "
@@ -165,6 +171,13 @@ def main(argv: list[str] | None = None) -> int:
         if v:
             print(f"{k:5}: median ratio {statistics.median(v):.1f}x, slowest {min(v):.2f}x "
                   f"over {len(v)} systems")
+    if args.json:
+        systems.write_json(args.json, {
+            "command": "python benchmarks/bench_small_systems.py" + (" --quick" if args.quick else ""),
+            "clock": "wall" if args.wall else "cpu",
+            "units": {"dict": "seconds per call", "row": "seconds per call",
+                      "10k": "rows per second", "100k": "rows per second"},
+            "systems": rows})
     return 0
 
 

@@ -12,11 +12,15 @@
 from __future__ import annotations
 
 import itertools
+import json
 import math
+import os
 import statistics
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -33,6 +37,39 @@ from fuzzyengine.model.declarations import (
 )
 
 R = 0.2
+
+
+def environment() -> dict[str, Any]:
+    """What a measurement ran on: the machine, Python and the libraries, and when."""
+    import datetime
+    import platform
+    import subprocess
+    from importlib import metadata
+
+    model = next((line.split(":", 1)[1].strip() for line in
+                  Path("/proc/cpuinfo").read_text().splitlines() if line.startswith("model name")),
+                 platform.processor()) if Path("/proc/cpuinfo").exists() else platform.processor()
+    versions = {}
+    for package in ("fuzzyengine", "numpy", "pyfuzzylite"):
+        try:
+            versions[package] = metadata.version(package)
+        except metadata.PackageNotFoundError:
+            continue
+    try:
+        commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True,
+                                text=True, check=True, cwd=Path(__file__).parent).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        commit = "unknown"
+    return {"date": datetime.date.today().isoformat(), "commit": commit, "cpu": model,
+            "cores": os.cpu_count(), "python": platform.python_version(), **versions}
+
+
+def write_json(path: Path, data: dict[str, Any]) -> None:
+    """``data`` and :func:`environment` as ``path`` (written whole, then renamed)."""
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(json.dumps({"environment": environment(), **data}, indent=1) + "\n",
+                   encoding="utf-8")
+    os.replace(tmp, path)
 
 
 def median_time(run: Callable[[], object], repeats: int,
