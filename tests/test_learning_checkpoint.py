@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import re
 import subprocess
 import sys
 from dataclasses import replace
@@ -130,3 +131,72 @@ def test_fingerprint_is_the_same_in_every_process() -> None:
                             check=True, env={**os.environ, "PYTHONHASHSEED": seed}).stdout
              for seed in ("1", "2")}
     assert len(found) == 1 and len(found.pop().strip()) == 64
+
+
+def _npy(shape: tuple[int, ...], descr: str, data: bytes) -> bytes:
+    """A .npy member whose header declares ``shape`` of ``descr``, followed by ``data``."""
+    import io
+
+    out = io.BytesIO()
+    np.lib.format.write_array_header_1_0(out, {"descr": descr, "fortran_order": False,
+                                               "shape": shape})
+    assert out.getvalue().startswith(b"\x93NUMPY\x01\x00")  # the magic is written too
+    return out.getvalue() + data
+
+
+def _zip(path: Path, members: dict[str, bytes]) -> Path:
+    import zipfile
+
+    with zipfile.ZipFile(path, "w", zipfile.ZIP_STORED) as archive:
+        for name, content in members.items():
+            archive.writestr(f"{name}.npy", content)
+    return path
+
+
+def test_hostile_checkpoints_are_refused_before_allocating(tmp_path: Path) -> None:
+    """Empty, truncated, compressed, a header declaring 10^11 elements, object arrays, deep
+    JSON, a FIFO: each a CheckpointError naming the file, none a traceback, a hang or an
+    allocation of what the header claims."""
+    good = tmp_path / "good.npz"
+    save_checkpoint(good, {"w": np.ones(3)}, {"ruleset": "r"})
+    (tmp_path / "empty.npz").write_bytes(b"")
+    (tmp_path / "truncated.npz").write_bytes(good.read_bytes()[:200])
+    np.savez_compressed(tmp_path / "compressed.npz", w=np.ones(3))
+    cases = {
+        "empty.npz": "cannot read checkpoint",
+        "truncated.npz": "cannot read checkpoint",
+        "compressed.npz": "array 'w' is compressed",
+        "huge.npz": "array 'w' declares shape (100000000000,) (800,000,000,000 bytes)",
+        "object.npz": "array 'w' holds object, not numbers",
+        "deep.npz": "is not a fuzzyengine checkpoint",
+    }
+    _zip(tmp_path / "huge.npz", {"w": _npy((10 ** 11,), "<f8", b"\0" * 16)})
+    _zip(tmp_path / "object.npz", {"w": _npy((1,), "|O", b"\0" * 8)})
+    deep = ("[" * 100_000).encode()
+    _zip(tmp_path / "deep.npz", {"metadata": _npy((len(deep),), "|u1", deep)})
+    if hasattr(os, "mkfifo"):
+        os.mkfifo(tmp_path / "fifo.npz")
+        cases["fifo.npz"] = "not a regular file"
+    for name, message in cases.items():
+        with pytest.raises(CheckpointError, match=re.escape(message)) as raised:
+            load_checkpoint(tmp_path / name)
+        assert str(tmp_path / name) in str(raised.value)
+
+
+def test_a_checkpoint_with_missing_or_reshaped_arrays_is_refused(tmp_path: Path,
+                                                                 world: TrainingWorld) -> None:
+    train(RULESET, tmp_path, 3, world=world, trials=2)
+    path = tmp_path / "checkpoint-balance.npz"
+    arrays, metadata = load_checkpoint(path)
+    metadata.pop("format")
+    critic = arrays.pop("learner.critic")
+    save_checkpoint(path, arrays, metadata)
+    with pytest.raises(CheckpointError, match=re.escape("'learner.critic' is missing")):
+        train(RULESET, tmp_path, 3, world=world, trials=3)
+    save_checkpoint(path, {**arrays, "learner.critic": critic[..., :5]}, metadata)
+    with pytest.raises(CheckpointError, match=r"'learner.critic' is float64 \(1, 1, 5\), expected"):
+        train(RULESET, tmp_path, 3, world=world, trials=3)
+    save_checkpoint(path, {**arrays, "learner.critic": critic, "records.cause": np.array([99])},
+                    metadata)
+    with pytest.raises(CheckpointError, match="is damaged"):
+        train(RULESET, tmp_path, 3, world=world, trials=3)

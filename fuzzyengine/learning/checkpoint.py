@@ -13,6 +13,9 @@ from __future__ import annotations
 import dataclasses
 import hashlib
 import json
+import math
+import os
+import stat
 import zipfile
 from collections.abc import Mapping
 from pathlib import Path
@@ -41,21 +44,52 @@ def save_checkpoint(path: str | Path, arrays: Mapping[str, NDArray[Any]],
 
 
 def load_checkpoint(path: str | Path) -> tuple[dict[str, NDArray[Any]], dict[str, Any]]:
-    """The arrays and metadata saved by :func:`save_checkpoint`; CheckpointError otherwise."""
+    """The arrays and metadata saved by :func:`save_checkpoint`; CheckpointError otherwise,
+    before anything large is allocated (:func:`_check_members`)."""
     path = Path(path)
     try:
+        if not stat.S_ISREG(os.stat(path).st_mode):  # a FIFO or a device would never end
+            raise CheckpointError(f"cannot read checkpoint {path}: not a regular file")
+        _check_members(path)
         with np.load(path, allow_pickle=False) as archive:
             arrays = {name: archive[name] for name in archive.files}
-    except (OSError, ValueError, zipfile.BadZipFile) as exc:
+    except (OSError, ValueError, EOFError, zipfile.BadZipFile) as exc:
         raise CheckpointError(f"cannot read checkpoint {path}: {exc}") from None
     raw = arrays.pop(_METADATA, None)
     try:
         metadata = json.loads(raw.tobytes().decode("utf-8")) if raw is not None else None
-    except (UnicodeDecodeError, json.JSONDecodeError):
+    except (UnicodeDecodeError, json.JSONDecodeError, RecursionError):
         metadata = None
     if not isinstance(metadata, dict) or metadata.get("format") != FORMAT:
         raise CheckpointError(f"{path} is not a fuzzyengine checkpoint (no {FORMAT} metadata)")
     return arrays, metadata
+
+
+def _check_members(path: Path) -> None:
+    """Every member a stored (uncompressed) ``.npy`` of a numeric dtype whose header declares
+    no more bytes than the member holds: so reading it allocates at most the file's size
+    (a hand-made header may declare 10^11 elements)."""
+    with zipfile.ZipFile(path) as archive:
+        for info in archive.infolist():
+            name = info.filename.removesuffix(".npy")
+            if info.compress_type != zipfile.ZIP_STORED:
+                raise CheckpointError(f"cannot read checkpoint {path}: array '{name}' is "
+                                      "compressed (checkpoints are written uncompressed)")
+            with archive.open(info) as member:
+                version = np.lib.format.read_magic(member)
+                if version not in ((1, 0), (2, 0)):
+                    raise ValueError(f"array '{name}' has .npy format {version}")
+                read = np.lib.format.read_array_header_1_0 if version == (1, 0) else \
+                    np.lib.format.read_array_header_2_0
+                shape, _, dtype = read(member)
+            if dtype.hasobject or dtype.kind not in "biuf":
+                raise CheckpointError(f"cannot read checkpoint {path}: array '{name}' holds "
+                                      f"{dtype}, not numbers")
+            declared = math.prod(shape) * dtype.itemsize
+            if declared > info.file_size:
+                raise CheckpointError(f"cannot read checkpoint {path}: array '{name}' declares "
+                                      f"shape {shape} ({declared:,} bytes) in a member of "
+                                      f"{info.file_size:,} bytes")
 
 
 def check_match(path: str | Path, metadata: Mapping[str, Any], expected: Mapping[str, Any]

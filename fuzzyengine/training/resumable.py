@@ -34,8 +34,10 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from ..atomic import remove_stale_temporaries, write_text_atomic
+from ..errors import CheckpointError
 from ..learning.checkpoint import check_match, fingerprint, load_checkpoint, save_checkpoint
 from ..learning.export import learned_rules, learned_ruleset_yaml
 from ..learning.learner import learned_centres
@@ -219,7 +221,7 @@ def save_session(path: Path, context: Context, session: Session,
     arrays = session.arrays()
     arrays.update({f"records.{name}": np.array([getattr(r, name) for r in records],
                                                dtype=np.int64)
-                   for name in ("agent", "trial", "steps", "failed", "total_steps")})
+                   for name in RECORD_COLUMNS if name != "cause"})
     arrays["records.cause"] = np.array([causes.index(r.cause) for r in records], dtype=np.int64)
     counters = session.counters
     save_checkpoint(path, arrays, {
@@ -232,7 +234,41 @@ def restore_session(path: Path, context: Context, agents: int
     """The session and records saved at ``path``; CheckpointError if it is not this run's."""
     arrays, metadata = load_checkpoint(path)
     check_match(path, metadata, _identity(context, list(range(agents))))
-    records = [TrialRecord(int(a), int(t), int(s), bool(f), metadata["causes"][c], int(n))
-               for a, t, s, f, c, n in zip(*(arrays.pop(f"records.{k}") for k in (
-                   "agent", "trial", "steps", "failed", "cause", "total_steps")), strict=True)]
-    return Session.restore(arrays, metadata), records
+    _check_arrays(path, arrays, Session.start(context, range(agents)).arrays())
+    try:
+        columns = [arrays.pop(f"records.{k}") for k in RECORD_COLUMNS]
+        causes = metadata["causes"]
+        if not all(c.ndim == 1 and c.dtype == np.int64 for c in columns) or \
+                not all(0 <= int(c) < len(causes) for c in columns[4]):
+            raise ValueError("the trial records are not columns of trial numbers")
+        records = [TrialRecord(int(a), int(t), int(s), bool(f), str(causes[c]), int(n))
+                   for a, t, s, f, c, n in zip(*columns, strict=True)]
+        return Session.restore(arrays, metadata), records
+    except (KeyError, TypeError, ValueError, IndexError) as exc:
+        raise CheckpointError(f"checkpoint {path} is damaged: {type(exc).__name__}: {exc}"
+                              ) from None
+
+
+RECORD_COLUMNS = ("agent", "trial", "steps", "failed", "cause", "total_steps")
+"""The trial records' columns in a checkpoint (``records.NAME``)."""
+
+
+def _check_arrays(path: Path, arrays: dict[str, NDArray[Any]],
+                  fresh: dict[str, NDArray[Any]]) -> None:
+    """The checkpoint's session arrays are those of a fresh session of this run, by name,
+    dtype and shape (a plant's state may widen beyond the agents' axis: odometry grows)."""
+    names = set(fresh) | {f"records.{k}" for k in RECORD_COLUMNS}
+    wrong = [f"'{n}' is missing" for n in sorted(names - set(arrays))]
+    wrong += [f"'{n}' is not this run's" for n in sorted(set(arrays) - names)]
+    for name, value in fresh.items():
+        got = arrays.get(name)
+        if got is None:
+            continue
+        same = got.shape[:1] == value.shape[:1] and got.ndim == value.ndim \
+            if name.startswith("plant.") else got.shape == value.shape
+        if got.dtype != value.dtype or not same:
+            wrong.append(f"'{name}' is {got.dtype} {got.shape}, expected {value.dtype} "
+                         f"{value.shape}")
+    if wrong:
+        raise CheckpointError(f"checkpoint {path} does not hold this run's arrays: "
+                              + "; ".join(wrong[:5]) + (" ..." if len(wrong) > 5 else ""))
