@@ -21,16 +21,19 @@ pyfuzzylite must import: they are never skipped for its absence there.
 from __future__ import annotations
 
 import cProfile
+import functools
 import importlib.util
 from collections.abc import Callable
 from dataclasses import dataclass
-from types import CodeType
+from pathlib import Path
+from types import CodeType, ModuleType
 from typing import Any, TypeVar
 
 import pytest
 from hypothesis import HealthCheck, settings
 
 T = TypeVar("T")
+TOOLS = Path(__file__).resolve().parent.parent / "tools"
 
 settings.register_profile("no_clock", deadline=None, suppress_health_check=[HealthCheck.too_slow])
 settings.load_profile("no_clock")
@@ -60,6 +63,21 @@ def count_calls(function: Callable[[], T]) -> tuple[T, Work]:
     entries = profiler.getstats()
     return result, Work(sum(entry.callcount for entry in entries),
                         frozenset(e.code for e in entries if isinstance(e.code, CodeType)))
+
+
+@functools.cache
+def _tool(name: str) -> ModuleType:
+    spec = importlib.util.spec_from_file_location(name, TOOLS / f"{name}.py")
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+@pytest.fixture(name="load_tool")
+def load_tool_fixture() -> Callable[[str], ModuleType]:
+    """A script of ``tools/`` loaded as a module, by its name (once per process)."""
+    return _tool
 
 
 @pytest.fixture(name="count_calls")

@@ -26,7 +26,6 @@ from __future__ import annotations
 import argparse
 import json
 import platform
-import re
 import shutil
 import subprocess
 import sys
@@ -34,6 +33,9 @@ import time
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 from typing import Any
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from page_blocks import render_blocks  # the tools folder, as a script sees it
 
 ROOT = Path(__file__).resolve().parent.parent
 NAVIGATOR = ROOT / "rulesets" / "navigator"
@@ -199,21 +201,8 @@ def _episode(result: dict[str, Any]) -> str:
 
 def render(check: bool) -> int:
     """Rewrite (or, ``check``, compare) the page's tables; 1 if a check fails."""
-    text = PAGE.read_text(encoding="utf-8")
-    new = text
-    for name, table in tables(json.loads(RESULTS.read_text(encoding="utf-8"))).items():
-        pattern = re.compile(rf"(<!-- suite:{name} -->\n).*?(<!-- /suite:{name} -->)", re.S)
-        if not pattern.search(new):
-            sys.exit(f"{PAGE}: no <!-- suite:{name} --> ... <!-- /suite:{name} --> block")
-        new = pattern.sub(lambda m, t=table: m.group(1) + t + m.group(2), new)
-    if check:
-        if new != text:
-            print(f"{PAGE} is out of date: run python tools/navigator_suite.py render",
-                  file=sys.stderr)
-            return 1
-        return 0
-    PAGE.write_text(new, encoding="utf-8")
-    return 0
+    return render_blocks(PAGE, tables(json.loads(RESULTS.read_text(encoding="utf-8"))), "suite",
+                         "python tools/navigator_suite.py render", check)
 
 
 def main() -> int:

@@ -16,11 +16,13 @@ from __future__ import annotations
 
 import argparse
 import json
-import re
 import statistics
 import sys
 from pathlib import Path
 from typing import Any
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from page_blocks import render_blocks  # the tools folder, as a script sees it
 
 ROOT = Path(__file__).resolve().parent.parent
 PAGE = ROOT / "docs" / "performance.md"
@@ -85,23 +87,9 @@ TABLES = {"small_systems": small_systems, "learning_loop": learning_loop}
 
 def render(check: bool) -> int:
     """Rewrite (or, ``check``, compare) the page's tables; 1 if a check fails."""
-    text = PAGE.read_text(encoding="utf-8")
-    new = text
-    for name, table in TABLES.items():
-        data = json.loads((DATA / f"{name}.json").read_text(encoding="utf-8"))
-        pattern = re.compile(rf"(<!-- perf:{name} -->\n).*?(<!-- /perf:{name} -->)", re.S)
-        if not pattern.search(new):
-            sys.exit(f"{PAGE}: no <!-- perf:{name} --> ... <!-- /perf:{name} --> block")
-        rendered = table(data)
-        new = pattern.sub(lambda m, t=rendered: m.group(1) + t + m.group(2), new)
-    if check:
-        if new != text:
-            print(f"{PAGE} is out of date: run python tools/performance_page.py render",
-                  file=sys.stderr)
-            return 1
-        return 0
-    PAGE.write_text(new, encoding="utf-8")
-    return 0
+    tables = {name: table(json.loads((DATA / f"{name}.json").read_text(encoding="utf-8")))
+              for name, table in TABLES.items()}
+    return render_blocks(PAGE, tables, "perf", "python tools/performance_page.py render", check)
 
 
 def main() -> int:
