@@ -13,9 +13,12 @@ from __future__ import annotations
 import glob
 import os
 import tempfile
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import IO
+
+from .errors import FolderBusyError
 
 
 def write_atomic(path: str | Path, write: Callable[[IO[bytes]], object]) -> None:
@@ -45,6 +48,32 @@ def write_atomic(path: str | Path, write: Callable[[IO[bytes]], object]) -> None
 def write_text_atomic(path: str | Path, text: str) -> None:
     """Write ``text`` (UTF-8) to ``path`` atomically."""
     write_atomic(path, lambda handle: handle.write(text.encode("utf-8")))
+
+
+LOCK_NAME = ".fuzzyengine.lock"
+"""The file a writer of a folder locks (:func:`folder_lock`)."""
+
+
+@contextmanager
+def folder_lock(folder: Path) -> Iterator[None]:
+    """Hold ``folder``'s lock (an exclusive ``flock`` on its :data:`LOCK_NAME`) while the
+    block runs: a second process writing the same folder gets FolderBusyError instead of
+    interleaving its files with the first's.  The lock dies with its process, so a killed run
+    leaves nothing to clean up; where there is no ``flock`` (Windows) folders are not locked."""
+    try:
+        import fcntl
+    except ImportError:  # pragma: no cover - not POSIX
+        yield
+        return
+    path = folder / LOCK_NAME
+    with open(path, "a+b") as handle:
+        try:
+            fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            raise FolderBusyError(f"{folder} is being written by another fuzzyengine process "
+                                  f"(it holds {path}); wait for it to end or choose another "
+                                  "folder") from None
+        yield
 
 
 def remove_stale_temporaries(folder: Path, names: Iterable[str]) -> None:

@@ -142,6 +142,11 @@ class NoRuleFiredError(FuzzyEngineError, ArithmeticError):
         self.row = row
 
 
+class FolderBusyError(OSError):
+    """Another process is writing the folder (it holds the folder's lock); an I/O condition,
+    not bad input (the command line exits 2)."""
+
+
 class CheckpointError(FuzzyEngineError, OSError):
     """A checkpoint or learned-state file cannot be read or does not match its ruleset."""
 

@@ -197,8 +197,9 @@ def test_training_writes_its_files(tmp_path: Path) -> None:
     assert [line.split(",")[:4] for line in lines[1:]] == [
         ["steer", "0", "1", ""], ["steer", "0", "2", ""], ["steer", "0", "3", ""]]
     assert lines[1].split(",")[6] in ("fell", "")
-    assert sorted(p.name for p in (tmp_path / "out").iterdir()) == [
-        "checkpoint-steer.npz", "learned.yaml", "metrics.csv", "metrics.jsonl"]
+    assert sorted(p.name for p in (tmp_path / "out").iterdir()) == [  # the lock: atomic.py
+        ".fuzzyengine.lock", "checkpoint-steer.npz", "learned.yaml", "metrics.csv",
+        "metrics.jsonl"]
     assert result.files == tuple(tmp_path / "out" / name for name in (
         "checkpoint-steer.npz", "learned.yaml", "metrics.csv", "metrics.jsonl"))
 

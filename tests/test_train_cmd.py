@@ -147,6 +147,31 @@ def test_a_checkpoint_of_another_run_is_refused(capsys: pytest.CaptureFixture[st
     assert code == 1 and "seed is 0 in the checkpoint but 1 here" in err
 
 
+def test_a_second_training_into_the_same_folder_is_refused(capsys: pytest.CaptureFixture[str],
+                                                           tmp_path: Path) -> None:
+    """Another process holding the folder's lock (a real one, as a second train would be):
+    train refuses with exit 2 and writes nothing; once it has gone, the same command runs."""
+    import subprocess
+    import sys
+
+    holder = subprocess.Popen(
+        [sys.executable, "-c", "import sys; from pathlib import Path; "
+         "from fuzzyengine.atomic import folder_lock\n"
+         f"with folder_lock(Path({str(tmp_path)!r})):\n"
+         "    print('locked', flush=True); sys.stdin.read()"],
+        stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+    try:
+        assert holder.stdout is not None and holder.stdout.readline() == "locked\n"
+        common = (str(NAVIGATOR), "--behaviour", "avoidance", "--quiet", "--steps", "50",
+                  "--out", str(tmp_path))
+        code, _, err = train(capsys, *common)
+        assert code == 2 and f"{tmp_path} is being written by another fuzzyengine process" in err
+        assert sorted(p.name for p in tmp_path.iterdir()) == [".fuzzyengine.lock"]
+    finally:
+        holder.communicate("", timeout=60)
+    assert train(capsys, *common)[0] == 0
+
+
 def test_a_world_with_its_own_protocol_trains_for_trials(
         capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
     code, out, err = train(capsys, str(ROOT / "rulesets" / "cartpole" / "cartpole.yaml"),

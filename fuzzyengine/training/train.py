@@ -37,7 +37,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ..atomic import remove_stale_temporaries, write_text_atomic
+from ..atomic import folder_lock, remove_stale_temporaries, write_text_atomic
 from ..config.source import Document, load_document
 from ..config.validation import load
 from ..errors import FuzzyEngineError
@@ -129,25 +129,26 @@ def train(ruleset_path: str | Path, out_dir: str | Path, seed: int = 0, *,
         t for t in everything if t.behaviour == behaviour)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    log = TrialLog(out / TRIAL_LOG)
-    if chosen:
-        first_world = _world_file(world)
-        overridden = [t.with_overrides(world=first_world if not number else None, steps=steps,
-                                       trials=trials) for number, t in enumerate(chosen)]
-        runs = [(_context(ruleset_path, document, t, seed), t) for t in overridden]
-    else:
-        runs = [_in_world(ruleset_path, everything, behaviour, world, (seed, trials, steps))]
-    names = [training.behaviour for _, training in runs]
-    kept = [_restored(ruleset_path, document, t, seed, out / _checkpoint(t), agents, log)
-            for t in everything if t.behaviour not in names and (out / _checkpoint(t)).exists()]
-    trained = [_train_one(context, training, out, agents,
-                          (progress, monitor, checkpoint_every, log))
-               for context, training in runs]
-    files = [out / _checkpoint(t.training) for t in trained]
-    order = [*(t.behaviour for t in everything), *names]
-    files += _write_results(sorted([*trained, *kept],
-                                   key=lambda t: order.index(t.training.behaviour)), out)
-    return TrainingResult(tuple(trained), tuple(files))
+    with folder_lock(out):  # a second run into the same folder is refused, not interleaved
+        log = TrialLog(out / TRIAL_LOG)
+        if chosen:
+            first_world = _world_file(world)
+            overridden = [t.with_overrides(world=first_world if not number else None, steps=steps,
+                                           trials=trials) for number, t in enumerate(chosen)]
+            runs = [(_context(ruleset_path, document, t, seed), t) for t in overridden]
+        else:
+            runs = [_in_world(ruleset_path, everything, behaviour, world, (seed, trials, steps))]
+        names = [training.behaviour for _, training in runs]
+        kept = [_restored(ruleset_path, document, t, seed, out / _checkpoint(t), agents, log)
+                for t in everything if t.behaviour not in names and (out / _checkpoint(t)).exists()]
+        trained = [_train_one(context, training, out, agents,
+                              (progress, monitor, checkpoint_every, log))
+                   for context, training in runs]
+        files = [out / _checkpoint(t.training) for t in trained]
+        order = [*(t.behaviour for t in everything), *names]
+        files += _write_results(sorted([*trained, *kept],
+                                       key=lambda t: order.index(t.training.behaviour)), out)
+        return TrainingResult(tuple(trained), tuple(files))
 
 
 def _world_file(world: str | Path | TrainingWorld | None) -> Path | None:
