@@ -22,7 +22,8 @@ from .errors import FolderBusyError
 
 
 def write_atomic(path: str | Path, write: Callable[[IO[bytes]], object]) -> None:
-    """Call ``write`` on a binary handle whose content replaces ``path`` atomically."""
+    """Call ``write`` on a binary handle whose content replaces ``path`` atomically; an OSError
+    that names no file (a full disk) is raised naming ``path``."""
     path = Path(path)
     temporary: Path | None = None
     try:
@@ -34,9 +35,11 @@ def write_atomic(path: str | Path, write: Callable[[IO[bytes]], object]) -> None
             os.fsync(handle.fileno())
         os.chmod(temporary, 0o666 & ~_umask())
         os.replace(temporary, path)
-    except BaseException:
+    except BaseException as exc:
         if temporary is not None:
             temporary.unlink(missing_ok=True)
+        if isinstance(exc, OSError) and exc.filename is None and exc.errno is not None:
+            raise OSError(exc.errno, exc.strerror, str(path)) from None  # disk full: say where
         raise
     folder = os.open(path.parent, os.O_RDONLY)
     try:

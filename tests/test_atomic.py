@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import re
 import stat
 from pathlib import Path
 
@@ -62,3 +63,17 @@ def test_the_package_writes_files_only_through_the_atomic_writer() -> None:
                 found[f"{path.relative_to(package)}:{number}"] = line.strip()
     assert [(where.split(":")[0], line) for where, line in found.items()] == [
         ("training/resumable.py", 'with self.path.open("a", encoding="utf-8") as handle:')]
+
+
+def test_a_full_disk_names_the_file_and_keeps_the_old_one(tmp_path: Path) -> None:
+    import errno
+
+    target = tmp_path / "out.csv"
+    target.write_text("old\n")
+
+    def full(handle: object) -> None:
+        raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+    with pytest.raises(OSError, match=rf"No space left on device: '{re.escape(str(target))}'"):
+        write_atomic(target, full)
+    assert target.read_text() == "old\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out.csv"]
