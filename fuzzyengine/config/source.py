@@ -131,6 +131,10 @@ def _tag_problem(node: yaml.Node, implicit: bool) -> str:
             "lists, strings, numbers, booleans and null")
 
 
+_SURROGATE = re.compile("[\ud800-\udfff]")
+"""A code point of the UTF-16 surrogate range, which a YAML escape can give but UTF-8 refuses."""
+
+
 def _shown(node: yaml.Node) -> str:
     """A scalar's text as a message quotes it: a long one cut in the middle, its size said."""
     text = str(node.value)
@@ -186,8 +190,23 @@ class _Builder:
                 f"largest number a config can hold ({sys.float_info.max:.3g})"))
             return None
         if isinstance(value, str) and isinstance(node, yaml.ScalarNode):
+            if self._surrogate(node, value):
+                return None
             self.text_origins[path] = self._text_origin(node)
         return value
+
+    def _surrogate(self, node: yaml.Node, text: str) -> bool:
+        """Report a text holding an unpaired surrogate (from a YAML escape): no UTF-8 file,
+        output or export can hold one, so it would fail later, wherever the text is written."""
+        found = _SURROGATE.search(text)
+        if found is not None:
+            escaped = text.encode("utf-8", "backslashreplace").decode("utf-8")
+            shown = escaped if len(escaped) <= 40 else f"{escaped[:20]}...{escaped[-10:]}"
+            self.problems.append(Diagnostic(
+                _loc(self.file, node), "E006", f"the text '{shown}' holds an unpaired "
+                f"surrogate (U+{ord(found.group()):04X}), which UTF-8 cannot encode: write the "
+                "character itself, or a \\U escape of its code point"))
+        return found is not None
 
     def _refuse(self, node: yaml.Node) -> None:
         """Report a node whose tag is outside the core schema (once, if aliased)."""
@@ -225,6 +244,8 @@ class _Builder:
                     _loc(self.file, key_node), "E003", "mapping keys must be plain scalars"))
                 continue
             key = key_node.value   # a key is a name: its text, as YAML 1.2 reads it
+            if self._surrogate(key_node, key):
+                continue
             if key in result:
                 first = self.key_locations[(*path, key)]
                 self.problems.append(Diagnostic(
