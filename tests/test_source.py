@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import pytest
@@ -54,6 +55,19 @@ def test_keys_and_yaml_1_1_boolean_words_stay_text_as_yaml_1_2_reads_them() -> N
                      "values: [off, on, yes, no, y, n, true, False, TRUE]\n", "b.yaml")
     assert list(doc.data["terms"]) == ["off", "on", "yes", "0x10", "null", "1.0"]
     assert doc.data["values"] == ["off", "on", "yes", "no", "y", "n", True, False, True]
+
+
+def test_numbers_are_yaml_1_2_core_numbers() -> None:
+    """YAML 1.1 read 1:30 as the sexagesimal 90, 010 as the octal 8 and 1_000 as 1000: as
+    YAML 1.2's core schema (and a JSON Schema editor) reads them, the first and last are text,
+    010 is ten; 0o and 0x prefixes, exponents without a dot and .inf/.nan are numbers."""
+    values = ["1:30", "010", "0o17", "0x1F", "1_000", "12:30:00", "0b101", "1e-9", "2.5E3",
+              ".5", "1.", "+3", "-.inf", ".nan"]
+    doc = parse_yaml("values: [" + ", ".join(values) + "]\n", "n.yaml")
+    got = doc.data["values"]
+    assert got[:13] == ["1:30", 10, 15, 31, "1_000", "12:30:00", "0b101", 1e-9, 2500.0, 0.5,
+                        1.0, 3, -math.inf]
+    assert math.isnan(got[13])
 
 
 @pytest.mark.parametrize(("value", "message"), [

@@ -92,9 +92,10 @@ class Document:
 
 
 class _Loader(yaml.SafeLoader):
-    """The safe loader, reading numbers with an exponent as YAML 1.2 does (and editors checking
-    a config against its JSON Schema): ``1e-9`` and ``2.5E3`` are floats, where YAML 1.1 asks
-    for a dot and a signed exponent (``1.0e-9``, ``2.5E+3``) and reads them as text."""
+    """The safe loader, reading booleans and numbers as YAML 1.2's core schema does (and
+    editors checking a config against its JSON Schema): ``1e-9`` and ``2.5E3`` are floats,
+    where YAML 1.1 asks for a dot and a signed exponent (``1.0e-9``, ``2.5E+3``) and reads
+    them as text; see the resolvers below for the rest."""
 
 
 class _FastLoader(getattr(yaml, "CSafeLoader", _Loader)):  # type: ignore[misc]
@@ -103,20 +104,34 @@ class _FastLoader(getattr(yaml, "CSafeLoader", _Loader)):  # type: ignore[misc]
     taken from it (:func:`_compose`)."""
 
 
-_BOOL = "tag:yaml.org,2002:bool"
+_BOOL, _INT, _FLOAT = (f"tag:yaml.org,2002:{kind}" for kind in ("bool", "int", "float"))
 for _loader in (_Loader, _FastLoader):
-    # YAML 1.2's core schema for booleans: only true and false (in any of three cases). YAML 1.1
-    # also reads yes, no, on, off, y, n as booleans, so a term or value named `off` would
-    # become False; here they stay text (a boolean field then says it wants a boolean).
+    # YAML 1.2's core schema for booleans and numbers.  YAML 1.1 also reads yes, no, on, off,
+    # y, n as booleans, so a term or value named `off` would become False; 1:30 as the
+    # sexagesimal 90, 010 as the octal 8, and 1_000 as 1000: here they stay text (a field
+    # then says it wants a boolean or a number) and 010 is ten.
     _loader.yaml_implicit_resolvers = {
-        first: [(tag, pattern) for tag, pattern in resolvers if tag != _BOOL]
+        first: [(tag, pattern) for tag, pattern in resolvers if tag not in (_BOOL, _INT, _FLOAT)]
         for first, resolvers in _loader.yaml_implicit_resolvers.items()}
     _loader.add_implicit_resolver(_BOOL, re.compile(r"^(?:true|True|TRUE|false|False|FALSE)$"),
                                   list("tTfF"))
+    _loader.add_implicit_resolver(_INT, re.compile(r"^(?:[-+]?[0-9]+|0o[0-7]+|0x[0-9a-fA-F]+)$"),
+                                  list("-+0123456789"))
     _loader.add_implicit_resolver(
-        "tag:yaml.org,2002:float",
-        re.compile(r"^[-+]?(?:\.[0-9]+|[0-9]+(?:\.[0-9]*)?)[eE][-+]?[0-9]+$"),
+        _FLOAT, re.compile(r"^(?:[-+]?(?:\.[0-9]+|[0-9]+(?:\.[0-9]*)?)(?:[eE][-+]?[0-9]+)?"
+                           r"|[-+]?\.(?:inf|Inf|INF)|\.(?:nan|NaN|NAN))$"),
         list("-+.0123456789"))
+
+
+def _core_int(loader: yaml.SafeLoader, node: yaml.ScalarNode) -> int:
+    """An integer as YAML 1.2's core schema reads it: decimal (leading zeros too), ``0o`` octal
+    or ``0x`` hexadecimal."""
+    text = str(loader.construct_scalar(node))
+    base = {"0o": 8, "0x": 16}.get(text[:2], 10)
+    return int(text[2:] if base != 10 else text, base)
+
+
+_Loader.add_constructor(_INT, _core_int)
 
 
 def _tag_problem(node: yaml.Node, implicit: bool) -> str:
