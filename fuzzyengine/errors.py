@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import difflib
 import json
+import re
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 
@@ -61,12 +62,21 @@ class Diagnostic:
     context: str | None = field(default=None, compare=False)
 
     def render(self) -> str:
-        """The one-line form ``FILE:LINE:COL: error[CODE]: message`` (plus the caret, if any)."""
-        head = f"{self.location}: {self.severity}[{self.code}]: {self.message}"
+        """The one-line form ``FILE:LINE:COL: error[CODE]: message`` (plus the source line and
+        a caret under the column, if known).  Control characters and line separators in the
+        message and the line are escaped, so user text can neither break the line nor forge
+        another diagnostic; a long source line is cut to :data:`CONTEXT_CHARS` around the
+        column."""
+        head = f"{self.location}: {self.severity}[{self.code}]: {printable(self.message)}"
         if self.context is None:
             return head
-        caret = " " * max(self.location.column - 1, 0) + "^"
-        return f"{head}\n    {self.context}\n    {caret}"
+        column = max(self.location.column - 1, 0)
+        start = max(0, min(column - CONTEXT_CHARS // 2, len(self.context) - CONTEXT_CHARS))
+        shown = self.context[start:start + CONTEXT_CHARS].replace("\t", " ")
+        before = "..." if start else ""
+        after = "..." if start + CONTEXT_CHARS < len(self.context) else ""
+        caret = " " * (len(before) + len(printable(shown[:column - start]))) + "^"
+        return f"{head}\n    {before}{printable(shown)}{after}\n    {caret}"
 
     def render_github(self) -> str:
         """A GitHub Actions workflow annotation (``::error file=...,line=...,col=...::``),
@@ -88,6 +98,19 @@ class Diagnostic:
             "code": self.code,
             "message": self.message,
         }
+
+
+CONTEXT_CHARS = 160
+"""The most characters of a source line a diagnostic shows (a minified or generated file's
+one line may be megabytes long)."""
+
+_CONTROL = re.compile("[\x00-\x08\x0a-\x1f\x7f-\x9f\u2028\u2029]")
+
+
+def printable(text: str) -> str:
+    r"""``text`` with control characters and line separators (tab excepted) as escapes
+    (``\n``, ``\x1b``, ``\u2028``): what a terminal shows as one line, as it is."""
+    return _CONTROL.sub(lambda m: m.group().encode("unicode_escape").decode("ascii"), text)
 
 
 def _escape_data(text: str) -> str:

@@ -10,6 +10,7 @@ exactly its snapshot, exit 1, and never show a Python traceback.
 from __future__ import annotations
 
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -30,7 +31,10 @@ def _relative(text: str) -> str:
 
 
 def _summary(snapshot: str) -> str:
-    errors, warnings = snapshot.count(": error["), snapshot.count(": warning[")
+    """The summary line for a snapshot: its diagnostics are the lines of the form
+    ``FILE:LINE:COL: error[...]`` (a message may quote such text, escaped, on its own line)."""
+    heads = re.findall(r"^\S+:\d+:\d+: (error|warning)\[", snapshot, re.M)
+    errors, warnings = heads.count("error"), heads.count("warning")
     status = "invalid" if errors else "valid"
     return (f"{status}: {errors} error{'s' * (errors != 1)}, "
             f"{warnings} warning{'s' * (warnings != 1)}\n")

@@ -146,3 +146,18 @@ def test_oversized_and_non_utf8_files_are_refused(tmp_path: Path, monkeypatch) -
     binary.write_bytes(b"a: \xff\xfe\n")
     with pytest.raises(ConfigError, match="not UTF-8"):
         load_document(binary)
+
+
+def test_a_long_source_line_is_cut_around_the_caret() -> None:
+    """A diagnostic shows at most CONTEXT_CHARS of its line, around the column, the caret
+    still under the character at fault (here the X at column 2,001 of a 3,000-character
+    line), and control characters escaped without moving it."""
+    from fuzzyengine.errors import CONTEXT_CHARS, Diagnostic
+
+    line = "a" * 1999 + "\x01X" + "b" * 999
+    shown = Diagnostic(Location("f.yaml", 1, 2001), "E001", "bad", context=line).render()
+    _, context, caret = shown.split("\n")
+    assert len(context) <= 4 + 3 + CONTEXT_CHARS + 4 + 3  # indent, ..., the cut, \x01, ...
+    assert context.startswith("    ...") and context.endswith("...")
+    assert context[caret.index("^"):].startswith("X")
+    assert "\\x01X" in context
