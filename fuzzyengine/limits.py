@@ -62,3 +62,10 @@ MAX_CLUTTER_DISCS = 500
 MAX_GRID_CELLS = 400_000
 """The most cells of the occupancy grid of the shortest-path search (cell side <= R / 2 over
 the bounds): a pure-Python Dijkstra over that many cells takes a few seconds."""
+
+MAX_SURFACE_POINTS = 1001
+"""The most grid points per axis of ``plot surface`` (1001^2 evaluations; 100,000 asked numpy
+for 74.5 GiB)."""
+
+MAX_EPISODES = 10_000
+"""The most episodes one ``run --episodes`` steps at once (each keeps its trajectory)."""

@@ -181,7 +181,11 @@ FORCE_FIELD = ("run", "rulesets/navigator/selector.yaml", "--controller", "force
     (("infer", TIPPER, "--input", "service=3", "--batch", "x.csv"),
      "give --input or --batch, not both"),
     ((*FORCE_FIELD, *LOCAL_MINIMUM, "--episodes", "0"),
-     "argument --episodes: must be a whole number >= 1; found '0'"),
+     "argument --episodes: must be a whole number from 1 to 10,000; found '0'"),
+    ((*FORCE_FIELD, *LOCAL_MINIMUM, "--episodes", "1000000000"),  # refused before allocating
+     "argument --episodes: must be a whole number from 1 to 10,000; found '1000000000'"),
+    (("plot", "surface", TIPPER, "--points", "100000", "-o", "s.png"),  # 74.5 GiB asked
+     "argument --points: must be a whole number from 2 to 1,001; found '100000'"),
     ((*FORCE_FIELD, *LOCAL_MINIMUM, "--seed", "-3"),
      "argument --seed: must be a whole number >= 0; found '-3'"),
     ((*FORCE_FIELD, *LOCAL_MINIMUM, "--near-collision", "0"),

@@ -243,7 +243,7 @@ def test_plot_command_exit_codes(capsys, tmp_path: Path) -> None:  # type: ignor
     (["surface", TIPPER, "--x", "food", "--y", "service", "--fix", "food", "-o", "o.png"],
      "--fix must look like NAME=VALUE; found 'food'"),
     (["surface", TIPPER, "--x", "food", "--y", "service", "--points", "1", "-o", "o.png"],
-     "must be a whole number >= 2; found '1'"),
+     "must be a whole number from 2 to 1,001; found '1'"),
     (["surface", TIPPER, "--x", "food", "--y", "service", "--style", "pie", "-o", "o.png"],
      "invalid choice: 'pie'"),
 ], ids=["format", "fix-syntax", "points", "style"])

@@ -109,7 +109,7 @@ def test_a_goal_may_be_given_as_a_point_in_a_world_without_one(capsys) -> None:
     (("--goal", "H"), 1, "world 'local_minimum' has no goal 'H' (it has: G)"),
     (("--goal", "1,2"), 2, "--goal must be a name or X,Y,TOL (three numbers); found '1,2'"),
     (("--start", "S", "--random-starts"), 2, "give --start or --random-starts, not both"),
-    (("--episodes", "0"), 2, "argument --episodes: must be a whole number >= 1; found '0'"),
+    (("--episodes", "0"), 2, "argument --episodes: must be a whole number from 1 to 10,000; found '0'"),
 ])
 def test_usage_errors_are_reported_plainly(capsys, argv: tuple[str, ...], code: int,
                                            message: str) -> None:

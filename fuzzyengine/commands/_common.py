@@ -48,15 +48,17 @@ def parse_assignments(items: list[str] | None, option: str) -> dict[str, float]:
     return values
 
 
-def whole_at_least(low: int) -> Callable[[str], int]:
-    """An argparse type: a whole number >= ``low``."""
+def whole_at_least(low: int, high: int | None = None) -> Callable[[str], int]:
+    """An argparse type: a whole number >= ``low`` (and <= ``high``, a limit of what a value
+    may cost, checked before anything is allocated)."""
     def parse(text: str) -> int:
         try:
             value = int(text)
         except ValueError:
             value = low - 1
-        if value < low:
-            raise argparse.ArgumentTypeError(f"must be a whole number >= {low}; found '{text}'")
+        if value < low or (high is not None and value > high):
+            wanted = f">= {low}" if high is None else f"from {low} to {high:,}"
+            raise argparse.ArgumentTypeError(f"must be a whole number {wanted}; found '{text}'")
         return value
 
     return parse

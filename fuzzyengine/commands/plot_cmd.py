@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from ..errors import InputError
+from ..limits import MAX_SURFACE_POINTS
 from ..plots.style import FORMATS, STYLES, PlottingUnavailableError
 from ._common import UsageError, parse_assignments, ruleset_file, whole_at_least
 
@@ -166,7 +167,7 @@ def _gif_path(text: str) -> Path:
     return path
 
 
-_points = whole_at_least(2)
+_points = whole_at_least(2, MAX_SURFACE_POINTS)
 
 
 def _behaviour(args: argparse.Namespace) -> tuple[Behaviour, BehaviourTables]:

@@ -14,7 +14,15 @@ import math
 from typing import TYPE_CHECKING, Any
 
 from ..errors import InputError
-from ._common import UsageError, number_in, positive_int, ruleset_file, seed_number
+from ..limits import MAX_EPISODES
+from ._common import (
+    UsageError,
+    number_in,
+    positive_int,
+    ruleset_file,
+    seed_number,
+    whole_at_least,
+)
 
 if TYPE_CHECKING:
     import numpy as np
@@ -60,7 +68,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
                                                  "(default: the world's noise seed, or 0)")
     parser.add_argument("--max-steps", type=positive_int, default=2000, metavar="M",
                         help="end an episode after M steps (default 2000)")
-    parser.add_argument("--episodes", type=positive_int, default=1, metavar="K",
+    parser.add_argument("--episodes", type=whole_at_least(1, MAX_EPISODES), default=1,
+                        metavar="K",
                         help="run K episodes at once (default 1)")
     parser.add_argument("--random-starts", action="store_true",
                         help=f"start each episode at a random free pose (rim >= "
