@@ -241,7 +241,8 @@ def compile_behaviour(behaviour: Behaviour) -> BehaviourTables:
         weighted_single=_weighted_single(behaviour),
         rule_terms=tuple(tuple(c[0].rule_term.tolist()) for c in compiled),
         centre_list=tuple(tuple(row) for row in centres.tolist()),
-        exact_scalars=all(t.shape in _exact_twins() for v in behaviour.inputs for t in v.terms))
+        exact_scalars=all(t.shape in _exact_twins() for v in behaviour.inputs for t in v.terms),
+        dense_weighted=_dense_weighted(behaviour, compiled))
     consequents = ConsequentTables(
         centres=frozen_array(centres),
         rule_grid=frozen_array(np.concatenate(grids, axis=1) if grids
@@ -310,3 +311,17 @@ def _weighted_single(behaviour: Behaviour) -> bool:
     return (bool(behaviour.outputs) and behaviour.operators.aggregation in ("max", "unbounded_sum")
             and all(v.defuzzifier.method in ("weighted_average", "weighted_sum")
                     for v in behaviour.outputs))
+
+
+DENSE_WEIGHTED_RULES = 256
+"""The most rules whose batches :func:`_dense_weighted` admits: strengths (rows, rules) dense."""
+
+
+def _dense_weighted(behaviour: Behaviour, compiled: list[tuple[OutputTables, Array, Array]]
+                    ) -> bool:
+    """Whether batches may take :func:`~fuzzyengine.inference.aggregation.dense_weighted`:
+    weighted outputs (:func:`_weighted_single`) whose consequents are all named terms (no
+    per-rule sets), without consequent hedges, and few rules."""
+    return (_weighted_single(behaviour) and len(behaviour.rules) <= DENSE_WEIGHTED_RULES
+            and not any(c.hedges for r in behaviour.rules for c in r.consequents)
+            and not any((c[0].rule_term == RULE_SET).any() for c in compiled))

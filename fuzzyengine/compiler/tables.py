@@ -183,7 +183,9 @@ class OneSampleTables:
     :func:`~fuzzyengine.inference.one_sample.python_weighted`; ``rule_terms`` (O, R) and
     ``centre_list`` (R, O) ``OutputTables.rule_term`` and the compiled centres as lists;
     ``exact_scalars``: whether every input term's scalar twin gives its kernel's numbers bit
-    for bit (so a few rows' memberships may be computed in plain Python)."""
+    for bit (so a few rows' memberships may be computed in plain Python); ``dense_weighted``:
+    whether batches of weighted outputs of named terms only are defuzzified from dense
+    strengths (:func:`~fuzzyengine.inference.aggregation.dense_weighted`)."""
 
     scalar_terms: tuple[tuple[ScalarTerm, ...], ...]
     universe_list: tuple[tuple[float, float], ...]
@@ -198,6 +200,7 @@ class OneSampleTables:
     rule_terms: tuple[tuple[int, ...], ...] = ()
     centre_list: tuple[tuple[float, ...], ...] = ()
     exact_scalars: bool = False
+    dense_weighted: bool = False
 
 
 @dataclass(frozen=True, eq=False)

@@ -20,7 +20,7 @@ from ..fuzzy.norms import SNORMS, TNORMS, apply_hedges
 from ..fuzzy.shapes import SHAPES, rule_set_params, rule_set_rows, support
 from .firing import Firing
 
-__all__ = ["aggregate_grid", "fired_entries", "raw_outputs", "rule_rows"]
+__all__ = ["aggregate_grid", "dense_weighted", "fired_entries", "raw_outputs", "rule_rows"]
 
 
 
@@ -177,6 +177,38 @@ def _weighted(tables: BehaviourTables, o: int, f: Firing, centres: Array, x: Arr
     return kernel(np.concatenate([g_rows, rows[own]]),
                   np.concatenate([merged[g_rows, g_terms], degrees[own]]),
                   np.concatenate([z, centres[rules[own], o]]), f.n_rows)
+
+
+def dense_weighted(tables: BehaviourTables, mu: Array, x: Array) -> Array:
+    """Raw outputs (N, O) of weighted outputs whose consequents are all named terms
+    (``dense_weighted`` tables), from dense strengths ``mu`` (N, R) and the inputs ``x``.
+
+    :func:`_weighted`'s arithmetic column by column, with no scatter: each term's firings
+    merge by max, or by a sum in the rules' firing order (``fire_order``, as
+    :func:`~.one_sample.python_weighted` sums them); then the fired terms' w z and w add up in
+    term order, from 0.0, as ``np.bincount`` adds the sparse entries."""
+    one = tables.one_sample
+    by_sum = tables.consequents.aggregation == "unbounded_sum"
+    raw = np.empty((len(mu), len(tables.outputs)))
+    for o, out in enumerate(tables.outputs):
+        z = SHAPES["linear"].kernel(x, out.term_values, out.term_heights) \
+            if tables.kind == "takagi_sugeno" else None
+        num, den = np.zeros(len(mu)), np.zeros(len(mu))
+        for t in range(len(out.term_names)):
+            rules = [r for r in one.fire_order if one.rule_terms[o][r] == t]
+            if not rules:
+                continue
+            w = mu[:, rules[0]]
+            for r in rules[1:]:
+                w = w + mu[:, r] if by_sum else np.maximum(w, mu[:, r])
+            fired = w > 0
+            value = z[:, t] if z is not None else out.term_centres[t]
+            num = np.where(fired, num + w * value, num)
+            den = np.where(fired, den + w, den)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            total = num / den if out.method == "weighted_average" else num
+        raw[:, o] = np.where(den != 0.0, total, np.nan)
+    return raw
 
 
 def _tsukamoto(out: OutputTables, terms: Array, degrees: Array) -> Array:

@@ -20,7 +20,7 @@ import numpy as np
 from ..arrays import Array
 from ..compiler.tables import BehaviourTables
 from ..errors import InputError, NoRuleFiredError
-from .aggregation import aggregate_grid, fired_entries, raw_outputs
+from .aggregation import aggregate_grid, dense_weighted, fired_entries, raw_outputs
 from .firing import Firing, cells_apply, dense_firing, firing, memberships
 from .one_sample import (
     inside_universes,
@@ -162,8 +162,14 @@ def _chunk_rows(tables: BehaviourTables) -> int:
 
 
 def _evaluate_raw(tables: BehaviourTables, x: Array, centres: Array | None) -> tuple[Array, Firing]:
-    f = firing(tables, x)
-    raw = raw_outputs(tables, f, centres, x)
+    if tables.one_sample.dense_weighted:  # few rules, weighted outputs: no scatter
+        mu = dense_firing(tables, x)
+        rows, rules = np.nonzero(mu > 0)
+        f = Firing(rows, rules, mu[rows, rules], len(x), tables.n_rules)
+        raw = dense_weighted(tables, mu, x)
+    else:
+        f = firing(tables, x)
+        raw = raw_outputs(tables, f, centres, x)
     raw[np.isnan(x).any(axis=1)] = np.nan
     return raw, f
 

@@ -187,6 +187,10 @@ def firing(tables: BehaviourTables, x: Array) -> Firing:
     return Firing(rows[keep], rules[keep], degrees[keep], len(x), tables.n_rules)
 
 
+DENSE_WIDTH = 64
+"""Rules x inputs up to which :func:`dense_firing` reads the premise matrix for any number of
+rows: a few columns per row cost less than enumerating the active cells and scattering them."""
+
 SCALAR_ROWS = 4
 """Up to this many rows (a learner's few agents) :func:`dense_firing` computes memberships in
 plain Python, where numpy's per-call cost is most of the time (5 inputs: 8 us against 105)."""
@@ -206,7 +210,7 @@ def dense_firing(tables: BehaviourTables, x: Array) -> Array:
     """The strengths (N, R) of :func:`firing` as a dense array, without building the sparse
     form where the premise matrix is read densely (a learner's few agents): the same degrees,
     weights and threshold, so the same numbers as ``firing(tables, x).dense()``."""
-    if _use_cells(tables, len(x)):
+    if _use_cells(tables, len(x)) and tables.n_rules * len(tables.input_names) > DENSE_WIDTH:
         return firing(tables, x).dense()
     m = _few_memberships(tables, x)
     premises = tables.premises
