@@ -141,19 +141,13 @@ def read_chunks(lines: _Lines, header: list[str], columns: list[int], file: str
             return
         joined = "".join(text)
         if '"' in joined or joined.count("\r") != joined.count("\r\n"):
-            yield from _csv_chunks(lines, text, start, header, columns, file)
+            yield from _csv_chunks(itertools.chain(text, lines), start, header, columns, file)
             return
         chunk = _plain_chunk(text, start, columns)
-        if chunk is None:  # one row per line here: no quotes
-            reader = csv.reader(text)
-            try:
-                rows = list(reader)
-            except csv.Error as exc:
-                raise InputError(f"{file}:{start + reader.line_num}: not valid CSV ({exc})"
-                                 ) from None
-            chunk = _parsed(rows, list(range(start + 1, start + 1 + len(rows))), header,
-                            columns, file)
-        yield chunk
+        if chunk is None:
+            yield from _csv_chunks(iter(text), start, header, columns, file)
+        else:
+            yield chunk
 
 
 def _plain_chunk(text: list[str], start: int, columns: list[int]) -> Chunk | None:
@@ -180,14 +174,14 @@ def _plain_chunk(text: list[str], start: int, columns: list[int]) -> Chunk | Non
     return Chunk(lines, None, numbers, inputs)
 
 
-def _csv_chunks(lines: _Lines, text: list[str], start: int, header: list[str],
-                columns: list[int], file: str) -> Iterator[Chunk]:
-    """The rest of the file through the ``csv`` module (quoted fields may span lines)."""
+def _csv_chunks(text: Iterator[str], start: int, header: list[str], columns: list[int],
+                file: str) -> Iterator[Chunk]:
+    """The lines of ``text`` (after line ``start``) through the ``csv`` module, which splits
+    lines at lone carriage returns too and lets quoted fields span lines."""
     def source() -> Iterator[str]:
-        for line in itertools.chain(text, lines):
+        for line in text:
             yield from _LONE_CR.split(line) if "\r" in line[:-1] else (line,)
-    counted = iter(source())
-    reader = csv.reader(counted)
+    reader = csv.reader(source())
     rows: list[list[str]] = []
     numbers: list[int] = []
     try:

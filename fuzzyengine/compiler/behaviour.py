@@ -259,12 +259,17 @@ def compile_behaviour(behaviour: Behaviour) -> BehaviourTables:
         consequents=consequents, outputs=tuple(c[0] for c in compiled))
 
 
+def _consequent_hedges(behaviour: Behaviour) -> bool:
+    """Whether a rule hedges a consequent (the single-sample and dense paths leave them out)."""
+    return any(c.hedges for r in behaviour.rules for c in r.consequents)
+
+
 def _fast_single(behaviour: Behaviour, rules: CompiledRules, n_combos: int) -> bool:
     """Whether :func:`~fuzzyengine.inference.evaluation.infer_one` may take its sparse path: Mamdani grid
     outputs or weighted ones (:func:`_weighted_single`) aggregated by max or sum, every rule in
     the cell table, few slot combinations."""
     grid_only = all(DEFUZZIFIERS[v.defuzzifier.method].kind == "grid" for v in behaviour.outputs)
-    hedged = any(c.hedges for r in behaviour.rules for c in r.consequents)
+    hedged = _consequent_hedges(behaviour)
     n_cells = len(rules.cell_rules)
     return (((behaviour.kind == "mamdani" and grid_only) or _weighted_single(behaviour))
             and not hedged and n_combos > 0
@@ -299,7 +304,7 @@ def _python_single(behaviour: Behaviour) -> bool:
             and ops.implication in ("min", "product")
             and all(DEFUZZIFIERS[v.defuzzifier.method].kind == "grid" for v in behaviour.outputs))
     return ((grid or _weighted_single(behaviour))
-            and not any(c.hedges for r in behaviour.rules for c in r.consequents)
+            and not _consequent_hedges(behaviour)
             and (ops.conjunction, ops.disjunction) == ("min", "max")
             and all(t.shape in _exact_twins() for v in behaviour.inputs for t in v.terms))
 
@@ -323,5 +328,5 @@ def _dense_weighted(behaviour: Behaviour, compiled: list[tuple[OutputTables, Arr
     weighted outputs (:func:`_weighted_single`) whose consequents are all named terms (no
     per-rule sets), without consequent hedges, and few rules."""
     return (_weighted_single(behaviour) and len(behaviour.rules) <= DENSE_WEIGHTED_RULES
-            and not any(c.hedges for r in behaviour.rules for c in r.consequents)
+            and not _consequent_hedges(behaviour)
             and not any((c[0].rule_term == RULE_SET).any() for c in compiled))

@@ -194,10 +194,11 @@ def dense_weighted(tables: BehaviourTables, mu: Array, x: Array) -> Array:
         z = SHAPES["linear"].kernel(x, out.term_values, out.term_heights) \
             if tables.kind == "takagi_sugeno" else None
         num, den = np.zeros(len(mu)), np.zeros(len(mu))
-        for t in range(len(out.term_names)):
-            rules = [r for r in one.fire_order if one.rule_terms[o][r] == t]
-            if not rules:
-                continue
+        by_term: dict[int, list[int]] = {}  # each term's rules, in firing order
+        for r in one.fire_order:
+            if one.rule_terms[o][r] >= 0:
+                by_term.setdefault(one.rule_terms[o][r], []).append(r)
+        for t, rules in sorted(by_term.items()):
             w = mu[:, rules[0]]
             for r in rules[1:]:
                 w = w + mu[:, r] if by_sum else np.maximum(w, mu[:, r])
