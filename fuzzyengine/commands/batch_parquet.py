@@ -52,8 +52,9 @@ def _check_columns(pa: Any, tables: BehaviourTables, file: str, schema: Any) -> 
                          "would write")
 
 
-def infer_parquet(tables: BehaviourTables, file: str, sink: IO[bytes]) -> None:
-    """Stream the Parquet ``file`` through the behaviour into ``sink`` as Parquet."""
+def infer_parquet(tables: BehaviourTables, file: str, sink: IO[bytes], backend: str) -> None:
+    """Stream the Parquet ``file`` through the behaviour (its batches run by ``backend``) into
+    ``sink`` as Parquet."""
     pa, pq = _pyarrow()
     try:
         source = pq.ParquetFile(file)
@@ -73,7 +74,7 @@ def infer_parquet(tables: BehaviourTables, file: str, sink: IO[bytes]) -> None:
                  for n in tables.input_names]) if batch.num_rows else \
                 np.empty((0, len(tables.input_names)))
             try:
-                outputs = evaluate(tables, inputs, first_row=done).outputs
+                outputs = evaluate(tables, inputs, first_row=done, backend=backend).outputs
             except (InputError, NoRuleFiredError) as exc:
                 raise type(exc)(f"{file}: {exc}", exc.row) from None
             for o, name in enumerate(tables.output_names):

@@ -37,6 +37,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
     infer.add_argument("-o", "--output", metavar="OUT",
                        help="where --batch writes, replaced whole when done (default stdout; "
                             "Parquet for a Parquet batch)")
+    infer.add_argument("--backend", choices=("numpy", "numba"), default="numpy",
+                       help="what runs --batch: numba compiles Mamdani centroids (needs "
+                            "fuzzyengine[numba]; the same numbers; default numpy)")
     infer.set_defaults(handler=handle_infer)
     explain = subparsers.add_parser(
         "explain", help="show which rules fired, by how much, and how each output was formed")
@@ -87,7 +90,13 @@ def handle_infer(args: argparse.Namespace) -> int:
     tables = _behaviour_tables(args)
     if args.batch:
         from ..atomic import write_atomic
+        from ..inference.compiled import BackendUnavailableError, require
         from .batch_parquet import PARQUET_SUFFIXES, infer_parquet
+
+        try:
+            require(args.backend)
+        except BackendUnavailableError as exc:
+            raise UsageError(str(exc)) from None
 
         _check_batch_file(args.batch)
         parquet_in, parquet_out = (str(name).lower().endswith(PARQUET_SUFFIXES)
@@ -96,11 +105,13 @@ def handle_infer(args: argparse.Namespace) -> int:
             raise UsageError("a Parquet batch writes Parquet and a CSV batch CSV: give -o "
                              f"OUT{'.parquet' if parquet_in else '.csv'}")
         if parquet_in:
-            write_atomic(args.output, lambda handle: infer_parquet(tables, args.batch, handle))
+            write_atomic(args.output, lambda handle: infer_parquet(tables, args.batch, handle,
+                                                                   args.backend))
         elif args.output:
-            write_atomic(args.output, lambda handle: _infer_batch_into(tables, args.batch, handle))
+            write_atomic(args.output, lambda handle: _infer_batch_into(tables, args.batch, handle,
+                                                                       args.backend))
         else:
-            _infer_batch(tables, args.batch, sys.stdout)
+            _infer_batch(tables, args.batch, sys.stdout, args.backend)
         return 0
     values = infer_one(tables, _input_vector(tables, args))
     result = {name: float(v) for name, v in zip(tables.output_names, values, strict=True)}
@@ -119,18 +130,20 @@ def _check_batch_file(file: str) -> None:
         raise UsageError(f"{file} is not a regular file")
 
 
-def _infer_batch_into(tables: BehaviourTables, file: str, handle: IO[bytes]) -> None:
+def _infer_batch_into(tables: BehaviourTables, file: str, handle: IO[bytes], backend: str
+                      ) -> None:
     """:func:`_infer_batch` into a binary handle (the atomic writer's), as UTF-8."""
     sink = io.TextIOWrapper(handle, encoding="utf-8", newline="")
     try:
-        _infer_batch(tables, file, sink)
+        _infer_batch(tables, file, sink, backend)
     finally:
         sink.detach()  # the writer flushes, syncs and closes the handle itself
 
 
-def _infer_batch(tables: BehaviourTables, file: str, sink: TextIO) -> None:
-    """Stream ``file``'s rows through the behaviour into ``sink``, a chunk at a time; a policy
-    error names the line of the row (its index among all rows is in the message too)."""
+def _infer_batch(tables: BehaviourTables, file: str, sink: TextIO, backend: str) -> None:
+    """Stream ``file``'s rows through the behaviour (its batches run by ``backend``) into ``sink``,
+    a chunk at a time; a policy error names the line of the row (its index among all rows is
+    in the message too)."""
     from ..errors import InputError, NoRuleFiredError
     from ..inference.evaluation import evaluate
     from .batch_csv import read_chunks, read_header, write_chunk
@@ -145,7 +158,8 @@ def _infer_batch(tables: BehaviourTables, file: str, sink: TextIO) -> None:
             done = 0
             for chunk in read_chunks(lines, header, columns, file):
                 try:
-                    outputs = evaluate(tables, chunk.inputs, first_row=done).outputs
+                    outputs = evaluate(tables, chunk.inputs, first_row=done,
+                                       backend=backend).outputs
                 except (InputError, NoRuleFiredError) as exc:
                     line = chunk.numbers[exc.row - done] if exc.row is not None else None
                     raise type(exc)(f"{file}:{line}: {exc}" if line else str(exc)) from None

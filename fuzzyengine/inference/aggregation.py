@@ -18,6 +18,7 @@ from ..errors import InputError
 from ..fuzzy.defuzzifiers import DEFUZZIFIERS, centroid_exact, implicate, set_segments
 from ..fuzzy.norms import SNORMS, TNORMS, apply_hedges
 from ..fuzzy.shapes import SHAPES, rule_set_params, rule_set_rows, support
+from .compiled import centroid_outputs, covers
 from .firing import Firing
 
 __all__ = ["aggregate_grid", "dense_weighted", "fired_entries", "raw_outputs", "rule_rows"]
@@ -245,16 +246,35 @@ def _exact(tables: BehaviourTables, o: int, f: Firing, centres: Array) -> Array:
     return result
 
 
-def raw_outputs(tables: BehaviourTables, f: Firing, centres: Array | None, x: Array | None) -> Array:
-    """Raw outputs (N, O): NaN where no rule fired (policies are applied by the caller)."""
+def _compiled_centroid(tables: BehaviourTables, o: int, f: Firing, centres: Array | None) -> Array:
+    """The centroid of output ``o`` by the compiled loop (:mod:`.compiled`), from each
+    firing's window: the compiled ones, or those of the caller's ``centres``."""
+    rows, rules, degrees = fired_entries(tables, o, f)
+    out = tables.outputs[o]
+    if centres is not None and out.set_shape is not None and (out.rule_term[rules] == RULE_SET).any():
+        windows = _windows(tables, o, rules, centres)
+        which = np.arange(len(rules))
+    else:
+        windows, which = (out.window_start, out.window), rules
+    return centroid_outputs((rows, which, degrees), f.n_rows, windows, out.grid,
+                            (tables.consequents.implication, tables.consequents.aggregation))
+
+
+def raw_outputs(tables: BehaviourTables, f: Firing, centres: Array | None, x: Array | None,
+                backend: str = "numpy") -> Array:
+    """Raw outputs (N, O): NaN where no rule fired (policies are applied by the caller).
+    ``backend="numba"``: the outputs :func:`~.compiled.covers` take the compiled loop."""
     result = np.empty((f.n_rows, len(tables.outputs)))
     used = tables.consequents.centres if centres is None else np.asarray(centres, dtype=float)
     for o, out in enumerate(tables.outputs):
         kind = DEFUZZIFIERS[out.method].kind
-        if kind == "grid":
-            kernel = DEFUZZIFIERS[out.method].kernel
-            assert kernel is not None
-            result[:, o] = kernel(out.grid, aggregate_grid(tables, o, f, centres))
+        if backend == "numba" and covers(out.method, tables.consequents.implication,
+                                        tables.consequents.aggregation):
+            result[:, o] = _compiled_centroid(tables, o, f, centres)
+        elif kind == "grid":
+            defuzzify = DEFUZZIFIERS[out.method].kernel
+            assert defuzzify is not None
+            result[:, o] = defuzzify(out.grid, aggregate_grid(tables, o, f, centres))
         elif kind == "weighted":
             if x is None and tables.kind == "takagi_sugeno":
                 raise InputError(f"behaviour '{tables.name}': Takagi-Sugeno outputs need the inputs")

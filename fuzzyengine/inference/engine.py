@@ -21,6 +21,7 @@ from ..compiler.tables import BehaviourTables
 from ..errors import InputError
 from ..model.declarations import Ruleset
 from . import evaluation as inference
+from .compiled import require
 
 __all__ = ["Engine", "compile_ruleset"]
 
@@ -28,9 +29,16 @@ __all__ = ["Engine", "compile_ruleset"]
 
 @dataclass(frozen=True)
 class Engine:
-    """The compiled ruleset: tables per behaviour (read-only mapping), and inference on them."""
+    """The compiled ruleset: tables per behaviour (read-only mapping), and inference on them.
+
+    ``backend``: what runs batches, ``"numpy"`` or ``"numba"`` (the ``numba`` extra: a compiled
+    loop for Mamdani centroids, the same numbers; :mod:`.compiled`)."""
 
     tables: Mapping[str, BehaviourTables]
+    backend: str = "numpy"
+
+    def __post_init__(self) -> None:
+        require(self.backend)
 
     def behaviour(self, name: str | None = None) -> BehaviourTables:
         """The tables of behaviour ``name`` (may be omitted when there is only one)."""
@@ -84,12 +92,13 @@ class Engine:
             inference.inputs_from_mapping(tables, dict.fromkeys(inputs, 0.0))  # names checked
             columns = np.broadcast_arrays(*(np.asarray(inputs[n], dtype=float)
                                             for n in tables.input_names))
-            outputs = inference.evaluate(tables, np.stack(columns, axis=-1)).outputs
+            outputs = inference.evaluate(tables, np.stack(columns, axis=-1),
+                                         backend=self.backend).outputs
             return dict(zip(tables.output_names, outputs.T, strict=True))
         array = np.asarray(inputs, dtype=float)
         if array.ndim == 1:
             return inference.infer_one(tables, array)
-        return inference.evaluate(tables, array).outputs
+        return inference.evaluate(tables, array, backend=self.backend).outputs
 
 
 def _floats(tables: BehaviourTables, inputs: Mapping[str, Any]) -> list[float] | None:
@@ -104,6 +113,8 @@ def _floats(tables: BehaviourTables, inputs: Mapping[str, Any]) -> list[float] |
     return values if all(type(v) is float for v in values) else None
 
 
-def compile_ruleset(ruleset: Ruleset) -> Engine:
-    """An :class:`Engine` with the compiled tables of every behaviour of ``ruleset``."""
-    return Engine(MappingProxyType({b.name: compile_behaviour(b) for b in ruleset.behaviours}))
+def compile_ruleset(ruleset: Ruleset, backend: str = "numpy") -> Engine:
+    """An :class:`Engine` with the compiled tables of every behaviour of ``ruleset``, batches
+    run by ``backend`` (:class:`Engine`)."""
+    return Engine(MappingProxyType({b.name: compile_behaviour(b) for b in ruleset.behaviours}),
+                  backend)

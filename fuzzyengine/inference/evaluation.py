@@ -161,7 +161,8 @@ def _chunk_rows(tables: BehaviourTables) -> int:
     return max(1, min(8192, ROW_BUDGET // width, GRID_BUDGET // max(grid, 1)))
 
 
-def _evaluate_raw(tables: BehaviourTables, x: Array, centres: Array | None) -> tuple[Array, Firing]:
+def _evaluate_raw(tables: BehaviourTables, x: Array, centres: Array | None, backend: str
+                  ) -> tuple[Array, Firing]:
     if tables.one_sample.dense_weighted:  # few rules, weighted outputs: no scatter
         mu = dense_firing(tables, x)
         rows, rules = np.nonzero(mu > 0)
@@ -169,24 +170,25 @@ def _evaluate_raw(tables: BehaviourTables, x: Array, centres: Array | None) -> t
         raw = dense_weighted(tables, mu, x)
     else:
         f = firing(tables, x)
-        raw = raw_outputs(tables, f, centres, x)
+        raw = raw_outputs(tables, f, centres, x, backend)
     raw[np.isnan(x).any(axis=1)] = np.nan
     return raw, f
 
 
 def evaluate(tables: BehaviourTables, inputs: Array, centres: Array | None = None,
-             first_row: int = 0) -> Evaluation:
+             first_row: int = 0, backend: str = "numpy") -> Evaluation:
     """Outputs and firing strengths for a batch of inputs (N, I) (or one row (I,)).
 
     Applies the ``out_of_range`` policy first and the ``no_rule_fired`` policy last.  A row
     with a NaN input (only under ``evaluate``) gives NaN outputs before that policy, as
     fuzzylite.  ``centres`` (R, O) as in :func:`defuzzify`.  ``first_row``: the number of the
-    first row in the policies' messages and errors (a chunk of a larger table).
+    first row in the policies' messages and errors (a chunk of a larger table).  ``backend``:
+    ``"numba"`` for the compiled loop where it applies (:mod:`.compiled`; the same numbers).
     """
     x = apply_range_policy(tables, as_batch(tables, inputs), first_row)
     step = _chunk_rows(tables)
-    parts = [_evaluate_raw(tables, x[i:i + step], centres) for i in range(0, len(x), step)] or \
-        [_evaluate_raw(tables, x, centres)]
+    parts = [_evaluate_raw(tables, x[i:i + step], centres, backend)
+             for i in range(0, len(x), step)] or [_evaluate_raw(tables, x, centres, backend)]
     raw = np.concatenate([p[0] for p in parts])
     offsets = np.cumsum([0] + [p[1].n_rows for p in parts])
     f = Firing(np.concatenate([p[1].rows + off for p, off in zip(parts, offsets[:-1], strict=True)]),

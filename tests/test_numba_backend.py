@@ -1,0 +1,174 @@
+"""The optional numba backend (fuzzyengine/inference/compiled.py) gives the numpy path's numbers
+bit for bit, wherever it applies, and says clearly when numba is missing."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from fuzzyengine.cli import main
+from fuzzyengine.compiler.behaviour import compile_behaviour
+from fuzzyengine.config.validation import load
+from fuzzyengine.dsl.statements import And, Atom, Consequent, Or, Rule
+from fuzzyengine.inference import compiled
+from fuzzyengine.inference.engine import Engine, compile_ruleset
+from fuzzyengine.inference.evaluation import evaluate
+from fuzzyengine.model.declarations import (
+    Behaviour,
+    Defuzzifier,
+    NoFirePolicy,
+    Operators,
+    OutputVariable,
+    RangePolicy,
+    RuleSetShape,
+    Term,
+    Variable,
+)
+
+pytest.importorskip("numba", reason="the backend under test is numba (the test extra has it)")
+
+ROOT = Path(__file__).resolve().parent.parent
+TIPPER = str(ROOT / "rulesets/examples/tipper.yaml")
+
+
+def test_the_pairwise_sum_is_numpys_sum_bit_for_bit() -> None:
+    """The centroid's sums are only the numpy path's if they add in numpy's order: lengths on
+    both sides of its 8-term and 128-term blocks and of several halvings, magnitudes mixed so
+    that a different order would round differently (checked: a sequential sum differs)."""
+    from fuzzyengine.inference.numba_loops import DEPTH, pairwise_sum
+
+    rng = np.random.default_rng(21)
+    frames, sums = np.empty((3, DEPTH), dtype=np.int64), np.empty(DEPTH)
+    orders_differ = False
+    for n in (0, 1, 7, 8, 9, 127, 128, 129, 136, 255, 256, 257, 1000, 1001, 4097, 100_003):
+        rows = rng.random((40, n)) * 10.0 ** rng.integers(-3, 4, (40, 1))
+        rows[rows < 0.2] = 0.0
+        ours = np.array([pairwise_sum(row, n, frames, sums) for row in rows])
+        np.testing.assert_array_equal(ours, rows.sum(axis=-1))
+        orders_differ |= bool((np.array([sum(row.tolist()) for row in rows]) != ours).any())
+    assert orders_differ
+
+
+def _unit(name: str) -> Variable:
+    return Variable(name, (0.0, 1.0), (Term("up", "right_shoulder", (0.0, 1.0)),
+                                       Term("down", "left_shoulder", (0.0, 1.0))))
+
+
+def _mamdani(method: str, resolution: int | None, **ops: str) -> Behaviour:
+    """Two inputs, one output with named terms and per-rule sets; ``and``, ``or``, weights,
+    a consequent hedge; no_rule_fired: default."""
+    x1, x2 = (lambda t: Atom("x1", t)), (lambda t: Atom("x2", t))
+    terms = (Term("low", "triangle", (0.0, 1.0, 2.5)), Term("high", "gaussian", (3.0, 0.6)))
+    rules = (Rule(And((x1("up"), x2("up"))), (Consequent("y", "high"),)),
+             Rule(Or((x1("down"), x2("up"))), (Consequent("y", "low", hedges=("very",)),), 0.6),
+             Rule(x2("down"), (Consequent("y", centre=2.0),)),
+             Rule(And((x1("up"), x2("down"))), (Consequent("y", learned=True),), 0.8))
+    out = OutputVariable("y", (0.0, 4.0), terms, defuzzifier=Defuzzifier(method, 101, resolution),
+                         no_rule_fired=NoFirePolicy("default", -1.0),
+                         rule_sets=RuleSetShape("triangle", 0.7, 1.5))
+    return Behaviour("b", (_unit("x1"), _unit("x2")), (out,), rules, Operators(**ops),
+                     RangePolicy("evaluate"), "mamdani")
+
+
+SYSTEMS = [("centroid", None, {}), ("centroid_midpoint", 1000, {}),
+           ("centroid", None, {"implication": "product", "aggregation": "unbounded_sum"}),
+           ("centroid_midpoint", 333, {"implication": "product", "conjunction": "product"}),
+           ("centroid", None, {"implication": "min", "aggregation": "unbounded_sum"})]
+
+
+@pytest.mark.parametrize(("method", "resolution", "ops"), SYSTEMS)
+def test_the_numba_backend_gives_the_numpy_numbers_on_every_norm_it_covers(method: str,
+                                                                    resolution: int | None,
+                                                                    ops: dict[str, str]) -> None:
+    """Inside and outside the universes (``evaluate`` extrapolates), a NaN input (no rule
+    fires: the declared default); more rows than one chunk; learned centres moved as a learner
+    moves them."""
+    tables = compile_behaviour(_mamdani(method, resolution, **ops))
+    assert compiled.covers(tables.outputs[0].method, tables.consequents.implication,
+                           tables.consequents.aggregation)
+    rng = np.random.default_rng(22)
+    x = np.concatenate([rng.uniform(-0.2, 1.2, (30_000, 2)), [[1.0, 1.0], [0.0, 0.0],
+                                                             [np.nan, 0.5], [1.0, 0.0]]])
+    numpy_path = evaluate(tables, x).outputs
+    assert numpy_path[-2, 0] == -1.0
+    np.testing.assert_array_equal(evaluate(tables, x, backend="numba").outputs, numpy_path)
+    moved = rng.uniform(0, 4, (4, 1))
+    np.testing.assert_array_equal(evaluate(tables, x, moved, backend="numba").outputs,
+                                  evaluate(tables, x, moved).outputs)
+
+
+@pytest.mark.parametrize(("path", "low", "high"), [
+    ("rulesets/examples/tipper.yaml", 0.0, 10.0),
+    ("rulesets/navigator/avoidance.yaml", 0.0, 2.0),
+    ("rulesets/navigator/goal_seeking.yaml", -3.2, 3.2),
+    ("rulesets/examples/priority_selector.yaml", 0.0, 1.0)])
+def test_the_shipped_behaviours_give_the_same_numbers_through_the_engine(path: str, low: float,
+                                                                        high: float) -> None:
+    ruleset = load(ROOT / path)
+    ours, theirs = compile_ruleset(ruleset, backend="numba"), compile_ruleset(ruleset)
+    covered = 0
+    for name, tables in theirs.tables.items():
+        universes = tables.inputs.universes
+        x = np.random.default_rng(23).uniform(np.maximum(universes[:, 0], low),
+                                              np.minimum(universes[:, 1], high),
+                                              (20_000, len(universes)))
+        np.testing.assert_array_equal(ours.infer(x, name), theirs.infer(x, name))
+        covered += any(compiled.covers(o.method, tables.consequents.implication,
+                                       tables.consequents.aggregation) for o in tables.outputs)
+    assert covered  # the compiled loop ran on this ruleset
+
+
+def test_outputs_the_compiled_loop_does_not_cover_take_the_numpy_path() -> None:
+    tables = compile_behaviour(_mamdani("bisector", None))
+    assert not compiled.covers("bisector", "min", "max")
+    x = np.random.default_rng(24).uniform(0, 1, (500, 2))
+    np.testing.assert_array_equal(evaluate(tables, x, backend="numba").outputs,
+                                  evaluate(tables, x).outputs)
+
+
+def test_an_unknown_backend_is_refused_by_name() -> None:
+    with pytest.raises(ValueError, match="unknown backend 'fortran'; expected one of numpy, numba"):
+        Engine({}, backend="fortran")
+
+
+def test_without_numba_the_backend_says_which_extra_to_install(monkeypatch, tmp_path: Path,
+                                                              capsys) -> None:
+    """With numba missing (its module unimportable): the API raises BackendUnavailableError, the CLI
+    exits 2 (a usage problem) with the same words; numpy needs nothing."""
+    compiled._compiled.cache_clear()
+    monkeypatch.setitem(sys.modules, "fuzzyengine.inference.numba_loops", None)
+    try:
+        with pytest.raises(compiled.BackendUnavailableError, match=r"fuzzyengine\[numba\]"):
+            compile_ruleset(load(TIPPER), backend="numba")
+        batch = tmp_path / "in.csv"
+        batch.write_text("service,food\n3,8\n", encoding="utf-8")
+        assert main(["infer", TIPPER, "--batch", str(batch), "--backend", "numba"]) == 2
+        assert "backend 'numba' needs numba: pip install 'fuzzyengine[numba]'" in capsys.readouterr().err
+        assert compile_ruleset(load(TIPPER)).backend == "numpy"
+    finally:
+        compiled._compiled.cache_clear()
+
+
+@pytest.mark.parametrize("suffix", [".csv", ".parquet"])
+def test_infer_batch_with_the_numba_backend_writes_the_same_file(tmp_path: Path, suffix: str) -> None:
+    x = np.random.default_rng(25).uniform(0, 10, (3000, 2))
+    source = tmp_path / "in.csv"
+    source.write_text("service,food\n" + "".join(f"{a!r},{b!r}\n" for a, b in x.tolist()), encoding="utf-8")
+    if suffix == ".parquet":
+        pq = pytest.importorskip("pyarrow.parquet")
+        import pyarrow as pa
+        pq.write_table(pa.table({"service": x[:, 0], "food": x[:, 1]}), tmp_path / "in.parquet")
+        source = tmp_path / "in.parquet"
+    written = []
+    for backend in ("numpy", "numba"):
+        out = tmp_path / f"out-{backend}{suffix}"
+        assert main(["infer", TIPPER, "--batch", str(source), "-o", str(out), "--backend", backend]) == 0
+        written.append(out)
+    if suffix == ".csv":
+        assert written[0].read_bytes() == written[1].read_bytes()
+    else:
+        tables = [pq.read_table(path) for path in written]
+        assert tables[0].equals(tables[1])
