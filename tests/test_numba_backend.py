@@ -100,6 +100,49 @@ def test_the_numba_backend_gives_the_numpy_numbers_on_every_norm_it_covers(metho
                                   evaluate(tables, x, moved).outputs)
 
 
+def _grid(conjunction: str) -> Behaviour:
+    """A grid rule base over three inputs (overlapping gaussians: several terms of an input
+    non-zero at once), some cells without a rule, a rule over two inputs and an ``or`` rule
+    (the other two ways rules fire, listed after the cells' firings)."""
+    inputs = tuple(Variable(f"x{i}", (0.0, 1.0), tuple(
+        Term(f"t{k}", "gaussian", (k / 3, 0.2 + 0.05 * i)) if k % 2 else
+        Term(f"t{k}", "triangle", (k / 3 - 0.4, k / 3, k / 3 + 0.4)) for k in range(4)))
+        for i in range(3))
+    out = OutputVariable("y", (0.0, 4.0), (Term("low", "triangle", (0.0, 1.0, 2.5)),
+                                           Term("high", "gaussian", (3.0, 0.6))),
+                         defuzzifier=Defuzzifier("centroid", 101),
+                         no_rule_fired=NoFirePolicy("default", -1.0))
+    rules = [Rule(And(tuple(Atom(f"x{i}", f"t{k}") for i, k in enumerate(cell))),
+                  (Consequent("y", "high" if sum(cell) % 2 else "low"),), 1.0 - sum(cell) / 20)
+             for cell in np.ndindex(4, 4, 4) if sum(cell) % 5]
+    rules += [Rule(And((Atom("x0", "t1"), Atom("x2", "t2"))), (Consequent("y", "high"),)),
+              Rule(Or((Atom("x1", "t3"), Atom("x0", "t0"))), (Consequent("y", "low"),), 0.5)]
+    return Behaviour("grid", inputs, (out,), tuple(rules), Operators(conjunction=conjunction),
+                     RangePolicy("evaluate"), "mamdani")
+
+
+@pytest.mark.parametrize("conjunction", ["min", "product"])
+@pytest.mark.parametrize("lookup", [True, False])
+def test_grid_rule_bases_fire_the_same_rules_in_the_same_order(monkeypatch, conjunction: str,
+                                                              lookup: bool) -> None:
+    """The cell-table firings (found through the lookup table, or by searching the sorted
+    keys where a rule base has too many cells for one) are the numpy path's, entry by entry."""
+    from fuzzyengine.compiler import premises
+    from fuzzyengine.inference.firing import cells_apply
+
+    if not lookup:
+        monkeypatch.setattr(premises, "MAX_LOOKUP", 0)
+    tables = compile_behaviour(_grid(conjunction))
+    assert cells_apply(tables) and (len(tables.cells.lookup) > 0) == lookup
+    rng = np.random.default_rng(26)
+    x = np.concatenate([rng.uniform(-0.1, 1.1, (20_000, 3)), [[np.nan, 0.5, 0.5]]])
+    ours, theirs = evaluate(tables, x, backend="numba"), evaluate(tables, x)
+    assert len(theirs.firing.rows) > 5 * len(x)  # several cells per row
+    for name in ("rows", "rules", "degrees"):
+        np.testing.assert_array_equal(getattr(ours.firing, name), getattr(theirs.firing, name))
+    np.testing.assert_array_equal(ours.outputs, theirs.outputs)
+
+
 @pytest.mark.parametrize(("path", "low", "high"), [
     ("rulesets/examples/tipper.yaml", 0.0, 10.0),
     ("rulesets/navigator/avoidance.yaml", 0.0, 2.0),

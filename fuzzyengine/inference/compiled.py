@@ -1,17 +1,19 @@
-"""The optional numba backend: Mamdani grid outputs aggregated and defuzzified in one loop.
+"""The optional numba backend: the batch path's two hottest stages, each in one compiled loop.
 
 For a batch, a Mamdani output's grid stage (clip or scale each fired rule's set, fold the sets
 by max or sum, then the centroid) is where small systems spend their time, in passes over
 (rows x grid points) arrays.  :func:`centroid_outputs` does the same arithmetic row by row in
 one compiled loop that keeps a row's grid in cache and touches only each fired set's window.
+Grid rule bases find their fired rules by enumerating each input's non-zero terms
+(:func:`cell_firing`), which numpy does with arrays of every combination; the loop walks them.
 
-It gives the numpy path's numbers bit for bit: max folds are exact in any order, sums fold in
-the firing order as ``np.add.at`` does, and the centroid's two sums follow numpy's pairwise
-summation of a contiguous row (:func:`.numba_loops.pairwise_sum`) — tests/test_numba_backend.py
-compares the two paths on every system it covers.
+Both give the numpy path's numbers bit for bit, and the firings in its order: max folds are
+exact in any order, sums fold in the firing order as ``np.add.at`` does, the centroid's two
+sums follow numpy's pairwise summation of a contiguous row (:func:`.numba_loops.pairwise_sum`),
+and a conjunction folds input by input as numpy broadcasts it (tests/test_numba_backend.py).
 
-Off by default (``backend="numpy"``); ``backend="numba"`` needs the ``numba`` extra.  Outputs it
-does not cover (other defuzzifiers, aggregations or implications) take the numpy path.
+Off by default (``backend="numpy"``); ``backend="numba"`` needs the ``numba`` extra.  What it
+does not cover (other defuzzifiers, norms, rules outside the cell table) takes the numpy path.
 """
 
 from __future__ import annotations
@@ -24,11 +26,12 @@ import numpy as np
 
 from ..arrays import Array
 
-__all__ = ["BACKENDS", "BackendUnavailableError", "centroid_outputs", "covers", "require"]
+__all__ = ["BACKENDS", "BackendUnavailableError", "cell_firing", "centroid_outputs", "covers",
+           "fires_cells", "require"]
 
 BACKENDS = ("numpy", "numba")
 """What runs batches: numpy (the default), or numba for the outputs it covers."""
-IMPLICATIONS = {"min": 0, "product": 1}
+IMPLICATIONS = CONJUNCTIONS = {"min": 0, "product": 1}
 AGGREGATIONS = {"max": 0, "unbounded_sum": 1}
 """What the compiled loop implements, by the code it takes."""
 
@@ -54,6 +57,11 @@ def covers(method: str, implication: str, aggregation: str) -> bool:
     return method in CENTROIDS and implication in IMPLICATIONS and aggregation in AGGREGATIONS
 
 
+def fires_cells(conjunction: str) -> bool:
+    """Whether the compiled loop finds the cell-table firings under ``conjunction``."""
+    return conjunction in CONJUNCTIONS
+
+
 def centroid_outputs(fired: tuple[Array, Array, Array], n_rows: int, windows: tuple[Array, Array],
                      grid: Array, norms: tuple[str, str]) -> Array:
     """The centroid (N,) of each row's aggregated set, NaN where no rule fired.
@@ -65,23 +73,37 @@ def centroid_outputs(fired: tuple[Array, Array, Array], n_rows: int, windows: tu
     rows, which, degrees = fired
     starts, values = windows
     implication, aggregation = norms
-    loop = _compiled()
-    out: Array = loop(np.ascontiguousarray(rows, dtype=np.int64),
-                      np.ascontiguousarray(which, dtype=np.int64),
-                      np.ascontiguousarray(degrees, dtype=np.float64), n_rows,
-                      np.ascontiguousarray(starts, dtype=np.int64),
-                      np.ascontiguousarray(values, dtype=np.float64),
-                      np.ascontiguousarray(grid, dtype=np.float64),
-                      IMPLICATIONS[implication], AGGREGATIONS[aggregation])
+    out: Array = _compiled()[0](np.ascontiguousarray(rows, dtype=np.int64),
+                                np.ascontiguousarray(which, dtype=np.int64),
+                                np.ascontiguousarray(degrees, dtype=np.float64), n_rows,
+                                np.ascontiguousarray(starts, dtype=np.int64),
+                                np.ascontiguousarray(values, dtype=np.float64),
+                                np.ascontiguousarray(grid, dtype=np.float64),
+                                IMPLICATIONS[implication], AGGREGATIONS[aggregation])
     return out
 
 
+def cell_firing(m: Array, term_offsets: Array, cells: tuple[Array, Array, Array, Array],
+                conjunction: str) -> tuple[Array, Array, Array]:
+    """(rows, rules, degrees) of the cell-table rules from the memberships ``m`` (N, C), as
+    :func:`~.firing._cell_firing` lists them; ``cells``: the strides, lookup, keys and key
+    rules of the :class:`~fuzzyengine.compiler.tables.CellIndex`."""
+    strides, lookup, keys, key_rules = cells
+    found: tuple[Array, Array, Array] = _compiled()[1](
+        np.ascontiguousarray(m, dtype=np.float64),
+        *(np.ascontiguousarray(a, dtype=np.int64)
+          for a in (term_offsets, strides, lookup, keys, key_rules)),
+        CONJUNCTIONS[conjunction])
+    return found
+
+
 @cache
-def _compiled() -> Callable[..., Any]:
-    """The jitted loop (compiled on first use; numba caches it on disk)."""
+def _compiled() -> tuple[Callable[..., Any], Callable[..., Any]]:
+    """The jitted loops, centroid and cell firing (compiled on first use; numba caches them on
+    disk)."""
     try:
-        from .numba_loops import centroid_loop
+        from .numba_loops import cell_firing_loop, centroid_loop
     except ImportError as error:
         raise BackendUnavailableError("backend 'numba' needs numba: pip install "
-                                     "'fuzzyengine[numba]'") from error
-    return centroid_loop
+                                      "'fuzzyengine[numba]'") from error
+    return centroid_loop, cell_firing_loop

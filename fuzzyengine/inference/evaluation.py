@@ -169,7 +169,7 @@ def _evaluate_raw(tables: BehaviourTables, x: Array, centres: Array | None, back
         f = Firing(rows, rules, mu[rows, rules], len(x), tables.n_rules)
         raw = dense_weighted(tables, mu, x)
     else:
-        f = firing(tables, x)
+        f = firing(tables, x, backend)
         raw = raw_outputs(tables, f, centres, x, backend)
     raw[np.isnan(x).any(axis=1)] = np.nan
     return raw, f

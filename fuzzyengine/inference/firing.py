@@ -19,6 +19,7 @@ from ..arrays import Array
 from ..compiler.tables import AND, NOT, PUSH, BehaviourTables
 from ..fuzzy.norms import SNORMS, TNORMS, apply_hedges, apply_scalar_hedges
 from ..fuzzy.shapes import SHAPES
+from .compiled import cell_firing, fires_cells
 
 __all__ = ["DENSE_ITEMS", "Firing", "cells_apply", "dense_firing", "firing", "memberships",
            "python_memberships"]
@@ -168,13 +169,19 @@ def _cell_firing(tables: BehaviourTables, m: Array) -> tuple[Array, Array, Array
     return np.nonzero(hit)[0], tables.cells.rules[pos[hit]], degree[hit]
 
 
-def firing(tables: BehaviourTables, x: Array) -> Firing:
-    """Sparse firing strengths of every rule on the (policy-applied) inputs (N, I)."""
+def firing(tables: BehaviourTables, x: Array, backend: str = "numpy") -> Firing:
+    """Sparse firing strengths of every rule on the (policy-applied) inputs (N, I);
+    ``backend="numba"``: the cell-table rules found by the compiled loop (:mod:`.compiled`)."""
     m = memberships(tables, x)
     parts = []
     dense = tables.cells.other_rules
     if _use_cells(tables, len(x)):
-        parts.append(_cell_firing(tables, m))
+        cells = tables.cells
+        parts.append(cell_firing(m, tables.inputs.term_offsets,
+                                 (cells.strides, cells.lookup, cells.keys, cells.rules),
+                                 tables.premises.conjunction)
+                     if backend == "numba" and fires_cells(tables.premises.conjunction)
+                     else _cell_firing(tables, m))
     else:
         dense = np.flatnonzero(tables.premises.conjunctive)
     for rules, degrees in ((dense, _dense_degrees(tables, m, dense)),

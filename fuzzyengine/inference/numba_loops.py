@@ -7,7 +7,7 @@ import numpy as np
 
 from ..arrays import Array
 
-__all__ = ["centroid_loop", "pairwise_sum"]
+__all__ = ["cell_firing_loop", "centroid_loop", "pairwise_sum"]
 
 
 BLOCK = 128
@@ -121,3 +121,92 @@ def centroid_loop(rows: Array, which: Array, degrees: Array, n_rows: int, starts
         den = pairwise_sum(acc, points, frames, sums)
         out[r] = pairwise_sum(moment, points, frames, sums) / den if den != 0.0 else np.nan
     return out
+
+
+@numba.njit(cache=True, nogil=True)
+def _combinations(m: Array, term_offsets: Array) -> int:  # pragma: no cover (compiled)
+    """How many combinations of non-zero terms the rows of ``m`` have, in all."""
+    total = 0
+    for r in range(m.shape[0]):
+        combos = 1
+        for i in range(len(term_offsets) - 1):
+            found = 0
+            for c in range(term_offsets[i], term_offsets[i + 1]):
+                found += m[r, c] > 0
+            combos *= found
+        total += combos
+    return total
+
+
+@numba.njit(cache=True, nogil=True)
+def _active_terms(m: Array, r: int, term_offsets: Array, active: Array,
+                  counts: Array) -> bool:  # pragma: no cover (compiled)
+    """Each input's non-zero terms in row ``r`` into ``active`` (ascending) and ``counts``;
+    whether every input has one."""
+    for i in range(len(counts)):
+        counts[i] = 0
+        for c in range(term_offsets[i], term_offsets[i + 1]):
+            if m[r, c] > 0:
+                active[i, counts[i]] = c - term_offsets[i]
+                counts[i] += 1
+        if counts[i] == 0:
+            return False
+    return True
+
+
+@numba.njit(cache=True, nogil=True)
+def _rule_of(key: int, lookup: Array, keys: Array, key_rules: Array) -> int:  # pragma: no cover
+    """The rule of a cell key, or -1: from ``lookup``, or by searching ``keys`` without one."""
+    if len(lookup):
+        return int(lookup[key])
+    pos = min(int(np.searchsorted(keys, key)), len(keys) - 1)
+    return int(key_rules[pos]) if keys[pos] == key else -1
+
+
+@numba.njit(cache=True, nogil=True)
+def _advance(slot: Array, counts: Array) -> bool:  # pragma: no cover (compiled)
+    """The next combination, an odometer with the last input fastest; False after the last."""
+    i = len(slot) - 1
+    while i >= 0:
+        slot[i] += 1
+        if slot[i] < counts[i]:
+            return True
+        slot[i] = 0
+        i -= 1
+    return False
+
+
+@numba.njit(cache=True, nogil=True)
+def cell_firing_loop(m: Array, term_offsets: Array, strides: Array, lookup: Array, keys: Array,
+                     key_rules: Array, conjunction: int
+                     ) -> tuple[Array, Array, Array]:  # pragma: no cover (compiled)
+    """:func:`.compiled.cell_firing`'s loop: per row, every combination of each input's
+    non-zero terms (ascending terms, the last input fastest), its key looked up and its degree
+    folded input by input; kept where a rule has the key and the degree is > 0."""
+    n_inputs = len(strides)
+    widest = np.max(term_offsets[1:] - term_offsets[:-1])
+    active = np.empty((n_inputs, widest), dtype=np.int64)
+    counts, slot = np.empty(n_inputs, dtype=np.int64), np.empty(n_inputs, dtype=np.int64)
+    total = _combinations(m, term_offsets)
+    rows, rules, degrees = (np.empty(total, dtype=np.int64), np.empty(total, dtype=np.int64),
+                            np.empty(total))
+    hits = 0
+    for r in range(m.shape[0]):
+        if not _active_terms(m, r, term_offsets, active, counts):
+            continue
+        slot[:] = 0
+        more = True
+        while more:
+            key, degree = 0, 0.0
+            for i in range(n_inputs):
+                term = active[i, slot[i]]
+                key += term * strides[i]
+                value = m[r, term_offsets[i] + term]
+                degree = value if i == 0 else (min(degree, value) if conjunction == 0
+                                               else degree * value)
+            rule = _rule_of(key, lookup, keys, key_rules)
+            if rule >= 0 and degree > 0:
+                rows[hits], rules[hits], degrees[hits] = r, rule, degree
+                hits += 1
+            more = _advance(slot, counts)
+    return rows[:hits], rules[:hits], degrees[:hits]
