@@ -100,13 +100,16 @@ def test_the_numba_backend_gives_the_numpy_numbers_on_every_norm_it_covers(metho
                                   evaluate(tables, x, moved).outputs)
 
 
-def _grid(conjunction: str) -> Behaviour:
-    """A grid rule base over three inputs (overlapping gaussians: several terms of an input
-    non-zero at once), some cells without a rule, a rule over two inputs and an ``or`` rule
-    (the other two ways rules fire, listed after the cells' firings)."""
+def _grid(conjunction: str, others: bool = True, aggregation: str = "max",
+          gaussians: bool = True) -> Behaviour:
+    """A grid rule base over three inputs (overlapping triangles, and gaussians: then every
+    term of an input is non-zero at once), some cells without a rule; ``others``: a rule over
+    two inputs and an ``or`` rule too (the other two ways rules fire, listed after the cells'
+    firings)."""
+    width = 0.4 if gaussians else 1 / 3  # without gaussians: two terms at once, the slots
     inputs = tuple(Variable(f"x{i}", (0.0, 1.0), tuple(
-        Term(f"t{k}", "gaussian", (k / 3, 0.2 + 0.05 * i)) if k % 2 else
-        Term(f"t{k}", "triangle", (k / 3 - 0.4, k / 3, k / 3 + 0.4)) for k in range(4)))
+        Term(f"t{k}", "gaussian", (k / 3, 0.2 + 0.05 * i)) if k % 2 and gaussians else
+        Term(f"t{k}", "triangle", (k / 3 - width, k / 3, k / 3 + width)) for k in range(4)))
         for i in range(3))
     out = OutputVariable("y", (0.0, 4.0), (Term("low", "triangle", (0.0, 1.0, 2.5)),
                                            Term("high", "gaussian", (3.0, 0.6))),
@@ -116,8 +119,10 @@ def _grid(conjunction: str) -> Behaviour:
                   (Consequent("y", "high" if sum(cell) % 2 else "low"),), 1.0 - sum(cell) / 20)
              for cell in np.ndindex(4, 4, 4) if sum(cell) % 5]
     rules += [Rule(And((Atom("x0", "t1"), Atom("x2", "t2"))), (Consequent("y", "high"),)),
-              Rule(Or((Atom("x1", "t3"), Atom("x0", "t0"))), (Consequent("y", "low"),), 0.5)]
-    return Behaviour("grid", inputs, (out,), tuple(rules), Operators(conjunction=conjunction),
+              Rule(Or((Atom("x1", "t3"), Atom("x0", "t0"))), (Consequent("y", "low"),), 0.5)
+              ] if others else []
+    return Behaviour("grid", inputs, (out,), tuple(rules),
+                     Operators(conjunction=conjunction, aggregation=aggregation),
                      RangePolicy("evaluate"), "mamdani")
 
 
@@ -141,6 +146,36 @@ def test_grid_rule_bases_fire_the_same_rules_in_the_same_order(monkeypatch, conj
     for name in ("rows", "rules", "degrees"):
         np.testing.assert_array_equal(getattr(ours.firing, name), getattr(theirs.firing, name))
     np.testing.assert_array_equal(ours.outputs, theirs.outputs)
+
+
+@pytest.mark.parametrize("system", ["tipper", "avoidance", "grid-min-sum", "grid-product-max",
+                                    "grid-and-programs"])
+def test_one_sample_through_the_engine_gives_the_same_numbers(system: str) -> None:
+    """Single samples (a dict of floats, one row): the plain-Python firing with compiled
+    grids, the cell loop on the plain-Python memberships (every rule a cell: ``fast_single``),
+    inputs outside the universes and no rule fired (where the batch path takes over)."""
+    if system in ("tipper", "avoidance"):
+        path = {"tipper": TIPPER, "avoidance": str(ROOT / "rulesets/navigator/avoidance.yaml")}
+        engine = compile_ruleset(load(path[system]))
+    else:
+        conjunction, aggregation = {"grid-min-sum": ("min", "unbounded_sum"),
+                                    "grid-product-max": ("product", "max"),
+                                    "grid-and-programs": ("min", "max")}[system]
+        others = system == "grid-and-programs"
+        engine = Engine({"grid": compile_behaviour(_grid(conjunction, others, aggregation,
+                                                         gaussians=False))})
+    tables = engine.behaviour()
+    assert tables.one_sample.fast_single == (system not in ("tipper", "grid-and-programs"))
+    assert tables.one_sample.fast_single or tables.one_sample.python_single
+    universes = tables.inputs.universes
+    span = universes[:, 1] - universes[:, 0]
+    x = np.random.default_rng(27).uniform(universes[:, 0] - 0.05 * span,
+                                          universes[:, 1] + 0.05 * span, (1500, len(span)))
+    ours = Engine(engine.tables, backend="numba")
+    for row in x:
+        given = dict(zip(tables.input_names, row.tolist(), strict=True))
+        assert ours.infer(given) == engine.infer(given)
+        np.testing.assert_array_equal(ours.infer(row), engine.infer(row))
 
 
 @pytest.mark.parametrize(("path", "low", "high"), [
@@ -215,3 +250,12 @@ def test_infer_batch_with_the_numba_backend_writes_the_same_file(tmp_path: Path,
     else:
         tables = [pq.read_table(path) for path in written]
         assert tables[0].equals(tables[1])
+
+
+def test_infer_of_one_input_vector_prints_the_same_with_either_backend(capsys) -> None:
+    printed = []
+    for backend in ("numpy", "numba"):
+        assert main(["infer", TIPPER, "--input", "service=3", "--input", "food=8", "--json",
+                     "--backend", backend]) == 0
+        printed.append(capsys.readouterr().out)
+    assert printed[0] == printed[1] and '"tip"' in printed[0]

@@ -38,8 +38,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
                        help="where --batch writes, replaced whole when done (default stdout; "
                             "Parquet for a Parquet batch)")
     infer.add_argument("--backend", choices=("numpy", "numba"), default="numpy",
-                       help="what runs --batch: numba compiles Mamdani centroids (needs "
-                            "fuzzyengine[numba]; the same numbers; default numpy)")
+                       help="numba: compiled loops for Mamdani centroids and grid rule bases "
+                            "(needs fuzzyengine[numba]; the same numbers; default numpy)")
     infer.set_defaults(handler=handle_infer)
     explain = subparsers.add_parser(
         "explain", help="show which rules fired, by how much, and how each output was formed")
@@ -88,15 +88,11 @@ def handle_infer(args: argparse.Namespace) -> int:
     if args.batch and args.inputs:
         raise UsageError("give --input or --batch, not both (a batch's inputs are its columns)")
     tables = _behaviour_tables(args)
+    _require(args.backend)
     if args.batch:
         from ..atomic import write_atomic
-        from ..inference.compiled import BackendUnavailableError, require
         from .batch_parquet import PARQUET_SUFFIXES, infer_parquet
 
-        try:
-            require(args.backend)
-        except BackendUnavailableError as exc:
-            raise UsageError(str(exc)) from None
 
         _check_batch_file(args.batch)
         parquet_in, parquet_out = (str(name).lower().endswith(PARQUET_SUFFIXES)
@@ -113,7 +109,7 @@ def handle_infer(args: argparse.Namespace) -> int:
         else:
             _infer_batch(tables, args.batch, sys.stdout, args.backend)
         return 0
-    values = infer_one(tables, _input_vector(tables, args))
+    values = infer_one(tables, _input_vector(tables, args), backend=args.backend)
     result = {name: float(v) for name, v in zip(tables.output_names, values, strict=True)}
     if args.json:
         print(json.dumps({"outputs": result}))
@@ -121,6 +117,16 @@ def handle_infer(args: argparse.Namespace) -> int:
         for name, value in result.items():
             print(f"{name} = {value:.6g}")
     return 0
+
+
+def _require(backend: str) -> None:
+    """A backend whose library is missing is a usage problem (exit 2), named with its extra."""
+    from ..inference.compiled import BackendUnavailableError, require
+
+    try:
+        require(backend)
+    except BackendUnavailableError as exc:
+        raise UsageError(str(exc)) from None
 
 
 def _check_batch_file(file: str) -> None:

@@ -6,6 +6,7 @@ by max or sum, then the centroid) is where small systems spend their time, in pa
 one compiled loop that keeps a row's grid in cache and touches only each fired set's window.
 Grid rule bases find their fired rules by enumerating each input's non-zero terms
 (:func:`cell_firing`), which numpy does with arrays of every combination; the loop walks them.
+One sample's grids (:func:`single_centroids`) cost numpy about ten calls; the loop is one.
 
 Both give the numpy path's numbers bit for bit, and the firings in its order: max folds are
 exact in any order, sums fold in the firing order as ``np.add.at`` does, the centroid's two
@@ -27,7 +28,7 @@ import numpy as np
 from ..arrays import Array
 
 __all__ = ["BACKENDS", "BackendUnavailableError", "cell_firing", "centroid_outputs", "covers",
-           "fires_cells", "require"]
+           "fires_cells", "require", "single_centroids"]
 
 BACKENDS = ("numpy", "numba")
 """What runs batches: numpy (the default), or numba for the outputs it covers."""
@@ -97,13 +98,27 @@ def cell_firing(m: Array, term_offsets: Array, cells: tuple[Array, Array, Array,
     return found
 
 
+def single_centroids(fired: tuple[Array, Array], consequents: tuple[Array, Array, Array],
+                     norms: tuple[str, str]) -> list[float]:
+    """One sample's centroids (O,) from its fired rules and strengths, as
+    :func:`~.one_sample.single_values` computes them; ``consequents``: the rules' grid rows,
+    the grid offsets and the grids (:class:`~fuzzyengine.compiler.tables.ConsequentTables`);
+    ``norms``: the implication and aggregation (:func:`covers`)."""
+    rules, strengths = fired
+    rule_grid, offsets, grids = consequents
+    out: list[float] = _compiled()[2](
+        np.asarray(rules, dtype=np.int64), np.asarray(strengths, dtype=np.float64), rule_grid,
+        offsets, grids, IMPLICATIONS[norms[0]], AGGREGATIONS[norms[1]]).tolist()
+    return out
+
+
 @cache
-def _compiled() -> tuple[Callable[..., Any], Callable[..., Any]]:
-    """The jitted loops, centroid and cell firing (compiled on first use; numba caches them on
-    disk)."""
+def _compiled() -> tuple[Callable[..., Any], Callable[..., Any], Callable[..., Any]]:
+    """The jitted loops: batch centroids, cell firing, one sample's centroids (compiled on
+    first use; numba caches them on disk)."""
     try:
-        from .numba_loops import cell_firing_loop, centroid_loop
+        from .numba_loops import cell_firing_loop, centroid_loop, single_centroids_loop
     except ImportError as error:
         raise BackendUnavailableError("backend 'numba' needs numba: pip install "
                                       "'fuzzyengine[numba]'") from error
-    return centroid_loop, cell_firing_loop
+    return centroid_loop, cell_firing_loop, single_centroids_loop

@@ -31,8 +31,9 @@ __all__ = ["Engine", "compile_ruleset"]
 class Engine:
     """The compiled ruleset: tables per behaviour (read-only mapping), and inference on them.
 
-    ``backend``: what runs batches, ``"numpy"`` or ``"numba"`` (the ``numba`` extra: a compiled
-    loop for Mamdani centroids, the same numbers; :mod:`.compiled`)."""
+    ``backend``: ``"numpy"``, or ``"numba"`` (the ``numba`` extra) for compiled loops where
+    they apply: Mamdani centroids and grid rule bases' firing, in batches and single samples;
+    the same numbers either way (:mod:`.compiled`)."""
 
     tables: Mapping[str, BehaviourTables]
     backend: str = "numpy"
@@ -84,10 +85,11 @@ class Engine:
         if isinstance(inputs, Mapping):
             floats = _floats(tables, inputs)
             if floats is not None:
-                return dict(zip(tables.output_names, inference.infer_values(tables, floats),
-                                strict=True))
+                return dict(zip(tables.output_names,
+                                inference.infer_values(tables, floats, self.backend), strict=True))
             if all(np.ndim(value) == 0 for value in inputs.values()):
-                values = inference.infer_one(tables, inference.inputs_from_mapping(tables, inputs))
+                values = inference.infer_one(tables, inference.inputs_from_mapping(tables, inputs),
+                                             backend=self.backend)
                 return dict(zip(tables.output_names, (float(v) for v in values), strict=True))
             inference.inputs_from_mapping(tables, dict.fromkeys(inputs, 0.0))  # names checked
             columns = np.broadcast_arrays(*(np.asarray(inputs[n], dtype=float)
@@ -97,7 +99,7 @@ class Engine:
             return dict(zip(tables.output_names, outputs.T, strict=True))
         array = np.asarray(inputs, dtype=float)
         if array.ndim == 1:
-            return inference.infer_one(tables, array)
+            return inference.infer_one(tables, array, backend=self.backend)
         return inference.evaluate(tables, array, backend=self.backend).outputs
 
 

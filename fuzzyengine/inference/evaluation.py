@@ -23,6 +23,7 @@ from ..errors import InputError, NoRuleFiredError
 from .aggregation import aggregate_grid, dense_weighted, fired_entries, raw_outputs
 from .firing import Firing, cells_apply, dense_firing, firing, memberships
 from .one_sample import (
+    compiled_cell_firing,
     inside_universes,
     python_firing,
     python_weighted,
@@ -197,39 +198,43 @@ def evaluate(tables: BehaviourTables, inputs: Array, centres: Array | None = Non
     return Evaluation(apply_no_fire_policy(tables, raw, x, first_row), f)
 
 
-def infer_one(tables: BehaviourTables, x: Array, centres: Array | None = None) -> Array:
+def infer_one(tables: BehaviourTables, x: Array, centres: Array | None = None,
+              backend: str = "numpy") -> Array:
     """Outputs (O,) for one input vector (I,): the single-sample fast path.
 
     Finds the few non-zero terms of each input, touches only rules whose premises are all
-    active, and aggregates only their sets.  Equals ``evaluate(tables, x[None]).outputs[0]``.
+    active, and aggregates only their sets.  Equals ``evaluate(tables, x[None]).outputs[0]``,
+    by either ``backend`` (:func:`evaluate`).
     """
     row = as_batch(tables, x)
-    return np.array(_infer_row(tables, row[0].tolist(), centres, row))
+    return np.array(_infer_row(tables, row[0].tolist(), (centres, backend), row))
 
 
-def infer_values(tables: BehaviourTables, values: list[float]) -> list[float]:
+def infer_values(tables: BehaviourTables, values: list[float], backend: str = "numpy"
+                 ) -> list[float]:
     """:func:`infer_one` of the input vector given as a list of I floats (``Engine.infer`` on a
     dict), as a list, without making an array unless the batch path takes over."""
     if len(values) != len(tables.input_names):
-        out: list[float] = infer_one(tables, np.array(values, dtype=float)).tolist()
+        out: list[float] = infer_one(tables, np.array(values, dtype=float), None, backend).tolist()
         return out
-    return _infer_row(tables, values, None, None)
+    return _infer_row(tables, values, (None, backend), None)
 
 
-def _fast_raw(tables: BehaviourTables, values: list[float], centres: Array | None
+def _fast_raw(tables: BehaviourTables, values: list[float], centres: Array | None, backend: str
               ) -> list[float] | None:
     """Raw outputs (O,) of one sample inside the universes by a single-sample path (the cell
     table, or plain-Python firing), or None where the batch path must take over."""
     one = tables.one_sample
     if one.fast_single:
-        cells = single_firing(tables, values)
+        cells = single_firing(tables, values) if backend == "numpy" or one.weighted_single \
+            else compiled_cell_firing(tables, values)
         if cells is None:
             return None
         if one.weighted_single:  # every rule is in the cell table: the batch lists them in order
             order = np.argsort(cells[0], kind="stable")
             return python_weighted(tables, cells[0][order].tolist(), cells[1][order].tolist(),
                                    values, centres)
-        return single_values(tables, cells[0], cells[1], centres)
+        return single_values(tables, cells[0], cells[1], centres, backend)
     if not one.python_single or (centres is not None and not one.weighted_single):
         return None
     fired = python_firing(tables, values)
@@ -237,19 +242,22 @@ def _fast_raw(tables: BehaviourTables, values: list[float], centres: Array | Non
         return None
     if one.weighted_single:
         return python_weighted(tables, fired[0], fired[1], values, centres)
-    return single_values(tables, np.array(fired[0], dtype=np.int64), np.array(fired[1]), centres)
+    return single_values(tables, np.array(fired[0], dtype=np.int64), np.array(fired[1]), centres,
+                         backend)
 
 
-def _infer_row(tables: BehaviourTables, values: list[float], centres: Array | None,
+def _infer_row(tables: BehaviourTables, values: list[float], how: tuple[Array | None, str],
                row: Array | None) -> list[float]:
-    """Outputs (O,) of one sample ``values`` (``row`` the same as a (1, I) array, if made)."""
+    """Outputs (O,) of one sample ``values`` (``row`` the same as a (1, I) array, if made);
+    ``how``: the caller's centres and the backend."""
+    centres, backend = how
     inside = inside_universes(tables, values)
-    raw = _fast_raw(tables, inside, centres) if inside is not None else None
+    raw = _fast_raw(tables, inside, centres, backend) if inside is not None else None
     if raw is not None and all(v == v for v in raw):  # no NaN: some rule fired for every output
         return raw
     x = np.array([values], dtype=float) if row is None else row
     if raw is None:
-        out: list[float] = evaluate(tables, x, centres).outputs[0].tolist()
+        out: list[float] = evaluate(tables, x, centres, backend=backend).outputs[0].tolist()
         return out
     fixed: list[float] = apply_no_fire_policy(tables, np.array([raw]), x)[0].tolist()
     return fixed

@@ -7,7 +7,7 @@ import numpy as np
 
 from ..arrays import Array
 
-__all__ = ["cell_firing_loop", "centroid_loop", "pairwise_sum"]
+__all__ = ["cell_firing_loop", "centroid_loop", "pairwise_sum", "single_centroids_loop"]
 
 
 BLOCK = 128
@@ -210,3 +210,32 @@ def cell_firing_loop(m: Array, term_offsets: Array, strides: Array, lookup: Arra
                 hits += 1
             more = _advance(slot, counts)
     return rows[:hits], rules[:hits], degrees[:hits]
+
+
+@numba.njit(cache=True, nogil=True)
+def single_centroids_loop(rules: Array, strengths: Array, rule_grid: Array, bounds: Array,
+                          grids: Array, implication: int, aggregation: int
+                          ) -> Array:  # pragma: no cover (compiled)
+    """:func:`.compiled.single_centroids`' loop: the fired rules' whole grid rows (every output's, side by
+    side, split at ``bounds``) implicated and folded in firing order, then each output's two
+    pairwise sums; NaN where an output's area is 0."""
+    acc = np.zeros(rule_grid.shape[1])
+    for k in range(len(rules)):
+        degree = strengths[k]
+        row = rule_grid[rules[k]]
+        for p in range(len(acc)):
+            v = min(degree, row[p]) if implication == 0 else degree * row[p]
+            if k == 0:
+                acc[p] = v
+            elif aggregation == 0:
+                acc[p] = max(acc[p], v)
+            else:
+                acc[p] += v
+    moment = acc * grids
+    frames, sums = np.empty((3, DEPTH), dtype=np.int64), np.empty(DEPTH)
+    out = np.empty(len(bounds) - 1)
+    for o in range(len(out)):
+        lo, hi = bounds[o], bounds[o + 1]
+        den = pairwise_sum(acc[lo:hi], hi - lo, frames, sums)
+        out[o] = pairwise_sum(moment[lo:hi], hi - lo, frames, sums) / den if den != 0.0 else np.nan
+    return out

@@ -20,10 +20,11 @@ from ..fuzzy.defuzzifiers import DEFUZZIFIERS
 from ..fuzzy.norms import TNORMS, aggregate
 from ..fuzzy.shapes.basic import linear_value
 from .aggregation import rule_rows
+from .compiled import cell_firing, covers, fires_cells, single_centroids
 from .firing import python_memberships
 
-__all__ = ["inside_universes", "python_firing", "python_weighted", "single_firing",
-           "single_outputs", "single_values"]
+__all__ = ["compiled_cell_firing", "inside_universes", "python_firing", "python_weighted",
+           "single_firing", "single_outputs", "single_values"]
 
 
 
@@ -96,8 +97,27 @@ def single_firing(tables: BehaviourTables, x: list[float]) -> tuple[Array, Array
     degree = TNORMS[tables.premises.conjunction].reduce(np.array(mus)[tables.cells.combos], axis=0)
     rule = tables.cells.lookup[cells]
     hit = ((rule >= 0) & (degree > 0)).nonzero()[0]
-    rules = rule[hit]
-    strength = degree[hit] if tables.premises.unit_weights else degree[hit] * tables.premises.weights[rules]
+    return _weighed(tables, rule[hit], degree[hit])
+
+
+def compiled_cell_firing(tables: BehaviourTables, x: list[float]) -> tuple[Array, Array] | None:
+    """:func:`single_firing` by the numba backend's cell loop (:func:`~.compiled.cell_firing`)
+    on the plain-Python memberships; None where those are (the batch path takes over)."""
+    if not fires_cells(tables.premises.conjunction):
+        return single_firing(tables, x)
+    m = python_memberships(tables, x)
+    if m is None:
+        return None
+    cells = tables.cells
+    _, rules, degrees = cell_firing(np.array([m]), tables.inputs.term_offsets,
+                                    (cells.strides, cells.lookup, cells.keys, cells.rules),
+                                    tables.premises.conjunction)
+    return _weighed(tables, rules, degrees)
+
+
+def _weighed(tables: BehaviourTables, rules: Array, degree: Array) -> tuple[Array, Array]:
+    """The fired rules and their strengths: degrees times weights, at least the threshold."""
+    strength = degree if tables.premises.unit_weights else degree * tables.premises.weights[rules]
     if tables.premises.threshold > 0:
         keep = strength >= tables.premises.threshold
         return rules[keep], strength[keep]
@@ -111,8 +131,16 @@ def single_outputs(tables: BehaviourTables, rules: Array, strength: Array,
 
 
 def single_values(tables: BehaviourTables, rules: Array, strength: Array,
-                  centres: Array | None) -> list[float]:
-    """:func:`single_outputs` as a list of floats."""
+                  centres: Array | None, backend: str = "numpy") -> list[float]:
+    """:func:`single_outputs` as a list of floats; ``backend="numba"``: by the compiled loop
+    (:func:`~.compiled.single_centroids`) where every output is a centroid it covers."""
+    consequents = tables.consequents
+    if backend == "numba" and centres is None and all(
+            covers(out.method, consequents.implication, consequents.aggregation)
+            for out in tables.outputs):
+        return single_centroids((rules, strength), (consequents.rule_grid,
+                                                    consequents.grid_offsets, consequents.grids),
+                                (consequents.implication, consequents.aggregation))
     sets = tables.consequents.rule_grid[rules]
     if centres is not None:
         for o in range(len(tables.outputs)):
