@@ -9,7 +9,8 @@ FLL export; a behaviour exported as an earlier one, but for its names, is skippe
 pyfuzzylite's own examples (read in place from the installed wheel, never copied) that our
 importer takes (pyfuzzylite runs the file).  Per system, what a
 user calls: ``Engine.infer`` on a ``{name: float}`` dict, on one row (I,), and on batches of
-10,000 and 100,000 rows (N, I); pyfuzzylite sets each input variable's value and calls
+10,000 and 100,000 rows (N, I), by the default numpy backend and, where numba is installed, the
+numba one (the same numbers); pyfuzzylite sets each input variable's value and calls
 ``process()`` for one sample, or sets ``engine.input_values`` to the batch.  Inputs are drawn
 uniformly inside the universes, the same for both.  Figures are medians (``median_time``);
 ratios are pyfuzzylite's time over ours (> 1: we are faster).  Shipped rulesets sample their
@@ -94,16 +95,26 @@ def inputs(case: Case, n: int, seed: int = 0) -> np.ndarray:
     return np.random.default_rng(seed).uniform(low, high, (n, len(low)))
 
 
-def ours(case: Case, x: np.ndarray) -> dict[str, Callable[[], object]]:
+def ours(case: Case, x: np.ndarray, backend: str = "numpy") -> dict[str, Callable[[], object]]:
     """Our four calls on ``x`` (the single ones on its first rows, one call per row)."""
-    names = case.engine.behaviour(case.behaviours[0]).input_names
+    engine = Engine(case.engine.tables, backend=backend)
+    names = engine.behaviour(case.behaviours[0]).input_names
     dicts = [dict(zip(names, row, strict=True)) for row in x[:200].tolist()]
     rows = list(x[:200])
     return {
-        "dict": lambda: [case.engine.infer(d, behaviour=b) for d in dicts for b in case.behaviours],
-        "row": lambda: [case.engine.infer(r, behaviour=b) for r in rows for b in case.behaviours],
-        **{f"{n // 1000}k": (lambda n=n: [case.engine.infer(x[:n], behaviour=b)
+        "dict": lambda: [engine.infer(d, behaviour=b) for d in dicts for b in case.behaviours],
+        "row": lambda: [engine.infer(r, behaviour=b) for r in rows for b in case.behaviours],
+        **{f"{n // 1000}k": (lambda n=n: [engine.infer(x[:n], behaviour=b)
                                           for b in case.behaviours]) for n in SIZES}}
+
+
+def numba_installed() -> bool:
+    """Whether the numba backend can run here (its column is left out otherwise)."""
+    try:
+        Engine({}, backend="numba")
+    except ImportError:
+        return False
+    return True
 
 
 def theirs(case: Case, x: np.ndarray) -> dict[str, Callable[[], object]]:
@@ -124,17 +135,23 @@ def theirs(case: Case, x: np.ndarray) -> dict[str, Callable[[], object]]:
     return {"dict": one, "row": one, **{f"{n // 1000}k": (lambda n=n: batch(n)) for n in SIZES}}
 
 
-def measure(case: Case, repeats: int, clock: Callable[[], float]) -> dict[str, tuple[float, float]]:
-    """Per call: seconds per sample (single) or rows per second (batches), ours and theirs."""
+def measure(case: Case, repeats: int, clock: Callable[[], float], with_numba: bool
+            ) -> dict[str, dict[str, float]]:
+    """Per call: seconds per sample (single) or rows per second (batches), for ours (numpy),
+    numba (if asked) and pyfuzzylite, timed one after the other in each repeat's turn."""
     x = inputs(case, max(SIZES))
-    mine, yours = ours(case, x), theirs(case, x)
+    calls = {"ours": ours(case, x), "pyfuzzylite": theirs(case, x)}
+    if with_numba:
+        calls["numba"] = ours(case, x, "numba")
+        for call in calls["numba"].values():  # compiled (or read from numba's cache) first
+            call()
     out = {}
-    for key in mine:
+    for key in calls["ours"]:
         single = key in ("dict", "row")
         reps = repeats if single else max(1, repeats // (2 if key == "10k" else 3))
-        a = systems.median_time(mine[key], reps, clock)
-        b = systems.median_time(yours[key], reps, clock)
-        out[key] = (a / 200, b / 200) if single else (int(key[:-1]) * 1000 / a, int(key[:-1]) * 1000 / b)
+        seconds = {who: systems.median_time(c[key], reps, clock) for who, c in calls.items()}
+        out[key] = {who: t / 200 if single else int(key[:-1]) * 1000 / t
+                    for who, t in seconds.items()}
     return out
 
 
@@ -148,29 +165,33 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     clock = time.perf_counter if args.wall else time.process_time
     repeats = 3 if args.quick else 7
-    print(f"{'system':48} {'dict us':>8} {'fl us':>7} {'x':>5} {'row us':>7} {'x':>5} "
-          f"{'10k r/s':>9} {'fl r/s':>9} {'x':>5} {'100k r/s':>9} {'fl r/s':>9} {'x':>5}")
-    ratios: dict[str, list[float]] = {"dict": [], "row": [], "10k": [], "100k": []}
+    with_numba = numba_installed()
+    engines = ("ours", "numba") if with_numba else ("ours",)
+    print("ratios: pyfuzzylite's cost over ours (numpy backend" +
+          (", then numba's)" if with_numba else ")"))
+    print(f"{'system':48} {'dict us':>8} {'fl us':>9} " + " ".join(
+        f"{k + ' ' + e[:2]:>9}" for k in ("dict", "row", "10k", "100k") for e in engines))
+    ratios: dict[tuple[str, str], list[float]] = {}
     rows = []
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         for case in cases():
             if args.only not in case.name:
                 continue
-            m = measure(case, repeats, clock)
-            r = {k: (m[k][1] / m[k][0] if k in ("dict", "row") else m[k][0] / m[k][1]) for k in m}
-            for k, v in r.items():
-                ratios[k].append(v)
-            rows.append({"system": case.name, **{k: {"ours": m[k][0], "pyfuzzylite": m[k][1]}
-                                                 for k in m}})
-            print(f"{case.name[:48]:48} {m['dict'][0] * 1e6:8.1f} {m['dict'][1] * 1e6:7.1f} "
-                  f"{r['dict']:5.1f} {m['row'][0] * 1e6:7.1f} {r['row']:5.1f} "
-                  f"{m['10k'][0]:9.0f} {m['10k'][1]:9.0f} {r['10k']:5.1f} "
-                  f"{m['100k'][0]:9.0f} {m['100k'][1]:9.0f} {r['100k']:5.1f}", flush=True)
-    for k, v in ratios.items():
-        if v:
-            print(f"{k:5}: median ratio {statistics.median(v):.1f}x, slowest {min(v):.2f}x "
-                  f"over {len(v)} systems")
+            m = measure(case, repeats, clock, with_numba)
+            line = []
+            for k, entry in m.items():
+                for e in engines:
+                    r = (entry["pyfuzzylite"] / entry[e] if k in ("dict", "row")
+                         else entry[e] / entry["pyfuzzylite"])
+                    ratios.setdefault((k, e), []).append(r)
+                    line.append(f"{r:9.1f}")
+            rows.append({"system": case.name, **m})
+            print(f"{case.name[:48]:48} {m['dict']['ours'] * 1e6:8.1f} "
+                  f"{m['dict']['pyfuzzylite'] * 1e6:9.1f} " + " ".join(line), flush=True)
+    for (k, e), v in ratios.items():
+        print(f"{k:5} {e:5}: median ratio {statistics.median(v):.1f}x, slowest {min(v):.2f}x "
+              f"over {len(v)} systems")
     if args.json:
         systems.write_json(args.json, {
             "command": "python benchmarks/bench_small_systems.py" + (" --quick" if args.quick else ""),
