@@ -218,10 +218,12 @@ def _tsukamoto(out: OutputTables, terms: Array, degrees: Array) -> Array:
     z = np.empty(len(terms))
     for t in np.unique(terms):
         at = terms == t
+        count = int(at.sum())
         inverse = SHAPES[out.term_shapes[t]].inverse
         assert inverse is not None  # the compiler admits monotonic shapes only
-        params = np.array([out.term_params[t]] * int(at.sum()), dtype=float).reshape(at.sum(), -1)
-        z[at] = inverse(params, degrees[at], np.full(int(at.sum()), out.term_heights[t]))
+        own = np.asarray(out.term_params[t], dtype=float)
+        params = np.broadcast_to(own, (count, len(own)))  # the term's params on every row, as a view
+        z[at] = inverse(params, degrees[at], np.full(count, out.term_heights[t]))
     return z
 
 
