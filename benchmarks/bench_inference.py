@@ -1,22 +1,26 @@
 """Inference benchmark: fuzzyengine beside pyfuzzylite, simpful and scikit-fuzzy, one process.
 
 Run ``python benchmarks/bench_inference.py`` (not part of the test suite; ``--quick`` for a
-short run).  Systems are in :mod:`systems`: the paper-shaped 243-rule avoidance behaviour, the
-28-rule goal behaviour (scikit-fuzzy only here: its build of the 243-rule one takes minutes)
-and a 15,625-rule scaling case.  Every engine gets the same inputs; outputs are checked equal
-(fuzzylite exactly, on its own midpoint grid; the others within their discretisation) so that
-the same computation is timed.  Figures are medians of repeats.
+short run, ``--wall`` for wall time instead of CPU time, ``--json PATH`` to also write the
+figures, e.g. ``docs/performance/inference.json``, which docs/performance.md renders).
+Systems are in :mod:`systems`: the paper-shaped 243-rule avoidance behaviour, the 28-rule goal
+behaviour and a 15,625-rule scaling case.  Every engine gets the same inputs; outputs are
+checked equal (fuzzylite exactly, on its own midpoint grid; the others within their
+discretisation) so that the same computation is timed.  Simpful and scikit-fuzzy have no batch
+API: their batched rate is a loop of single calls.  scikit-fuzzy takes minutes to build the
+243-rule system (``--no-slow-builds`` leaves it out there).  Figures are medians of repeats;
+ratios are the peer's cost over ours (> 1: fuzzyengine is faster), from the same run.
 """
 
 from __future__ import annotations
 
 import argparse
-import math
 import sys
 import time
 import warnings
 from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -27,11 +31,20 @@ from fuzzyengine.compiler.behaviour import compile_behaviour
 from fuzzyengine.inference.evaluation import evaluate, infer_one
 
 BATCH = 10_000
+Clock = Callable[[], float]
 
 
-def per_call(run: Callable[[np.ndarray], object], xs: np.ndarray, repeats: int) -> float:
+def per_call(run: Callable[[np.ndarray], object], xs: np.ndarray, repeats: int, clock: Clock) -> float:
     """Median seconds per single evaluation, looping ``run`` over the rows of ``xs``."""
-    return systems.median_time(lambda: [run(x) for x in xs], repeats) / len(xs)
+    return systems.median_time(lambda: [run(x) for x in xs], repeats, clock) / len(xs)
+
+
+def rows_per_second(run: Callable[[np.ndarray], object], xs: np.ndarray, repeats: int, clock: Clock,
+                    calls: int = 1) -> float:
+    """Median rows per second of ``run`` on the batch ``xs``; ``calls`` calls per timing, so
+    that a small batch is timed over more than the clock's resolution."""
+    return calls * len(xs) / systems.median_time(lambda: [run(xs) for _ in range(calls)], repeats,
+                                                 clock)
 
 
 class Ours:
@@ -136,8 +149,8 @@ class Skfuzzy:
         rules = []
         for r, cell in enumerate(system.cells):
             premise = antecedents[0][system.inputs[0][2][cell[0]].name]
-            for a, (_, _, terms), t in zip(antecedents[1:], system.inputs[1:], cell[1:], strict=True):
-                premise = premise & a[terms[t].name]
+            for a, (_, _, terms), k in zip(antecedents[1:], system.inputs[1:], cell[1:], strict=True):
+                premise = premise & a[terms[k].name]
             rules.append(ctrl.Rule(premise, tuple(c[f"r{r}"] for c in consequents)))
         self.sim = ctrl.ControlSystemSimulation(ctrl.ControlSystem(rules), cache=False)
         self.inputs = [name for name, _, _ in system.inputs]
@@ -150,106 +163,144 @@ class Skfuzzy:
         return np.array([self.sim.output[n] for n in self.outputs])
 
 
-def check(label: str, ours: np.ndarray, theirs: np.ndarray, tolerance: np.ndarray | float) -> str:
-    """'ok' if every output agrees within its ``tolerance`` (O,), else a loud MISMATCH."""
+def check(label: str, ours: np.ndarray, theirs: np.ndarray, tolerance: np.ndarray | float) -> bool:
+    """Whether every output agrees within its ``tolerance`` (O,); prints the gaps, and a loud
+    MISMATCH if not."""
     gap = np.nanmax(np.abs(ours - theirs), axis=0)
-    verdict = "ok" if np.all(gap <= tolerance) else "MISMATCH"
+    agrees = bool(np.all(gap <= tolerance))
     gaps = ", ".join(f"{g:.1e}" for g in gap)
     limits = ", ".join(f"{t:.1e}" for t in np.broadcast_to(tolerance, gap.shape))
-    return f"  check {label}: {verdict} (max |diff| per output {gaps}; tolerance {limits})"
+    print(f"  check {label}: {'ok' if agrees else 'MISMATCH'} (max |diff| per output {gaps}; "
+          f"tolerance {limits})")
+    return agrees
 
 
-def bench_system(system: systems.System, peers: list[str], quick: bool) -> list[tuple[str, float, float]]:
-    """Rows (engine, us per single evaluation, batched evals/s) for one system; prints checks."""
+def with_ratios(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """``rows`` (ours first) with each engine's cost over ours: ``single_x`` of times per call,
+    ``batched_x`` of rates (> 1: fuzzyengine is faster)."""
+    ours = rows[0]
+    return [{**row, "single_x": row["single"] / ours["single"],
+             "batched_x": ours["batched"] / row["batched"]} for row in rows]
+
+
+def bench_system(system: systems.System, peers: list[str], quick: bool, clock: Clock
+                 ) -> dict[str, Any]:
+    """One system's figures: per engine, seconds per single evaluation, batched rows/s, whether
+    its outputs agree with ours, and the ratios; prints the checks."""
     repeats = 3 if quick else 7
     xs = systems.sample_inputs(system, BATCH, seed=11)
     ours = Ours(system)
-    rows = [("fuzzyengine", per_call(ours.single, xs[:2000], repeats) * 1e6,
-             BATCH / systems.median_time(lambda: ours.batch(xs), repeats))]
     single = np.array([ours.single(x) for x in xs[:200]])
-    assert np.array_equal(single, ours.batch(xs[:200])), "single and batched paths differ"
+    rows = [{"engine": ours.name, "single": per_call(ours.single, xs[:2000], repeats, clock),
+             "batched": rows_per_second(ours.batch, xs, repeats, clock), "batch_api": True,
+             "agrees": bool(np.array_equal(single, ours.batch(xs[:200])))}]
     dx = np.array([(high - low) / 100 for _, (low, high), _ in system.outputs])  # grid spacing
     if "pyfuzzylite" in peers:
         peer, mid = Fuzzylite(system), Ours(system, "centroid_midpoint", 101)
-        print(check("pyfuzzylite = fuzzyengine centroid_midpoint(101)", mid.batch(xs[:500]),
-                    peer.batch(xs[:500]), 1e-9))
-        print(check("pyfuzzylite vs fuzzyengine centroid(101 points)", ours.batch(xs[:500]),
-                    peer.batch(xs[:500]), dx))
+        exact = check("pyfuzzylite = fuzzyengine centroid_midpoint(101)", mid.batch(xs[:500]),
+                      peer.batch(xs[:500]), 1e-9)
+        close = check("pyfuzzylite vs fuzzyengine centroid(101 points)", ours.batch(xs[:500]),
+                      peer.batch(xs[:500]), dx)
         n = 1000 if quick else BATCH
-        rows.append((peer.name, per_call(peer.single, xs[:20], repeats) * 1e6,
-                     n / systems.median_time(lambda: peer.batch(xs[:n]), 1 if quick else 3)))
+        rows.append({"engine": peer.name, "single": per_call(peer.single, xs[:20], repeats, clock),
+                     "batched": rows_per_second(peer.batch, xs[:n], 1 if quick else 3, clock),
+                     "batch_api": True, "agrees": exact and close})
     for name, make in (("simpful", Simpful), ("scikit-fuzzy", Skfuzzy)):
         if name not in peers:
             continue
         start = time.perf_counter()
-        peer = make(system)
-        print(f"  {name}: built in {time.perf_counter() - start:.1f} s")
-        print(check(f"{name} vs fuzzyengine", ours.batch(xs[:20]),
-                    np.array([peer.single(x) for x in xs[:20]]), 2 * dx))
-        per = per_call(peer.single, xs[:10 if system.name == "avoidance" else 100], repeats)
-        rows.append((f"{name}*", per * 1e6, 1 / per))
-    return rows
+        slow = make(system)
+        print(f"  {name}: built in {time.perf_counter() - start:.1f} s", flush=True)
+        agrees = check(f"{name} vs fuzzyengine", ours.batch(xs[:20]),
+                       np.array([slow.single(x) for x in xs[:20]]), 2 * dx)
+        per = per_call(slow.single, xs[:10 if len(system.cells) > 100 else 100], 3, clock)
+        rows.append({"engine": name, "single": per, "batched": 1 / per, "batch_api": False,
+                     "agrees": agrees})
+    return {"system": system.name, "rules": len(system.cells), "inputs": len(system.inputs),
+            "fired": mean_fired(ours, xs[:2000]), "engines": with_ratios(rows)}
 
 
-def print_table(title: str, rows: list[tuple[str, float, float]]) -> None:
-    """Our figures and each peer's, with ratios (peer time / our time)."""
+def mean_fired(ours: Ours, xs: np.ndarray) -> float:
+    """Rules that fire per row of ``xs``, on average."""
+    return len(evaluate(ours.tables, xs).firing.rows) / len(xs)
+
+
+def print_table(title: str, result: dict[str, Any]) -> None:
+    """Our figures and each peer's, with ratios (peer cost / our cost)."""
     print(f"\n{title}  (* no batch API: evals/s of a loop of single calls)")
     print(f"  {'engine':<14}{'us/single':>12}{'evals/s batched':>18}{'single x':>11}{'batch x':>10}")
-    _, our_single, our_rate = rows[0]
-    for name, single, rate in rows:
-        print(f"  {name:<14}{single:>12.1f}{rate:>18,.0f}"
-              f"{single / our_single:>11.1f}{our_rate / rate:>10.1f}")
+    for row in result["engines"]:
+        name = row["engine"] + ("" if row["batch_api"] else "*")
+        print(f"  {name:<14}{row['single'] * 1e6:>12.1f}{row['batched']:>18,.0f}"
+              f"{row['single_x']:>11.1f}{row['batched_x']:>10.1f}")
 
 
-def scaling(quick: bool) -> None:
-    """6 inputs x 5 terms = 15,625 rules: compile time and batched throughput."""
+def scaling(quick: bool, clock: Clock) -> dict[str, Any]:
+    """6 inputs x 5 terms = 15,625 rules: compile time, single and batched figures."""
     system = systems.scaling()
     model = systems.behaviour(system)
-    compile_s = systems.median_time(lambda: compile_behaviour(model), 1 if quick else 3)
-    tables = compile_behaviour(model)
-    xs = systems.sample_inputs(system, BATCH, seed=12)
-    rate = BATCH / systems.median_time(lambda: evaluate(tables, xs), 3)
-    single = per_call(lambda x: infer_one(tables, x), xs[:500], 3) * 1e6
-    print(f"\nscaling: {len(model.rules):,} rules: compile {compile_s:.2f} s (target < 2 s), "
-          f"batched {rate:,.0f} evals/s (target >= 10,000/s), single {single:.1f} us")
-
-
-def worst_case(quick: bool) -> None:
-    """The 243-rule system with every input inside the overlaps: 32 rules fire per sample."""
-    system = systems.avoidance()
+    compile_s = systems.median_time(lambda: compile_behaviour(model), 1 if quick else 3, clock)
     ours = Ours(system)
+    xs = systems.sample_inputs(system, BATCH, seed=12)
+    case: dict[str, Any] = {
+        "case": "scaling: 6 inputs x 5 terms", "rules": len(model.rules),
+        "fired": mean_fired(ours, xs[:2000]), "compile": compile_s,
+        "single": per_call(ours.single, xs[:500], 3, clock),
+        "batched": rows_per_second(ours.batch, xs, 3, clock),
+        "target": {"compile": 2.0, "batched": 10_000}}
+    print(f"\nscaling: {case['rules']:,} rules: compile {compile_s:.2f} s (target < 2 s), "
+          f"batched {case['batched']:,.0f} evals/s (target >= 10,000/s), "
+          f"single {case['single'] * 1e6:.1f} us")
+    return case
+
+
+def worst_case(quick: bool, clock: Clock) -> dict[str, Any]:
+    """The 243-rule system with every input inside the overlaps: 32 rules fire per sample."""
+    ours = Ours(systems.avoidance())
     xs = np.random.default_rng(13).uniform(3 * systems.R, 7 * systems.R, (BATCH, 5))
     repeats = 3 if quick else 7
-    single = per_call(ours.single, xs[:2000], repeats) * 1e6
-    rate = BATCH / systems.median_time(lambda: ours.batch(xs), repeats)
-    print(f"\navoidance, every input in an overlap (32 of 243 rules fire; uniform inputs fire "
-          f"{_mean_fired(ours):.1f} on average): single {single:.1f} us, batched {rate:,.0f} evals/s")
-
-
-def _mean_fired(ours: Ours) -> float:
-    xs = systems.sample_inputs(systems.avoidance(), 2000, seed=11)
-    return len(evaluate(ours.tables, xs).firing.rows) / len(xs)
+    case: dict[str, Any] = {
+        "case": "avoidance, every input in an overlap", "rules": 243,
+        "fired": mean_fired(ours, xs[:2000]), "compile": None,
+        "single": per_call(ours.single, xs[:2000], repeats, clock),
+        "batched": rows_per_second(ours.batch, xs, repeats, clock),
+        "target": {"single": 30e-6, "batched": 200_000}}
+    print(f"\navoidance, every input in an overlap ({case['fired']:.0f} of 243 rules fire): "
+          f"single {case['single'] * 1e6:.1f} us, batched {case['batched']:,.0f} evals/s")
+    return case
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="fewer repeats, smaller peer batches")
     parser.add_argument("--no-peers", action="store_true", help="time fuzzyengine only")
+    parser.add_argument("--no-slow-builds", action="store_true",
+                        help="leave out scikit-fuzzy on the 243-rule system (minutes to build)")
+    parser.add_argument("--wall", action="store_true", help="wall time (default: CPU time)")
+    parser.add_argument("--json", type=Path, help="also write the figures here (docs/performance/)")
     args = parser.parse_args()
+    clock = time.perf_counter if args.wall else time.process_time
     warnings.simplefilter("ignore")
     print(f"python {sys.version.split()[0]}, numpy {np.__version__}; medians of repeats; "
-          f"batches of {BATCH:,}; ratios = peer time / fuzzyengine time")
-    avoidance_peers = [] if args.no_peers else ["pyfuzzylite", "simpful"]
+          f"batches of {BATCH:,}; ratios = peer cost / fuzzyengine cost")
     goal_peers = [] if args.no_peers else ["pyfuzzylite", "simpful", "scikit-fuzzy"]
+    avoidance_peers = [p for p in goal_peers if not (args.no_slow_builds and p == "scikit-fuzzy")]
     print("\navoidance (243 rules, 5 inputs x 3 terms, 2 outputs, per-rule triangles, centroid 101)")
-    rows = bench_system(systems.avoidance(), avoidance_peers, args.quick)
-    print_table("avoidance: targets single <= 30 us, batched >= 200,000 evals/s", rows)
+    results = [bench_system(systems.avoidance(), avoidance_peers, args.quick, clock)]
+    print_table("avoidance: targets single <= 30 us, batched >= 200,000 evals/s", results[0])
     print("\ngoal (28 rules, 7 x 4 terms)")
-    print_table("goal", bench_system(systems.goal(), goal_peers, args.quick))
-    worst_case(args.quick)
-    scaling(args.quick)
-    if not math.isfinite(rows[0][1]):
-        raise SystemExit("benchmark failed")
+    results.append(bench_system(systems.goal(), goal_peers, args.quick, clock))
+    print_table("goal", results[1])
+    cases = [worst_case(args.quick, clock), scaling(args.quick, clock)]
+    if args.json:
+        flags = [f for f, on in (("--quick", args.quick), ("--no-peers", args.no_peers),
+                                 ("--no-slow-builds", args.no_slow_builds), ("--wall", args.wall)) if on]
+        systems.write_json(args.json, {
+            "command": " ".join(["python benchmarks/bench_inference.py", *flags]),
+            "clock": "wall" if args.wall else "cpu", "batch": BATCH,
+            "units": {"single": "seconds per evaluation", "batched": "rows per second",
+                      "compile": "seconds"},
+            "systems": results, "cases": cases})
 
 
 if __name__ == "__main__":

@@ -6,7 +6,7 @@
   triangular set per rule (centres drawn from a seeded generator), min/min/max, centroid on
   101 points.
 - ``goal``: goal seeking, psi on [-pi, pi] with 7 terms x z on [0, 10] with 4 terms = 28 rules.
-- ``scaling``: 6 inputs x 5 terms = 15,625 rules, same output layout.
+- ``scaling``: 6 inputs x 5 terms = 15,625 rules, same output layout; ``grid``: any inputs x terms.
 """
 
 from __future__ import annotations
@@ -16,6 +16,7 @@ import json
 import math
 import os
 import statistics
+import string
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -50,7 +51,7 @@ def environment() -> dict[str, Any]:
                   Path("/proc/cpuinfo").read_text().splitlines() if line.startswith("model name")),
                  platform.processor()) if Path("/proc/cpuinfo").exists() else platform.processor()
     versions = {}
-    for package in ("fuzzyengine", "numpy", "pyfuzzylite"):
+    for package in ("fuzzyengine", "numpy", "pyfuzzylite", "simpful", "scikit-fuzzy"):
         try:
             versions[package] = metadata.version(package)
         except metadata.PackageNotFoundError:
@@ -135,18 +136,27 @@ def goal(seed: int = 2) -> System:
     return System("goal", (("psi", (-math.pi, math.pi), psi), ("z", (0.0, 10.0), z)), outputs, centres)
 
 
+def grid(inputs: int, terms: int, seed: int = 3, name: str = "") -> System:
+    """``inputs`` inputs on [0, 1], each with ``terms`` evenly spaced terms (A, B, ...), and the
+    full grid of terms^inputs rules: the rule bases whose cost growth the benchmarks measure."""
+    partitioned = partition(tuple(string.ascii_uppercase[:terms]), 0.0, 1.0)
+    outputs, centres = _outputs(terms ** inputs, seed)
+    return System(name or f"grid_{inputs}x{terms}",
+                  tuple((f"x{i}", (0.0, 1.0), partitioned) for i in range(1, inputs + 1)),
+                  outputs, centres)
+
+
 def scaling(seed: int = 3) -> System:
     """6 inputs x 5 terms = 15,625 rules."""
-    terms = partition(("A", "B", "C", "D", "E"), 0.0, 1.0)
-    outputs, centres = _outputs(5 ** 6, seed)
-    return System("scaling", tuple((f"x{i}", (0.0, 1.0), terms) for i in range(1, 7)), outputs, centres)
+    return grid(6, 5, seed, "scaling")
 
 
 def behaviour(system: System, method: str = "centroid", n: int = 101) -> Behaviour:
     """The system as a fuzzyengine Behaviour (defuzzifier ``method`` on ``n`` points)."""
     inputs = tuple(Variable(name, universe, terms) for name, universe, terms in system.inputs)
-    size = {"points": n} if method == "centroid" else {"resolution": n}
-    outputs = tuple(OutputVariable(name, universe, (), defuzzifier=Defuzzifier(method, **size),
+    defuzzifier = (Defuzzifier(method, points=n) if method == "centroid"
+                   else Defuzzifier(method, resolution=n))
+    outputs = tuple(OutputVariable(name, universe, (), defuzzifier=defuzzifier,
                                    no_rule_fired=NoFirePolicy("default", 0.0),
                                    rule_sets=RuleSetShape("triangle", half, 0.0))
                     for name, universe, half in system.outputs)

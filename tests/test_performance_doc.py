@@ -4,7 +4,11 @@ measurements (docs/performance/*.json), and those measurements cover what the pa
 from __future__ import annotations
 
 import json
+import math
+import struct
 from pathlib import Path
+
+import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
 DATA = ROOT / "docs" / "performance"
@@ -34,3 +38,75 @@ def test_the_learning_loop_has_every_case_and_its_target() -> None:
     assert cases == {"avoidance, 1 agent": 150.0, "cart-pole, 1 agent": 60.0,
                      "cart-pole, 10 agents batched": None,
                      "hand-written cart-pole, 10 agents": None}
+
+
+def ratios_agree(row: dict, ours: dict, rate: str = "batched") -> bool:
+    """Whether ``row``'s stored ratios are its figures' over ``ours`` (times per call: theirs
+    over ours; rates: ours over theirs)."""
+    single = "single_x" not in row or math.isclose(row["single_x"], row["single"] / ours["single"])
+    return single and math.isclose(row["batched_x"], ours[rate] / row["batched"])
+
+
+def test_the_inference_benchmark_has_the_four_engines_on_both_systems() -> None:
+    """fuzzyengine, pyfuzzylite, simpful and scikit-fuzzy on the avoidance and goal systems, each
+    agreeing with fuzzyengine, each figure positive and each ratio its figures' ratio; the dense
+    and scaling cases with their targets."""
+    data = json.loads((DATA / "inference.json").read_text(encoding="utf-8"))
+    assert {"python", "numpy", "pyfuzzylite", "cpu", "cores", "commit"} <= set(data["environment"])
+    assert [s["system"] for s in data["systems"]] == ["avoidance", "goal"]
+    for s in data["systems"]:
+        engines = s["engines"]
+        assert [e["engine"] for e in engines] == ["fuzzyengine", "pyfuzzylite", "simpful", "scikit-fuzzy"]
+        assert s["rules"] > 0 and s["fired"] > 0
+        for e in engines:
+            assert e["agrees"] and e["single"] > 0 and e["batched"] > 0
+            assert ratios_agree(e, engines[0])
+        assert engines[0]["single_x"] == engines[0]["batched_x"] == 1.0
+        assert [e["batch_api"] for e in engines] == [True, True, False, False]
+    cases = {c["case"]: c for c in data["cases"]}
+    assert set(cases) == {"avoidance, every input in an overlap", "scaling: 6 inputs x 5 terms"}
+    for c in cases.values():
+        assert c["single"] > 0 and c["batched"] > 0 and c["target"]
+    assert cases["scaling: 6 inputs x 5 terms"]["compile"] > 0
+
+
+def test_the_growth_benchmark_covers_rules_inputs_and_batch_sizes() -> None:
+    """Every inputs x terms grid rule base (rules = terms^inputs), batches from one row to
+    100,000 of both systems, figures positive, pyfuzzylite's ratios its figures' ratio."""
+    data = json.loads((DATA / "growth.json").read_text(encoding="utf-8"))
+    grid = data["grid"]
+    assert {(p["inputs"], p["terms"]) for p in grid} == {(i, t) for i in range(2, 7) for t in range(3, 6)}
+    for p in grid:
+        assert p["rules"] == p["terms"] ** p["inputs"]
+        assert 0 < p["fired"] <= 2 ** p["inputs"]
+        assert p["compile"] > 0 and p["single"] > 0 and p["batched"] > 0
+        if p["pyfuzzylite"]:
+            assert ratios_agree(p["pyfuzzylite"], p)
+    assert any(p["pyfuzzylite"] for p in grid)
+    assert [b["system"] for b in data["batch_sizes"]] == ["avoidance", "goal"]
+    for b in data["batch_sizes"]:
+        assert [s["rows"] for s in b["sizes"]] == [10 ** k for k in range(6)]
+        for s in b["sizes"]:
+            assert s["fuzzyengine"] > 0
+            if s["pyfuzzylite"]:
+                assert math.isclose(s["batched_x"], s["fuzzyengine"] / s["pyfuzzylite"])
+
+
+def png_size(path: Path) -> tuple[int, int]:
+    """A PNG's width and height in pixels, from its header."""
+    header = path.read_bytes()[:24]
+    assert header[:8] == b"\x89PNG\r\n\x1a\n" and header[12:16] == b"IHDR"
+    width, height = struct.unpack(">II", header[16:24])
+    return width, height
+
+
+def test_the_growth_picture_is_drawn_the_same_each_time_at_its_size(load_tool, tmp_path: Path) -> None:
+    """The committed picture has the drawing's size, and drawing it twice from growth.json gives
+    the same bytes (the committed file is not compared: another matplotlib draws other bytes)."""
+    pytest.importorskip("matplotlib")
+    tool = load_tool("performance_page")
+    pixels = tuple(round(inches * tool.PICTURE_DPI) for inches in tool.PICTURE_SIZE)
+    assert png_size(tool.PICTURE) == pixels
+    first, second = (tool.plot(tool.load("growth"), tmp_path / f"{k}.png") for k in (1, 2))
+    assert png_size(first) == pixels
+    assert first.read_bytes() == second.read_bytes()

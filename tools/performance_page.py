@@ -4,12 +4,17 @@ The figures come from the benchmarks' ``--json`` output, kept in ``docs/performa
 
     python benchmarks/bench_small_systems.py --json docs/performance/small_systems.json
     python benchmarks/bench_learning_loop.py --json docs/performance/learning_loop.json
+    python benchmarks/bench_inference.py --json docs/performance/inference.json
+    python benchmarks/bench_growth.py --json docs/performance/growth.json
     python tools/performance_page.py render            # rewrite the page's tables
     python tools/performance_page.py render --check    # 1 if the page is out of date
+    python tools/performance_page.py plot              # redraw docs/images/performance_growth.png
 
 Each table sits between ``<!-- perf:NAME -->`` and ``<!-- /perf:NAME -->`` in the page, with a
 line saying what it was measured on and by which command; the prose around them quotes no
-figure, so a new measurement never leaves it stale.
+figure, so a new measurement never leaves it stale.  The growth picture is drawn from
+growth.json with matplotlib (the ``plot`` extra) at a fixed size, without the version stamp,
+so that one matplotlib version draws the same bytes from the same figures.
 """
 
 from __future__ import annotations
@@ -27,7 +32,13 @@ from page_blocks import render_blocks  # the tools folder, as a script sees it
 ROOT = Path(__file__).resolve().parent.parent
 PAGE = ROOT / "docs" / "performance.md"
 DATA = ROOT / "docs" / "performance"
+PICTURE = ROOT / "docs" / "images" / "performance_growth.png"
+PICTURE_SIZE, PICTURE_DPI = (12.0, 4.0), 100  # inches, dots per inch: 1200 x 400 pixels
 SINGLE, BATCHES = ("dict", "row"), ("10k", "100k")
+PEER_LABEL = "pyfuzzylite (dotted)"
+# Not measured here: the native C++ fuzzylite 7.0 on the 243-rule avoidance system, as issue 2
+# (the paper-era benchmark) quotes it.
+QUOTED = {"system": "avoidance", "engine": "fuzzylite C++ 7.0", "single_us": 48.0}
 
 
 def ratio(entry: dict[str, float], key: str) -> float:
@@ -37,10 +48,11 @@ def ratio(entry: dict[str, float], key: str) -> float:
     return theirs / ours if key in SINGLE else ours / theirs
 
 
-def measured_on(data: dict[str, Any]) -> str:
-    """The line under a table: machine, versions, date and command."""
+def measured_on(data: dict[str, Any], peers: tuple[str, ...] = ("pyfuzzylite",)) -> str:
+    """The line under a table: machine, versions (numpy's and the ``peers``' it ran beside),
+    date and command."""
     env = data["environment"]
-    versions = ", ".join(f"{name} {env[name]}" for name in ("numpy", "pyfuzzylite") if name in env)
+    versions = ", ".join(f"{name} {env[name]}" for name in ("numpy", *peers) if name in env)
     return (f"Measured {env['date']} at commit {env['commit']} on {env['cpu']} ({env['cores']} "
             f"cores), Python {env['python']}, {versions}, by `{data['command']}`.\n")
 
@@ -82,14 +94,128 @@ def learning_loop(data: dict[str, Any]) -> str:
     return "\n".join(lines) + "\n\n" + measured_on(data)
 
 
-TABLES = {"small_systems": small_systems, "learning_loop": learning_loop}
+def inference(data: dict[str, Any]) -> str:
+    """Per system, one row per engine (and the quoted C++ figure), then the dense and scaling
+    cases beside their targets."""
+    lines = ["| system | engine | single µs | × | batched rows/s | × |", "|---" * 6 + "|"]
+    for s in data["systems"]:
+        label = f"{s['system']} ({s['rules']:,} rules, {s['fired']:.1f} fire per row)"
+        for row in s["engines"]:
+            name = row["engine"] + ("" if row["batch_api"] else " †")
+            lines.append(f"| {label} | {name} | {row['single'] * 1e6:,.1f} | {row['single_x']:,.1f} | "
+                         f"{rate(row['batched'])} | {row['batched_x']:,.1f} |")
+            label = ""
+        if s["system"] == QUOTED["system"]:
+            lines.append(f"| | {QUOTED['engine']} ‡ | {QUOTED['single_us']:.0f} (quoted) | — | — | — |")
+    lines += ["", "† No batch API: the batched rate is a loop of single calls.",
+              f"‡ Quoted, not measured here: the figure issue 2 gives for the native C++ fuzzylite "
+              f"on the {QUOTED['system']} system in the paper-era benchmark; no ratio, since it "
+              "was not run beside the others.", "",
+              "| case | rules | fire per row | compile s | single µs | batched rows/s | target |",
+              "|---" * 7 + "|"]
+    for c in data["cases"]:
+        compiled = f"{c['compile']:.2f}" if c["compile"] is not None else ""
+        lines.append(f"| {c['case']} | {c['rules']:,} | {c['fired']:.1f} | {compiled} | "
+                     f"{c['single'] * 1e6:,.1f} | {rate(c['batched'])} | {target(c['target'])} |")
+    return "\n".join(lines) + "\n\n" + measured_on(data, ("pyfuzzylite", "simpful", "scikit-fuzzy"))
+
+
+def rate(value: float) -> str:
+    """Rows per second in whole rows, or two significant figures below ten (a peer's loop of
+    single calls on a large system does less than one a second)."""
+    return f"{value:,.0f}" if value >= 10 else f"{value:.2g}"
+
+
+def target(goal: dict[str, float]) -> str:
+    """A case's targets as the issue states them."""
+    parts = {"compile": lambda v: f"compile < {v:g} s", "single": lambda v: f"single ≤ {v * 1e6:g} µs",
+             "batched": lambda v: f"batched ≥ {v:,.0f} rows/s"}
+    return ", ".join(parts[key](value) for key, value in goal.items())
+
+
+def growth(data: dict[str, Any]) -> str:
+    """The grid of rule bases, then rows/s by batch size, beside pyfuzzylite where it ran."""
+    lines = ["| inputs | terms | rules | fire per row | compile ms | single µs | batched rows/s "
+             "| pyfuzzylite rows/s | × |", "|---" * 9 + "|"]
+    for p in data["grid"]:
+        theirs = p["pyfuzzylite"]
+        peer = f"{rate(theirs['batched'])} | {theirs['batched_x']:,.1f}" if theirs else " | "
+        lines.append(f"| {p['inputs']} | {p['terms']} | {p['rules']:,} | {p['fired']:.1f} | "
+                     f"{p['compile'] * 1e3:,.1f} | {p['single'] * 1e6:,.1f} | {rate(p['batched'])} | "
+                     f"{peer} |")
+    batches = data["batch_sizes"]
+    header = " | ".join(f"{b['system']} rows/s | pyfuzzylite | ×" for b in batches)
+    lines += ["", f"| rows per call | {header} |", "|---" * (1 + 3 * len(batches)) + "|"]
+    for k, size in enumerate(batches[0]["sizes"]):
+        cells = [f"{size['rows']:,}"]
+        for b in batches:
+            s = b["sizes"][k]
+            cells += [rate(s["fuzzyengine"])] + ([rate(s["pyfuzzylite"]), f"{s['batched_x']:,.1f}"]
+                                                 if s["pyfuzzylite"] else ["", ""])
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n\n" + measured_on(data)
+
+
+TABLES = {"small_systems": small_systems, "learning_loop": learning_loop, "inference": inference,
+          "growth": growth}
+
+
+def load(name: str) -> dict[str, Any]:
+    """The committed measurement ``docs/performance/NAME.json``."""
+    data: dict[str, Any] = json.loads((DATA / f"{name}.json").read_text(encoding="utf-8"))
+    return data
 
 
 def render(check: bool) -> int:
     """Rewrite (or, ``check``, compare) the page's tables; 1 if a check fails."""
-    tables = {name: table(json.loads((DATA / f"{name}.json").read_text(encoding="utf-8")))
-              for name, table in TABLES.items()}
+    tables = {name: table(load(name)) for name, table in TABLES.items()}
     return render_blocks(PAGE, tables, "perf", "python tools/performance_page.py render", check)
+
+
+def plot(data: dict[str, Any], path: Path) -> Path:
+    """Draw growth.json's figures as ``path`` (PNG): cost per row by rules, single calls by
+    inputs, rows/s by batch size, with pyfuzzylite where it ran."""
+    from matplotlib import style
+
+    from fuzzyengine.plots.style import new_figure
+
+    with style.context("default"):  # not the caller's matplotlibrc: the same picture anywhere
+        figure = new_figure(*PICTURE_SIZE)
+        by_rules, by_inputs, by_batch = figure.subplots(1, 3)
+        grid = data["grid"]
+        for k, inputs in enumerate(sorted({p["inputs"] for p in grid})):
+            points = [p for p in grid if p["inputs"] == inputs]
+            by_rules.plot([p["rules"] for p in points], [1e6 / p["batched"] for p in points], "o-",
+                          color=f"C{k}", label=f"{inputs} inputs")
+            peer = [p for p in points if p["pyfuzzylite"]]
+            by_rules.plot([p["rules"] for p in peer], [1e6 / p["pyfuzzylite"]["batched"] for p in peer],
+                          "x:", color=f"C{k}", label=PEER_LABEL if k == 0 else None)
+        for k, terms in enumerate(sorted({p["terms"] for p in grid})):
+            points = [p for p in grid if p["terms"] == terms]
+            by_inputs.plot([p["inputs"] for p in points], [p["single"] * 1e6 for p in points], "o-",
+                           color=f"C{k}", label=f"{terms} terms")
+        for k, b in enumerate(data["batch_sizes"]):
+            sizes = b["sizes"]
+            by_batch.plot([s["rows"] for s in sizes], [s["fuzzyengine"] for s in sizes], "o-",
+                          color=f"C{k}", label=f"{b['system']} ({b['rules']:,} rules)")
+            peer = [s for s in sizes if s["pyfuzzylite"]]
+            by_batch.plot([s["rows"] for s in peer], [s["pyfuzzylite"] for s in peer], "x:",
+                          color=f"C{k}", label=PEER_LABEL if k == 0 else None)
+        for axes, title, xlabel, ylabel, corner, columns in (
+                (by_rules, f"Batches of {data['batch']:,}: cost per row", "rules (full grid)",
+                 "µs per row", "upper right", 2),
+                (by_inputs, "One call: cost by inputs", "inputs", "µs per call", "lower right", 1),
+                (by_batch, "Throughput by batch size", "rows per call", "rows/s", "lower right", 1)):
+            axes.set(title=title, xlabel=xlabel, ylabel=ylabel)
+            axes.grid(True, which="major", alpha=0.3)
+            axes.legend(loc=corner, ncols=columns, fontsize="small")
+        for axes in (by_rules, by_batch):
+            axes.set(xscale="log", yscale="log")
+        by_rules.set_ylim(top=by_rules.get_ylim()[1] * 20)  # room for the legend above the lines
+        by_inputs.set_ylim(bottom=0)
+        by_inputs.set_xticks(sorted({p["inputs"] for p in grid}))
+        figure.savefig(path, dpi=PICTURE_DPI, format="png", metadata={"Software": None})
+    return path
 
 
 def main() -> int:
@@ -98,7 +224,13 @@ def main() -> int:
     commands = parser.add_subparsers(dest="command", required=True)
     page = commands.add_parser("render", help="write docs/performance.md's tables")
     page.add_argument("--check", action="store_true")
-    return render(parser.parse_args().check)
+    picture = commands.add_parser("plot", help="draw the growth picture from growth.json")
+    picture.add_argument("--output", type=Path, default=PICTURE)
+    args = parser.parse_args()
+    if args.command == "plot":
+        plot(load("growth"), args.output)
+        return 0
+    return render(args.check)
 
 
 if __name__ == "__main__":
