@@ -155,6 +155,10 @@ class InputError(FuzzyEngineError, ValueError):
         super().__init__(message)
         self.row = row
 
+    def __reduce__(self) -> tuple[type[InputError], tuple[str, int | None]]:
+        """Pickled with its row (a Dask worker raises it; the client reports the row's line)."""
+        return type(self), (str(self), self.row)
+
 
 class NoRuleFiredError(FuzzyEngineError, ArithmeticError):
     """No rule fired for an output whose declared ``no_rule_fired`` policy is ``error``;
@@ -163,6 +167,10 @@ class NoRuleFiredError(FuzzyEngineError, ArithmeticError):
     def __init__(self, message: str, row: int | None = None) -> None:
         super().__init__(message)
         self.row = row
+
+    def __reduce__(self) -> tuple[type[NoRuleFiredError], tuple[str, int | None]]:
+        """Pickled with its row, as :class:`InputError`."""
+        return type(self), (str(self), self.row)
 
 
 class FolderBusyError(OSError):

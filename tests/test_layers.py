@@ -15,7 +15,7 @@ from pathlib import Path
 PACKAGE = Path(__file__).resolve().parent.parent / "fuzzyengine"
 
 LAYERS = [
-    ["errors", "limits", "arrays", "atomic", "progress"],
+    ["errors", "limits", "arrays", "atomic", "progress", "cluster"],
     ["config"],
     ["dsl"],
     ["model"],

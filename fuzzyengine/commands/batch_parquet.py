@@ -13,12 +13,13 @@ from typing import IO, TYPE_CHECKING, Any
 
 import numpy as np
 
-from ..errors import InputError, NoRuleFiredError
-from ..inference.evaluation import evaluate
+from ..errors import InputError
 from ._common import UsageError
 from .batch_csv import CHUNK_ROWS
+from .batch_scoring import PolicyError, scored
 
 if TYPE_CHECKING:
+    from ..arrays import Array
     from ..compiler.tables import BehaviourTables
 
 __all__ = ["PARQUET_SUFFIXES", "infer_parquet"]
@@ -52,9 +53,10 @@ def _check_columns(pa: Any, tables: BehaviourTables, file: str, schema: Any) -> 
                          "would write")
 
 
-def infer_parquet(tables: BehaviourTables, file: str, sink: IO[bytes], backend: str) -> None:
-    """Stream the Parquet ``file`` through the behaviour (its batches run by ``backend``) into
-    ``sink`` as Parquet."""
+def infer_parquet(tables: BehaviourTables, file: str, sink: IO[bytes], how: tuple[str, Any]
+                  ) -> None:
+    """Stream the Parquet ``file`` through the behaviour into ``sink`` as Parquet (``how``:
+    the backend and the cluster's client, or None, :func:`.batch_scoring.scored`)."""
     pa, pq = _pyarrow()
     try:
         source = pq.ParquetFile(file)
@@ -67,16 +69,19 @@ def infer_parquet(tables: BehaviourTables, file: str, sink: IO[bytes], backend: 
         out_schema = out_schema.append(pa.field(name, pa.float64()))
     writer = pq.ParquetWriter(sink, out_schema)
     done = 0
+
+    def inputs_of(batch: Any) -> Array:
+        if not batch.num_rows:
+            return np.empty((0, len(tables.input_names)))
+        return np.column_stack([batch.column(n).to_numpy(zero_copy_only=False).astype(float)
+                                for n in tables.input_names])
+
+    def located(_batch: Any, _first_row: int, exc: PolicyError) -> Exception:
+        return type(exc)(f"{file}: {exc}", exc.row)
+
     try:
-        for batch in source.iter_batches(batch_size=CHUNK_ROWS):
-            inputs = np.column_stack(
-                [batch.column(n).to_numpy(zero_copy_only=False).astype(float)
-                 for n in tables.input_names]) if batch.num_rows else \
-                np.empty((0, len(tables.input_names)))
-            try:
-                outputs = evaluate(tables, inputs, first_row=done, backend=backend).outputs
-            except (InputError, NoRuleFiredError) as exc:
-                raise type(exc)(f"{file}: {exc}", exc.row) from None
+        batches = source.iter_batches(batch_size=CHUNK_ROWS)
+        for batch, outputs in scored(tables, batches, inputs_of, how, located):
             for o, name in enumerate(tables.output_names):
                 batch = batch.append_column(name, pa.array(outputs[:, o], pa.float64()))
             writer.write_batch(batch)

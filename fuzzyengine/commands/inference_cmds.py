@@ -9,9 +9,11 @@ import json
 import os
 import stat
 import sys
-from typing import IO, TYPE_CHECKING, TextIO
+from collections.abc import Iterator
+from contextlib import contextmanager
+from typing import IO, TYPE_CHECKING, Any, TextIO
 
-from ._common import UsageError, parse_assignments, ruleset_file
+from ._common import UsageError, parse_assignments, positive_int, ruleset_file
 
 if TYPE_CHECKING:
     from ..arrays import Array
@@ -37,6 +39,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
     infer.add_argument("-o", "--output", metavar="OUT",
                        help="where --batch writes, replaced whole when done (default stdout; "
                             "Parquet for a Parquet batch)")
+    infer.add_argument("--workers", type=positive_int, metavar="N",
+                       help="score --batch on a local Dask cluster of N worker processes "
+                            "(needs fuzzyengine[dask]; the same outputs)")
+    infer.add_argument("--scheduler", metavar="ADDRESS",
+                       help="score --batch on the running Dask cluster at ADDRESS (default: "
+                            "$DASK_SCHEDULER_ADDRESS if set, else this process)")
     infer.add_argument("--backend", choices=("numpy", "numba"), default="numpy",
                        help="numba: compiled loops for Mamdani centroids and grid rule bases "
                             "(needs fuzzyengine[numba]; the same numbers; default numpy)")
@@ -87,6 +95,8 @@ def handle_infer(args: argparse.Namespace) -> int:
 
     if args.batch and args.inputs:
         raise UsageError("give --input or --batch, not both (a batch's inputs are its columns)")
+    if not args.batch and (args.workers is not None or args.scheduler is not None):
+        raise UsageError("--workers and --scheduler score a --batch on a Dask cluster; give --batch")
     tables = _behaviour_tables(args)
     _require(args.backend)
     if args.batch:
@@ -100,14 +110,16 @@ def handle_infer(args: argparse.Namespace) -> int:
         if parquet_in != parquet_out and (args.output or parquet_in):
             raise UsageError("a Parquet batch writes Parquet and a CSV batch CSV: give -o "
                              f"OUT{'.parquet' if parquet_in else '.csv'}")
-        if parquet_in:
-            write_atomic(args.output, lambda handle: infer_parquet(tables, args.batch, handle,
-                                                                   args.backend))
-        elif args.output:
-            write_atomic(args.output, lambda handle: _infer_batch_into(tables, args.batch, handle,
-                                                                       args.backend))
-        else:
-            _infer_batch(tables, args.batch, sys.stdout, args.backend)
+        with _cluster(args) as client:
+            how = (args.backend, client)
+            if parquet_in:
+                write_atomic(args.output, lambda handle: infer_parquet(tables, args.batch, handle,
+                                                                       how))
+            elif args.output:
+                write_atomic(args.output, lambda handle: _infer_batch_into(tables, args.batch,
+                                                                           handle, how))
+            else:
+                _infer_batch(tables, args.batch, sys.stdout, how)
         return 0
     values = infer_one(tables, _input_vector(tables, args), backend=args.backend)
     result = {name: float(v) for name, v in zip(tables.output_names, values, strict=True)}
@@ -117,6 +129,21 @@ def handle_infer(args: argparse.Namespace) -> int:
         for name, value in result.items():
             print(f"{name} = {value:.6g}")
     return 0
+
+
+@contextmanager
+def _cluster(args: argparse.Namespace) -> Iterator[Any]:
+    """The Dask client ``--workers`` / ``--scheduler`` ask for (None: score here); both at
+    once, or a cluster without dask installed, is a usage problem (exit 2)."""
+    from ..cluster import ClusterUnavailableError, cluster_client
+
+    if args.workers is not None and args.scheduler is not None:
+        raise UsageError("give --workers (a local cluster) or --scheduler (a running one), not both")
+    try:
+        with cluster_client(args.workers, args.scheduler) as client:
+            yield client
+    except ClusterUnavailableError as exc:  # raised before any scoring: dask is missing
+        raise UsageError(str(exc)) from None
 
 
 def _require(backend: str) -> None:
@@ -136,23 +163,27 @@ def _check_batch_file(file: str) -> None:
         raise UsageError(f"{file} is not a regular file")
 
 
-def _infer_batch_into(tables: BehaviourTables, file: str, handle: IO[bytes], backend: str
-                      ) -> None:
+def _infer_batch_into(tables: BehaviourTables, file: str, handle: IO[bytes],
+                      how: tuple[str, Any]) -> None:
     """:func:`_infer_batch` into a binary handle (the atomic writer's), as UTF-8."""
     sink = io.TextIOWrapper(handle, encoding="utf-8", newline="")
     try:
-        _infer_batch(tables, file, sink, backend)
+        _infer_batch(tables, file, sink, how)
     finally:
         sink.detach()  # the writer flushes, syncs and closes the handle itself
 
 
-def _infer_batch(tables: BehaviourTables, file: str, sink: TextIO, backend: str) -> None:
-    """Stream ``file``'s rows through the behaviour (its batches run by ``backend``) into ``sink``,
-    a chunk at a time; a policy error names the line of the row (its index among all rows is
-    in the message too)."""
-    from ..errors import InputError, NoRuleFiredError
-    from ..inference.evaluation import evaluate
-    from .batch_csv import read_chunks, read_header, write_chunk
+def _infer_batch(tables: BehaviourTables, file: str, sink: TextIO, how: tuple[str, Any]) -> None:
+    """Stream ``file``'s rows through the behaviour into ``sink``, a chunk at a time (``how``:
+    the backend and the cluster's client, or None, :func:`.batch_scoring.scored`); a policy
+    error names the line of the row (its index among all rows is in the message too)."""
+    from ..errors import InputError
+    from .batch_csv import Chunk, read_chunks, read_header, write_chunk
+    from .batch_scoring import PolicyError, scored
+
+    def located(chunk: Chunk, first_row: int, exc: PolicyError) -> Exception:
+        line = chunk.numbers[exc.row - first_row] if exc.row is not None else None
+        return type(exc)(f"{file}:{line}: {exc}" if line else str(exc))
 
     # utf-8-sig: a byte-order mark, as spreadsheet programs write, is not part of the header
     with open(file, newline="", encoding="utf-8-sig") as source:
@@ -161,18 +192,11 @@ def _infer_batch(tables: BehaviourTables, file: str, sink: TextIO, backend: str)
             header, columns, lines = read_header(source, tables.input_names, file)
             head = io.StringIO()  # written with the first chunk: a bad first chunk writes nothing
             csv.writer(head, lineterminator="\n").writerow([*header, *tables.output_names])
-            done = 0
-            for chunk in read_chunks(lines, header, columns, file):
-                try:
-                    outputs = evaluate(tables, chunk.inputs, first_row=done,
-                                       backend=backend).outputs
-                except (InputError, NoRuleFiredError) as exc:
-                    line = chunk.numbers[exc.row - done] if exc.row is not None else None
-                    raise type(exc)(f"{file}:{line}: {exc}" if line else str(exc)) from None
+            chunks = read_chunks(lines, header, columns, file)
+            for chunk, outputs in scored(tables, chunks, lambda c: c.inputs, how, located):
                 sink.write(head.getvalue())
                 head = io.StringIO()
                 write_chunk(sink, chunk, outputs)
-                done += len(chunk.numbers)
             sink.write(head.getvalue())  # a batch of no rows: the header alone
         except UnicodeDecodeError:
             near = lines.number + 1 if lines is not None else 1

@@ -1,0 +1,69 @@
+"""Where work runs: in this process, or on a Dask cluster when the user asks for one.
+
+``--workers N`` starts a ``distributed.LocalCluster`` of N single-threaded worker processes
+on the loopback address; ``--scheduler ADDRESS`` (or the ``DASK_SCHEDULER_ADDRESS``
+environment variable) connects to a running scheduler, on this machine or another.  Without
+either the work runs here and Dask is not needed: it is the ``dask`` extra.  A home-made
+scheduler is out of the question: Dask's retries a lost worker's tasks, ships data once with
+``scatter`` and is what a user's cluster already runs.
+"""
+
+from __future__ import annotations
+
+import os
+from collections import deque
+from collections.abc import Callable, Iterable, Iterator
+from contextlib import contextmanager
+from typing import Any
+
+__all__ = ["SCHEDULER_VARIABLE", "ClusterUnavailableError", "cluster_client", "ordered_results"]
+
+SCHEDULER_VARIABLE = "DASK_SCHEDULER_ADDRESS"
+"""The environment variable Dask itself reads for the scheduler's address."""
+
+
+class ClusterUnavailableError(ImportError):
+    """A cluster was asked for where dask and distributed are not installed."""
+
+
+@contextmanager
+def cluster_client(workers: int | None, scheduler: str | None) -> Iterator[Any | None]:
+    """A ``distributed.Client`` of the cluster asked for (``workers`` local processes, or the
+    ``scheduler`` at an address, or the one :data:`SCHEDULER_VARIABLE` names), closed on exit
+    (with the local cluster it started); None when none is asked for."""
+    if workers is not None and scheduler is not None:
+        raise ValueError("give --workers (a local cluster) or --scheduler (a running one), not both")
+    address = scheduler or (None if workers is not None else os.environ.get(SCHEDULER_VARIABLE))
+    if workers is None and not address:
+        yield None
+        return
+    try:
+        import distributed
+    except ImportError as error:
+        raise ClusterUnavailableError("a Dask cluster needs dask and distributed: pip install "
+                                      "'fuzzyengine[dask]'") from error
+    untyped: Any = distributed  # distributed's constructors carry no annotations
+    if workers is not None:
+        with untyped.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                                  host="127.0.0.1", dashboard_address="127.0.0.1:0") as local, \
+                untyped.Client(local) as client:
+            yield client
+    else:
+        with untyped.Client(address) as client:
+            yield client
+
+
+def ordered_results(client: Any, task: Callable[..., Any], shared: Any, items: Iterable[Any],
+                    in_flight: int) -> Iterator[Any]:
+    """``task(shared, item)`` for each of ``items`` on the cluster, the results in the items'
+    order; ``shared`` is sent to every worker once, and at most ``in_flight`` items are out at
+    a time, so a long stream of items never piles up in memory.  A task's error is raised here,
+    in order, as the task raised it."""
+    [scattered] = client.scatter([shared], broadcast=True)
+    pending: deque[Any] = deque()
+    for item in items:
+        pending.append(client.submit(task, scattered, item, pure=False))
+        if len(pending) >= in_flight:
+            yield pending.popleft().result()
+    while pending:
+        yield pending.popleft().result()
