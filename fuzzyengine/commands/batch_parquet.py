@@ -59,7 +59,8 @@ def infer_parquet(tables: BehaviourTables, file: str, sink: IO[bytes], how: tupl
     the backend and the cluster's client, or None, :func:`.batch_scoring.scored`)."""
     pa, pq = _pyarrow()
     try:
-        source = pq.ParquetFile(file)
+        # pre_buffer keeps every row group read so far until the end: memory grew with the file
+        source = pq.ParquetFile(file, pre_buffer=False)
     except (pa.ArrowException, OSError) as exc:
         raise InputError(f"{file}: not a Parquet file ({exc})") from None
     schema = source.schema_arrow
