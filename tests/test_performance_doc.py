@@ -110,3 +110,20 @@ def test_the_growth_picture_is_drawn_the_same_each_time_at_its_size(load_tool, t
     first, second = (tool.plot(tool.load("growth"), tmp_path / f"{k}.png") for k in (1, 2))
     assert png_size(first) == pixels
     assert first.read_bytes() == second.read_bytes()
+
+
+def test_the_startup_figures_cover_the_three_commands_and_their_targets() -> None:
+    data = json.loads((DATA / "startup.json").read_text(encoding="utf-8"))
+    targets = {c["command"]: c["target"] for c in data["commands"]}
+    assert {"fuzzyengine --help": 0.3, "fuzzyengine validate rulesets/examples/tipper.yaml": 0.5,
+            "fuzzyengine validate rulesets worlds": 2.0}.items() <= targets.items()
+    assert all(c["wall"] > 0 and c["cpu"] > 0 and c["runs"] > 0 for c in data["commands"])
+    assert data["load_average"] >= 0
+
+
+def test_the_scaling_figures_cover_this_process_and_one_and_two_workers() -> None:
+    data = json.loads((DATA / "scaling.json").read_text(encoding="utf-8"))
+    runs = {c["configuration"]: c for c in data["configurations"]}
+    assert list(runs) == ["this process", "LocalCluster, 1 worker", "LocalCluster, 2 workers"]
+    for c in runs.values():
+        assert c["seconds"] > 0 and math.isclose(c["rows_per_second"], data["rows"] / c["seconds"])

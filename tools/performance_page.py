@@ -6,6 +6,8 @@ The figures come from the benchmarks' ``--json`` output, kept in ``docs/performa
     python benchmarks/bench_learning_loop.py --json docs/performance/learning_loop.json
     python benchmarks/bench_inference.py --json docs/performance/inference.json
     python benchmarks/bench_growth.py --json docs/performance/growth.json
+    python benchmarks/bench_startup.py --json docs/performance/startup.json
+    python benchmarks/bench_scaling.py --json docs/performance/scaling.json
     python tools/performance_page.py render            # rewrite the page's tables
     python tools/performance_page.py render --check    # 1 if the page is out of date
     python tools/performance_page.py plot              # redraw docs/images/performance_growth.png
@@ -41,11 +43,11 @@ PEER_LABEL = "pyfuzzylite (dotted)"
 QUOTED = {"system": "avoidance", "engine": "fuzzylite C++ 7.0", "single_us": 48.0}
 
 
-def ratio(entry: dict[str, float], key: str) -> float:
-    """Pyfuzzylite's cost over ours (> 1: we are faster): times for single calls, rates for
-    batches."""
-    ours, theirs = entry["ours"], entry["pyfuzzylite"]
-    return theirs / ours if key in SINGLE else ours / theirs
+def ratio(entry: dict[str, float], key: str, ours: str = "ours") -> float:
+    """Pyfuzzylite's cost over ours (> 1: we are faster), by the numpy backend (``ours``) or
+    numba's (``"numba"``): times for single calls, rates for batches."""
+    mine, theirs = entry[ours], entry["pyfuzzylite"]
+    return theirs / mine if key in SINGLE else mine / theirs
 
 
 def measured_on(data: dict[str, Any], peers: tuple[str, ...] = ("pyfuzzylite",)) -> str:
@@ -58,9 +60,13 @@ def measured_on(data: dict[str, Any], peers: tuple[str, ...] = ("pyfuzzylite",))
 
 
 def small_systems(data: dict[str, Any]) -> str:
-    """One row per system (times in µs, rates in rows/s, ratios), then the medians."""
-    lines = ["| system | dict µs | pyfuzzylite µs | × | row µs | × | 10k rows/s | pyfuzzylite | × "
-             "| 100k rows/s | pyfuzzylite | × |", "|---" * 12 + "|"]
+    """One row per system (times in µs, rates in rows/s, ratios; the numba backend's ratio
+    beside the numpy one's where it was measured), then the medians."""
+    backends = ("ours", "numba") if "numba" in data["systems"][0]["dict"] else ("ours",)
+    extra = " numba × |" if len(backends) > 1 else ""
+    lines = [f"| system | dict µs | pyfuzzylite µs | × |{extra} row µs | × |{extra} 10k rows/s | "
+             f"pyfuzzylite | × |{extra} 100k rows/s | pyfuzzylite | × |{extra}",
+             "|---" * (12 + 4 * (len(backends) - 1)) + "|"]
     for s in data["systems"]:
         cells = [s["system"]]
         for key in ("dict", "row", "10k", "100k"):
@@ -69,15 +75,17 @@ def small_systems(data: dict[str, Any]) -> str:
                 cells += [f"{ours * 1e6:,.1f}"] + ([f"{theirs * 1e6:,.1f}"] if key == "dict" else [])
             else:
                 cells += [f"{ours:,.0f}", f"{theirs:,.0f}"]
-            cells.append(f"{ratio(s[key], key):,.1f}")
+            cells += [f"{ratio(s[key], key, b):,.1f}" for b in backends]
         lines.append("| " + " | ".join(cells) + " |")
-    lines += ["", "| call | median × | slowest × | systems slower than pyfuzzylite |",
-              "|---|---|---|---|"]
+    lines += ["", "| call | backend | median × | slowest × | systems slower than pyfuzzylite |",
+              "|---|---|---|---|---|"]
     for key in ("dict", "row", "10k", "100k"):
-        ratios = [ratio(s[key], key) for s in data["systems"]]
-        slower = sum(r < 1 for r in ratios)
-        lines.append(f"| {key} | {statistics.median(ratios):.1f} | {min(ratios):.2f} | "
-                     f"{slower} of {len(ratios)} |")
+        for b in backends:
+            ratios = [ratio(s[key], key, b) for s in data["systems"]]
+            slower = sum(r < 1 for r in ratios)
+            lines.append(f"| {key} | {'numpy' if b == 'ours' else b} | "
+                         f"{statistics.median(ratios):.1f} | {min(ratios):.2f} | "
+                         f"{slower} of {len(ratios)} |")
     return "\n".join(lines) + "\n\n" + measured_on(data)
 
 
@@ -156,8 +164,30 @@ def growth(data: dict[str, Any]) -> str:
     return "\n".join(lines) + "\n\n" + measured_on(data)
 
 
+def startup(data: dict[str, Any]) -> str:
+    """One row per command: median wall and CPU seconds, and the target."""
+    lines = ["| command | wall s | CPU s | target (wall, quiet machine) |", "|---|---|---|---|"]
+    for c in data["commands"]:
+        goal = f"≤ {c['target']:g} s" if c["target"] is not None else ""
+        lines.append(f"| `{c['command']}` | {c['wall']:.2f} | {c['cpu']:.2f} | {goal} |")
+    return ("\n".join(lines) + f"\n\nLoad average {data['load_average']:.1f} when measured.\n\n"
+            + measured_on(data))
+
+
+def scaling(data: dict[str, Any]) -> str:
+    """One row per configuration: the whole process's wall seconds and rows per second."""
+    lines = ["| where the chunks ran | wall s | rows/s | × this process |", "|---|---|---|---|"]
+    here = data["configurations"][0]["seconds"]
+    for c in data["configurations"]:
+        lines.append(f"| {c['configuration']} | {c['seconds']:.1f} | {c['rows_per_second']:,.0f} | "
+                     f"{here / c['seconds']:.2f} |")
+    return (f"{data['rows']:,} rows, median of {data['runs']} runs; load average "
+            f"{data['load_average']:.1f} when measured.\n\n" + "\n".join(lines) + "\n\n"
+            + measured_on(data))
+
+
 TABLES = {"small_systems": small_systems, "learning_loop": learning_loop, "inference": inference,
-          "growth": growth}
+          "growth": growth, "startup": startup, "scaling": scaling}
 
 
 def load(name: str) -> dict[str, Any]:
