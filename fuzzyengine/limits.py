@@ -69,3 +69,7 @@ for 74.5 GiB)."""
 
 MAX_EPISODES = 10_000
 """The most episodes one ``run --episodes`` steps at once (each keeps its trajectory)."""
+
+MAX_SEEDS = 1000
+"""The most seeds one ``train --seeds`` may train in one batch (each a folder held open, and
+its agents' state in memory)."""

@@ -92,6 +92,55 @@ def test_resumed_training_equals_uninterrupted(tmp_path: Path, world: TrainingWo
         assert (tmp_path / "a" / name).read_text() == (tmp_path / "b" / name).read_text()
 
 
+def folder_bytes(folder: Path) -> dict[str, bytes]:
+    """Every file of ``folder`` by name, as bytes."""
+    return {p.name: p.read_bytes() for p in sorted(folder.iterdir())}
+
+
+def test_seeds_in_one_batch_resume_seed_by_seed_as_their_own_runs(
+        tmp_path: Path, world: TrainingWorld) -> None:
+    """Seeds trained in one batch keep a checkpoint each: a batch resumes seeds saved at
+    different points (seed 3 alone for 4 trials, as if killed between two seeds' saves; seed
+    4 not at all) and then extends its budget; every folder ends as its seed's run alone,
+    byte for byte (one agent per seed: with several, metrics.jsonl's restored rows come by
+    agent, not in the order their trials ended, as in a resumed run of one seed)."""
+    train(RULESET, tmp_path / "a" / "seed-3", 3, world=world, trials=4)
+    train(RULESET, tmp_path / "a", seeds=[3, 4], world=world, trials=6)
+    resumed = train(RULESET, tmp_path / "a", seeds=[3, 4], world=world, trials=9)
+    assert [(t.context.seed, t.training.behaviour) for t in resumed.trained] == [
+        (3, "balance"), (4, "balance")]
+    for seed in (3, 4):
+        alone = train(RULESET, tmp_path / f"alone-{seed}", seed, world=world, trials=9,
+                      checkpoint_every=37)
+        assert folder_bytes(tmp_path / "a" / f"seed-{seed}") == folder_bytes(
+            tmp_path / f"alone-{seed}")
+        assert resumed.trained[seed - 3].records == alone.trained[0].records
+    assert [p.name for p in (tmp_path / "a").iterdir()] == ["seed-3", "seed-4"]
+
+
+def test_one_seed_or_several_not_both_and_each_once(tmp_path: Path,
+                                                    world: TrainingWorld) -> None:
+    with pytest.raises(ValueError, match=r"not both; found seed 1 and seeds \[1, 2\]"):
+        train(RULESET, tmp_path, 1, seeds=[1, 2], world=world, trials=1)
+    with pytest.raises(ValueError, match=r"each seed once, at least one; found \[1, 1\]"):
+        train(RULESET, tmp_path, seeds=[1, 1], world=world, trials=1)
+    with pytest.raises(ValueError, match="found none"):
+        train(RULESET, tmp_path, seeds=[], world=world, trials=1)
+    assert not list(tmp_path.iterdir())
+
+
+def test_a_checkpoint_holds_the_agents_of_one_seed(tmp_path: Path, world: TrainingWorld) -> None:
+    contexts = [prepare(RULESET, world, seed=seed) for seed in (2, 7)]
+    batch = Session.joined([Session.start(context, [0]) for context in contexts])
+    assert batch.seeds.tolist() == [2, 7]
+    run(contexts[0], batch, trials=2)
+    with pytest.raises(ValueError, match=r"agents of seed 2 only; found seeds \[2, 7\]"):
+        save_session(tmp_path / "c.npz", contexts[0], batch, [])
+    save_session(tmp_path / "c.npz", contexts[1], batch.of_seed(7), [])
+    _, metadata = load_checkpoint(tmp_path / "c.npz")
+    assert metadata["seed"] == 7 and metadata["agents"] == [0]
+
+
 def test_two_runs_with_one_seed_learn_the_same_weights(tmp_path: Path, world: TrainingWorld) -> None:
     one = train(RULESET, tmp_path / "one", 11, world=world, trials=5)
     two = train(RULESET, tmp_path / "two", 11, world=world, trials=5)

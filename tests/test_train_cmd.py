@@ -172,6 +172,67 @@ def test_a_second_training_into_the_same_folder_is_refused(capsys: pytest.Captur
     assert train(capsys, *common)[0] == 0
 
 
+def test_seeds_train_in_one_batch_each_into_its_folder_as_its_own_run(
+        capsys: pytest.CaptureFixture[str], tmp_path: Path,
+        trained: tuple[Path, int, str, str]) -> None:
+    """``--seeds 0,1`` writes DIR/seed-0 and DIR/seed-1 with exactly the files, byte for
+    byte (checkpoints too: numpy writes no time into them), that ``--seed S`` writes alone:
+    both behaviours, the continuing one with its curves (whose odometry arrays are padded in
+    the batch) and the episodic one."""
+    single_zero, code, _, err = trained
+    assert code == 0, err
+    single_one = tmp_path / "single-1"
+    assert train(capsys, str(NAVIGATOR), "--seed", "1", "--out", str(single_one), *SHORT,
+                 "--quiet")[0] == 0
+    batched = tmp_path / "batched"
+    code, out, err = train(capsys, str(NAVIGATOR), "--seeds", "0,1", "--out", str(batched),
+                           *SHORT, "--quiet")
+    assert code == 0, err
+    for seed, alone in ((0, single_zero), (1, single_one)):
+        folder = batched / f"seed-{seed}"
+        names = sorted(p.name for p in alone.iterdir())
+        assert sorted(p.name for p in folder.iterdir()) == names
+        for name in names:
+            assert (folder / name).read_bytes() == (alone / name).read_bytes(), (seed, name)
+    assert out.splitlines() == [line.replace(str(single_zero), str(batched / f"seed-{seed}"))
+                                for seed in (0, 1) for line in trained[2].splitlines()]
+    summaries = [line.split(":")[:2] for line in err.splitlines() if "warning" not in line]
+    assert summaries == [["seed 0", " avoidance"], ["seed 0", " goal_seeking"],
+                         ["seed 1", " avoidance"], ["seed 1", " goal_seeking"]]
+    assert all(line.startswith("fuzzyengine train: warning: seed ")
+               for line in err.splitlines() if "warning" in line)
+
+
+@pytest.mark.parametrize(("given", "message"), [
+    ("3-1", "expected seeds as A-B ranges (A <= B) or whole numbers >= 0, separated by commas, "
+            "e.g. 0-9 or 0,3,5; found '3-1' in '3-1'"),
+    ("0,x", "found 'x' in '0,x'"),
+    ("-1", "found '-1' in '-1'"),
+    ("0-3,2", "expected each seed once; found 2 more than once in '0-3,2'"),
+    ("0-999,5000", "expected at most 1,000 seeds; found more in '0-999,5000'")])
+def test_seeds_must_be_ranges_or_lists_of_distinct_seeds(
+        capsys: pytest.CaptureFixture[str], tmp_path: Path, given: str, message: str) -> None:
+    with pytest.raises(SystemExit) as exited:
+        main(["train", str(NAVIGATOR), "--out", str(tmp_path), "--seeds", given])
+    assert exited.value.code == 2
+    err = capsys.readouterr().err
+    assert "argument --seeds: expected " in err and message in err
+    assert not list(tmp_path.iterdir())
+
+
+def test_seeds_parse_ranges_and_lists_and_exclude_seed(capsys: pytest.CaptureFixture[str],
+                                                       tmp_path: Path) -> None:
+    from fuzzyengine.commands._common import seed_list
+
+    assert seed_list("0-9") == tuple(range(10))
+    assert seed_list("0,3,5") == (0, 3, 5) and seed_list(" 7 ") == (7,)
+    assert seed_list("4-5,0") == (4, 5, 0)
+    with pytest.raises(SystemExit) as exited:
+        main(["train", str(NAVIGATOR), "--out", str(tmp_path), "--seed", "1", "--seeds", "0-1"])
+    assert exited.value.code == 2
+    assert "argument --seeds: not allowed with argument --seed" in capsys.readouterr().err
+
+
 def test_a_world_with_its_own_protocol_trains_for_trials(
         capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
     code, out, err = train(capsys, str(ROOT / "rulesets" / "cartpole" / "cartpole.yaml"),

@@ -30,7 +30,7 @@ def trained(protocol: Any, records: list[TrialRecord], total_steps: list[int],
 
 def record(trial: int, steps: int, failed: bool, cause: str, total: int, agent: int = 0
            ) -> TrialRecord:
-    return TrialRecord(agent, trial, steps, failed, cause, total)
+    return TrialRecord(agent, trial, steps, failed, cause, total, 0)
 
 
 def test_episodic_counts_and_a_last_trial_at_the_cap_warns() -> None:

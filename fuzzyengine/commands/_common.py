@@ -9,6 +9,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 from ..errors import FuzzyEngineError
+from ..limits import MAX_SEEDS
 
 RULESET_ENTRY = "ruleset.yaml"
 """The file a ruleset folder is loaded from (``fuzzyengine infer rulesets/navigator``)."""
@@ -69,6 +70,34 @@ positive_int = whole_at_least(1)
 
 seed_number = whole_at_least(0)
 """An argparse type: a seed, a whole number >= 0 (numpy's SeedSequence takes no negatives)."""
+
+
+def seed_list(text: str) -> tuple[int, ...]:
+    """An argparse type: seeds as ranges ``A-B`` (both included) and single seeds, separated
+    by commas (``0-9``, ``0,3,5``, ``0-4,10``), each seed once, at most :data:`MAX_SEEDS`
+    (counted before a range is expanded)."""
+    seeds: list[int] = []
+    for item in text.split(","):
+        first, dash, last = item.strip().partition("-")
+        try:
+            low, high = int(first), int(last if dash else first)
+        except ValueError:
+            low = high = -1
+        if low < 0 or high < low:
+            raise argparse.ArgumentTypeError(
+                f"expected seeds as A-B ranges (A <= B) or whole numbers >= 0, separated by "
+                f"commas, e.g. 0-9 or 0,3,5; found '{item}' in '{text}'")
+        if len(seeds) + high - low + 1 > MAX_SEEDS:
+            raise argparse.ArgumentTypeError(f"expected at most {MAX_SEEDS:,} seeds; found "
+                                             f"more in '{text}'")
+        seeds += range(low, high + 1)
+    seen: set[int] = set()
+    for seed in seeds:
+        if seed in seen:
+            raise argparse.ArgumentTypeError(f"expected each seed once; found {seed} more "
+                                             f"than once in '{text}'")
+        seen.add(seed)
+    return tuple(seeds)
 
 
 def number_in(low: float, high: float, *, low_open: bool = False) -> Callable[[str], float]:

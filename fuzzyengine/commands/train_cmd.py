@@ -6,13 +6,15 @@ world of ``--behaviour`` (without it, of the first declared behaviour), ``--step
 budget of continuing protocols, ``--trials`` the trials per start of episodic ones.  A ruleset
 without one (or a ``--behaviour`` it does not declare) trains in ``--world``, a world that
 declares its own trials, e.g. the cart-pole, for ``--trials`` trials (or ``--steps`` steps).
-Running the same command again resumes from the checkpoints in DIR.  Progress goes to stderr
-(``--quiet``: none), one bar per behaviour on a terminal, a line every few seconds elsewhere
-(:mod:`fuzzyengine.progress`); at the end, a summary line per behaviour (with ``--quiet`` too) and
-a warning where learning did not take (:mod:`fuzzyengine.training.summary`); the files written
-are listed on stdout.  Ctrl-C (SIGINT) or
-SIGTERM saves a checkpoint at the current step, says where, and exits with 128 + the signal's
-number (130 for Ctrl-C, 143 for SIGTERM).
+Running the same command again resumes from the checkpoints in DIR.  ``--seeds 0-9`` (or
+``0,3,5``) trains those seeds as the agents of one batch, each into ``DIR/seed-S`` with exactly
+the files ``--seed S --out DIR/seed-S`` writes (:func:`~fuzzyengine.training.train.train`).
+Progress goes to stderr (``--quiet``: none), one bar per behaviour on a terminal, a line every
+few seconds elsewhere (:mod:`fuzzyengine.progress`); at the end, a summary line per behaviour
+(per seed and behaviour with ``--seeds``; with ``--quiet`` too) and a warning where learning
+did not take (:mod:`fuzzyengine.training.summary`); the files written are listed on stdout.
+Ctrl-C (SIGINT) or SIGTERM saves a checkpoint at the current step (each seed's), says where,
+and exits with 128 + the signal's number (130 for Ctrl-C, 143 for SIGTERM).
 """
 
 from __future__ import annotations
@@ -25,7 +27,7 @@ from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
 from ..progress import Progress
-from ._common import positive_int, ruleset_file, seed_number
+from ._common import positive_int, ruleset_file, seed_list, seed_number
 
 if TYPE_CHECKING:
     from ..learning.session import Context, Session, TrialRecord
@@ -47,8 +49,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
     parser.add_argument("--trials", type=positive_int, metavar="N",
                         help="trials per start (episodic protocols), or trials in all (a world "
                              "with its own protocol, e.g. the cart-pole)")
-    parser.add_argument("--seed", type=seed_number, default=0, metavar="S",
-                        help="the seed of every random draw (default 0)")
+    seeding = parser.add_mutually_exclusive_group()
+    seeding.add_argument("--seed", type=seed_number, metavar="S",
+                         help="the seed of every random draw (default 0)")
+    seeding.add_argument("--seeds", type=seed_list, metavar="LIST",
+                         help="several seeds, e.g. 0-9 or 0,3,5, trained in one batch; each "
+                              "into DIR/seed-S, with the files --seed S writes there")
     parser.add_argument("--behaviour", metavar="NAME", help="train only this behaviour")
     parser.add_argument("--out", required=True, metavar="DIR",
                         help="folder for checkpoints, learned.yaml and metrics")
@@ -71,8 +77,8 @@ def handle_train(args: argparse.Namespace) -> int:
         if monitor is not None:
             monitor.close()
         print(f"fuzzyengine train: stopped by {signal.Signals(stop.signal_number).name} after "
-              f"{stop.steps:,} steps; checkpoint saved to {stop.checkpoint}; run the same "
-              "command again to resume", file=sys.stderr)
+              f"{stop.steps:,} steps; {stop.saved}; run the same command again to resume",
+              file=sys.stderr)
         return 128 + stop.signal_number
     if result is None:
         return 2
@@ -80,9 +86,10 @@ def handle_train(args: argparse.Namespace) -> int:
         monitor.finish()
     for trained in result.trained:
         summary = summarize(trained)
-        print(summary.line, file=sys.stderr)
+        seed = f"seed {trained.context.seed}: " if args.seeds is not None else ""
+        print(f"{seed}{summary.line}", file=sys.stderr)
         if summary.warning is not None:
-            print(f"fuzzyengine train: warning: {summary.warning}", file=sys.stderr)
+            print(f"fuzzyengine train: warning: {seed}{summary.warning}", file=sys.stderr)
     for file in result.files:
         print(file)
     return 0
@@ -94,9 +101,9 @@ def _train(args: argparse.Namespace, monitor: TrainingProgress | None
     from ..training.train import TrainingRequestError, train
 
     try:
-        return train(ruleset_file(args.ruleset), args.out, args.seed, behaviour=args.behaviour,
-                     world=args.world, steps=args.steps, trials=args.trials, monitor=monitor,
-                     checkpoint_every=args.checkpoint_every)
+        return train(ruleset_file(args.ruleset), args.out, args.seed, seeds=args.seeds,
+                     behaviour=args.behaviour, world=args.world, steps=args.steps,
+                     trials=args.trials, monitor=monitor, checkpoint_every=args.checkpoint_every)
     except TrainingRequestError as exc:
         print(f"fuzzyengine train: error: {exc} (--world, --trials, --steps)", file=sys.stderr)
         return None

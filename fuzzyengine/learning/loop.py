@@ -15,8 +15,9 @@ finite (rates too large for the task make eqs. 21-24 diverge), training stops wi
 naming the step, the agent, the array and the rates that feed it, instead of learning on NaN.
 
 Because every agent draws from its own random streams (:mod:`.streams`), an agent's run does
-not depend on which agents step beside it, nor on how the loop is cut into calls of
-:func:`run`: a batch reproduces single runs, and a resumed run an uninterrupted one.
+not depend on which agents step beside it (of its seed or of others, :meth:`Session.joined
+<.session.Session.joined>`), nor on how the loop is cut into calls of :func:`run`: a batch
+reproduces single runs, and a resumed run an uninterrupted one.
 """
 
 from __future__ import annotations
@@ -301,7 +302,7 @@ def _end_trials(context: Context, s: Session, ended: NDArray[Any],
         counters["trials"][row] += 1
         records.append(TrialRecord(int(s.agents[row]), int(counters["trials"][row]),
                                    int(counters["steps"][row]), bool(failed[row]), cause,
-                                   int(counters["total_steps"][row])))
+                                   int(counters["total_steps"][row]), int(s.seeds[row])))
     counters["steps"][ended] = 0
     if context.world.stop_at_max_steps:
         counters["solved"][ended & ~failed & (ending == 0)] = 1

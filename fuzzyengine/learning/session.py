@@ -4,8 +4,10 @@
 plant, the declared signals.  :class:`Session` is everything that changes, for N agents: the
 learner's and the plant's state, the previous inputs (for ``prev()``), the random streams and
 the trial counters.  A session can be split (:meth:`Session.take`) and merged back
-(:meth:`Session.put`), so the loop steps only the agents still running, and flattened to
-arrays and JSON (:meth:`Session.arrays`, :meth:`Session.metadata`) for checkpoints.
+(:meth:`Session.put`), so the loop steps only the agents still running; sessions of several
+seeds can be joined into one batch (:meth:`Session.joined`; each row keeps its seed's random
+streams), and split again by seed; and a session is flattened to arrays and JSON
+(:meth:`Session.arrays`, :meth:`Session.metadata`) for checkpoints.
 """
 
 from __future__ import annotations
@@ -45,6 +47,18 @@ def assign_rows(target: NDArray[Any], rows: NDArray[Any], values: NDArray[Any]
     return merged
 
 
+def _stacked(arrays: list[NDArray[Any]]) -> NDArray[Any]:
+    """``arrays`` concatenated along the batch axis, each first zero-padded at the end of its
+    trailing axes to the widest."""
+    shape = tuple(max(sizes) for sizes in zip(*(a.shape[1:] for a in arrays), strict=True))
+    return np.concatenate([a if a.shape[1:] == shape else _padded(a, shape) for a in arrays])
+
+
+def _stacked_tables(tables: list[dict[str, NDArray[Any]]]) -> dict[str, NDArray[Any]]:
+    """Tables of the same names, each name's arrays :func:`_stacked`."""
+    return {name: _stacked([table[name] for table in tables]) for name in tables[0]}
+
+
 def _padded(array: NDArray[Any], shape: tuple[int, ...]) -> NDArray[Any]:
     """A copy of ``array`` zero-padded at the end of its trailing axes to ``shape``."""
     if array.shape[1:] == shape:
@@ -57,7 +71,7 @@ def _padded(array: NDArray[Any], shape: tuple[int, ...]) -> NDArray[Any]:
 class TrialRecord:
     """One ended trial: its agent, number (from 1), length in steps, whether it failed (and
     by which condition: the first declared failure that holds, else ``world`` for the plant's
-    own), and the agent's steps so far."""
+    own), the agent's steps so far, and the seed of the agent's random streams."""
 
     agent: int
     trial: int
@@ -65,11 +79,13 @@ class TrialRecord:
     failed: bool
     cause: str
     total_steps: int
+    seed: int
 
 
 @dataclass(frozen=True)
 class Context:
-    """Constants of a training run: what was loaded and compiled, and the seed."""
+    """Constants of a training run: what was loaded and compiled, and the seed of the agents
+    started from it (:meth:`Session.start`)."""
 
     document: Document
     ruleset: Ruleset
@@ -90,9 +106,11 @@ class Context:
 
 @dataclass
 class Session:
-    """The changing state of N agents (agent numbers ``agents``); see the module docstring."""
+    """The changing state of N agents (agent numbers ``agents``, each drawing from the random
+    streams of its agent number and seed in ``seeds``); see the module docstring."""
 
     agents: AgentRows
+    seeds: AgentRows
     learner: LearnerState
     plant: PlantState
     previous: dict[str, NDArray[Any]]
@@ -108,6 +126,7 @@ class Session:
         plant = context.world.plant.start(len(numbers), rngs)
         observed = context.world.plant.observe(plant)
         return cls(np.array(numbers, dtype=np.int64),
+                   np.full(len(numbers), context.seed, dtype=np.int64),
                    initial_state(context.learning, context.seed, numbers), plant,
                    {name: np.array(observed[name]) for name in context.prev_names},
                    NoiseStreams.start(context.seed, numbers), rngs,
@@ -115,11 +134,30 @@ class Session:
 
     def take(self, rows: AgentRows) -> Session:
         """The agents at ``rows`` (a copy, to step on its own)."""
-        return Session(self.agents[rows], self.learner.take(rows),
+        return Session(self.agents[rows], self.seeds[rows], self.learner.take(rows),
                        {k: v[rows] for k, v in self.plant.items()},
                        {k: v[rows] for k, v in self.previous.items()}, self.noise.take(rows),
                        [self.plant_rngs[r] for r in rows],
                        {k: v[rows] for k, v in self.counters.items()})
+
+    @classmethod
+    def joined(cls, parts: Sequence[Session]) -> Session:
+        """The agents of every part, in order, as one session (to step in one batch): e.g. a
+        session per seed.  A plant's array that has grown along its other axes in one part
+        is zero-padded in the others (:func:`assign_rows`)."""
+        noise = NoiseStreams([g for p in parts for g in p.noise.generators],
+                             _stacked([p.noise.block for p in parts]),
+                             _stacked([p.noise.position for p in parts]))
+        return cls(_stacked([p.agents for p in parts]), _stacked([p.seeds for p in parts]),
+                   LearnerState.from_arrays(_stacked_tables([p.learner.arrays() for p in parts])),
+                   _stacked_tables([p.plant for p in parts]),
+                   _stacked_tables([p.previous for p in parts]), noise,
+                   [rng for p in parts for rng in p.plant_rngs],
+                   _stacked_tables([p.counters for p in parts]))
+
+    def of_seed(self, seed: int) -> Session:
+        """The agents of ``seed`` (a copy, as :meth:`take`)."""
+        return self.take(np.flatnonzero(self.seeds == seed))
 
     def put(self, rows: AgentRows, part: Session) -> None:
         """Write ``part`` (taken at ``rows`` and stepped) back."""
@@ -147,13 +185,17 @@ class Session:
                 "plant_generators": [dict(g.bit_generator.state) for g in self.plant_rngs]}
 
     @classmethod
-    def restore(cls, arrays: dict[str, NDArray[Any]], metadata: dict[str, Any]) -> Session:
-        """The session saved by :meth:`arrays` and :meth:`metadata` (KeyError if incomplete)."""
+    def restore(cls, arrays: dict[str, NDArray[Any]], metadata: dict[str, Any], seed: int
+                ) -> Session:
+        """The session saved by :meth:`arrays` and :meth:`metadata`, of agents of ``seed``
+        (KeyError if incomplete)."""
         def group(prefix: str) -> dict[str, NDArray[Any]]:
             return {k[len(prefix) + 1:]: v for k, v in arrays.items() if k.startswith(prefix + ".")}
         noise = NoiseStreams([restore_generator(s) for s in metadata["noise_generators"]],
                              arrays["noise.block"], arrays["noise.position"])
-        return cls(arrays["agents"], LearnerState.from_arrays(group("learner")), group("plant"),
+        agents = arrays["agents"]
+        return cls(agents, np.full(len(agents), seed, dtype=np.int64),
+                   LearnerState.from_arrays(group("learner")), group("plant"),
                    group("previous"), noise,
                    [restore_generator(s) for s in metadata["plant_generators"]],
                    {name: group("counters")[name] for name in COUNTERS})

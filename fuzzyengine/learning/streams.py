@@ -1,8 +1,9 @@
 """Random streams, one per agent and purpose, all derived from one user-visible seed.
 
 Agent ``k`` of a run seeded ``s`` draws from ``SeedSequence(s, spawn_key=(k, purpose))``: its
-draws do not depend on how many agents run beside it, nor on when it pauses, so a batch of N
-agents reproduces N single runs and a resumed run reproduces an uninterrupted one.
+draws do not depend on how many agents run beside it, nor of which seeds, nor on when it
+pauses, so a batch of N agents reproduces N single runs (a batch of seeds, the single runs of
+each seed) and a resumed run reproduces an uninterrupted one.
 
 Exploration noise is drawn in blocks of :data:`BLOCK` standard normals per agent and consumed
 in order, so one batched step costs one gather instead of one generator call per agent.  The

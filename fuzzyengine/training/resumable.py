@@ -4,10 +4,13 @@
 streams and counters) with its trial records, checkpointed
 (:mod:`fuzzyengine.learning.checkpoint`, with JSON metadata) every ``checkpoint_every`` batched
 steps, at the end, and when SIGINT (Ctrl-C) or SIGTERM stops training (at the step it arrived
-in; :class:`TrainingInterrupted`).  If the checkpoint exists, training resumes from it (it must
-have been written for the same ruleset, behaviour, world, seed and agents); a larger budget of
-trials or steps then extends a finished run.  A killed run (SIGKILL, a power cut) resumes from
-its last checkpoint; the resumed run equals an uninterrupted one bit for bit
+in; :class:`TrainingInterrupted`).  The session may hold the agents of several seeds, stepped
+as one batch (:class:`SeedRun`): each seed keeps its own checkpoint and trial log, exactly the
+ones a run of that seed alone keeps.  If a checkpoint exists, that seed resumes from it (it
+must have been written for the same ruleset, behaviour, world, seed and agents); a larger
+budget of trials or steps then extends a finished run.  A killed run (SIGKILL, a power cut)
+resumes from its last checkpoints (each seed's may be of another step: a seed's run does not
+depend on when it pauses); the resumed run equals an uninterrupted one bit for bit
 (:mod:`fuzzyengine.learning.loop`).
 
 :class:`TrialLog` writes ``metrics.jsonl`` (keys :data:`TRIAL_KEYS`), appended as training
@@ -72,30 +75,45 @@ MONITOR_CHUNK = 250
 
 class TrainingInterrupted(KeyboardInterrupt):
     """SIGINT or SIGTERM stopped training; the session was checkpointed at the step it
-    stopped at (running again resumes from there)."""
+    stopped at, one checkpoint per seed (running again resumes from there)."""
 
-    def __init__(self, signal_number: int, checkpoint: Path, steps: int) -> None:
-        self.signal_number, self.checkpoint, self.steps = signal_number, checkpoint, steps
+    def __init__(self, signal_number: int, checkpoints: Sequence[Path], steps: int) -> None:
+        self.signal_number, self.checkpoints, self.steps = signal_number, tuple(checkpoints), steps
         super().__init__(f"{signal.Signals(signal_number).name} after {steps:,} steps; "
-                         f"checkpoint saved to {checkpoint}")
+                         f"{self.saved}")
+
+    @property
+    def saved(self) -> str:
+        """Where the checkpoints were saved, in words."""
+        first, count = self.checkpoints[0], len(self.checkpoints)
+        return f"checkpoint saved to {first}" if count == 1 else \
+            f"{count} checkpoints saved, one per seed folder: {first}, ..."
 
 
-def run_resumable(context: Context, checkpoint: Path, limits: TrialLimits, *, agents: int = 1,
+@dataclass(frozen=True)
+class SeedRun:
+    """One seed's share of a batched run: the run's context with that seed (every share's
+    of the same behaviour and world), its checkpoint, and the log of its trials."""
+
+    context: Context
+    checkpoint: Path
+    log: Log | None = None
+
+
+def run_resumable(runs: Sequence[SeedRun], limits: TrialLimits, *, agents: int = 1,
                   progress: TrialCallback | None = None, checkpoint_every: int | None = None,
-                  monitor: Monitor | None = None, log: Log | None = None
-                  ) -> tuple[Session, list[TrialRecord]]:
-    """Resume from ``checkpoint`` (or start ``agents`` fresh agents) and run until every run
-    is over, saving ``checkpoint`` every ``checkpoint_every`` batched steps and at the end;
-    on SIGINT or SIGTERM, save it at the current step and raise TrainingInterrupted.  Records
-    are given to ``log``: the restored ones (by agent and trial), then each chunk's new ones
-    in the order their trials ended (the same for one agent)."""
-    remove_stale_temporaries(checkpoint.parent, [checkpoint.name])
-    if checkpoint.exists():
-        session, records = restore_session(checkpoint, context, agents)
-    else:
-        session, records = Session.start(context, range(agents)), []
-    if log is not None:
-        log(records)
+                  monitor: Monitor | None = None) -> list[tuple[Session, list[TrialRecord]]]:
+    """Resume each seed of ``runs`` from its checkpoint (or start ``agents`` fresh agents of
+    it), step them all as one batch until every run is over, saving the checkpoints every
+    ``checkpoint_every`` batched steps and at the end; on SIGINT or SIGTERM, save them at the
+    current step and raise TrainingInterrupted.  Each seed's records are given to its log:
+    the restored ones (by agent and trial), then each chunk's new ones in the order their
+    trials ended (the same for one agent).  Returns each seed's session and records, in the
+    order of ``runs``."""
+    parts = [_resumed(part, agents) for part in runs]
+    session = Session.joined([part_session for part_session, _ in parts])
+    records = [record for _, part_records in parts for record in part_records]
+    context = runs[0].context
     chunk = checkpoint_every if monitor is None else min(checkpoint_every or MONITOR_CHUNK,
                                                          MONITOR_CHUNK)
     unsaved = 0
@@ -104,19 +122,47 @@ def run_resumable(context: Context, checkpoint: Path, limits: TrialLimits, *, ag
             new = run(context, session, limits.trials, progress, chunk, limits.steps,
                       stop=lambda: bool(received))
             records += new
-            if log is not None:
-                log(new)
+            for part in runs:
+                if part.log is not None:
+                    part.log(_of_seed(new, part.context.seed))
             unsaved += chunk or 0
             if monitor is not None:
                 monitor(context, session, records, limits)
             if checkpoint_every is not None and unsaved >= checkpoint_every and not received:
-                save_session(checkpoint, context, session, records)
+                _save_seeds(runs, session, records)
                 unsaved = 0
-        save_session(checkpoint, context, session, records)
+        _save_seeds(runs, session, records)
     if received:
-        raise TrainingInterrupted(received[0], checkpoint,
+        raise TrainingInterrupted(received[0], [part.checkpoint for part in runs],
                                   int(session.counters["total_steps"].sum()))
+    return [(session.of_seed(part.context.seed), _of_seed(records, part.context.seed))
+            for part in runs]
+
+
+def _resumed(part: SeedRun, agents: int) -> tuple[Session, list[TrialRecord]]:
+    """One seed's session and records from its checkpoint (or fresh), the records logged."""
+    checkpoint = part.checkpoint
+    remove_stale_temporaries(checkpoint.parent, [checkpoint.name])
+    if checkpoint.exists():
+        session, records = restore_session(checkpoint, part.context, agents)
+    else:
+        session, records = Session.start(part.context, range(agents)), []
+    if part.log is not None:
+        part.log(records)
     return session, records
+
+
+def _of_seed(records: Sequence[TrialRecord], seed: int) -> list[TrialRecord]:
+    """The records of the agents of ``seed``, in order."""
+    return [record for record in records if record.seed == seed]
+
+
+def _save_seeds(runs: Sequence[SeedRun], session: Session, records: list[TrialRecord]) -> None:
+    """Save each seed's share of ``session`` and ``records`` to its checkpoint."""
+    for part in runs:
+        seed = part.context.seed
+        save_session(part.checkpoint, part.context, session.of_seed(seed),
+                     _of_seed(records, seed))
 
 
 @contextmanager
@@ -215,7 +261,11 @@ def save_session(path: Path, context: Context, session: Session,
                  records: list[TrialRecord]) -> None:
     """Checkpoint ``session`` and ``records`` (by agent and trial, so that extending a run's
     budget gives the checkpoint of a run given the larger budget from the start) atomically
-    at ``path``."""
+    at ``path``.  A checkpoint holds agents of one seed, ``context``'s, which it records (a
+    session of several seeds is saved a seed at a time: :func:`run_resumable`)."""
+    if np.any(session.seeds != context.seed):
+        raise ValueError(f"a checkpoint holds agents of seed {context.seed} only; found seeds "
+                         f"{sorted(set(session.seeds.tolist()))}")
     causes = ["", "world", *(f.name for f in context.spec.failures), *context.endings]
     records = sorted(records, key=lambda r: (r.agent, r.trial))
     arrays = session.arrays()
@@ -241,9 +291,9 @@ def restore_session(path: Path, context: Context, agents: int
         if not all(c.ndim == 1 and c.dtype == np.int64 for c in columns) or \
                 not all(0 <= int(c) < len(causes) for c in columns[4]):
             raise ValueError("the trial records are not columns of trial numbers")
-        records = [TrialRecord(int(a), int(t), int(s), bool(f), str(causes[c]), int(n))
-                   for a, t, s, f, c, n in zip(*columns, strict=True)]
-        return Session.restore(arrays, metadata), records
+        records = [TrialRecord(int(a), int(t), int(s), bool(f), str(causes[c]), int(n),
+                               context.seed) for a, t, s, f, c, n in zip(*columns, strict=True)]
+        return Session.restore(arrays, metadata, context.seed), records
     except (KeyError, TypeError, ValueError, IndexError) as exc:
         raise CheckpointError(f"checkpoint {path} is damaged: {type(exc).__name__}: {exc}"
                               ) from None

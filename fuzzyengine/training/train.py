@@ -5,7 +5,10 @@ named), each in the world and under the protocol its training declares (:mod:`.p
 robot plant of :mod:`fuzzyengine.training.robot_plant` runs it), one after the other.  A
 behaviour the ruleset does not declare a training for trains in the world given, a world that
 declares its own trials (the cart-pole; :class:`~.protocol.WorldTrials`).  Each behaviour is
-resumable from its own checkpoint.  It writes into ``out_dir``:
+resumable from its own checkpoint.  Given several ``seeds``, it trains each behaviour's agents of
+every seed as one batch (each drawing exactly the numbers a run of its seed alone draws) and
+writes into each seed's own folder ``out_dir/seed-S`` (:func:`seed_folder`) exactly the files
+``train(..., seed=S)`` writes into it.  It writes into ``out_dir`` (or each seed's folder):
 
 - ``checkpoint-BEHAVIOUR.npz``: that behaviour's session (:func:`~.resumable.run_resumable`);
   running the same call again continues from it (and skips a behaviour already done); a larger
@@ -29,7 +32,8 @@ from __future__ import annotations
 import csv
 import io
 from collections.abc import Callable, Iterator, Sequence
-from dataclasses import dataclass
+from contextlib import ExitStack
+from dataclasses import dataclass, replace
 from functools import partial
 from pathlib import Path
 from typing import Any
@@ -48,8 +52,8 @@ from .protocol import BehaviourTraining, Episodic, WorldTrials, build_training
 from .resumable import (
     METRICS,
     TRIAL_LOG,
-    Log,
     Monitor,
+    SeedRun,
     TrialLimits,
     TrialLog,
     export_agents,
@@ -77,7 +81,8 @@ class Trained:
 
 @dataclass(frozen=True)
 class TrainingResult:
-    """Every behaviour trained, in training order, and the files written."""
+    """Every behaviour trained, in training order (seed by seed, for several), and the files
+    written."""
 
     trained: tuple[Trained, ...]
     files: tuple[Path, ...]
@@ -105,50 +110,86 @@ def declared_trainings(ruleset_path: str | Path) -> tuple[BehaviourTraining, ...
     return build_training(document, load(ruleset_path))
 
 
-def train(ruleset_path: str | Path, out_dir: str | Path, seed: int = 0, *,
-          behaviour: str | None = None, world: str | Path | TrainingWorld | None = None,
-          steps: int | None = None, trials: int | None = None, agents: int = 1,
-          progress: TrialCallback | None = None, monitor: Monitor | None = None,
-          checkpoint_every: int | None = None) -> TrainingResult:
-    """Train ``agents`` independent agents of each behaviour (module docstring).
+def train(ruleset_path: str | Path, out_dir: str | Path, seed: int | None = None, *,
+          seeds: Sequence[int] | None = None, behaviour: str | None = None,
+          world: str | Path | TrainingWorld | None = None, steps: int | None = None,
+          trials: int | None = None, agents: int = 1, progress: TrialCallback | None = None,
+          monitor: Monitor | None = None, checkpoint_every: int | None = None
+          ) -> TrainingResult:
+    """Train ``agents`` independent agents of each behaviour (module docstring), of ``seed``
+    (default 0) into ``out_dir``, or of each of ``seeds`` into its :func:`seed_folder`, all
+    seeds in one batch (ValueError for both, for no seeds or for one given twice).
 
     ``behaviour``: only that one.  ``world`` replaces the world of ``behaviour`` (or, without
     it, of the first declared behaviour); for a behaviour without a declared training it is
     required, a world file that declares its own trials or a plant built in code.  ``steps``
     replaces continuing protocols' step budget (and bounds world trials), ``trials`` episodic
-    protocols' trials per start (and is the number of world trials).
+    protocols' trials per start (and is the number of world trials).  The result holds every
+    seed's trainings and files, seed by seed in the order given.
 
     Raises ConfigError for bad configs (and for training that diverges, E513),
     TrainingRequestError when a behaviour without a declared training is given no world or
     no budget, CheckpointError for a checkpoint of another run, and
     :class:`~.resumable.TrainingInterrupted` on SIGINT or SIGTERM.
     """
+    folders = _folders(Path(out_dir), seed, seeds)
     document = load_document(ruleset_path)
     everything = build_training(document, load(ruleset_path))
     chosen = everything if behaviour is None else tuple(
         t for t in everything if t.behaviour == behaviour)
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    with folder_lock(out):  # a second run into the same folder is refused, not interleaved
-        log = TrialLog(out / TRIAL_LOG)
+    with ExitStack() as locks:
+        for folder in folders.values():
+            folder.mkdir(parents=True, exist_ok=True)
+            # a second run into the same folder is refused, not interleaved
+            locks.enter_context(folder_lock(folder))
+        logs = {number: TrialLog(folder / TRIAL_LOG) for number, folder in folders.items()}
+        first = next(iter(folders))
         if chosen:
             first_world = _world_file(world)
             overridden = [t.with_overrides(world=first_world if not number else None, steps=steps,
                                            trials=trials) for number, t in enumerate(chosen)]
-            runs = [(_context(ruleset_path, document, t, seed), t) for t in overridden]
+            runs = [(_context(ruleset_path, document, t, first), t) for t in overridden]
         else:
-            runs = [_in_world(ruleset_path, everything, behaviour, world, (seed, trials, steps))]
+            runs = [_in_world(ruleset_path, everything, behaviour, world, (first, trials, steps))]
         names = [training.behaviour for _, training in runs]
-        kept = [_restored(ruleset_path, document, t, seed, out / _checkpoint(t), agents, log)
-                for t in everything if t.behaviour not in names and (out / _checkpoint(t)).exists()]
-        trained = [_train_one(context, training, out, agents,
-                              (progress, monitor, checkpoint_every, log))
+        kept = [(_context(ruleset_path, document, t, first), t) for t in everything
+                if t.behaviour not in names
+                and any((folder / _checkpoint(t)).exists() for folder in folders.values())]
+        restored = {number: [_restored(replace(context, seed=number), t, folder / _checkpoint(t),
+                                       agents, logs[number])
+                             for context, t in kept if (folder / _checkpoint(t)).exists()]
+                    for number, folder in folders.items()}
+        by_seed = [_train_one(context, training, folders, agents,
+                              (progress, monitor, checkpoint_every, logs))
                    for context, training in runs]
-        files = [out / _checkpoint(t.training) for t in trained]
         order = [*(t.behaviour for t in everything), *names]
-        files += _write_results(sorted([*trained, *kept],
-                                       key=lambda t: order.index(t.training.behaviour)), out)
+        trained, files = [], []
+        for number, folder in folders.items():
+            mine = [seeds_trained[number] for seeds_trained in by_seed]
+            trained += mine
+            files += [folder / _checkpoint(t.training) for t in mine]
+            files += _write_results(sorted([*mine, *restored[number]],
+                                           key=lambda t: order.index(t.training.behaviour)),
+                                    folder)
         return TrainingResult(tuple(trained), tuple(files))
+
+
+def seed_folder(out_dir: str | Path, seed: int) -> Path:
+    """The folder of ``seed`` in a run of several seeds into ``out_dir``."""
+    return Path(out_dir) / f"seed-{seed}"
+
+
+def _folders(out: Path, seed: int | None, seeds: Sequence[int] | None) -> dict[int, Path]:
+    """The folder of each seed trained (:func:`train`), in the order given."""
+    if seeds is None:
+        return {0 if seed is None else seed: out}
+    if seed is not None:
+        raise ValueError(f"give one seed or several, not both; found seed {seed} and seeds "
+                         f"{list(seeds)}")
+    if not seeds or len(set(seeds)) < len(seeds):
+        raise ValueError(f"seeds must name each seed once, at least one; found "
+                         f"{list(seeds) or 'none'}")
+    return {number: seed_folder(out, number) for number in seeds}
 
 
 def _world_file(world: str | Path | TrainingWorld | None) -> Path | None:
@@ -195,26 +236,31 @@ def _context(ruleset_path: str | Path, document: Document, training: BehaviourTr
     return prepare(ruleset_path, robot_world(training, document), seed, training.behaviour)
 
 
-def _train_one(context: Context, training: BehaviourTraining, out: Path, agents: int,
-               reporting: tuple[TrialCallback | None, Monitor | None, int | None, TrialLog]
-               ) -> Trained:
-    """Train one behaviour in its world, resuming from its checkpoint."""
-    progress, monitor, checkpoint_every, log = reporting
-    trial_log: Log = partial(log.write, context, start_of=_start_of(training))
-    session, records = run_resumable(context, out / _checkpoint(training), limits_of(training),
-                                     agents=agents, progress=progress,
-                                     checkpoint_every=checkpoint_every, monitor=monitor,
-                                     log=trial_log)
-    return Trained(training, context, session,
-                   tuple(sorted(records, key=lambda r: (r.agent, r.trial))))
+def _train_one(context: Context, training: BehaviourTraining, folders: dict[int, Path],
+               agents: int,
+               reporting: tuple[TrialCallback | None, Monitor | None, int | None,
+                                dict[int, TrialLog]]) -> dict[int, Trained]:
+    """Train one behaviour in its world, the agents of every seed in one batch, each seed
+    resuming from the checkpoint in its folder; its training by seed."""
+    progress, monitor, checkpoint_every, logs = reporting
+    start_of = _start_of(training)
+    runs = []
+    for number, folder in folders.items():
+        seeded = replace(context, seed=number)
+        runs.append(SeedRun(seeded, folder / _checkpoint(training),
+                            partial(logs[number].write, seeded, start_of=start_of)))
+    sessions = run_resumable(runs, limits_of(training), agents=agents, progress=progress,
+                             checkpoint_every=checkpoint_every, monitor=monitor)
+    return {part.context.seed: Trained(training, part.context, session,
+                                       tuple(sorted(records, key=lambda r: (r.agent, r.trial))))
+            for part, (session, records) in zip(runs, sessions, strict=True)}
 
 
-def _restored(ruleset_path: str | Path, document: Document, training: BehaviourTraining,
-              seed: int, checkpoint: Path, agents: int, log: TrialLog) -> Trained:
+def _restored(context: Context, training: BehaviourTraining, checkpoint: Path, agents: int,
+              log: TrialLog) -> Trained:
     """A behaviour trained earlier into the same folder, as its checkpoint left it (so that
     learned.yaml keeps its centres), its records given to ``log``; CheckpointError if it is
     not this run's."""
-    context = _context(ruleset_path, document, training, seed)
     session, records = restore_session(checkpoint, context, agents)
     log.write(context, records, _start_of(training))
     return Trained(training, context, session,
