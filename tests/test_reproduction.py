@@ -22,6 +22,7 @@ from fuzzyengine.reproduction import load_spec, reproduce
 from fuzzyengine.reproduction.figures import figure_names
 from fuzzyengine.reproduction.report import TABLE_END, TABLE_START, report_markdown
 from fuzzyengine.reproduction.results import BARS
+from fuzzyengine.training.train import train
 
 ROOT = Path(__file__).resolve().parent.parent
 NAVIGATOR = ROOT / "rulesets" / "navigator"
@@ -174,6 +175,30 @@ def test_results_do_not_depend_on_the_number_of_workers(runs: dict[str, Path]) -
     one, two = results(runs["one"]), results(runs["two"])
     assert one.pop("run")["jobs"] == 1 and two.pop("run")["jobs"] == 2
     assert one == two
+
+
+def test_seeds_trained_in_one_batch_measure_what_each_seed_measures_alone(
+        runs: dict[str, Path], tmp_path: Path) -> None:
+    """Two seeds: each variant trains them as one batch (and runs their noise-free
+    evaluations as one), yet seed 0 measures exactly what it measures alone (the run with one
+    seed), and seed 1 keeps the files that training seed 1 alone writes."""
+    reproduce(write_spec(tmp_path), tmp_path / "two-seeds", seeds=2, jobs=1)
+    both, alone = results(tmp_path / "two-seeds"), results(runs["one"])
+    assert both["seeds"] == [0, 1]
+    for name, experiment in alone["experiments"].items():
+        for part in ("groups", "series"):
+            for key, values in experiment[part].items():
+                paired = both["experiments"][name][part][key]
+                if part == "series":
+                    assert paired[0] == values[0] and len(paired) == 2, (name, key)
+                    continue
+                for metric, per_seed in values.items():
+                    assert paired[metric][0] == per_seed[0], (name, key, metric)
+                    assert len(paired[metric]) == 2, (name, key, metric)
+    train(NAVIGATOR / "ruleset.yaml", tmp_path / "seed-1", 1, behaviour="avoidance", steps=400)
+    kept = tmp_path / "two-seeds" / "learned" / "navigator" / "seed-1"
+    for name in ("learned.yaml", "metrics.csv", "curve-avoidance-1000.csv"):
+        assert (kept / name).read_bytes() == (tmp_path / "seed-1" / name).read_bytes(), name
 
 
 def located(text: str, tmp_path: Path) -> list[tuple[str, int]]:

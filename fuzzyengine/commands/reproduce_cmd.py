@@ -2,10 +2,10 @@
 
 SPEC is a ``kind: reproduction`` file (the navigator's is rulesets/navigator/reproduction.yaml:
 the engine knows no reproduction of its own); it is validated first, with located errors.
-Every variant is trained once per seed and the experiments run in a pool of ``--jobs``
-processes (:mod:`fuzzyengine.reproduction`); the results do not depend on
-``--jobs``.  Progress ("runs done / total") goes to stderr unless ``--quiet``; the files
-written are listed on stdout.
+Every variant is trained for every seed (the seeds as agents of one batch, as ``train
+--seeds`` does) and the experiments run in a pool of ``--jobs`` processes
+(:mod:`fuzzyengine.reproduction`); the results do not depend on ``--jobs``.  Progress ("runs
+done / total") goes to stderr unless ``--quiet``; the files written are listed on stdout.
 """
 
 from __future__ import annotations

@@ -2,11 +2,12 @@
 
 A ``kind: reproduction`` file (schemas/reproduction.schema.json; :mod:`.spec`) declares ruleset
 variants to train, experiments of a few generic kinds (:mod:`.experiments`) and claims with bars.
-:func:`reproduce` trains each variant once per seed and evaluates in a process pool
-(:mod:`.runner`), and writes into the output folder ``results.json`` (:mod:`.results`),
-``report.md`` (:mod:`.report`), a figure per experiment as PNG and SVG (:mod:`.figures`;
-matplotlib optional), the trajectories (``trajectories/EXPERIMENT/GROUP-seed-S.json``, for
-``fuzzyengine plot run``) and the learned rulesets (``learned/VARIANT/seed-S/``).
+:func:`reproduce` trains each variant for every seed (the seeds as agents of one batch) and
+evaluates in a process pool (:mod:`.runner`), and writes into the output folder
+``results.json`` (:mod:`.results`), ``report.md`` (:mod:`.report`), a figure per experiment as
+PNG and SVG (:mod:`.figures`; matplotlib optional), the trajectories
+(``trajectories/EXPERIMENT/GROUP-seed-S.json``, for ``fuzzyengine plot run``) and the learned
+rulesets (``learned/VARIANT/seed-S/``).
 """
 
 from __future__ import annotations
@@ -61,8 +62,8 @@ def reproduce(spec_path: str | Path, out: str | Path, *, seeds: int | None = Non
            "platform": f"{platform.system()} {platform.machine()}", "jobs": jobs,
            "cpus": os.cpu_count() or 1, "load_average": round(load, 1), "command": " ".join(sys.argv),
            "training_cpu_seconds": round(sum(cpu for _, cpu in gathered.seconds.values()), 1),
-           "training_seconds": {f"{v}/seed-{s}": {"wall": round(wall, 1), "cpu": round(cpu, 1)}
-                                for (v, s), (wall, cpu) in sorted(gathered.seconds.items())},
+           "training_seconds": {variant: {"wall": round(wall, 1), "cpu": round(cpu, 1)}
+                                for variant, (wall, cpu) in sorted(gathered.seconds.items())},
            "wall_seconds": round(time.perf_counter() - started, 1)}
     document = results_document(spec, chosen, gathered, run)
     results = folder / RESULTS

@@ -2,8 +2,8 @@
 
 An :class:`ExperimentKind` says which result groups and metrics an experiment of its kind
 gives (so a claim's measure is checked before anything runs), any further checks of its
-declaration, and how it is measured: on a training run, in the training job
-(``training``: :mod:`.measures`), or afterwards from the learned rulesets of one seed
+declaration, and how it is measured: on a variant's training runs (every seed's at once), in
+the training job (``training``: :mod:`.measures`), or afterwards from the learned rulesets of one seed
 (``evaluation``: :mod:`.evaluations`).  The descriptions of the kinds in
 schemas/reproduction.schema.json list the same metrics.
 """
@@ -28,7 +28,7 @@ class ExperimentKind:
     metrics: Callable[[Declaration, str], tuple[str, ...]]
     prefixes: tuple[str, ...] = ()
     check: Callable[[Declaration], list[str]] = lambda declaration: []
-    training: Callable[[Any, dict[str, Any]], measures.Measured] | None = None
+    training: Callable[[Any, dict[str, Any]], list[measures.Measured]] | None = None
     evaluation: Callable[[Declaration, int, evaluations.Learned],
                          evaluations.Evaluated] | None = None
 

@@ -1,15 +1,17 @@
-"""Measures of one training run (a variant's behaviour trained for one seed).
+"""Measures of a variant's behaviour trained for every seed.
 
-Run in the training job itself, on the :class:`~fuzzyengine.training.train.Trained` it
-produced: the learning curve of a continuing protocol (:func:`curve_measures`) and the trials
-of an episodic one (:func:`trial_measures`).  Each returns ``(scalars, series)``: the numbers
-the report summarises over seeds, and what the figures draw for this seed (the failures per
-curve window; the steps of each trial by start).
+Run in the training job itself, on the :class:`~fuzzyengine.training.train.Trained` of each
+seed it produced: the learning curve of a continuing protocol (:func:`curve_measures`) and the
+trials of an episodic one (:func:`trial_measures`).  Each returns, per seed, ``(scalars,
+series)``: the numbers the report summarises over seeds, and what the figures draw for that
+seed (the failures per curve window; the steps of each trial by start).  The noise-free runs
+of the learned rules step every seed's agent in one batch (each as it would alone).
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import replace
 from pathlib import Path
 from typing import Any
@@ -29,9 +31,25 @@ PER = 1000
 """Failure rates are given per this many steps."""
 
 
-def curve_measures(trained: Trained, experiment: dict[str, Any]) -> Measured:
-    """A learning curve's measures (schemas/reproduction.schema.json, ``learning_curve``); the
-    last summary window is the last full one (the last one if none is full)."""
+def curve_measures(trained: Sequence[Trained], experiment: dict[str, Any]) -> list[Measured]:
+    """A learning curve's measures (schemas/reproduction.schema.json, ``learning_curve``) for
+    each seed's training; the last summary window is the last full one (the last one if none
+    is full)."""
+    steps = experiment["evaluation_steps"]
+    worlds = [("noise_free_training", None), *(
+        (f"noise_free_{label}", Path(world))
+        for label, world in experiment.get("evaluation_worlds", {}).items())]
+    noise_free = {name: noise_free_failures(trained, world, steps) for name, world in worlds}
+    measured = []
+    for row, item in enumerate(trained):
+        scalars, curve = _curve_measures(item, experiment)
+        scalars.update({name: rates[row] for name, rates in noise_free.items()})
+        measured.append((scalars, curve))
+    return measured
+
+
+def _curve_measures(trained: Trained, experiment: dict[str, Any]) -> Measured:
+    """One seed's learning-curve measures but the noise-free runs."""
     window = experiment["summary_window"]
     summary = curve_rows(trained, window)
     full = [row for row in summary if row["last_step"] - row["first_step"] + 1 == window]
@@ -46,10 +64,6 @@ def curve_measures(trained: Trained, experiment: dict[str, Any]) -> Measured:
     actor = trained.session.learner.actor
     for column, name in enumerate(trained.context.learning.action_names):
         scalars[f"max_weight_{name}"] = float(np.abs(actor[:, column]).max())
-    steps = experiment["evaluation_steps"]
-    scalars["noise_free_training"] = noise_free_failures(trained, None, steps)
-    for label, world in experiment.get("evaluation_worlds", {}).items():
-        scalars[f"noise_free_{label}"] = noise_free_failures(trained, Path(world), steps)
     curve = [row["failures"] for row in curve_rows(trained, experiment["window"])]
     return scalars, curve
 
@@ -59,24 +73,38 @@ def _rate(row: dict[str, float]) -> float:
     return PER * row["failures"] / (row["last_step"] - row["first_step"] + 1)
 
 
-def noise_free_failures(trained: Trained, world: Path | None, steps: int) -> float:
-    """Failures per 1,000 steps of the learned rules run with no exploration and no learning
-    (alpha = beta = 0, sigma = 0), in the training world or ``world``, under the same
-    protocol (restarts after a failure, new starts when trapped)."""
-    training = trained.training.with_overrides(world=world) if world else trained.training
-    document, seed = trained.context.document, trained.context.seed
-    context = prepare(document.path, robot_world(training, document), seed, training.behaviour)
+def noise_free_failures(trained: Sequence[Trained], world: Path | None, steps: int
+                        ) -> list[float]:
+    """For each seed's training, failures per 1,000 steps of its learned rules run with no
+    exploration and no learning (alpha = beta = 0, sigma = 0), in the training world or
+    ``world``, under the same protocol (restarts after a failure, new starts when trapped);
+    every seed's agent in one batch, drawing from its own seed's streams."""
+    first = trained[0]
+    training = first.training.with_overrides(world=world) if world else first.training
+    document = first.context.document
+    context = prepare(document.path, robot_world(training, document), first.context.seed,
+                      training.behaviour)
     learning = replace(context.learning, alpha=0.0, beta=0.0,
                        noise_sigma=np.zeros_like(context.learning.noise_sigma))
     context = replace(context, learning=learning)
-    session = Session.start(context, [0])
-    session.learner = replace(session.learner, actor=trained.session.learner.actor.copy())
-    records = run(context, session, NO_TRIAL_LIMIT, steps=steps)
-    return PER * sum(r.failed for r in records) / steps
+    parts = []
+    for item in trained:
+        part = Session.start(replace(context, seed=item.context.seed), [0])
+        part.learner = replace(part.learner, actor=item.session.learner.actor.copy())
+        parts.append(part)
+    records = run(context, Session.joined(parts), NO_TRIAL_LIMIT, steps=steps)
+    return [PER * sum(r.failed for r in records if r.seed == item.context.seed) / steps
+            for item in trained]
 
 
-def trial_measures(trained: Trained, experiment: dict[str, Any]) -> Measured:
-    """An episodic protocol's measures (schema: ``episodic_trials``)."""
+def trial_measures(trained: Sequence[Trained], experiment: dict[str, Any]) -> list[Measured]:
+    """An episodic protocol's measures (schema: ``episodic_trials``) for each seed's
+    training."""
+    return [_trial_measures(item, experiment) for item in trained]
+
+
+def _trial_measures(trained: Trained, experiment: dict[str, Any]) -> Measured:
+    """One seed's episodic measures."""
     protocol = trained.training.protocol
     assert isinstance(protocol, Episodic)  # the spec's checks: an episodic training
     steps: dict[str, list[int]] = {start: [] for start in protocol.starts}

@@ -1,17 +1,18 @@
-"""Running a reproduction: train every variant once per seed, then evaluate, over a pool.
+"""Running a reproduction: train every variant over the seeds, then evaluate, over a pool.
 
 Two phases of independent jobs, each run in a process pool of ``jobs`` workers (``jobs = 1``:
 in this process):
 
-1. a training job per (variant, seed): :func:`~fuzzyengine.training.train.train`
-   in a scratch folder, the measures of every experiment that reads that training
-   (:mod:`.measures`) taken on the spot, and ``learned.yaml``, ``metrics.csv`` and the curve
-   files copied to ``OUT/learned/VARIANT/seed-S/``;
+1. a training job per variant: :func:`~fuzzyengine.training.train.train` of every seed as the
+   agents of one batch (each seed's numbers those of its own run) in a scratch folder, the
+   measures of every experiment that reads that training (:mod:`.measures`) taken on the spot
+   for each seed, and each seed's ``learned.yaml``, ``metrics.csv`` and curve files copied to
+   ``OUT/learned/VARIANT/seed-S/``;
 2. an evaluation job per (experiment, seed) for the experiments that run controllers
    (:mod:`.evaluations`), reading those learned rulesets.
 
-Every job depends on its seed alone, and results are gathered by job, never by finishing
-order, so they do not depend on the number of workers.
+Every seed's results depend on that seed alone, and results are gathered by job and seed,
+never by finishing order, so they do not depend on the number of workers.
 """
 
 from __future__ import annotations
@@ -25,7 +26,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, TypeVar
 
-from ..training.train import Trained, train
+from ..training.train import Trained, seed_folder, train
 from .evaluations import Evaluated
 from .experiments import EXPERIMENTS
 from .spec import Experiment, Spec, Variant
@@ -36,15 +37,17 @@ KEPT = ("learned.yaml", "metrics.csv", "curve-*.csv")
 Done = Callable[[int, int], None]
 """Called with (jobs done, jobs in all) as jobs finish."""
 Job = TypeVar("Job")
+Measures = dict[tuple[str, str], tuple[dict[str, float], Any]]
+"""One seed's training measures by (experiment, label): its scalars and its series."""
 
 
 @dataclass(frozen=True)
 class TrainingJob:
-    """One variant trained for one seed, and the training measures that read it:
+    """One variant trained for every seed, and the training measures that read it:
     (experiment, its declaration, label, behaviour)."""
 
     variant: Variant
-    seed: int
+    seeds: tuple[int, ...]
     out: Path
     readers: tuple[tuple[str, str, dict[str, Any], str, str], ...]
 
@@ -62,12 +65,12 @@ class EvaluationJob:
 class Gathered:
     """Everything measured: per (experiment, group) the scalars of each seed, per
     (experiment, key) the series of each seed, the trajectory documents by (experiment,
-    group, seed), and the training's (wall, CPU) seconds by (variant, seed)."""
+    group, seed), and each variant's training (wall, CPU) seconds, all its seeds together."""
 
     scalars: dict[tuple[str, str], list[dict[str, float]]]
     series: dict[tuple[str, str], list[Any]]
     documents: dict[tuple[str, str, int], dict[str, Any]]
-    seconds: dict[tuple[str, int], tuple[float, float]]
+    seconds: dict[str, tuple[float, float]]
 
 
 def learned_path(out: Path, variant: str, seed: int) -> Path:
@@ -76,39 +79,41 @@ def learned_path(out: Path, variant: str, seed: int) -> Path:
 
 
 def training_jobs(spec: Spec, seeds: Sequence[int], out: Path) -> list[TrainingJob]:
-    """A job per (variant, seed), with the measures that read its training."""
+    """A job per variant, for every seed, with the measures that read its training."""
     jobs = []
     for variant in spec.variants:
         readers = tuple((e.name, e.kind, dict(e.data), label, e.data["behaviour"])
                         for e in spec.experiments if EXPERIMENTS[e.kind].training
                         for label, name in e.data["variants"].items() if name == variant.name)
-        jobs += [TrainingJob(variant, seed, out, readers) for seed in seeds]
+        jobs.append(TrainingJob(variant, tuple(seeds), out, readers))
     return jobs
 
 
-def run_training(job: TrainingJob) -> tuple[dict[tuple[str, str], tuple[dict[str, float], Any]],
-                                            tuple[float, float]]:
-    """Train, measure, keep the files; the measures by (experiment, label) and the training's
-    (wall, CPU) seconds."""
+def run_training(job: TrainingJob) -> tuple[list[Measures], tuple[float, float]]:
+    """Train every seed in one batch, measure, keep the files; each seed's measures (in the
+    order of ``job.seeds``) and the training's (wall, CPU) seconds."""
     variant = job.variant
     started, cpu = time.perf_counter(), time.process_time()
     with tempfile.TemporaryDirectory(prefix="fuzzyengine-reproduce-") as scratch:
-        trained: dict[str, Trained] = {}
+        trained: dict[tuple[int, str], Trained] = {}
         for behaviour in variant.behaviours or (None,):
-            result = train(variant.ruleset, scratch, job.seed, behaviour=behaviour,
+            result = train(variant.ruleset, scratch, seeds=job.seeds, behaviour=behaviour,
                            steps=variant.steps, trials=variant.trials)
-            trained.update({t.training.behaviour: t for t in result.trained})
+            trained.update({(t.context.seed, t.training.behaviour): t for t in result.trained})
         seconds = (time.perf_counter() - started, time.process_time() - cpu)
-        kept = learned_path(job.out, variant.name, job.seed).parent
-        kept.mkdir(parents=True, exist_ok=True)
-        for pattern in KEPT:
-            for file in sorted(Path(scratch).glob(pattern)):
-                shutil.copyfile(file, kept / file.name)
-    measured = {}
+        for seed in job.seeds:
+            kept = learned_path(job.out, variant.name, seed).parent
+            kept.mkdir(parents=True, exist_ok=True)
+            for pattern in KEPT:
+                for file in sorted(seed_folder(scratch, seed).glob(pattern)):
+                    shutil.copyfile(file, kept / file.name)
+    measured: list[Measures] = [{} for _ in job.seeds]
     for name, kind, declaration, label, behaviour in job.readers:
         measure = EXPERIMENTS[kind].training
         assert measure is not None  # readers are the training kinds
-        measured[name, label] = measure(trained[behaviour], declaration)
+        each = measure([trained[seed, behaviour] for seed in job.seeds], declaration)
+        for measures, values in zip(measured, each, strict=True):
+            measures[name, label] = values
     return measured, seconds
 
 
@@ -170,7 +175,7 @@ def _cost(variant: Variant) -> tuple[bool, int, bool, int]:
 
 
 def _gather(spec: Spec, seeds: Sequence[int],
-            trained: list[tuple[TrainingJob, Any, tuple[float, float]]],
+            trained: list[tuple[TrainingJob, list[Measures], tuple[float, float]]],
             evaluated: list[tuple[EvaluationJob, Evaluated]]) -> Gathered:
     """The jobs' results arranged by experiment, group and seed (in seed order)."""
     index = {seed: k for k, seed in enumerate(seeds)}
@@ -183,17 +188,18 @@ def _gather(spec: Spec, seeds: Sequence[int],
             value: Any) -> None:
         store.setdefault(key, [None] * len(seeds))[index[seed]] = value
 
-    for job, measured, spent in trained:
-        seconds[job.variant.name, job.seed] = spent
-        for key, (values, sequence) in measured.items():
-            put(scalars, key, job.seed, values)
-            put(series, key, job.seed, sequence)
+    for job, by_seed, spent in trained:
+        seconds[job.variant.name] = spent
+        for seed, measured in zip(job.seeds, by_seed, strict=True):
+            for key, (values, sequence) in measured.items():
+                put(scalars, key, seed, values)
+                put(series, key, seed, sequence)
     for evaluation, result in evaluated:
         name, seed = evaluation.experiment.name, evaluation.seed
         for group, values in result.groups.items():
             put(scalars, (name, group), seed, values)
-        for key, sequence in result.series.items():
-            put(series, (name, key), seed, sequence)
+        for series_key, sequence in result.series.items():
+            put(series, (name, series_key), seed, sequence)
         documents.update({(name, group, seed): document
                           for group, document in result.documents.items()})
     return Gathered(scalars, series, documents, seconds)
