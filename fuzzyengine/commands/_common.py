@@ -1,12 +1,15 @@
 """Helpers shared by sub-commands: locating rulesets, parsing ``NAME=VALUE`` inputs, counts and
-numbers, and the usage error (exit 2) a handler raises for options that do not fit together."""
+numbers, the Dask cluster of ``--workers`` / ``--scheduler``, and the usage error (exit 2) a
+handler raises for options that do not fit together."""
 
 from __future__ import annotations
 
 import argparse
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from pathlib import Path
+from typing import Any
 
 from ..errors import FuzzyEngineError
 from ..limits import MAX_SEEDS
@@ -115,3 +118,18 @@ def number_in(low: float, high: float, *, low_open: bool = False) -> Callable[[s
         return value
 
     return parse
+
+
+@contextmanager
+def cluster_of(args: argparse.Namespace) -> Iterator[Any]:
+    """The Dask client ``--workers`` / ``--scheduler`` ask for (None: work here); both at
+    once, or a cluster without dask installed, is a usage problem (exit 2)."""
+    from ..cluster import ClusterUnavailableError, cluster_client
+
+    if args.workers is not None and args.scheduler is not None:
+        raise UsageError("give --workers (a local cluster) or --scheduler (a running one), not both")
+    try:
+        with cluster_client(args.workers, args.scheduler) as client:
+            yield client
+    except ClusterUnavailableError as exc:  # raised before any scoring: dask is missing
+        raise UsageError(str(exc)) from None

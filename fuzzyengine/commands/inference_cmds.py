@@ -9,11 +9,9 @@ import json
 import os
 import stat
 import sys
-from collections.abc import Iterator
-from contextlib import contextmanager
 from typing import IO, TYPE_CHECKING, Any, TextIO
 
-from ._common import UsageError, parse_assignments, positive_int, ruleset_file
+from ._common import UsageError, cluster_of, parse_assignments, positive_int, ruleset_file
 
 if TYPE_CHECKING:
     from ..arrays import Array
@@ -110,7 +108,7 @@ def handle_infer(args: argparse.Namespace) -> int:
         if parquet_in != parquet_out and (args.output or parquet_in):
             raise UsageError("a Parquet batch writes Parquet and a CSV batch CSV: give -o "
                              f"OUT{'.parquet' if parquet_in else '.csv'}")
-        with _cluster(args) as client:
+        with cluster_of(args) as client:
             how = (args.backend, client)
             if parquet_in:
                 write_atomic(args.output, lambda handle: infer_parquet(tables, args.batch, handle,
@@ -129,21 +127,6 @@ def handle_infer(args: argparse.Namespace) -> int:
         for name, value in result.items():
             print(f"{name} = {value:.6g}")
     return 0
-
-
-@contextmanager
-def _cluster(args: argparse.Namespace) -> Iterator[Any]:
-    """The Dask client ``--workers`` / ``--scheduler`` ask for (None: score here); both at
-    once, or a cluster without dask installed, is a usage problem (exit 2)."""
-    from ..cluster import ClusterUnavailableError, cluster_client
-
-    if args.workers is not None and args.scheduler is not None:
-        raise UsageError("give --workers (a local cluster) or --scheduler (a running one), not both")
-    try:
-        with cluster_client(args.workers, args.scheduler) as client:
-            yield client
-    except ClusterUnavailableError as exc:  # raised before any scoring: dask is missing
-        raise UsageError(str(exc)) from None
 
 
 def _require(backend: str) -> None:
