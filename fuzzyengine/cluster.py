@@ -12,11 +12,15 @@ from __future__ import annotations
 
 import os
 from collections import deque
-from collections.abc import Callable, Iterable, Iterator
+from collections.abc import Callable, Iterable, Iterator, Sequence
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from contextlib import contextmanager
-from typing import Any
+from typing import Any, TypeVar
 
-__all__ = ["SCHEDULER_VARIABLE", "ClusterUnavailableError", "cluster_client", "ordered_results"]
+Job = TypeVar("Job")
+
+__all__ = ["SCHEDULER_VARIABLE", "ClusterUnavailableError", "cluster_client", "gathered",
+           "ordered_results"]
 
 SCHEDULER_VARIABLE = "DASK_SCHEDULER_ADDRESS"
 """The environment variable Dask itself reads for the scheduler's address."""
@@ -67,3 +71,37 @@ def ordered_results(client: Any, task: Callable[..., Any], shared: Any, items: I
             yield pending.popleft().result()
     while pending:
         yield pending.popleft().result()
+
+
+def gathered(work: Callable[[Job], Any], jobs: Sequence[Job], processes: int,
+             client: Any | None = None, done: Callable[[], None] | None = None) -> list[Any]:
+    """``work(job)`` for every job, the results in job order: as tasks on ``client``'s
+    cluster, else in a pool of ``processes`` local processes (1: in this process, one after
+    the other); ``done()`` after each job finishes, in whatever order they finish.  A job's
+    error is raised here (the others' results are dropped)."""
+    finished = done if done is not None else (lambda: None)
+    if client is not None:
+        import distributed
+
+        untyped: Any = distributed
+        futures = client.map(work, list(jobs), pure=False)
+        index = {future.key: k for k, future in enumerate(futures)}
+        results: dict[int, Any] = {}
+        for future in untyped.as_completed(futures):
+            results[index[future.key]] = future.result()
+            finished()
+        return [results[k] for k in range(len(jobs))]
+    if processes <= 1 or len(jobs) <= 1:
+        in_order = []
+        for job in jobs:
+            in_order.append(work(job))
+            finished()
+        return in_order
+    with ProcessPoolExecutor(min(processes, len(jobs))) as pool:
+        pending = {pool.submit(work, job): k for k, job in enumerate(jobs)}
+        results = {}
+        for future in as_completed(pending):
+            results[pending[future]] = future.result()
+            finished()
+    return [results[k] for k in range(len(jobs))]
+

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import pickle
 import sys
+from functools import partial
 from pathlib import Path
 
 import numpy as np
@@ -143,3 +144,26 @@ def test_cluster_options_are_usage_errors_where_they_cannot_apply(
                  "--workers", "2"]) == 2
     assert "pip install 'fuzzyengine[dask]'" in capsys.readouterr().err
     assert not (tmp_path / "o.csv").exists()
+
+
+def _square_after(job: tuple[int, float]) -> int:
+    """A job whose running time varies, so that jobs finish out of order."""
+    import time
+
+    value, pause = job
+    time.sleep(pause)
+    return value * value
+
+
+def test_jobs_give_their_results_in_job_order_wherever_they_ran(scheduler: str) -> None:
+    """In this process, in a local pool and on the cluster: the same list, in job order,
+    though the jobs finish in another; ``done`` once per job."""
+    from fuzzyengine.cluster import gathered
+
+    jobs = [(k, 0.02 * ((7 * k) % 5)) for k in range(10)]
+    expected = [k * k for k in range(10)]
+    with distributed.Client(scheduler) as client:
+        for processes, on in ((1, None), (2, None), (2, client)):
+            calls: list[int] = []
+            assert gathered(_square_after, jobs, processes, on, partial(calls.append, 1)) == expected
+            assert len(calls) == len(jobs)

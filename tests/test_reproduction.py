@@ -177,6 +177,18 @@ def test_results_do_not_depend_on_the_number_of_workers(runs: dict[str, Path]) -
     assert one == two
 
 
+def test_results_on_a_dask_cluster_are_the_results_here(runs: dict[str, Path],
+                                                         tmp_path: Path) -> None:
+    """The jobs as tasks on a real LocalCluster (reproduce --workers 2): the same results."""
+    pytest.importorskip("distributed", reason="the cluster is Dask's")
+    out = tmp_path / "dask"
+    assert main(["reproduce", str(runs["one"].parent / "tiny.yaml"), "--out", str(out),
+                 "--workers", "2", "--quiet"]) == 0
+    here, there = results(runs["one"]), results(out)
+    assert here.pop("run")["jobs"] == 1 and there.pop("run")["jobs"] == "dask"
+    assert there == here
+
+
 def test_seeds_trained_in_one_batch_measure_what_each_seed_measures_alone(
         runs: dict[str, Path], tmp_path: Path) -> None:
     """Two seeds: each variant trains them as one batch (and runs their noise-free

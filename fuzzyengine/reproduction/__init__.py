@@ -19,6 +19,7 @@ import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -47,19 +48,22 @@ class Reproduced:
 
 
 def reproduce(spec_path: str | Path, out: str | Path, *, seeds: int | None = None,
-              quick: bool = False, jobs: int = 2, progress: Done | None = None) -> Reproduced:
+              quick: bool = False, jobs: int = 2, progress: Done | None = None,
+              client: Any | None = None) -> Reproduced:
     """Run the reproduction at ``spec_path`` into ``out`` (module docstring); ConfigError for
-    a bad spec.  ``seeds`` replaces the declared number of seeds (0..seeds-1)."""
+    a bad spec.  ``seeds`` replaces the declared number of seeds (0..seeds-1); ``client``: a
+    ``distributed.Client`` whose cluster runs the jobs instead of ``jobs`` local processes."""
     started, load = time.perf_counter(), os.getloadavg()[0]
     spec = load_spec(spec_path, quick=quick)
     chosen = list(range(seeds if seeds is not None else spec.seeds))
     folder = Path(out)
     folder.mkdir(parents=True, exist_ok=True)
-    gathered = run_all(spec, chosen, folder, jobs, progress)
+    gathered = run_all(spec, chosen, folder, jobs, progress, client)
     _write_trajectories(gathered, folder)
     figures, skipped = write_figures(spec, gathered, chosen, folder)
     run = {"numpy": np.__version__, "python": platform.python_version(),
-           "platform": f"{platform.system()} {platform.machine()}", "jobs": jobs,
+           "platform": f"{platform.system()} {platform.machine()}",
+           "jobs": jobs if client is None else "dask",
            "cpus": os.cpu_count() or 1, "load_average": round(load, 1), "command": " ".join(sys.argv),
            "training_cpu_seconds": round(sum(cpu for _, cpu in gathered.seconds.values()), 1),
            "training_seconds": {variant: {"wall": round(wall, 1), "cpu": round(cpu, 1)}

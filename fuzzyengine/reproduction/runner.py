@@ -1,7 +1,8 @@
 """Running a reproduction: train every variant over the seeds, then evaluate, over a pool.
 
 Two phases of independent jobs, each run in a process pool of ``jobs`` workers (``jobs = 1``:
-in this process):
+in this process) or as tasks on a Dask cluster (the jobs write into the output folder, so a
+cluster of several machines needs it on a file system they share):
 
 1. a training job per variant: :func:`~fuzzyengine.training.train.train` of every seed as the
    agents of one batch (each seed's numbers those of its own run) in a scratch folder, the
@@ -21,11 +22,11 @@ import shutil
 import tempfile
 import time
 from collections.abc import Callable, Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, TypeVar
+from typing import Any
 
+from ..cluster import gathered
 from ..training.train import Trained, seed_folder, train
 from .evaluations import Evaluated
 from .experiments import EXPERIMENTS
@@ -36,7 +37,6 @@ KEPT = ("learned.yaml", "metrics.csv", "curve-*.csv")
 """The training files kept per variant and seed (checkpoints are not)."""
 Done = Callable[[int, int], None]
 """Called with (jobs done, jobs in all) as jobs finish."""
-Job = TypeVar("Job")
 Measures = dict[tuple[str, str], tuple[dict[str, float], Any]]
 """One seed's training measures by (experiment, label): its scalars and its series."""
 
@@ -125,27 +125,10 @@ def run_evaluation(job: EvaluationJob) -> Evaluated:
                     lambda variant: learned_path(job.out, variant, job.seed))
 
 
-def _pooled(work: Callable[[Job], Any], jobs: Sequence[Job], workers: int,
-            done: Callable[[], None]) -> list[Any]:
-    """``work`` on every job, in job order; ``done()`` after each one finishes."""
-    if workers <= 1 or len(jobs) <= 1:
-        results = []
-        for job in jobs:
-            results.append(work(job))
-            done()
-        return results
-    with ProcessPoolExecutor(min(workers, len(jobs))) as pool:
-        futures = {pool.submit(work, job): index for index, job in enumerate(jobs)}
-        gathered: dict[int, Any] = {}
-        for future in as_completed(futures):
-            gathered[futures[future]] = future.result()
-            done()
-    return [gathered[index] for index in range(len(jobs))]
-
-
 def run_all(spec: Spec, seeds: Sequence[int], out: Path, workers: int,
-            progress: Done | None = None) -> Gathered:
-    """Both phases (module docstring)."""
+            progress: Done | None = None, client: Any | None = None) -> Gathered:
+    """Both phases (module docstring), in a pool of ``workers`` local processes or, given a
+    ``distributed.Client``, as tasks on its cluster (:func:`~fuzzyengine.cluster.gathered`)."""
     trainings = training_jobs(spec, seeds, out)
     evaluations = [EvaluationJob(e, seed, out) for e in spec.experiments
                    if EXPERIMENTS[e.kind].evaluation for seed in seeds]
@@ -159,9 +142,9 @@ def run_all(spec: Spec, seeds: Sequence[int], out: Path, workers: int,
     # Longest first, so that the pool ends together (a stable sort: ties keep their order).
     order = sorted(range(len(trainings)), key=lambda i: _cost(trainings[i].variant),
                    reverse=True)
-    trained = _pooled(run_training, [trainings[i] for i in order], workers, done)
+    trained = gathered(run_training, [trainings[i] for i in order], workers, client, done)
     by_job = dict(zip(order, trained, strict=True))
-    evaluated = _pooled(run_evaluation, evaluations, workers, done)
+    evaluated = gathered(run_evaluation, evaluations, workers, client, done)
     trained_jobs = [(trainings[i], by_job[i][0], by_job[i][1]) for i in range(len(trainings))]
     return _gather(spec, seeds, trained_jobs, list(zip(evaluations, evaluated, strict=True)))
 
