@@ -30,6 +30,8 @@ def test_the_small_systems_cover_the_shipped_rulesets_and_fuzzylites_corpus() ->
     for s in data["systems"]:
         assert set(s) == {"system", "dict", "row", "10k", "100k"}
         assert all(s[k]["ours"] > 0 and s[k]["pyfuzzylite"] > 0 for k in ("dict", "row", "10k", "100k"))
+        # the numba backend, beside numpy, on every call of every system (item 7)
+        assert all(s[k]["numba"] > 0 for k in ("dict", "row", "10k", "100k"))
 
 
 def test_the_learning_loop_has_every_case_and_its_target() -> None:
