@@ -353,6 +353,17 @@ def test_compile_errors_name_the_place():
         compile_behaviour(gaussian_exact)
 
 
+@pytest.mark.parametrize("operator", ["conjunction", "disjunction", "implication", "aggregation"])
+def test_a_model_built_in_code_with_an_unknown_norm_is_refused_at_compile_time(operator: str):
+    """The schema refuses unknown norm names in files; a Behaviour built in code gets the same
+    words from the compiler, not a KeyError at inference."""
+    bad = behaviour([unit("x1")], [output(terms=(A,))], [rule(Atom("x1", "up"), ("y", "A"))],
+                    **{operator: "sum"})
+    with pytest.raises(ConfigError, match=rf"E012\]: behaviour 'b': operators.{operator} must be "
+                                          r"one of .*; found 'sum'"):
+        compile_behaviour(bad)
+
+
 def discrete_and_binary(method: str, resolution: int | None = None, **ops) -> Behaviour:
     """x1 up -> y is dots (discrete points), x2 up -> y is step (binary from 3 on)."""
     dots = Term("dots", "discrete", (0.0, 0.0, 1.0, 1.0, 2.0, 0.4, 3.5, 0.0))

@@ -17,6 +17,7 @@ import numpy as np
 from ..arrays import Array
 from ..dsl.statements import And, Atom, Consequent, Not, Premise, Rule
 from ..fuzzy.defuzzifiers import DEFUZZIFIERS, check_method, grid_points
+from ..fuzzy.norms import SNORMS, TNORMS
 from ..fuzzy.shapes import SHAPES, check_params, padded, rule_set_params
 from ..model.declarations import Behaviour, OutputVariable
 from .premises import (
@@ -197,8 +198,22 @@ def _compile_output(behaviour: Behaviour, o: int, input_names: tuple[str, ...]
     return table, centres, rows
 
 
+def _check_operators(behaviour: Behaviour) -> None:
+    """E012 for an operator that names no norm: the schema refuses it in a file, but a model
+    built in code reaches the compiler unchecked (and inference would fail on it)."""
+    ops = behaviour.operators
+    for name, value, norms in (("conjunction", ops.conjunction, TNORMS),
+                               ("disjunction", ops.disjunction, SNORMS),
+                               ("implication", ops.implication, TNORMS),
+                               ("aggregation", ops.aggregation, SNORMS)):
+        if value not in norms:
+            raise fail(behaviour.loc, "E012", f"behaviour '{behaviour.name}': operators.{name} "
+                       f"must be one of {', '.join(norms)}; found {value!r}")
+
+
 def compile_behaviour(behaviour: Behaviour) -> BehaviourTables:
     """The read-only tables of ``behaviour`` (see :class:`~fuzzyengine.compiler.tables.BehaviourTables`)."""
+    _check_operators(behaviour)
     cols = Columns(behaviour)
     rules = compile_rules(behaviour, cols)
     input_names = tuple(v.name for v in behaviour.inputs)
