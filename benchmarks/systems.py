@@ -44,7 +44,6 @@ def environment() -> dict[str, Any]:
     """What a measurement ran on: the machine, Python and the libraries, and when."""
     import datetime
     import platform
-    import subprocess
     from importlib import metadata
 
     model = next((line.split(":", 1)[1].strip() for line in
@@ -56,13 +55,23 @@ def environment() -> dict[str, Any]:
             versions[package] = metadata.version(package)
         except metadata.PackageNotFoundError:
             continue
-    try:
-        commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True,
-                                text=True, check=True, cwd=Path(__file__).parent).stdout.strip()
-    except (OSError, subprocess.CalledProcessError):
-        commit = "unknown"
-    return {"date": datetime.date.today().isoformat(), "commit": commit, "cpu": model,
+    return {"date": datetime.date.today().isoformat(), "commit": STARTED_AT, "cpu": model,
             "cores": os.cpu_count(), "python": platform.python_version(), **versions}
+
+
+def _commit() -> str:
+    """The checkout's commit (short), or "unknown" outside git."""
+    import subprocess
+
+    try:
+        return subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True,
+                              text=True, check=True, cwd=Path(__file__).parent).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+
+
+STARTED_AT = _commit()
+"""The commit the benchmark started at (read on import: a long run outlives later commits)."""
 
 
 def write_json(path: Path, data: dict[str, Any]) -> None:
