@@ -88,8 +88,17 @@ def test_divergence_stops_at_the_step_naming_rate_and_behaviour(tmp_path: Path,
     assert diagnostic.code == "E513"
     assert (diagnostic.location.line, diagnostic.location.column) == (76, 9)  # the 'beta' key
     assert diagnostic.message.startswith(
-        "training of behaviour 'balance' diverged at step 73 of agent 0 (trial 4): its critic "
-        "weight v (eq. 23) became nan with beta = 1e+10, gamma = 0.95; lower 'beta' or 'gamma'")
+        "training of behaviour 'balance' diverged at step 73 of agent 0 of seed 0 (trial 4): its "
+        "critic weight v (eq. 23) became nan with beta = 1e+10, gamma = 0.95; lower 'beta' or "
+        "'gamma'")
+
+
+def test_divergence_in_a_batch_of_seeds_names_the_seed(tmp_path: Path, world: TrainingWorld
+                                                      ) -> None:
+    """With --seeds, agent numbers repeat across seeds: the message says whose agent it was."""
+    path = variant(tmp_path, ("beta: 0.5 ", "beta: 1e10 "))
+    with pytest.raises(ConfigError, match=r"diverged at step \d+ of agent 0 of seed (3|8) "):
+        train(path, tmp_path / "out", seeds=[3, 8], world=world, trials=50)
 
 
 def test_divergence_keeps_the_last_good_checkpoint(tmp_path: Path, world: TrainingWorld) -> None:

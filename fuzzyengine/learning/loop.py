@@ -229,8 +229,9 @@ def _check_finite(context: Context, s: Session, learner: LearnerState,
                  signals: dict[str, NDArray[Any]]) -> None:
     """E513 where a watched array (:data:`WATCHED`: of ``learner`` after the step of ``s``'s
     agents, or of ``signals``: the reinforcements and TD errors) is no longer finite, blaming
-    the first in the chain r → r̂ → v, ω → p; the step, agent and trial named are the first
-    such agent's.  One sum is the fast path: it is finite when every value is."""
+    the first in the chain r → r̂ → v, ω → p; the step, agent, seed and trial named are the
+    first such agent's (a batch may hold several seeds).  One sum is the fast path: it is
+    finite when every value is."""
     arrays = [signals[name] if name in signals else getattr(learner, name)
               for name, _, _ in WATCHED]
     total = 0.0
@@ -255,7 +256,8 @@ def _diverged(context: Context, s: Session, row: int, found: tuple[str, float, i
     words, value, column = found
     counters = s.counters
     where = (f"training of behaviour '{spec.behaviour}' diverged at step "
-             f"{int(counters['total_steps'][row]) + 1} of agent {int(s.agents[row])} (trial "
+             f"{int(counters['total_steps'][row]) + 1} of agent {int(s.agents[row])} of seed "
+             f"{int(s.seeds[row])} (trial "
              f"{int(counters['trials'][row]) + 1}): its {words} became {value}")
     stops = "training stops there, so no checkpoint holds these values"
     if not rates:
