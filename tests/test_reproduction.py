@@ -9,7 +9,11 @@ committed report (docs/reproduction) is checked against its results.json and the
 from __future__ import annotations
 
 import json
+import os
 import re
+import signal
+import threading
+import time
 from pathlib import Path
 from typing import Any
 
@@ -186,6 +190,36 @@ def test_results_on_a_dask_cluster_are_the_results_here(runs: dict[str, Path],
                  "--workers", "2", "--quiet"]) == 0
     here, there = results(runs["one"]), results(out)
     assert here.pop("run")["jobs"] == 1 and there.pop("run")["jobs"] == "dask"
+    assert there == here
+
+
+def test_a_worker_killed_mid_run_loses_nothing(runs: dict[str, Path], tmp_path: Path) -> None:
+    """SIGKILL a worker process of a LocalCluster while it runs a job: Dask reruns its tasks
+    elsewhere (the nanny restarts the worker), and the results are the uninterrupted run's."""
+    distributed = pytest.importorskip("distributed", reason="the cluster is Dask's")
+    killed: list[str] = []
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  host="127.0.0.1", dashboard_address="127.0.0.1:0") as cluster, \
+            distributed.Client(cluster) as client:
+
+        def kill_a_busy_worker() -> None:
+            deadline = time.monotonic() + 600  # the run takes about 20 s here
+            while not killed and time.monotonic() < deadline:
+                busy = [worker for worker, keys in client.processing().items() if keys]
+                if busy:
+                    pid = client.run(os.getpid, workers=busy[:1])[busy[0]]
+                    os.kill(pid, signal.SIGKILL)
+                    killed.append(busy[0])
+                time.sleep(0.05)
+
+        killer = threading.Thread(target=kill_a_busy_worker)
+        killer.start()
+        reproduce(runs["one"].parent / "tiny.yaml", tmp_path / "killed", jobs=1, client=client)
+        killer.join()
+    assert killed
+    here, there = results(runs["one"]), results(tmp_path / "killed")
+    here.pop("run")
+    there.pop("run")
     assert there == here
 
 
