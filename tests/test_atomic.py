@@ -46,14 +46,14 @@ def test_stale_temporaries_of_the_named_files_only_are_removed(tmp_path: Path) -
 
 def test_the_package_writes_files_only_through_the_atomic_writer() -> None:
     """No module but fuzzyengine.atomic writes a file by itself: no ``write_text``,
-    ``write_bytes``, ``open`` for writing, or ``savefig`` to a path (figures are saved into the
-    atomic writer's handle).  The one exception is the append-only metrics log, whose lines
+    ``write_bytes``, ``open`` for writing, ``shutil`` copies, or ``savefig`` to a path (figures
+    are saved into the atomic writer's handle).  The one exception is the append-only metrics log, whose lines
     are each whole (training.resumable)."""
     import re
 
     package = Path(__file__).resolve().parent.parent / "fuzzyengine"
     writes = re.compile(r"\.write_text\(|\.write_bytes\(|\bopen\([^)]*[\"'][wax]b?[\"']|"
-                        r"savefig\((?!handle\b)")
+                        r"savefig\((?!handle\b)|shutil\.copy")
     found = {}
     for path in sorted(package.rglob("*.py")):
         if path.name == "atomic.py":

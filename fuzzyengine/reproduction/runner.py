@@ -18,14 +18,15 @@ never by finishing order, so they do not depend on the number of workers.
 
 from __future__ import annotations
 
-import shutil
 import tempfile
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from functools import partial
 from pathlib import Path
-from typing import Any
+from typing import IO, Any
 
+from ..atomic import write_atomic
 from ..cluster import gathered
 from ..training.train import Trained, seed_folder, train
 from .evaluations import Evaluated
@@ -106,7 +107,7 @@ def run_training(job: TrainingJob) -> tuple[list[Measures], tuple[float, float]]
             kept.mkdir(parents=True, exist_ok=True)
             for pattern in KEPT:
                 for file in sorted(seed_folder(scratch, seed).glob(pattern)):
-                    shutil.copyfile(file, kept / file.name)
+                    write_atomic(kept / file.name, partial(_copy, file))
     measured: list[Measures] = [{} for _ in job.seeds]
     for name, kind, declaration, label, behaviour in job.readers:
         measure = EXPERIMENTS[kind].training
@@ -115,6 +116,11 @@ def run_training(job: TrainingJob) -> tuple[list[Measures], tuple[float, float]]
         for measures, values in zip(measured, each, strict=True):
             measures[name, label] = values
     return measured, seconds
+
+
+def _copy(source: Path, handle: IO[bytes]) -> None:
+    """``source``'s bytes into ``handle`` (the atomic writer's; the kept files are small)."""
+    handle.write(source.read_bytes())
 
 
 def run_evaluation(job: EvaluationJob) -> Evaluated:
