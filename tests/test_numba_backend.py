@@ -208,8 +208,16 @@ def test_outputs_the_compiled_loop_does_not_cover_take_the_numpy_path() -> None:
 
 
 def test_an_unknown_backend_is_refused_by_name() -> None:
-    with pytest.raises(ValueError, match="unknown backend 'fortran'; expected one of numpy, numba"):
-        Engine({}, backend="fortran")
+    """By the Engine and by each inference function: never a silent fall-back to numpy."""
+    from fuzzyengine.inference.evaluation import infer_one, infer_values
+
+    tables = compile_ruleset(load(TIPPER)).behaviour()
+    for call in (lambda: Engine({}, backend="fortran"),
+                 lambda: evaluate(tables, np.array([[3.0, 8.0]]), backend="fortran"),
+                 lambda: infer_one(tables, np.array([3.0, 8.0]), backend="fortran"),
+                 lambda: infer_values(tables, [3.0, 8.0], backend="fortran")):
+        with pytest.raises(ValueError, match="unknown backend 'fortran'; expected one of numpy, numba"):
+            call()
 
 
 def test_without_numba_the_backend_says_which_extra_to_install(monkeypatch, tmp_path: Path,

@@ -21,6 +21,7 @@ from ..arrays import Array
 from ..compiler.tables import BehaviourTables
 from ..errors import InputError, NoRuleFiredError
 from .aggregation import aggregate_grid, dense_weighted, fired_entries, raw_outputs
+from .compiled import require
 from .firing import Firing, cells_apply, dense_firing, firing, memberships
 from .one_sample import (
     compiled_cell_firing,
@@ -186,6 +187,8 @@ def evaluate(tables: BehaviourTables, inputs: Array, centres: Array | None = Non
     first row in the policies' messages and errors (a chunk of a larger table).  ``backend``:
     ``"numba"`` for the compiled loop where it applies (:mod:`.compiled`; the same numbers).
     """
+    if backend != "numpy":
+        require(backend)
     x = apply_range_policy(tables, as_batch(tables, inputs), first_row)
     step = _chunk_rows(tables)
     parts = [_evaluate_raw(tables, x[i:i + step], centres, backend)
@@ -206,6 +209,8 @@ def infer_one(tables: BehaviourTables, x: Array, centres: Array | None = None,
     active, and aggregates only their sets.  Equals ``evaluate(tables, x[None]).outputs[0]``,
     by either ``backend`` (:func:`evaluate`).
     """
+    if backend != "numpy":
+        require(backend)
     row = as_batch(tables, x)
     return np.array(_infer_row(tables, row[0].tolist(), (centres, backend), row))
 
@@ -217,6 +222,8 @@ def infer_values(tables: BehaviourTables, values: list[float], backend: str = "n
     if len(values) != len(tables.input_names):
         out: list[float] = infer_one(tables, np.array(values, dtype=float), None, backend).tolist()
         return out
+    if backend != "numpy":
+        require(backend)
     return _infer_row(tables, values, (None, backend), None)
 
 
