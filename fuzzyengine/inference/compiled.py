@@ -1,4 +1,4 @@
-"""The optional numba backend: the batch path's two hottest stages, each in one compiled loop.
+"""The optional numba backend: inference's hottest stages, each in one compiled loop.
 
 For a batch, a Mamdani output's grid stage (clip or scale each fired rule's set, fold the sets
 by max or sum, then the centroid) is where small systems spend their time, in passes over
@@ -31,10 +31,10 @@ __all__ = ["BACKENDS", "BackendUnavailableError", "cell_firing", "centroid_outpu
            "fires_cells", "require", "single_centroids"]
 
 BACKENDS = ("numpy", "numba")
-"""What runs batches: numpy (the default), or numba for the outputs it covers."""
+"""What runs inference: numpy (the default), or numba for the stages it covers."""
 IMPLICATIONS = CONJUNCTIONS = {"min": 0, "product": 1}
 AGGREGATIONS = {"max": 0, "unbounded_sum": 1}
-"""What the compiled loop implements, by the code it takes."""
+"""The norms the compiled loops implement, by the code they take."""
 
 
 class BackendUnavailableError(ImportError):
