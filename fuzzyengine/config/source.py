@@ -495,7 +495,50 @@ def load_document(path: str | Path, *, allow_outside: bool = False,
     each file's tree is loaded once (the navigator's ruleset reaches avoidance.yaml through
     six includes, and ``validate`` loads it again for every ruleset that includes it).
     """
-    return _load_tree(Path(path), allow_outside, _seen)[0]
+    document = _load_tree(Path(path), allow_outside, _seen)[0]
+    overlay = None if _seen else (_OVERLAYS.get() or {}).get(resolved(Path(path)) or Path(path))
+    if overlay is None:
+        return document
+    merged = Document(document.path, {}, {}, {}, {}, {})
+    _merge_into(merged, document)
+    _merge_into(merged, overlay)
+    merged.path = document.path
+    return merged
+
+
+_OVERLAYS: ContextVar[dict[Path, Document] | None] = ContextVar("fuzzyengine_overlays",
+                                                                default=None)
+
+
+@contextmanager
+def overlaid(path: str | Path, overlay: Document) -> Iterator[None]:
+    """Within it, loading the document at ``path`` gives it with ``overlay`` deep-merged over
+    it (as if ``path`` were included by a file holding ``overlay``), each overlaid value located
+    where ``overlay`` has it.  A sweep's variant is a ruleset with some values replaced; a
+    file written for it elsewhere could not include the ruleset (includes stay in their
+    folder), and one written beside it would change the user's folder."""
+    key = resolved(Path(path)) or Path(path)
+    token = _OVERLAYS.set({**(_OVERLAYS.get() or {}), key: overlay})
+    try:
+        yield
+    finally:
+        _OVERLAYS.reset(token)
+
+
+def subdocument(document: Document, path: JsonPath) -> Document:
+    """The node at ``path`` of ``document`` as a document of its own, every location kept
+    (so a diagnostic about one of its values points into ``document``'s file)."""
+    node: Any = document.data
+    for part in path:
+        node = node[part]
+    cut = len(path)
+
+    def under(table: dict[JsonPath, Any]) -> dict[JsonPath, Any]:
+        return {p[cut:]: v for p, v in table.items() if p[:cut] == path}
+
+    return Document(document.path, node, under(document.locations),
+                    under(document.key_locations), dict(document.lines),
+                    under(document.text_origins))
 
 
 _SESSION: ContextVar[dict[Hashable, Any] | None] = ContextVar("fuzzyengine_session", default=None)
