@@ -61,6 +61,17 @@ def check_schema(document: Document, kind: str) -> list[Diagnostic]:
     return list(memoized(("schema", Same(document), kind), lambda: tuple(_check(document, kind))))
 
 
+def check_kind_and_schema(document: Document, kind: str) -> list[Diagnostic]:
+    """E012 if ``document`` is not a ``kind`` document (for a command that reads one kind
+    only, such as ``reproduce`` or ``sweep``), else its schema problems."""
+    data = document.data
+    found = data.get("kind") if isinstance(data, dict) else None
+    if found != kind:
+        return [document.diagnostic(("kind",) if isinstance(data, dict) else (), "E012",
+                                    f"'kind' must be '{kind}'; found {found!r}")]
+    return check_schema(document, kind)
+
+
 def _check(document: Document, kind: str) -> list[Diagnostic]:
     diagnostics = [d for error in _validator(kind).iter_errors(document.data)
                    for d in _diagnostics(document, error)]

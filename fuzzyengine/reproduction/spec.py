@@ -16,7 +16,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from ..config.schema import check_schema
+from ..config.schema import check_kind_and_schema
 from ..config.source import Document, JsonPath, load_document
 from ..errors import ConfigError, Diagnostic, Location, located
 from .experiments import EXPERIMENTS
@@ -82,7 +82,7 @@ def load_spec(path: str | Path, *, quick: bool = False) -> Spec:
     """The reproduction at ``path`` (quick: with its ``quick:`` block merged); ConfigError
     listing every problem."""
     document = load_document(path)
-    problems = _kind_problem(document) or check_schema(document, KIND)
+    problems = check_kind_and_schema(document, KIND)
     if not _errors(problems):
         problems += check_reproduction(document)
     if _errors(problems):
@@ -110,15 +110,6 @@ def check_reproduction(document: Document) -> list[Diagnostic]:
     if not _errors(problems):
         problems += _variant_problems(document, base)
     return problems
-
-
-def _kind_problem(document: Document) -> list[Diagnostic]:
-    data = document.data
-    kind = data.get("kind") if isinstance(data, dict) else None
-    if kind == KIND:
-        return []
-    return [document.diagnostic(("kind",) if isinstance(data, dict) else (), "E012",
-                                f"'kind' must be '{KIND}'; found {kind!r}")]
 
 
 def _errors(diagnostics: list[Diagnostic]) -> list[Diagnostic]:
