@@ -9,15 +9,12 @@ committed report (docs/reproduction) is checked against its results.json and the
 from __future__ import annotations
 
 import json
-import os
 import re
-import signal
-import threading
-import time
 from pathlib import Path
 from typing import Any
 
 import pytest
+from test_cluster_helpers import killing_a_busy_worker
 
 from fuzzyengine.cli import main
 from fuzzyengine.config.validation import validate
@@ -197,25 +194,10 @@ def test_a_worker_killed_mid_run_loses_nothing(runs: dict[str, Path], tmp_path: 
     """SIGKILL a worker process of a LocalCluster while it runs a job: Dask reruns its tasks
     elsewhere (the nanny restarts the worker), and the results are the uninterrupted run's."""
     distributed = pytest.importorskip("distributed", reason="the cluster is Dask's")
-    killed: list[str] = []
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
                                   host="127.0.0.1", dashboard_address="127.0.0.1:0") as cluster, \
-            distributed.Client(cluster) as client:
-
-        def kill_a_busy_worker() -> None:
-            deadline = time.monotonic() + 600  # the run takes about 20 s here
-            while not killed and time.monotonic() < deadline:
-                busy = [worker for worker, keys in client.processing().items() if keys]
-                if busy:
-                    pid = client.run(os.getpid, workers=busy[:1])[busy[0]]
-                    os.kill(pid, signal.SIGKILL)
-                    killed.append(busy[0])
-                time.sleep(0.05)
-
-        killer = threading.Thread(target=kill_a_busy_worker)
-        killer.start()
+            distributed.Client(cluster) as client, killing_a_busy_worker(client) as killed:
         reproduce(runs["one"].parent / "tiny.yaml", tmp_path / "killed", jobs=1, client=client)
-        killer.join()
     assert killed
     here, there = results(runs["one"]), results(tmp_path / "killed")
     here.pop("run")

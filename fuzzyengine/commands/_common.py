@@ -120,6 +120,18 @@ def number_in(low: float, high: float, *, low_open: bool = False) -> Callable[[s
     return parse
 
 
+def add_cluster_options(parser: argparse.ArgumentParser, what: str) -> None:
+    """``--workers N`` and ``--scheduler ADDRESS``: run ``what`` (e.g. "the tasks") on a
+    Dask cluster, for commands whose work writes into ``--out``."""
+    parser.add_argument("--workers", type=positive_int, metavar="N",
+                        help=f"run {what} on a local Dask cluster of N worker processes "
+                             "instead (needs fuzzyengine[dask]; the same results)")
+    parser.add_argument("--scheduler", metavar="ADDRESS",
+                        help=f"run {what} on the running Dask cluster at ADDRESS (default: "
+                             "$DASK_SCHEDULER_ADDRESS if set; OUT must be on a file system the "
+                             "workers share)")
+
+
 @contextmanager
 def cluster_of(args: argparse.Namespace) -> Iterator[Any]:
     """The Dask client ``--workers`` / ``--scheduler`` ask for (None: work here); both at

@@ -13,7 +13,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from ._common import cluster_of, positive_int
+from ._common import add_cluster_options, cluster_of, positive_int
 
 DEFAULT_OUT = "runs/reproduction"
 
@@ -34,13 +34,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
                         help="the spec's quick budgets (fewer seeds, shorter runs)")
     parser.add_argument("--jobs", type=positive_int, default=2, metavar="J",
                         help="worker processes (default 2)")
-    parser.add_argument("--workers", type=positive_int, metavar="N",
-                        help="run the jobs on a local Dask cluster of N worker processes instead "
-                             "(needs fuzzyengine[dask]; the same results)")
-    parser.add_argument("--scheduler", metavar="ADDRESS",
-                        help="run the jobs on the running Dask cluster at ADDRESS (default: "
-                             "$DASK_SCHEDULER_ADDRESS if set; OUT must be on a file system the "
-                             "workers share)")
+    add_cluster_options(parser, "the jobs")
     parser.add_argument("--quiet", action="store_true", help="no progress")
     parser.set_defaults(handler=handle_reproduce)
 
