@@ -33,6 +33,7 @@ LAYERS = [
     ["plots"],
     ["interop"],
     ["reproduction"],
+    ["sweeps"],
     ["commands"],
     ["cli"],
 ]

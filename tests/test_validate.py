@@ -164,7 +164,7 @@ def test_a_misspelt_kind_lists_every_kind_the_same_way_through_the_api_and_the_c
                          cwd=REPO, capture_output=True, text=True, timeout=120, check=False)
     assert cli.returncode == 1
     expected = (f"{config}:1:7: error[E012]: 'kind' must be one of 'cartpole', 'reproduction', "
-                "'ruleset', 'world', 'world_family'; found 'wrld'; did you mean 'world'?")
+                "'ruleset', 'sweep', 'world', 'world_family'; found 'wrld'; did you mean 'world'?")
     assert rendered_api.splitlines()[0] == expected
     assert cli.stdout.splitlines()[0] == expected
 

@@ -11,9 +11,10 @@ from . import (
     reproduce_cmd,
     run_cmd,
     suite_cmd,
+    sweep_cmd,
     train_cmd,
     validate_cmd,
 )
 
 COMMANDS: tuple[ModuleType, ...] = (validate_cmd, inference_cmds, interop_cmds, plot_cmd, run_cmd,
-                                    suite_cmd, train_cmd, reproduce_cmd)
+                                    suite_cmd, train_cmd, reproduce_cmd, sweep_cmd)

@@ -38,6 +38,7 @@ KINDS: dict[str, DocumentKind] = {
                              plant="fuzzyengine.plants.cartpole:cartpole_world"),
     "reproduction": DocumentKind("reproduction",
                                  "fuzzyengine.reproduction.spec:check_reproduction"),
+    "sweep": DocumentKind("sweep", "fuzzyengine.sweeps.spec:check_sweep"),
 }
 """Every document kind, by its ``kind:`` value."""
 
