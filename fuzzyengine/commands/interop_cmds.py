@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
+from typing import Any
 
-from ._common import number_in, positive_int, ruleset_file
+from ._common import UsageError, number_in, positive_int, ruleset_file
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
@@ -22,12 +23,18 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
                           help="centroid resolution when the file gives none (FCL, FIS)")
     importer.set_defaults(handler=handle_import)
     exporter = subparsers.add_parser(
-        "export", help="write a ruleset (learned ones too) as FLL or FCL",
-        description="Export a ruleset; learned per-rule centres become ordinary terms.")
+        "export", help="write a ruleset (learned ones too) as FLL, FCL or C99",
+        description="Export a ruleset; learned per-rule centres become ordinary terms (FLL, "
+                    "FCL) or compiled sets (C: NAME.h and NAME.c, C99 with <math.h> only, one "
+                    "behaviour).")
     exporter.add_argument("ruleset", metavar="RULESET", help="a ruleset YAML file or folder")
-    exporter.add_argument("--to", choices=("fll", "fcl"), required=True, dest="fmt")
+    exporter.add_argument("--to", choices=("fll", "fcl", "c"), required=True, dest="fmt")
     exporter.add_argument("--behaviour", metavar="NAME", help="export only this behaviour")
-    exporter.add_argument("-o", "--output", metavar="FILE", help="default: stdout")
+    exporter.add_argument("--prefix", metavar="NAME",
+                          help="C: the files' and functions' name (default: the behaviour's)")
+    exporter.add_argument("-o", "--output", metavar="FILE",
+                          help="default: stdout; for C, the folder NAME.h and NAME.c go into "
+                               "(required)")
     exporter.set_defaults(handler=handle_export)
 
 
@@ -64,9 +71,40 @@ def handle_import(args: argparse.Namespace) -> int:
 
 
 def handle_export(args: argparse.Namespace) -> int:
-    """Print or write the ruleset as FLL or FCL text."""
+    """Print or write the ruleset as FLL or FCL text, or write NAME.h and NAME.c."""
     from ..config.validation import load
+
+    ruleset = load(ruleset_file(args.ruleset))
+    if args.fmt == "c":
+        return _export_c(ruleset, args)
+    if args.prefix is not None:
+        raise UsageError("--prefix names C files; give --to c")
     from ..interop import export_ruleset
 
-    _emit(export_ruleset(load(ruleset_file(args.ruleset)), args.fmt, args.behaviour), args.output)
+    _emit(export_ruleset(ruleset, args.fmt, args.behaviour), args.output)
+    return 0
+
+
+def _export_c(ruleset: Any, args: argparse.Namespace) -> int:
+    """Write NAME.h and NAME.c into the ``-o`` folder and list them."""
+    from ..atomic import write_text_atomic
+    from ..errors import ConfigError
+    from ..interop.c_export import export_c
+
+    if args.output is None:
+        raise UsageError("--to c writes two files: give -o FOLDER")
+    try:
+        header, source = export_c(ruleset, args.behaviour, args.prefix)
+    except ConfigError:
+        raise
+    except ValueError as error:  # a prefix that is no C identifier
+        raise UsageError(str(error)) from None
+    name = args.prefix or (args.behaviour or ruleset.behaviours[0].name)
+    folder = Path(args.output)
+    if folder.exists() and not folder.is_dir():
+        raise UsageError(f"-o {folder}: not a folder (--to c writes {name}.h and {name}.c)")
+    folder.mkdir(parents=True, exist_ok=True)
+    for path, text in ((folder / f"{name}.h", header), (folder / f"{name}.c", source)):
+        write_text_atomic(path, text)
+        print(path)
     return 0
