@@ -48,8 +48,13 @@ def cluster_client(workers: int | None, scheduler: str | None) -> Iterator[Any |
                                       "'fuzzyengine[dask]'") from error
     untyped: Any = distributed  # distributed's constructors carry no annotations
     if workers is not None:
-        with untyped.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                  host="127.0.0.1", dashboard_address="127.0.0.1:0") as local, \
+        import dask
+
+        # The workers' statistical profiler samples every thread's stack each 10 ms: 10-15 %
+        # of a sweep's time on these pure-Python tasks (measured on the tests' tiny sweep).
+        with dask.config.set({"distributed.worker.profile.enabled": False}), \
+                untyped.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                                     host="127.0.0.1", dashboard_address="127.0.0.1:0") as local, \
                 untyped.Client(local) as client:
             yield client
     else:
