@@ -101,16 +101,15 @@ def expected(behaviour: Behaviour, x: np.ndarray) -> tuple[np.ndarray, np.ndarra
     status, outputs = np.zeros(len(x), int), np.full((len(x), n_out), np.nan)
     action, (low, high) = tables.inputs.range_action, tables.inputs.universes.T
     nan, outside = np.isnan(x).any(axis=1), ((x < low) | (x > high)).any(axis=1)
-    refused = (nan | outside) if action == "error" else nan if action != "evaluate" else nan & False
+    refused = (nan | outside) if action == "error" else nan if action != "evaluate" \
+        else np.zeros(len(x), bool)
     status[refused & nan] = STATUS["NAN_INPUT"]
     status[refused & ~nan] = STATUS["OUT_OF_RANGE"]
     kept = ~refused
-    if kept.any():
-        policy = RangePolicy("evaluate")  # the rows kept, clamped already where asked
-        rows = apply_range_policy(dataclasses.replace(tables, inputs=dataclasses.replace(
-            tables.inputs, range_action="clamp" if action == "clamp" else "evaluate",
-            range_warn=False)), x[kept])
-        del policy
+    if kept.any():  # the rows kept, clamped where the policy says so (without its warning)
+        quiet = dataclasses.replace(tables.inputs, range_warn=False,
+                                    range_action="clamp" if action == "clamp" else "evaluate")
+        rows = apply_range_policy(dataclasses.replace(tables, inputs=quiet), x[kept])
         raw = _evaluate_raw(tables, rows, None, "numpy")[0]
         for o, out in enumerate(tables.outputs):
             missing = np.isnan(raw[:, o])
@@ -139,10 +138,13 @@ def inputs(behaviour: Behaviour, seed: int, rows: int = ROWS) -> np.ndarray:
     return x
 
 
-def assert_agrees(ruleset: Ruleset, behaviour: str | None, folder: Path, seed: int = 0) -> None:
+def assert_agrees(ruleset: Ruleset, behaviour: str | None, folder: Path, seed: int = 0,
+                  extra: np.ndarray | None = None) -> None:
+    """The compiled C of ``behaviour`` gives the engine's statuses, and its outputs within
+    1e-9, on :func:`inputs` (and the rows of ``extra``, if given)."""
     chosen = ruleset.behaviour(behaviour) if behaviour else ruleset.behaviours[0]
     assert chosen is not None
-    x = inputs(chosen, seed)
+    x = inputs(chosen, seed) if extra is None else np.vstack([extra, inputs(chosen, seed)])
     status, outputs = run_c(compiled(ruleset, behaviour, folder), x)
     want_status, want = expected(chosen, x)
     np.testing.assert_array_equal(status, want_status)
