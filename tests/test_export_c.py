@@ -28,7 +28,6 @@ from test_differential import random_system
 from fuzzyengine.cli import main
 from fuzzyengine.compiler.behaviour import compile_behaviour
 from fuzzyengine.config.validation import load
-from fuzzyengine.errors import ConfigError
 from fuzzyengine.inference.evaluation import _evaluate_raw, apply_range_policy
 from fuzzyengine.interop.c_export import export_c
 from fuzzyengine.model.declarations import (
@@ -37,7 +36,6 @@ from fuzzyengine.model.declarations import (
     NoFirePolicy,
     RangePolicy,
     Ruleset,
-    Term,
 )
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -219,18 +217,6 @@ def _randomised(seed: int) -> Behaviour:
 def test_random_rulesets_give_the_engines_numbers(seed: int, tmp_path: Path) -> None:
     system = _randomised(seed)
     assert_agrees(Ruleset("random", (system,)), None, tmp_path, seed)
-
-
-def test_a_shape_without_a_c_counterpart_is_refused_where_it_is_declared(tmp_path: Path) -> None:
-    tipper = load(ROOT / "rulesets/examples/tipper.yaml")
-    behaviour = tipper.behaviours[0]
-    service = behaviour.inputs[0]
-    curved = dataclasses.replace(service, terms=(
-        Term("odd", "cosine", (5.0, 4.0)), *service.terms[1:]))
-    changed = dataclasses.replace(tipper, behaviours=(
-        dataclasses.replace(behaviour, inputs=(curved, *behaviour.inputs[1:])),))
-    with pytest.raises(ConfigError, match=r"E084.*'service.odd' is a 'cosine'"):
-        export_c(changed)
 
 
 def test_the_command_writes_both_files_and_refuses_a_bad_prefix(

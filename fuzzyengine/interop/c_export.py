@@ -9,7 +9,7 @@ atoms, a column of ones), every rule's degree (the conjunction folded over its p
 its premise program; times its weight; kept from the activation threshold on), then each
 output: Mamdani outputs clip (implication) each fired rule's set on the output's grid, only
 over the set's support, aggregate and defuzzify; weighted outputs (Takagi-Sugeno, singletons,
-per-rule sets) take the weighted mean or sum of the fired values.  A rule skips the rest of
+per-rule sets, Tsukamoto) take the weighted mean or sum of the fired values.  A rule skips the rest of
 its premise at the first zero degree (min and product: the partitions overlap in pairs, so a
 few rules fire), which is what keeps a 243-rule system to microseconds.  Learned rule centres
 are in the compiled sets already: a learned ruleset exports as it was learned.
@@ -18,8 +18,9 @@ The function returns a status (``NAME_OK``; ``NAME_OUT_OF_RANGE`` or ``NAME_NAN_
 ``out_of_range: error``, outputs NaN; ``NAME_NO_RULE_FIRED`` for an output under
 ``no_rule_fired: error``, that output NaN; an output with a declared default gets it, status
 OK).  Warnings the engine would print are not (a controller has no stderr); the header says so.
-No heap, no global mutable state, nothing but ``<math.h>``.  What has no C counterpart here
-(curved input shapes, Tsukamoto, ``centroid_exact``) is refused with a located E084 naming it.
+No heap, no global mutable state, nothing but ``<math.h>``.  Every input shape, norm, hedge and
+defuzzifier of the engine is generated (Tsukamoto by the inverses of its monotonic sets) but
+``centroid_exact``, which is refused with a located E084 naming it.
 """
 
 from __future__ import annotations
@@ -31,16 +32,16 @@ from collections.abc import Iterable, Sequence
 import numpy as np
 
 from ..compiler.behaviour import compile_behaviour
-from ..compiler.tables import AND, NOT, OR, PUSH, RULE_SET, BehaviourTables
+from ..compiler.tables import AND, NOT, OR, PUSH, RULE_SET, BehaviourTables, ShapeGroup
 from ..model.declarations import Behaviour, Ruleset
-from .c_shapes import HEDGES, SHAPES, SNORMS, TNORMS
+from .c_shapes import HEDGES, INVERSES, SHAPES, SNORMS, TNORMS
 from .plan import cannot, selected
 
 __all__ = ["C_KEYWORDS", "export_c"]
 
 GRID_METHODS = ("centroid", "centroid_midpoint", "mean_of_maximum", "smallest_of_maximum",
                 "largest_of_maximum", "bisector")
-WEIGHTED_METHODS = ("weighted_average", "weighted_sum")
+WEIGHTED_METHODS = ("weighted_average", "weighted_sum", "tsukamoto")
 C_KEYWORDS = frozenset((
     "auto", "break", "case", "char", "const", "continue", "default", "do", "double", "else",
     "enum", "extern", "float", "for", "goto", "if", "inline", "int", "long", "register",
@@ -151,6 +152,9 @@ def _source(tables: BehaviourTables, name: str) -> str:
     n_cols, n_rules = inputs.ones_column + 1, tables.n_rules
     parts = [f"/* {name}.c: exported by fuzzyengine; see {name}.h. */",
              "#include <math.h>", f'#include "{name}.h"', "",
+             "/* No fused multiply-adds: the engine rounds every product (gcc's ISO modes do not",
+             " * fuse; clang would, by default, moving some memberships by ~1e-8). */",
+             "#if defined(__clang__)", "#pragma STDC FP_CONTRACT OFF", "#endif", "",
              f"#define N_RULES {n_rules}", f"#define N_COLUMNS {n_cols}", ""]
     shapes = sorted({g.shape for g in inputs.groups})
     for shape in shapes:
@@ -169,6 +173,10 @@ def _source(tables: BehaviourTables, name: str) -> str:
                          | {h for out in tables.outputs for _, hs in out.rule_hedges for h in hs})
     for hedge in used_hedges:
         parts.append(f"static double hedge_{hedge}(double x) {{ {HEDGES[hedge]} }}\n")
+    for shape in sorted({t for out in tables.outputs if out.method == "tsukamoto"
+                         for t in out.term_shapes}):
+        parts.append(f"static double inverse_{shape}(double y, const double *p, double h) {{\n"
+                     f"    {INVERSES[shape]}\n}}\n")
     tables_c = [_array("double", "UNIVERSE", inputs.universes.ravel()),
                 *_membership_tables(tables), *_premise_tables(tables)]
     for o in range(len(tables.outputs)):
@@ -185,9 +193,18 @@ def _membership_tables(tables: BehaviourTables) -> list[str]:
     for k, group in enumerate(tables.inputs.groups):
         parts += [_array("int", f"G{k}_COLUMN", group.columns),
                   _array("int", f"G{k}_INPUT", group.inputs),
-                  _array("double", f"G{k}_PARAMS", np.asarray(group.params).ravel()),
+                  _array("double", f"G{k}_PARAMS", _params(group).ravel()),
                   _array("double", f"G{k}_HEIGHT", group.heights)]
     return parts
+
+
+def _params(group: ShapeGroup) -> np.ndarray:
+    """A group's parameters (k, arity), a discrete group's with a column of NaN after its
+    points (the end of the longest list; c_shapes.py)."""
+    params = np.asarray(group.params, dtype=float)
+    if group.shape != "discrete":
+        return params
+    return np.hstack([params, np.full((len(params), 1), np.nan)])
 
 
 def _premise_tables(tables: BehaviourTables) -> list[str]:
@@ -228,6 +245,9 @@ def _output_tables(tables: BehaviourTables, o: int) -> list[str]:
         parts.append(_array("double", f"O{o}_OWN", tables.consequents.centres[:, o]))
         if tables.kind == "takagi_sugeno":
             parts.append(_array("double", f"O{o}_VALUES", np.asarray(out.term_values).ravel()))
+        if out.method == "tsukamoto":
+            parts += [_array("double", f"O{o}_TERM_PARAMS", [v for p in out.term_params for v in p]),
+                      _array("double", f"O{o}_TERM_HEIGHT", out.term_heights)]
     return parts
 
 
@@ -274,7 +294,7 @@ def _membership_code(tables: BehaviourTables) -> list[str]:
     inputs = tables.inputs
     lines = []
     for k, group in enumerate(inputs.groups):
-        arity = np.asarray(group.params).shape[1]
+        arity = _params(group).shape[1]
         lines += [f"    for (k = 0; k < {len(group.columns)}; k++)",
                   f"        m[G{k}_COLUMN[k]] = mf_{group.shape}(x[G{k}_INPUT[k]], "
                   f"G{k}_PARAMS + {arity} * k, G{k}_HEIGHT[k]);"]
@@ -449,6 +469,15 @@ def _weighted_code(tables: BehaviourTables, o: int) -> list[str]:
                   f"                  z += x[i] * O{o}_VALUES[{width} * t + i];",
                   f"              z += O{o}_VALUES[{width} * t + {width - 1}];",
                   "              num += merged[t] * z; den += merged[t]; }", "        }"]
+    elif out.method == "tsukamoto":  # z: where the term reaches its degree
+        lines += ["            { double z = NAN;", "              switch (t) {"]
+        offset = 0
+        for t, (shape, params) in enumerate(zip(out.term_shapes, out.term_params, strict=True)):
+            lines.append(f"              case {t}: z = inverse_{shape}(merged[t], "
+                         f"O{o}_TERM_PARAMS + {offset}, O{o}_TERM_HEIGHT[t]); break;")
+            offset += len(params)
+        lines += ["              default: break;", "              }",
+                  "              num += merged[t] * z; den += merged[t]; }", "        }"]
     else:
         lines += [f"            num += merged[t] * O{o}_CENTRE[t]; den += merged[t];", "        }"]
     lines += ["        for (r = 0; r < N_RULES; r++) {",
@@ -456,5 +485,5 @@ def _weighted_code(tables: BehaviourTables, o: int) -> list[str]:
               "            {", *_degree(tables, o),
               f"            num += g * O{o}_OWN[r]; den += g;", "            }", "        }",
               "        if (den != 0.0) raw = "
-              + ("num / den;" if out.method == "weighted_average" else "num;")]
+              + ("num;" if out.method == "weighted_sum" else "num / den;")]
     return lines
