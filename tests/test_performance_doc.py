@@ -129,3 +129,22 @@ def test_the_scaling_figures_cover_this_process_and_one_and_two_workers() -> Non
     assert list(runs) == ["this process", "LocalCluster, 1 worker", "LocalCluster, 2 workers"]
     for c in runs.values():
         assert c["seconds"] > 0 and math.isclose(c["rows_per_second"], data["rows"] / c["seconds"])
+
+
+def test_the_sweep_figures_cover_one_and_two_workers_each_against_one_process() -> None:
+    data = json.loads((DATA / "sweep_scaling.json").read_text(encoding="utf-8"))
+    runs = {c["configuration"]: c for c in data["configurations"]}
+    assert list(runs) == ["this process", "2 local processes (--jobs 2)",
+                          "LocalCluster, 1 worker", "LocalCluster, 2 workers"]
+    here = runs["this process"]["seconds"]
+    for c in runs.values():  # the speed-up is one process's time over this one's
+        assert c["seconds"] > 0 and math.isclose(c["speedup"], here / c["seconds"])
+    assert data["tasks"] == 20  # 4 variants x 5 seeds x 1 world, as the spec declares
+
+
+def test_the_exported_c_figures_are_beside_the_engines() -> None:
+    data = json.loads((DATA / "export_c.json").read_text(encoding="utf-8"))
+    paths = {p["path"]: p["microseconds"] for p in data["paths"]}
+    assert "exported C (cc -O2)" in paths and "Engine.infer, one row (numpy)" in paths
+    assert all(us > 0 for us in paths.values())
+    assert data["target_us"] == 5.0 and data["fuzzylite_cpp_us"] == 48.0  # issue 16's figures

@@ -8,6 +8,8 @@ The figures come from the benchmarks' ``--json`` output, kept in ``docs/performa
     python benchmarks/bench_growth.py --json docs/performance/growth.json
     python benchmarks/bench_startup.py --json docs/performance/startup.json
     python benchmarks/bench_scaling.py --json docs/performance/scaling.json
+    python benchmarks/bench_sweep_scaling.py --json docs/performance/sweep_scaling.json
+    python benchmarks/bench_export_c.py --json docs/performance/export_c.json
     python tools/performance_page.py render            # rewrite the page's tables
     python tools/performance_page.py render --check    # 1 if the page is out of date
     python tools/performance_page.py plot              # redraw docs/images/performance_growth.png
@@ -186,8 +188,31 @@ def scaling(data: dict[str, Any]) -> str:
             + measured_on(data))
 
 
+def sweep_scaling(data: dict[str, Any]) -> str:
+    """One row per configuration: the whole sweep's wall seconds and its speed-up."""
+    lines = ["| where the tasks ran | wall s | × this process |", "|---|---|---|"]
+    lines += [f"| {c['configuration']} | {c['seconds']:.1f} | {c['speedup']:.2f} |"
+              for c in data["configurations"]]
+    return (f"`{data['spec']}`: {data['tasks']} tasks, median of {data['runs']} run(s); load "
+            f"average {data['load_average']:.1f} before, {data['load_average_after']:.1f} after."
+            "\n\n" + "\n".join(lines) + "\n\n" + measured_on(data))
+
+
+def export_c(data: dict[str, Any]) -> str:
+    """One row per path: CPU microseconds per evaluation, and fuzzylite C++'s over it."""
+    cpp = data["fuzzylite_cpp_us"]
+    lines = ["| path | µs per evaluation | × fuzzylite C++ |", "|---|---|---|"]
+    lines += [f"| {p['path']} | {p['microseconds']:.3f} | {cpp / p['microseconds']:.1f} |"
+              for p in data["paths"]]
+    lines.append(f"| fuzzylite C++ (issue 16's figure, not measured here) | {cpp:.0f} | 1.0 |")
+    return (f"{data['rows']:,} uniform inputs, median of {data['runs']} runs, CPU time; target "
+            f"≤ {data['target_us']:g} µs per evaluation; load average {data['load_average']:.1f}."
+            "\n\n" + "\n".join(lines) + "\n\n" + measured_on(data))
+
+
 TABLES = {"small_systems": small_systems, "learning_loop": learning_loop, "inference": inference,
-          "growth": growth, "startup": startup, "scaling": scaling}
+          "growth": growth, "startup": startup, "scaling": scaling,
+          "sweep_scaling": sweep_scaling, "export_c": export_c}
 
 
 def load(name: str) -> dict[str, Any]:
