@@ -166,3 +166,48 @@ def test_controller_problems_are_located_and_worded(tmp_path: Path, old: str, ne
     assert _problems(tmp_path, BASE) == []
     assert old in BASE
     assert _problems(tmp_path, BASE.replace(old, new)) == [expected]
+
+
+def _navigator_copy(tmp_path: Path, swap: str) -> Path:
+    """The shipped rulesets and worlds copied, with a file in the navigator's folder that
+    includes its selector under ``swap`` (a selector section)."""
+    import shutil
+
+    for folder in ("rulesets", "worlds"):
+        shutil.copytree(ROOT / folder, tmp_path / folder)
+    path = tmp_path / "rulesets" / "navigator" / "swapped.yaml"
+    path.write_text("kind: ruleset\nname: swapped\ninclude: [selector.yaml]\n" + swap,
+                    encoding="utf-8")
+    return path
+
+
+def test_replacing_a_candidate_alone_swaps_the_behaviour_its_choice_rule_chooses(
+        tmp_path: Path) -> None:
+    """The shipped selector's choice rules name the candidates c_a and c_g, so an including
+    file that replaces c_g alone (the tutorial's one edit) makes the rule choosing c_g choose
+    the new behaviour: no W710, and the selector runs that behaviour."""
+    from fuzzyengine.config.source import load_document
+    from fuzzyengine.control.selector_spec import build_selector
+
+    path = _navigator_copy(tmp_path, "selector:\n  candidates: {c_g: force_field}\n")
+    assert validate(path) == []
+    spec = build_selector(load_document(path), load(path))
+    assert [rule.behaviour for rule in spec.choose] == ["avoidance", "force_field"]
+    shipped = build_selector(load_document(NAVIGATOR), load(NAVIGATOR))
+    assert [rule.behaviour for rule in shipped.choose] == ["avoidance", "goal_seeking"]
+
+
+def test_a_choice_rule_names_a_behaviour_or_a_candidate_that_exists(tmp_path: Path) -> None:
+    unknown = _navigator_copy(tmp_path / "a", "selector:\n  choose:\n"
+                              "    - {candidate: c_x, when: \"avoid > 0\"}\n"
+                              "    - {candidate: c_g}\n")
+    [problem] = [d for d in validate(unknown) if d.severity == "error"]
+    assert (problem.code, problem.location.line) == ("E711", 6)
+    assert "no candidate 'c_x' in the selector; did you mean" in problem.message
+    neither = _navigator_copy(tmp_path / "b", "selector:\n  choose:\n    - {when: \"avoid > 0\"}\n"
+                              "    - {candidate: c_g}\n")
+    [problem] = [d for d in validate(neither) if d.severity == "error"]
+    assert "a 'behaviour' or a 'candidate', one of them" in problem.message
+    both = _navigator_copy(tmp_path / "c", "selector:\n  choose:\n"
+                           "    - {candidate: c_g, behaviour: avoidance}\n")
+    assert [d.code for d in validate(both) if d.severity == "error"]

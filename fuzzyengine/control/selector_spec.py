@@ -123,7 +123,8 @@ class _Reader(ExpressionReader):
         inputs = self.inputs((*ROOT, "inputs"))
         taken = dict.fromkeys(inputs, "an input of the selector")
         candidates = tuple(data.get("candidates", {}).items())
-        actions = self.actions(candidates, data["choose"])
+        rules = self.chosen_by_name(data["choose"], dict(candidates))
+        actions = self.actions(candidates, rules)
         taken.update(dict.fromkeys(actions, "an action (an output of its behaviours)"))
         state_names = [n for n in data.get("state", {})
                        if self.define((*ROOT, "state", n), n, taken)]
@@ -136,8 +137,8 @@ class _Reader(ExpressionReader):
                 scope[name] = False
         terms = tuple(self.bindings((*ROOT, "terms"), scope, taken, "a selector term")) \
             if "terms" in data else ()
-        choose = self.choose(data["choose"], scope)
-        self.unchosen(candidates, data["choose"])
+        choose = self.choose(rules, scope)
+        self.unchosen(candidates, rules)
         scope.update(dict.fromkeys(actions, False))
         state = tuple(self.state_variable(name, scope) for name in state_names)
         spec = SelectorSpec(data["name"], tuple(inputs.items()), actions, candidates, potential,
@@ -158,12 +159,31 @@ class _Reader(ExpressionReader):
                     + suggest(name, self.outputs, "its behaviours and controllers"), key=False)
         return False
 
+    def chosen_by_name(self, rules: list[dict[str, Any]], candidates: dict[str, str]
+                       ) -> list[dict[str, Any]]:
+        """The choice rules, a rule naming a ``candidate`` given its behaviour (None, and E711,
+        for no such candidate).  Naming the candidate makes swapping a behaviour one edit: an
+        including file replaces the candidate, and the rule follows."""
+        named = []
+        for i, rule in enumerate(rules):
+            if "candidate" not in rule:
+                named.append(rule)
+                continue
+            named.append({**rule, "behaviour": candidates.get(rule["candidate"])})
+            if rule["candidate"] not in candidates:
+                self.report((*ROOT, "choose", i, "candidate"), "E711",
+                            f"no candidate '{rule['candidate']}' in the selector"
+                            + suggest(rule["candidate"], candidates, "its candidates"),
+                            key=False)
+        return named
+
     def actions(self, candidates: tuple[tuple[str, str], ...], choose: list[dict[str, Any]]
                 ) -> tuple[str, ...]:
         """The outputs every selected behaviour gives (E706 if they differ)."""
         named = [((*ROOT, "candidates", key), name) for key, name in candidates]
-        named += [((*ROOT, "choose", i, "behaviour"), rule["behaviour"])
-                  for i, rule in enumerate(choose)]
+        named += [((*ROOT, "choose", i, "candidate" if "candidate" in rule else "behaviour"),
+                   rule["behaviour"]) for i, rule in enumerate(choose)
+                  if rule["behaviour"] is not None]
         known = [(path, name) for path, name in named if self.behaviour(path, name)]
         if not known:
             return ()
@@ -245,15 +265,16 @@ class _Reader(ExpressionReader):
         """W710 for a candidate that no choice rule chooses: its action is compared, another
         acts, a mismatch an include makes easily (a mapping such as ``candidates`` merges key
         by key, a list such as ``choose`` is replaced whole)."""
-        chosen = [rule["behaviour"] for rule in rules]
+        chosen = [rule["behaviour"] for rule in rules if rule["behaviour"] is not None]
         for key, name in candidates:
             if name in self.outputs and name not in chosen:   # (an unknown one is E701)
                 self.problems.append(self.document.diagnostic(
                     (*ROOT, "candidates", key), "W710",
                     f"candidate '{key}' is behaviour '{name}', which no choose: rule chooses "
                     f"(they choose {', '.join(dict.fromkeys(chosen))}): the potential compares "
-                    f"the action of '{name}', but another behaviour acts; name '{name}' in "
-                    "choose: too (an included choose: list is replaced whole, not merged)",
+                    f"the action of '{name}', but another behaviour acts; choose it in "
+                    f"choose: as {{candidate: {key}}} (an included choose: list is replaced "
+                    "whole, not merged)",
                     severity="warning"))
 
     def state_variable(self, name: str, scope: Scope) -> StateVariable | None:

@@ -152,5 +152,5 @@ selector:
     held: "1 when near > 0 and was_avoiding > 0 and blocked > 0 and latch < max_latch else 0"
     avoid: "1 when near > 0 and (Pi < 0 or held > 0) else 0"
   choose:
-    - {behaviour: avoidance, when: "avoid > 0"}   # Pi < 0 selects avoidance (III-F), or held
-    - {behaviour: goal_seeking}                    # otherwise goal seeking
+    - {candidate: c_a, when: "avoid > 0"}   # Pi < 0 selects avoidance (III-F), or held
+    - {candidate: c_g}                      # otherwise goal seeking
