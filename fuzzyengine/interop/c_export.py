@@ -28,11 +28,20 @@ from __future__ import annotations
 import math
 import re
 from collections.abc import Iterable, Sequence
+from itertools import pairwise
 
 import numpy as np
 
 from ..compiler.behaviour import compile_behaviour
-from ..compiler.tables import AND, NOT, OR, PUSH, RULE_SET, BehaviourTables, ShapeGroup
+from ..compiler.tables import (
+    AND,
+    NOT,
+    PUSH,
+    RULE_SET,
+    BehaviourTables,
+    PremiseTables,
+    ShapeGroup,
+)
 from ..model.declarations import Behaviour, Ruleset
 from .c_shapes import HEDGES, INVERSES, SHAPES, SNORMS, TNORMS
 from .plan import cannot, selected
@@ -318,7 +327,7 @@ def _premise_code(tables: BehaviourTables) -> list[str]:
              "            v = conjunction(v, m[CONJ_COLUMN[i]]);",
              "        d[CONJ_RULE[k]] = v;", "    }"]
     if len(premises.program_rules):
-        depth = _stack_depth(np.asarray(premises.program).reshape(-1, 2))
+        depth = _stack_depth(premises)
         lines += [f"    for (k = 0; k < {len(premises.program_rules)}; k++) {{",
                   f"        double stack[{depth}]; int top = 0;",
                   "        for (i = PROG_START[k]; i < PROG_START[k + 1]; i++) {",
@@ -339,15 +348,16 @@ def _premise_code(tables: BehaviourTables) -> list[str]:
     return lines
 
 
-def _stack_depth(program: np.ndarray) -> int:
-    """The deepest the premise programs' stack gets (at least 1)."""
-    deepest = top = 0
-    for op, arg in program:
-        top = top + 1 if op == PUSH else top if op == NOT else top - int(arg) + 1
-        deepest = max(deepest, top)
-        if op in (AND, OR) and top <= 0:
-            top = 1
-    return max(deepest, 1)
+def _stack_depth(premises: PremiseTables) -> int:
+    """The deepest any rule's premise program takes the stack (each starts empty)."""
+    program = np.asarray(premises.program).reshape(-1, 2)
+    deepest = 1
+    for start, end in pairwise(premises.program_starts):
+        top = 0
+        for op, arg in program[start:end]:
+            top += 1 if op == PUSH else 0 if op == NOT else 1 - int(arg)
+            deepest = max(deepest, top)
+    return deepest
 
 
 def _degree(tables: BehaviourTables, o: int) -> list[str]:
@@ -450,15 +460,15 @@ def _bisector_code(grid: str, points: int) -> list[str]:
 def _weighted_code(tables: BehaviourTables, o: int) -> list[str]:
     out = tables.outputs[o]
     terms = max(len(out.term_names), 1)
-    aggregation = tables.consequents.aggregation
+    slot = f"merged[O{o}_RULE_TERM[r]]"  # a named term's firings merge by the aggregation
+    merge = f"{slot} + g" if tables.consequents.aggregation == "unbounded_sum" \
+        else f"aggregation({slot}, g)"
     lines = [f"        double merged[{terms}], num = 0.0, den = 0.0; int t;",
              f"        for (t = 0; t < {terms}; t++) merged[t] = 0.0;",
              "        for (r = 0; r < N_RULES; r++) {",
              f"            if (!(d[r] > 0.0) || O{o}_RULE_TERM[r] < 0) continue;",
              "            {", *_degree(tables, o),
-             f"            merged[O{o}_RULE_TERM[r]] = "
-             + ("merged[t] + g" if aggregation == "unbounded_sum" else "aggregation(merged[t], g)")
-             .replace("merged[t]", f"merged[O{o}_RULE_TERM[r]]") + ";",
+             f"            {slot} = {merge};",
              "            }", "        }",
              f"        for (t = 0; t < {len(out.term_names)}; t++) {{",
              "            if (!(merged[t] > 0.0)) continue;"]
