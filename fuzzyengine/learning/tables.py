@@ -7,7 +7,7 @@ the behaviour's compiled tables; never changed by learning (the changing numbers
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -65,6 +65,12 @@ class LearningTables:
     def rules(self) -> int:
         """R, the number of rules."""
         return int(self.offset.shape[1])
+
+    def noise_free(self) -> LearningTables:
+        """The same tables with no exploration and no learning (alpha = beta = 0, sigma = 0):
+        learned rules run as they are, to measure them."""
+        return replace(self, alpha=0.0, beta=0.0, noise_sigma=frozen_array(
+            np.zeros_like(self.noise_sigma)))
 
 
 def compile_learning(spec: BehaviourLearning, behaviour: Behaviour,

@@ -84,9 +84,7 @@ def noise_free_failures(trained: Sequence[Trained], world: Path | None, steps: i
     document = first.context.document
     context = prepare(document.path, robot_world(training, document), first.context.seed,
                       training.behaviour)
-    learning = replace(context.learning, alpha=0.0, beta=0.0,
-                       noise_sigma=np.zeros_like(context.learning.noise_sigma))
-    context = replace(context, learning=learning)
+    context = replace(context, learning=context.learning.noise_free())
     parts = []
     for item in trained:
         part = Session.start(replace(context, seed=item.context.seed), [0])
