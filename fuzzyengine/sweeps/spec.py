@@ -20,6 +20,8 @@ from typing import Any
 from ..config.schema import check_kind_and_schema
 from ..config.source import Document, JsonPath, load_document, overlaid, subdocument
 from ..errors import ConfigError, Diagnostic
+from ..reproduction.evaluations import EPISODE_METRICS, SUMMARY_METRICS
+from ..runs.suite import OUTCOMES
 
 KIND = "sweep"
 DECLARED_WORLD = "declared"
@@ -28,11 +30,7 @@ TRAINING = "training"
 """The first part of a training metric's name (``training/BEHAVIOUR/METRIC``)."""
 TRAINING_METRICS = ("trials", "failures", "steps", "failures_per_1000_steps", "reached",
                     "last_trial_steps", "longest_trial_steps")
-EPISODE_METRICS = ("reached_goal", "collisions", "near_collisions", "stalled", "failed",
-                   "path_length_m", "steps", "cells_visited", "min_clearance_m")
-RANDOM_START_METRICS = ("episodes", "failed", "collided", "reached_goal", "stalled")
-SUITE_METRICS = ("episodes", "reached", "collided", "stalled", "timed_out", "reached_share",
-                 "path_ratio_median")
+SUITE_METRICS = ("episodes", *OUTCOMES, "reached_share", "path_ratio_median")
 NOISE_FREE_METRICS = ("trials", "failures", "failures_per_1000_steps", "longest_trial_steps")
 PATH_KEYS = ("ruleset", "world", "family", "overlay")
 """Keys whose string values are file paths relative to the sweep file."""
@@ -240,9 +238,9 @@ def gives(evaluation: Mapping[str, Any], base: Path, behaviours: tuple[str, ...]
     """The groups and metrics an evaluation gives (its paths relative to ``base``)."""
     kind = evaluation["kind"]
     if kind == "episodes":
-        return tuple(evaluation["runs"]), EPISODE_METRICS
+        return tuple(evaluation["runs"]), EPISODE_METRICS  # the reproduction's kinds
     if kind == "random_starts":
-        return tuple(evaluation["controllers"]), RANDOM_START_METRICS
+        return tuple(evaluation["controllers"]), SUMMARY_METRICS
     if kind == "suite":
         from ..world.family import load_family
 

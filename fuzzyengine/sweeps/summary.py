@@ -42,18 +42,13 @@ class Row:
 
 def summary_rows(results: Sequence[Mapping[str, Any]], metrics: Sequence[str]) -> list[Row]:
     """A row per (variant, world) in the order tasks were declared, of ``metrics``."""
-    rows: dict[tuple[str, str], Row] = {}
+    grouped: dict[tuple[str, str], list[Mapping[str, Any]]] = {}
     for result in results:
-        task = result["task"]
-        row = rows.setdefault((task["variant"], task["world"]),
-                              Row(task["variant"], task["world"], (), {m: [] for m in metrics}))
-        rows[task["variant"], task["world"]] = Row(row.variant, row.world,
-                                                   (*row.seeds, task["seed"]), row.values)
-        for metric in metrics:
-            value = result["metrics"].get(metric)
-            if value is not None:
-                row.values[metric].append(float(value))
-    return list(rows.values())
+        grouped.setdefault((result["task"]["variant"], result["task"]["world"]), []).append(result)
+    return [Row(variant, world, tuple(r["task"]["seed"] for r in group),
+                {m: [float(r["metrics"][m]) for r in group if r["metrics"].get(m) is not None]
+                 for m in metrics})
+            for (variant, world), group in grouped.items()]
 
 
 def _number(value: float) -> str:

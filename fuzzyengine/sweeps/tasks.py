@@ -20,12 +20,13 @@ from collections.abc import Mapping
 from dataclasses import dataclass, replace
 from functools import partial
 from pathlib import Path
-from typing import IO, Any
-
-import numpy as np
+from typing import IO, TYPE_CHECKING, Any
 
 from ..atomic import write_atomic, write_text_atomic
 from .spec import Sweep, Variant
+
+if TYPE_CHECKING:
+    from ..training.train import Trained
 
 TASKS, LEARNED = "tasks", "learned"
 KEPT = ("learned.yaml", "metrics.csv")
@@ -124,7 +125,7 @@ def _message(error: Exception) -> str:
 
 def _trained_and_evaluated(out: Path, task: Task) -> dict[str, float | None]:
     """The training metrics and every evaluation's, by ``NAME/GROUP/METRIC``."""
-    from ..training.train import Trained, seed_folder, train
+    from ..training.train import seed_folder, train
 
     kept = out / LEARNED / task.key
     kept.mkdir(parents=True, exist_ok=True)
@@ -154,7 +155,7 @@ def _copy(source: Path, handle: IO[bytes]) -> None:
     handle.write(source.read_bytes())
 
 
-def training_metrics(trained: Any) -> dict[str, float]:
+def training_metrics(trained: Trained) -> dict[str, float]:
     """A behaviour's training in numbers (the schema's training metrics)."""
     records = trained.records
     steps = int(trained.session.counters["total_steps"][0])
@@ -167,7 +168,7 @@ def training_metrics(trained: Any) -> dict[str, float]:
 
 
 def _evaluated(evaluation: Mapping[str, Any], seed: int, learned: Path,
-               trained: Mapping[str, Any]) -> Mapping[str, Mapping[str, float | None]]:
+               trained: Mapping[str, Trained]) -> Mapping[str, Mapping[str, float | None]]:
     """One evaluation's metrics by group, on the task's learned ruleset."""
     from ..reproduction import evaluations
 
@@ -200,7 +201,7 @@ def _suite(evaluation: Mapping[str, Any], learned: Path
     ratio's median None where no episode reached the goal)."""
     from ..reproduction.evaluations import controller_of
     from ..runs.episodes import EpisodeLimits
-    from ..runs.suite import episode_rows, run_suite, summarize_suite
+    from ..runs.suite import OUTCOMES, episode_rows, run_suite, summarize_suite
     from ..world.family import generate, load_family
 
     family = load_family(evaluation["family"]).overridden(
@@ -212,16 +213,14 @@ def _suite(evaluation: Mapping[str, Any], learned: Path
     groups: dict[str, dict[str, float | None]] = {}
     for kind, counts in summary.items():
         episodes = counts["episodes"]
-        groups[kind] = {"episodes": float(episodes), "reached": float(counts["reached"]),
-                        "collided": float(counts["collided"]),
-                        "stalled": float(counts["stalled"]),
-                        "timed_out": float(counts["timed_out"]),
+        groups[kind] = {"episodes": float(episodes),
+                        **{outcome: float(counts[outcome]) for outcome in OUTCOMES},
                         "reached_share": counts["reached"] / episodes if episodes else 0.0,
                         "path_ratio_median": counts["path_ratio_median"]}
     return groups
 
 
-def noise_free(trained: Any, steps: int) -> dict[str, float]:
+def noise_free(trained: Trained, steps: int) -> dict[str, float]:
     """The learned rules of one training run with no exploration and no learning (alpha =
     beta = 0, sigma = 0) in the training's world and protocol for ``steps`` steps, drawing
     from the training's seed."""
@@ -230,9 +229,7 @@ def noise_free(trained: Any, steps: int) -> dict[str, float]:
     from ..training.train import NO_TRIAL_LIMIT
 
     context = trained.context
-    learning = replace(context.learning, alpha=0.0, beta=0.0,
-                       noise_sigma=np.zeros_like(context.learning.noise_sigma))
-    context = replace(context, learning=learning)
+    context = replace(context, learning=context.learning.noise_free())
     session = Session.start(context, [0])
     session.learner = replace(session.learner, actor=trained.session.learner.actor.copy())
     records = run(context, session, NO_TRIAL_LIMIT, steps=steps)
