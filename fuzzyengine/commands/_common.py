@@ -145,3 +145,23 @@ def cluster_of(args: argparse.Namespace) -> Iterator[Any]:
             yield client
     except ClusterUnavailableError as exc:  # raised before any scoring: dask is missing
         raise UsageError(str(exc)) from None
+
+
+@contextmanager
+def progress_of(label: str, unit: str, quiet: bool) -> Iterator[Callable[[int, int], None]]:
+    """A ``(done, total)`` callback drawing a progress bar on stderr, started when the total
+    is first known (once a spec is read) and closed on exit."""
+    from ..progress import Progress  # not at import: `fuzzyengine --help` needs no tqdm
+
+    bars: list[Progress] = []
+
+    def advance(done: int, total: int) -> None:
+        if not bars:
+            bars.append(Progress(label, total, unit, quiet=quiet))
+        bars[0].update(done)
+
+    try:
+        yield advance
+    finally:
+        for bar in bars:
+            bar.close()

@@ -13,7 +13,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from ._common import add_cluster_options, cluster_of, positive_int
+from ._common import add_cluster_options, cluster_of, positive_int, progress_of
 
 DEFAULT_OUT = "runs/reproduction"
 
@@ -41,23 +41,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
 
 def handle_reproduce(args: argparse.Namespace) -> int:
     """Reproduce, then list the files written and say which figures were skipped."""
-    from ..progress import Progress
     from ..reproduction import reproduce
 
-    bars: list[Progress] = []
-
-    def advance(finished: int, total: int) -> None:
-        if not bars:  # the total is known once the spec is read
-            bars.append(Progress("reproduce", total, "runs", quiet=args.quiet))
-        bars[0].update(finished)
-
-    try:
-        with cluster_of(args) as client:
-            done = reproduce(args.spec, args.out, seeds=args.seeds, quick=args.quick,
-                             jobs=args.jobs, progress=advance, client=client)
-    finally:
-        for bar in bars:
-            bar.close()
+    with progress_of("reproduce", "runs", args.quiet) as advance, cluster_of(args) as client:
+        done = reproduce(args.spec, args.out, seeds=args.seeds, quick=args.quick,
+                         jobs=args.jobs, progress=advance, client=client)
     for path in (done.results, done.report, *done.figures):
         print(path)
     if done.skipped:

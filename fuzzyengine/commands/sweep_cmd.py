@@ -13,7 +13,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from ._common import add_cluster_options, cluster_of, positive_int
+from ._common import add_cluster_options, cluster_of, positive_int, progress_of
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
@@ -35,23 +35,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
 
 def handle_sweep(args: argparse.Namespace) -> int:
     """Sweep, list the files written, report the failed tasks (exit 1 if any)."""
-    from ..progress import Progress
     from ..sweeps import sweep
 
-    bars: list[Progress] = []
-
-    def advance(finished: int, total: int) -> None:
-        if not bars:
-            bars.append(Progress("sweep", total, "tasks", quiet=args.quiet))
-        bars[0].update(finished)
-
-    try:
-        with cluster_of(args) as client:
-            done = sweep(args.spec, args.out, processes=args.jobs, client=client,
-                         progress=advance)
-    finally:
-        for bar in bars:
-            bar.close()
+    with progress_of("sweep", "tasks", args.quiet) as advance, cluster_of(args) as client:
+        done = sweep(args.spec, args.out, processes=args.jobs, client=client, progress=advance)
     for path in done.files:
         print(path)
     print(f"fuzzyengine sweep: {done.tasks} tasks: {done.ran} run, {done.resumed} finished "
