@@ -25,7 +25,13 @@ The README's two set-up commands create virtualenvs, so they are checked apart: 
 first's fuzzyengine commands must be a command of a tour block (which runs, with a reduced
 budget), and the second's test command is CI's (tests/test_packaging.py).
 
-``python tests/test_docs.py`` rewrites the generated part of docs/cli.md after a CLI change.
+A picture of a document is checked too: ``<!-- picture: NAME -->`` on the line above an image
+``![...](PATH)`` says that the image is the file NAME written by the block before it, which must
+run its documented budget (no ``reduced``); the test compares that file with PATH pixel by pixel.
+
+``python tests/test_docs.py`` rewrites the generated part of docs/cli.md after a CLI change;
+``python tests/test_docs.py --pictures`` runs the documents that show pictures and writes each
+picture from what its block writes.
 """
 
 from __future__ import annotations
@@ -38,6 +44,8 @@ import shlex
 import shutil
 import subprocess
 import sys
+import tempfile
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -56,6 +64,17 @@ either, so load alone never reaches it."""
 
 FENCE = re.compile(r"^```([\w-]*)[^\n]*\n(.*?)^```[ \t]*$", re.MULTILINE | re.DOTALL)
 DIRECTIVE = re.compile(r"<!--\s*([\w-]+)(?::\s*(.*?))?\s*-->")
+PICTURE = re.compile(r"^<!--\s*picture:\s*(\S+)\s*-->\n!\[[^\]]*\]\(([^)\s]+)\)", re.MULTILINE)
+MAX_CHANGED_PIXELS = 0.01
+"""The share of a picture's pixels that may differ from what its block draws: antialiasing and
+font hinting move a few edge pixels between matplotlib releases; a changed surface or layout
+changes far more (a stale learned surface differed in 37 % of its pixels)."""
+GENERATED_ELSEWHERE = {
+    "docs/reproduction/e_comparison.png": "fuzzyengine reproduce (tests/test_reproduction.py)",
+    "docs/navigator/trajectories.png": "tools/navigator_suite.py (tests/test_navigator_doc.py)",
+    "docs/images/performance_growth.png": "tools/performance_page.py "
+                                          "(tests/test_performance_doc.py)"}
+"""Pictures drawn by a measurement's own command rather than by a block of their document."""
 CLI_START = "<!-- cli:start -->"
 CLI_END = "<!-- cli:end -->"
 
@@ -73,6 +92,32 @@ class Block:
     @property
     def where(self) -> str:
         return f"{self.document.relative_to(ROOT)}:{self.line}"
+
+
+@dataclass(frozen=True)
+class Picture:
+    """An image of a document that the block before it draws: ``written`` in the sandbox is
+    ``shown`` (relative to the document)."""
+
+    document: Path
+    line: int
+    written: str
+    shown: str
+
+    @property
+    def where(self) -> str:
+        return f"{self.document.relative_to(ROOT)}:{self.line}"
+
+    @property
+    def path(self) -> Path:
+        return self.document.parent / self.shown
+
+
+def pictures_of(document: Path) -> list[Picture]:
+    """The images of ``document`` under a ``picture:`` directive."""
+    text = document.read_text(encoding="utf-8")
+    return [Picture(document, text.count("\n", 0, match.start()) + 2, match.group(1),
+                    match.group(2)) for match in PICTURE.finditer(text)]
 
 
 def blocks_of(document: Path) -> list[Block]:
@@ -256,12 +301,65 @@ def is_setup(block: Block) -> bool:
     return block.document.name == "README.md" and block.text.splitlines()[0] in setup_lines()
 
 
+def changed_pixels(drawn: Path, shown: Path) -> float:
+    """The share of pixels that differ between two PNG files (1.0 when their sizes differ)."""
+    from matplotlib.image import imread
+
+    a, b = imread(drawn), imread(shown)
+    if a.shape != b.shape:
+        return 1.0
+    return float((abs(a - b) > 1 / 255).any(axis=-1).mean())
+
+
+def run_document(document: Path, root: Path,
+                 on_picture: Callable[[Picture, Path], None]) -> None:
+    """Check every block of ``document`` in order in a sandbox under ``root``, and give
+    ``on_picture`` each picture with the file its block wrote, right after that block ran."""
+    blocks = [b for b in blocks_of(document) if not is_setup(b)]
+    pictures = pictures_of(document)
+    sandbox = Sandbox(root)
+    for i, block in enumerate(blocks):
+        check_block(block, sandbox)
+        end = blocks[i + 1].line if i + 1 < len(blocks) else sys.maxsize
+        for picture in (p for p in pictures if block.line < p.line < end):
+            assert block.language in ("sh", "console") and "reduced" not in block.directives, (
+                f"{picture.where}: a picture is drawn by an sh or console block on its "
+                "documented budget")
+            drawn = sandbox.root / picture.written
+            assert drawn.is_file(), f"{picture.where}: the block before it wrote no {drawn.name}"
+            on_picture(picture, drawn)
+
+
+def check_picture(picture: Picture, drawn: Path) -> None:
+    assert picture.path.is_file(), f"{picture.where}: no picture {picture.shown}"
+    changed = changed_pixels(drawn, picture.path)
+    assert changed <= MAX_CHANGED_PIXELS, (
+        f"{picture.where}: {picture.shown} is not what its block draws ({changed:.1%} of the "
+        "pixels differ): run `python tests/test_docs.py --pictures`")
+
+
 @pytest.mark.parametrize("document", DOCUMENTS, ids=lambda p: str(p.relative_to(ROOT)))
 def test_every_code_block_runs(document: Path, tmp_path: Path) -> None:
-    blocks = [b for b in blocks_of(document) if not is_setup(b)]
-    sandbox = Sandbox(tmp_path)
-    for block in blocks:
-        check_block(block, sandbox)
+    run_document(document, tmp_path, check_picture)
+
+
+def test_every_picture_of_the_docs_is_drawn_by_a_block() -> None:
+    shown = {(d.parent / m.group(1)).resolve().relative_to(ROOT).as_posix() for d in DOCUMENTS
+             for m in re.finditer(r"!\[[^\]]*\]\(([^)\s]+\.(?:png|svg|gif))\)",
+                                  d.read_text(encoding="utf-8"))}
+    drawn = {p.path.resolve().relative_to(ROOT).as_posix() for d in DOCUMENTS
+             for p in pictures_of(d)}
+    assert shown - drawn - set(GENERATED_ELSEWHERE) == set(), "pictures no block draws"
+    assert set(GENERATED_ELSEWHERE) <= shown
+
+
+def test_a_stale_picture_is_caught(tmp_path: Path) -> None:
+    readme = ROOT / "README.md"
+    terms = pictures_of(readme)[0]
+    other = next(p for p in pictures_of(readme) if p.path != terms.path)
+    assert changed_pixels(terms.path, terms.path) == 0.0
+    with pytest.raises(AssertionError, match="pixels differ"):
+        check_picture(terms, other.path)
 
 
 def test_the_readme_setup_commands_are_tour_commands_after_their_venv_part() -> None:
@@ -397,7 +495,21 @@ def test_docstring_examples_run(module: str, monkeypatch: pytest.MonkeyPatch) ->
     assert result.failed == 0 and result.attempted > 0
 
 
-if __name__ == "__main__":
+def write_pictures() -> None:
+    """Draw every picture of the docs by running its document's blocks, and put it in place."""
+    def keep(picture: Picture, drawn: Path) -> None:
+        shutil.copyfile(drawn, picture.path)
+        print(f"{picture.path.relative_to(ROOT)}: drawn by the block above {picture.where}")
+
+    with tempfile.TemporaryDirectory() as scratch:
+        for i, document in enumerate(d for d in DOCUMENTS if pictures_of(d)):
+            (Path(scratch) / str(i)).mkdir()
+            run_document(document, Path(scratch) / str(i), keep)
+
+
+if __name__ == "__main__" and sys.argv[1:] == ["--pictures"]:
+    write_pictures()
+elif __name__ == "__main__":
     head, _, tail = _cli_doc_parts()
     (ROOT / "docs" / "cli.md").write_text(head + cli_reference() + tail, encoding="utf-8")
     print("docs/cli.md: reference regenerated")
