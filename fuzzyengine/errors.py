@@ -113,6 +113,18 @@ def printable(text: str) -> str:
     return _CONTROL.sub(lambda m: m.group().encode("unicode_escape").decode("ascii"), text)
 
 
+FOUND_CHARS = 60
+"""The most characters of a found value a message quotes: a wrong file read as YAML is one
+long string, and a message should say what it was, not print it."""
+
+
+def found_value(value: object) -> str:
+    """``repr(value)``, cut to :data:`FOUND_CHARS`: a value from a user's file, quoted in a
+    message."""
+    shown = repr(value)
+    return shown if len(shown) <= FOUND_CHARS else f"{shown[:FOUND_CHARS - 3]}..."
+
+
 def _escape_data(text: str) -> str:
     return text.replace("%", "%25").replace("\r", "%0D").replace("\n", "%0A")
 

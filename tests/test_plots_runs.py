@@ -112,7 +112,12 @@ HEAD = '{"format": "fuzzyengine-trajectory", "version": 1, '
      "'episodes[0].active' must be one behaviour name per step (1)"),
     (HEAD + '"episodes": [{"poses": [[1, 2], [2, 2]], "collisions": [5]}]}', "E622",
      "'episodes[0].collisions' must be pose indices in [0, 1]"),
-], ids=["syntax", "format", "version", "no-episodes", "poses", "active", "collisions"])
+    (HEAD + '"world": "/proc/self/environ", "episodes": [{"poses": [[1, 2]]}]}', "E621",
+     "'world' must name a world file (.yaml or .yml); found '/proc/self/environ'"),
+    (HEAD + '"world": 7, "episodes": [{"poses": [[1, 2]]}]}', "E621",
+     "'world' must name a world file (.yaml or .yml); found 7"),
+], ids=["syntax", "format", "version", "no-episodes", "poses", "active", "collisions",
+        "world-not-yaml", "world-not-text"])
 def test_malformed_trajectory_files_are_diagnosed(tmp_path: Path, text: str, code: str,
                                                   message: str) -> None:
     path = tmp_path / "bad.json"
@@ -158,9 +163,9 @@ def test_the_world_is_found_beside_the_trajectory_or_given(capsys, tmp_path: Pat
                     encoding="utf-8")
     code, _, err = run(capsys, "plot", "run", str(path), "-o", str(tmp_path / "a.png"))
     assert code == 0, err
-    path.write_text(json.dumps(document(["a"] * 6, world="arena")), encoding="utf-8")
+    path.write_text(json.dumps(document(["a"] * 6, world="arena.yaml")), encoding="utf-8")
     code, _, err = run(capsys, "plot", "run", str(path), "-o", str(tmp_path / "b.png"))
-    assert code == 2 and "names world 'arena', which is no file here" in err
+    assert code == 2 and "names world 'arena.yaml', which is no file here" in err
     assert "give the world file with --world" in err and "Traceback" not in err
     assert not (tmp_path / "b.png").exists()
     code, _, _ = run(capsys, "plot", "run", str(path), "--world", WORLD,
@@ -185,6 +190,20 @@ def test_plot_run_of_a_folder_draws_one_panel_per_trajectory(capsys, tmp_path: P
     assert code == 0, err
     assert "three runs" in text and "Runs in" not in text and all(
         f"{name} (" in text for name in "abc")
+
+
+def test_a_trajectory_naming_a_file_that_is_no_world_prints_none_of_it(
+        capsys, tmp_path: Path, run_json: Path) -> None:  # type: ignore[no-untyped-def]
+    """A trajectory's ``world`` is read only when it names a YAML file: /proc/self/environ was
+    read as a world, and its YAML error showed the environment as the source line."""
+    secret = tmp_path / "secret.txt"
+    secret.write_text("password=hunter2\n", encoding="utf-8")
+    document = json.loads(run_json.read_text(encoding="utf-8"))
+    forged = tmp_path / "forged.json"
+    forged.write_text(json.dumps({**document, "world": str(secret)}), encoding="utf-8")
+    code, out, err = run(capsys, "plot", "run", str(forged), "-o", str(tmp_path / "x.png"))
+    assert code == 1 and f"{forged}:1:1: error[E621]" in err
+    assert "hunter2" not in out + err
 
 
 def test_plot_run_errors(capsys, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]

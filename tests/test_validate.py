@@ -214,6 +214,17 @@ def test_unreadable_files_are_diagnostics_not_exceptions(tmp_path: Path) -> None
         ("E001", "file is not UTF-8 text (byte 6)")]
 
 
+def test_a_long_found_value_is_quoted_cut_to_a_line(tmp_path: Path) -> None:
+    """A wrong file read as YAML is one long plain string (/etc/passwd came back whole as the
+    "found string" of E012); the message quotes its first 57 characters and '...'."""
+    words = " ".join(f"user{i}:x:{i}:{i}::/home/user{i}:/bin/sh" for i in range(200))
+    config = tmp_path / "long.yaml"
+    config.write_text(f"kind: ruleset\nname: n\nbehaviours: {words}\n", encoding="utf-8")
+    [problem] = [d for d in validate(config) if "behaviours" in d.message]
+    assert problem.code == "E012" and problem.message.endswith(
+        f"found string {repr(words)[:57]}...") and "user3:" not in problem.message
+
+
 # --- the semantic pass, on hand-computed cases ---------------------------------------------
 
 @pytest.mark.parametrize(("shape", "params", "support", "core"), [

@@ -24,7 +24,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ..errors import ConfigError, Diagnostic, InputError, Location
+from ..config.validation import CONFIG_SUFFIXES
+from ..errors import ConfigError, Diagnostic, InputError, Location, found_value
 from ..runs.episodes import TRAJECTORY_FORMAT
 from ..training.resumable import METRICS
 
@@ -51,6 +52,10 @@ def read_trajectory(path: str | Path) -> dict[str, Any]:
                                   f"fuzzyengine run --trajectory); found {found!r}")
     if document.get("version") != 1:
         raise _fail(path, "E621", f"'version' must be 1; found {document.get('version')!r}")
+    world = document.get("world")
+    if world is not None and not (isinstance(world, str) and world.endswith(CONFIG_SUFFIXES)):
+        raise _fail(path, "E621", "'world' must name a world file (.yaml or .yml); found "
+                                  f"{found_value(world)}")
     episodes = document.get("episodes")
     if not isinstance(episodes, list) or not episodes:
         raise _fail(path, "E622", "'episodes' must be a non-empty list; found "
