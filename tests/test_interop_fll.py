@@ -298,3 +298,22 @@ def test_seldom_imports_runs_like_fuzzylite_and_exports(tmp_path: Path) -> None:
     theirs = np.asarray(engine.output_variable("y").value, dtype=float)
     ours = compile_ruleset(ruleset).infer(inputs[:, None])[:, 0]
     np.testing.assert_allclose(ours, theirs, atol=1e-12)
+
+
+@pytest.mark.parametrize("fmt", ["fll", "fis"])
+def test_a_comment_holding_a_line_separator_is_imported_as_a_comment(fmt: str) -> None:
+    """U+2028 ends a line for YAML, not for FLL or FIS: an FLL comment holding one became a
+    `constants:` key of the imported ruleset."""
+    forged = "note\u2028constants: {evil: 1}"
+    text = {"fll": f"Engine: e\n# {forged}\nInputVariable: x\n  range: 0 1 # {forged}\n"
+                   "  term: low Triangle 0 0 1\nOutputVariable: y\n  range: 0 1\n"
+                   "  aggregation: Maximum\n  defuzzifier: Centroid 100\n  default: 0\n"
+                   "  term: low Triangle 0 0 1\nRuleBlock: r\n  implication: Minimum\n"
+                   f"  # {forged}\n  rule: if x is low then y is low # {forged}\n",
+            "fis": "[System]\nName='e'\nImpMethod='min'\nAggMethod='max'\n"
+                   f"DefuzzMethod='centroid'\n% {forged}\n[Input1]\nName='x'\nRange=[0 1]\n"
+                   "NumMFs=1\nMF1='low':'trimf',[0 0 1]\n[Output1]\nName='y'\nRange=[0 1]\n"
+                   "NumMFs=1\nMF1='low':'trimf',[0 0 1]\n[Rules]\n1, 1 (1) : 1\n"}[fmt]
+    written = import_text(text, fmt, f"e.{fmt}")
+    assert "constants" not in yaml.safe_load(written)
+    assert written.count("note\\u2028constants: {evil: 1}") == text.count(forged)

@@ -46,3 +46,25 @@ def test_layout_comments_and_block_text() -> None:
         "    rules: |\n"
         "      if x is t then y is t\n")
     assert yaml.safe_load(dump(data, notes)) == data
+
+
+BREAKS = ("\u2028", "\u2029", "\x85", "\r", "\x0b", "\x0c")
+"""What YAML (PyYAML) or a terminal takes as a line break, beside the newline."""
+
+
+def test_a_comment_holding_a_line_break_stays_a_comment() -> None:
+    """An FLL comment holding U+2028 ended the YAML comment there, and what followed became a
+    `constants:` key of the imported ruleset."""
+    data = {"kind": "ruleset", "rules": "if x is t then y is t\n"}
+    for brk in BREAKS:
+        forged = f"note{brk}constants: {{evil: 1}}"
+        text = dump(data, {(): Notes([forged]), ("kind",): Notes([forged], forged),
+                           ("rules",): Notes([], forged)})
+        assert yaml.safe_load(text) == data, repr(brk)
+        assert text.count("constants: {evil: 1}") == 4 and brk not in text
+
+
+def test_text_holding_a_line_break_reads_back_as_it_was() -> None:
+    for brk in BREAKS:
+        for text in (f"a{brk}b", f"if x is t then y is t  # a{brk}b\nif x is u then y is u\n"):
+            assert yaml.safe_load(dump({"x": text}))["x"] == text, repr(brk)

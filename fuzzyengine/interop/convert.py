@@ -44,6 +44,7 @@ from .records import (
 )
 from .rules import check_rule
 from .terms import FLL_SHAPES, VALUE_CLASSES, convert_term
+from .yamlout import comment
 
 TNORMS = {"Minimum": "min", "AlgebraicProduct": "product",
           "BoundedDifference": "bounded_difference", "DrasticProduct": "drastic_product",
@@ -390,8 +391,8 @@ def _rules_text(rules: list[RuleDef], texts: list[str | None]) -> str:
     """The rules block: one rule a line, comments kept as DSL comments."""
     lines: list[str] = []
     for rule, text in zip(rules, texts, strict=True):
-        lines.extend(f"# {line}" if line else "#" for line in rule.notes.leading)
-        trailing = f"  # {rule.notes.trailing}" if rule.notes.trailing else ""
+        lines.extend(comment(line) for line in rule.notes.leading)
+        trailing = f"  {comment(rule.notes.trailing)}" if rule.notes.trailing else ""
         lines.append(f"{text or ''}{trailing}")
     return "\n".join(lines) + "\n"
 

@@ -16,6 +16,7 @@ from typing import Any
 
 import yaml
 
+from ..errors import printable
 from .records import Notes
 
 Path = tuple[Any, ...]
@@ -30,7 +31,7 @@ def dump(data: Mapping[str, Any], notes: Mapping[Path, Notes] | None = None) -> 
     (``()`` for the top of the file)."""
     notes = notes or {}
     top = notes.get(())
-    lines = [_comment(c) for c in top.leading] if top else []
+    lines = [comment(c) for c in top.leading] if top else []
     _block(data, (), 0, lines, notes)
     return "\n".join(lines) + "\n"
 
@@ -42,8 +43,8 @@ def _block(mapping: Mapping[str, Any], path: Path, indent: int, lines: list[str]
         where = (*path, key)
         note = notes.get(where)
         if note:
-            lines.extend(pad + _comment(c) for c in note.leading)
-        trailing = f"  # {note.trailing}" if note and note.trailing else ""
+            lines.extend(pad + comment(c) for c in note.leading)
+        trailing = f"  {comment(note.trailing)}" if note and note.trailing else ""
         head = f"{pad}{scalar(key)}:"
         if isinstance(value, Mapping) and value and not _inline(value, where, len(head), notes):
             lines.append(head + trailing)
@@ -66,10 +67,11 @@ def _literal(text: str) -> bool:
 
 
 def _printable(ch: str) -> bool:
-    """YAML's printable characters (as they may stand unescaped), less tab and CR."""
+    """YAML's printable characters (as they may stand unescaped), less tab, CR and the line
+    and paragraph separators U+2028/U+2029 (PyYAML breaks lines there)."""
     code = ord(ch)
     return (0x20 <= code <= 0x7E or 0xA0 <= code <= 0xD7FF or 0xE000 <= code <= 0xFFFD
-            or 0x10000 <= code <= 0x10FFFF) and code != 0xFEFF
+            or 0x10000 <= code <= 0x10FFFF) and code not in (0xFEFF, 0x2028, 0x2029)
 
 
 def _quoted(text: str) -> str:
@@ -144,5 +146,8 @@ def number(value: float) -> str:
     return text
 
 
-def _comment(text: str) -> str:
-    return f"# {text}" if text else "#"
+def comment(text: str) -> str:
+    r"""A YAML (and rule DSL) comment of ``text``, every line break and control character in
+    it escaped (``\u2028``): YAML also breaks lines at U+2028, U+2029 and NEL, so a source
+    comment holding one became live YAML after it."""
+    return f"# {printable(text)}" if text else "#"
