@@ -312,7 +312,7 @@ def test_engine_api():
     assert set(result) == {"y"}
     assert result["y"] == single.infer(np.array([0.3, 0.8]))[0]
     assert engine.infer(np.array([[0.3, 0.8], [0.1, 0.1]]), behaviour="other").shape == (2, 1)
-    with pytest.raises(InputError, match=r"has 2 behaviours \(b, other\); say which with behaviour="):
+    with pytest.raises(InputError, match=r"has 2 behaviours \(b, other\); say which: --behaviour NAME"):
         engine.infer({"x1": 0.3, "x2": 0.8})
     with pytest.raises(InputError, match="takes inputs x1, x2; missing x2; unknown speed"):
         single.infer({"x1": 0.3, "speed": 1.0})

@@ -200,7 +200,7 @@ def test_refusals_name_the_feature_and_place(tmp_path: Path) -> None:
     assert errors_of(navigator)[0].endswith(
         "E084: cannot export: behaviours 'avoidance' and 'goal_seeking' do not share the same "
         "inputs (and range policy) with distinct outputs, so they cannot be one engine; export "
-        "one with behaviour=...")
+        "one with --behaviour NAME (behaviour=NAME in Python)")
 
 
 def test_names_fuzzylite_reads_as_functions_are_refused(tmp_path: Path) -> None:

@@ -46,7 +46,8 @@ class Engine:
         if name is None:
             if len(self.tables) != 1:
                 raise InputError(f"this ruleset has {len(self.tables)} behaviours "
-                                 f"({', '.join(self.tables)}); say which with behaviour=...")
+                                 f"({', '.join(self.tables)}); say which: --behaviour NAME "
+                                 "(behaviour=NAME in Python)")
             return next(iter(self.tables.values()))
         if name not in self.tables:
             raise InputError(f"no behaviour '{name}'; expected one of {', '.join(self.tables)}")

@@ -94,7 +94,8 @@ def selected(ruleset: Ruleset, behaviour: str | None) -> tuple[Behaviour, ...]:
         if other.inputs != first.inputs or other.out_of_range != first.out_of_range or shared:
             raise cannot(other.loc, f"behaviours '{first.name}' and '{other.name}' do not share "
                          "the same inputs (and range policy) with distinct outputs, so they "
-                         "cannot be one engine; export one with behaviour=...")
+                         "cannot be one engine; export one with --behaviour NAME "
+                         "(behaviour=NAME in Python)")
     return ruleset.behaviours
 
 
