@@ -166,8 +166,21 @@ def test_trials_are_read_per_start_in_order(tmp_path: Path) -> None:
     assert {k: v.tolist() for k, v in steps.items()} == {"s1": [[300, 200], [310, 190]],
                                                           "s2": [[9], [8]]}
     assert notes == ["every series cut to as many trials from s1 as the shortest has: 2"]
-    with pytest.raises(InputError, match="no episodic trials of 'avoidance'"):
-        trial_steps([one], "avoidance")
+    with pytest.raises(InputError, match="no trials of 'steer'"):
+        trial_steps([one], "steer")
+
+
+def test_trials_without_starts_are_one_series_per_run(tmp_path: Path) -> None:
+    """A plant's trials (the cart-pole's) have no start and no curve: steps per trial, as
+    metrics.csv lists them."""
+    folder = tmp_path / "cartpole"
+    folder.mkdir()
+    write_csv(folder / "metrics.csv", list(COLUMNS),
+              [["balance", 0, k + 1, "", steps, 1, "world", 0] for k, steps in
+               enumerate([21, 25, 19])])
+    assert trained_behaviours([folder]) == {"balance": "trials"}
+    steps, notes = trial_steps([folder], "balance")
+    assert {k: v.tolist() for k, v in steps.items()} == {"": [[21, 25, 19]]} and notes == []
 
 
 def test_malformed_training_files_are_diagnosed(tmp_path: Path) -> None:
@@ -208,6 +221,20 @@ def test_plot_learning_writes_curves_and_trials(capsys, tmp_path: Path) -> None:
                      "-o", str(trials))
     text = trials.read_text(encoding="utf-8")
     assert code == 0 and "steps to the goal per trial over 2 runs" in text and "start s2" in text
+
+
+def test_plot_learning_draws_the_cartpole_run_the_tour_trains(capsys, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+    pytest.importorskip("matplotlib")
+    code, _, err = run(capsys, "train", "rulesets/cartpole/cartpole.yaml", "--world",
+                       "worlds/cartpole.yaml", "--trials", "3", "--out", str(tmp_path / "run"),
+                       "--quiet")
+    assert code == 0, err
+    figure = tmp_path / "learning.svg"
+    code, out, err = run(capsys, "plot", "learning", str(tmp_path / "run"), "-o", str(figure))
+    text = figure.read_text(encoding="utf-8")
+    assert (code, out, err) == (0, f"wrote {figure}\n", "")
+    assert "'balance': steps per trial over 1 run" in text
+    assert "every trial" in text and "steps per trial" in text
 
 
 def test_plot_learning_errors(capsys, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]

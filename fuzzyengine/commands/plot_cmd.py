@@ -313,8 +313,9 @@ def handle_plot_family(args: argparse.Namespace) -> int:
 
 
 def handle_plot_learning(args: argparse.Namespace) -> int:
-    """Write the learning curve (a behaviour with curve files) or the steps per trial (an
-    episodic behaviour) over the run folders."""
+    """Write the learning curve (a behaviour with curve files) or the steps per trial (any
+    other: to the goal per start of an episodic protocol, else until each trial ended) over the
+    run folders."""
     from ..plots import curve_counts, figure_curves, figure_trials, trained_behaviours, trial_steps
 
     kinds = trained_behaviours(args.run_dirs)
@@ -325,18 +326,17 @@ def handle_plot_learning(args: argparse.Namespace) -> int:
         draw = partial(figure_curves, {behaviour: counts}, window=window,
                        title=f"Learning curve of '{behaviour}' over {runs} "
                              f"run{'s' * (runs > 1)}")
-    elif kinds[behaviour] == "trials":
+    else:
         if args.window is not None:
-            raise InputError(f"'{behaviour}' was trained in episodes (steps per trial); "
-                             "--window applies to learning curves")
+            raise InputError(f"'{behaviour}' has no learning curve (steps per trial; declare "
+                             f"training.behaviours.{behaviour}.curve.windows for one); --window "
+                             "applies to learning curves")
         steps, notes = trial_steps(args.run_dirs, behaviour)
         runs = max(len(s) for s in steps.values())
+        to = " to the goal" if all(steps) else ""
         draw = partial(figure_trials, steps,
-                       title=f"'{behaviour}': steps to the goal per trial over {runs} "
+                       title=f"'{behaviour}': steps{to} per trial over {runs} "
                              f"run{'s' * (runs > 1)}")
-    else:
-        raise InputError(f"'{behaviour}' has no learning curve (declare training.behaviours."
-                         f"{behaviour}.curve.windows) and no episodic trials to plot")
     for note in notes:
         print(f"note: {note}", file=sys.stderr)
     return _write(args, draw)

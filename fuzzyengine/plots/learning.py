@@ -5,7 +5,7 @@ call these):
 
 - :func:`figure_curves`: failures per 1,000 steps against learning steps, the mean over seeds
   and the min-max band, one line per label (the paper's Fig. 9);
-- :func:`figure_trials`: steps to the goal per trial, one line and band per start (Fig. 14);
+- :func:`figure_trials`: steps per trial (to the goal: one line and band per start, Fig. 14);
 - :func:`figure_surface_grid`: heat maps of a behaviour's outputs over pairs of inputs, one
   panel per :class:`SurfacePanel` (Figs. 10, 11, 15), from
   :func:`~fuzzyengine.plots.surface.surface_values`.
@@ -121,8 +121,9 @@ def figure_curves(curves: Mapping[str, ArrayLike], *, window: int, title: str,
 
 
 def figure_trials(steps: Mapping[str, ArrayLike], *, title: str) -> Figure:
-    """Steps to the goal per trial: ``steps[start]`` (seeds x trials), one mean line and
-    min-max band per start, trials numbered from 1."""
+    """Steps per trial: ``steps[start]`` (seeds x trials), one mean line and min-max band per
+    start (to the goal), or for ``steps[""]`` (trials without a start) until each trial ended,
+    trials numbered from 1."""
     from matplotlib.ticker import MaxNLocator
 
     if not steps:
@@ -133,10 +134,11 @@ def figure_trials(steps: Mapping[str, ArrayLike], *, title: str) -> Figure:
     for k, (start, values) in enumerate(steps.items()):
         series = _series(start, values)
         entries.append(_mean_and_band(ax, np.arange(1, series.shape[1] + 1), series,
-                                      f"start {start}", f"C{k % 10}"))
+                                      f"start {start}" if start else "every trial",
+                                      f"C{k % 10}"))
     ax.xaxis.set_major_locator(MaxNLocator(integer=True))
     ax.set_xlabel("trial")
-    ax.set_ylabel("steps to the goal")
+    ax.set_ylabel("steps to the goal" if all(steps) else "steps per trial")
     ax.set_ylim(0, 1.06 * ax.get_ylim()[1])
     ax.grid(alpha=0.3)
     _legend(ax, entries, outside=True)

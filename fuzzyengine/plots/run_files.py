@@ -132,8 +132,8 @@ def curve_windows(run_dir: Path, behaviour: str) -> list[int]:
 
 def trained_behaviours(run_dirs: Sequence[str | Path]) -> dict[str, str]:
     """Each behaviour trained in any of ``run_dirs``, in order of first appearance, and its
-    figure: ``curve`` (it has curve files) or ``trials`` (an episodic protocol: its trials
-    have starts)."""
+    figure: ``curve`` (it has curve files), else ``trials`` (steps per trial: to the goal from
+    each start of an episodic protocol, or until each trial ended, e.g. the cart-pole's)."""
     found: dict[str, str] = {}
     for run_dir in map(Path, run_dirs):
         rows = [row for _, row in _rows(_metrics(run_dir), METRIC_COLUMNS)]
@@ -143,9 +143,7 @@ def trained_behaviours(run_dirs: Sequence[str | Path]) -> dict[str, str]:
             name = row["behaviour"]
             if curves[name]:
                 found[name] = "curve"
-            elif row["start"] and found.get(name) != "curve":
-                found[name] = "trials"
-            found.setdefault(name, "none")
+            found.setdefault(name, "trials")
     return found
 
 
@@ -200,20 +198,21 @@ def _common(series: list[list[int]], what: str, notes: list[str]) -> Counts:
 
 def trial_steps(run_dirs: Sequence[str | Path], behaviour: str
                 ) -> tuple[dict[str, Counts], list[str]]:
-    """Steps of each trial of an episodic ``behaviour``, per start: start -> (series x trials),
-    one series per folder and agent, in the order of metrics.csv (trial order); and notes on
-    what was cut."""
+    """Steps of each trial of ``behaviour``, per start: start -> (series x trials), one series
+    per folder and agent, in the order of metrics.csv (trial order); trials without a start
+    (a continuing protocol's, a plant's) under ``""``; and notes on what was cut."""
     per_start: dict[str, dict[tuple[int, int], list[int]]] = {}
     for number, run_dir in enumerate(map(Path, run_dirs)):
         path = _metrics(run_dir)
         for line, row in _rows(path, METRIC_COLUMNS):
-            if row["behaviour"] == behaviour and row["start"]:
+            if row["behaviour"] == behaviour:
                 key = (number, _whole(path, line, row, "agent"))
                 per_start.setdefault(row["start"], {}).setdefault(key, []).append(
                     _whole(path, line, row, "steps"))
     if not per_start:
-        raise InputError(f"the runs have no episodic trials of '{behaviour}' in {METRICS}")
+        raise InputError(f"the runs have no trials of '{behaviour}' in {METRICS}")
     notes: list[str] = []
-    steps = {start: _common(list(runs.values()), f"trials from {start}", notes)
+    steps = {start: _common(list(runs.values()), f"trials from {start}" if start else "trials",
+                            notes)
              for start, runs in per_start.items()}
     return steps, notes
