@@ -244,11 +244,12 @@ def test_a_world_with_its_own_protocol_trains_for_trials(
     assert len(rows(tmp_path / "metrics.csv")) == 3
     # --quiet: no progress lines, but still the one summary line per behaviour, which says
     # what the metrics say: 3 trials, each ended by a failure, the longest as long as the
-    # longest row
+    # longest row, the last as long as the last row
     longest = max(int(r["steps"]) for r in rows(tmp_path / "metrics.csv"))
     failed = sum(int(r["failed"]) for r in rows(tmp_path / "metrics.csv"))
+    last = rows(tmp_path / "metrics.csv")[-1]["steps"]
     assert err.splitlines() == [f"balance: 3 trials, {failed} failed, the longest {longest} "
-                                "steps"]
+                                f"steps, the last {last}"]
 
 
 def test_usage_errors(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:

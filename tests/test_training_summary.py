@@ -76,4 +76,8 @@ def test_continuing_that_fails_as_often_at_the_end_warns() -> None:
 def test_world_trials_report_the_longest_and_never_warn() -> None:
     records = [record(1, 40, True, "world", 40), record(2, 300, False, "", 340)]
     summary = summarize(trained(WorldTrials(2), records, [340]))
-    assert summary == type(summary)("b: 2 trials, 1 failed, the longest 300 steps", None)
+    assert summary == type(summary)("b: 2 trials, 1 failed, the longest 300 steps, the last "
+                                    "300", None)
+    agents = [*records, record(1, 7, True, "world", 7, agent=1)]
+    assert summarize(trained(WorldTrials(2), agents, [340, 7])).line == (
+        "b: 3 trials, 2 failed, the longest 300 steps, the last 7 to 300 (one per agent)")

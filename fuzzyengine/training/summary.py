@@ -9,8 +9,8 @@ instead of leaving the user to find it in metrics.csv:
 - an episodic protocol (trials from start poses to a goal): trials that reached the goal,
   failed, or ended at the step cap; it warns when the last trial from some start ended at the
   cap or failed (the learned behaviour still misses from there);
-- world trials (a plant with its own trials, e.g. the cart-pole): trials, failures, and the
-  longest trial; no warning (reaching the world's step limit is its success).
+- world trials (a plant with its own trials, e.g. the cart-pole): trials, failures, the
+  longest trial and the last; no warning (reaching the world's step limit is its success).
 
 Counts are over all agents.
 """
@@ -48,9 +48,21 @@ def summarize(trained: Trained) -> Summary:
         steps = trained.session.counters["total_steps"].tolist()
         return _continuing(name, records, [int(s) for s in steps], window)
     assert isinstance(protocol, WorldTrials)
+    return _world_trials(name, records)
+
+
+def _world_trials(name: str, records: Sequence[TrialRecord]) -> Summary:
+    """Trials, failures, the longest trial and the last (of each agent: what learning came
+    to); never a warning."""
     longest = max((r.steps for r in records), default=0)
-    return Summary(f"{name}: {len(records):,} trials, {sum(r.failed for r in records):,} "
-                   f"failed, the longest {longest:,} steps", None)
+    line = (f"{name}: {len(records):,} trials, {sum(r.failed for r in records):,} failed, "
+            f"the longest {longest:,} steps")
+    last = {r.agent: r.steps for r in sorted(records, key=lambda r: (r.agent, r.trial))}
+    if len(last) == 1:
+        line += f", the last {next(iter(last.values())):,}"
+    elif last:
+        line += f", the last {min(last.values()):,} to {max(last.values()):,} (one per agent)"
+    return Summary(line, None)
 
 
 def _episodic(name: str, records: Sequence[TrialRecord], protocol: Episodic,
