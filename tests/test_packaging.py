@@ -60,6 +60,26 @@ def test_every_shipped_yaml_names_its_schema_for_editors() -> None:
         assert (path.parent / match.group(1)).resolve().is_file(), f"{path}: schema not found"
 
 
+MACHINE_PATH = re.compile(r"(?<![\w.~])/(?:work|home|Users|root|tmp|private|mnt|opt)/[\w.-]")
+"""An absolute path of the machine a file was written on (a checkout, a home, a virtualenv in
+/tmp): in a shipped file it names nothing on the user's machine."""
+
+
+def test_shipped_files_name_no_path_of_the_machine_they_were_written_on() -> None:
+    shipped = subprocess.run(["git", "ls-files", "README.md", "pyproject.toml", "fuzzyengine",
+                              "rulesets", "worlds", "schemas", "docs", "benchmarks", "tools"],
+                             cwd=ROOT, capture_output=True, text=True, check=True).stdout.split()
+    assert len(shipped) > 100
+    found = [f"{name}:{number}: {line.strip()[:80]}" for name in shipped
+             if Path(name).suffix not in (".png", ".gif", ".npz", ".parquet")
+             for number, line in enumerate((ROOT / name).read_text(encoding="utf-8").splitlines(),
+                                           start=1)
+             if MACHINE_PATH.search(line)]
+    assert found == []
+    assert MACHINE_PATH.search('"command": "/tmp/venv-np2/bin/fuzzyengine reproduce"')
+    assert not MACHINE_PATH.search("see /proc/self/environ, ../worlds/x.yaml, a/tmp/b")
+
+
 def test_the_wheel_carries_grammars_and_schemas(tmp_path: Path) -> None:
     pytest.importorskip("hatchling")
     subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation",

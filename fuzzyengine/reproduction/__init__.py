@@ -15,6 +15,7 @@ from __future__ import annotations
 import json
 import os
 import platform
+import shlex
 import sys
 import time
 from dataclasses import dataclass
@@ -47,6 +48,12 @@ class Reproduced:
     seconds: float
 
 
+def _command() -> str:
+    """The command line that ran, its program by name: a path of the machine it ran on
+    (a virtualenv's ``bin/fuzzyengine``) means nothing in a committed results file."""
+    return shlex.join([Path(sys.argv[0]).name, *sys.argv[1:]])
+
+
 def reproduce(spec_path: str | Path, out: str | Path, *, seeds: int | None = None,
               quick: bool = False, jobs: int = 2, progress: Done | None = None,
               client: Any | None = None) -> Reproduced:
@@ -64,7 +71,7 @@ def reproduce(spec_path: str | Path, out: str | Path, *, seeds: int | None = Non
     run = {"numpy": np.__version__, "python": platform.python_version(),
            "platform": f"{platform.system()} {platform.machine()}",
            "jobs": jobs if client is None else "dask",
-           "cpus": os.cpu_count() or 1, "load_average": round(load, 1), "command": " ".join(sys.argv),
+           "cpus": os.cpu_count() or 1, "load_average": round(load, 1), "command": _command(),
            "training_cpu_seconds": round(sum(cpu for _, cpu in gathered.seconds.values()), 1),
            "training_seconds": {variant: {"wall": round(wall, 1), "cpu": round(cpu, 1)}
                                 for variant, (wall, cpu) in sorted(gathered.seconds.items())},
