@@ -13,6 +13,7 @@ from fuzzyengine.cli import main
 from fuzzyengine.errors import ConfigError
 from fuzzyengine.plots import PlottingUnavailableError, RunPanel, figure_runs, read_trajectory
 from fuzzyengine.plots.animation import frame_steps
+from fuzzyengine.plots.runs import panel_colours
 from fuzzyengine.world import load_world
 
 WORLD = "worlds/local_minimum.yaml"
@@ -116,8 +117,10 @@ HEAD = '{"format": "fuzzyengine-trajectory", "version": 1, '
      "'world' must name a world file (.yaml or .yml); found '/proc/self/environ'"),
     (HEAD + '"world": 7, "episodes": [{"poses": [[1, 2]]}]}', "E621",
      "'world' must name a world file (.yaml or .yml); found 7"),
+    (HEAD + '"declared_behaviours": "avoidance", "episodes": [{"poses": [[1, 2]]}]}', "E621",
+     "'declared_behaviours' must be a list of behaviour names; found 'avoidance'"),
 ], ids=["syntax", "format", "version", "no-episodes", "poses", "active", "collisions",
-        "world-not-yaml", "world-not-text"])
+        "world-not-yaml", "world-not-text", "declared-not-a-list"])
 def test_malformed_trajectory_files_are_diagnosed(tmp_path: Path, text: str, code: str,
                                                   message: str) -> None:
     path = tmp_path / "bad.json"
@@ -253,3 +256,24 @@ def test_plot_world_draws_a_world_file_and_refuses_another_kind(capsys, tmp_path
     assert capsys.readouterr().out.strip() == f"wrote {out}"
     assert main(["plot", "world", "rulesets/examples/tipper.yaml", "-o", str(out)]) == 1
     assert "'kind' must be 'world'; found string 'ruleset'" in capsys.readouterr().err
+
+
+def test_a_behaviour_has_one_colour_in_every_figure_of_its_rulesets_runs(
+        capsys, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+    """Colours go by the ruleset's declared order, not by which behaviour a run met first: run
+    alone, goal seeking and avoidance each came first and both were drawn orange."""
+    documents = {}
+    for controller in ("navigator", "goal_seeking", "avoidance"):
+        path = tmp_path / f"{controller}.json"
+        code, _, err = run(capsys, "run", f"{NAVIGATOR}/selector.yaml", "--world", WORLD,
+                           "--controller", controller, "--max-steps", "60",
+                           "--trajectory", str(path))
+        assert code == 0, err
+        documents[controller] = read_trajectory(path)
+    assert documents["navigator"]["declared_behaviours"] == [
+        "avoidance", "goal_seeking", "force_field"]   # selector.yaml's includes, in order
+    colours = {name: panel_colours([RunPanel(None, d, name)])  # type: ignore[arg-type]
+               for name, d in documents.items()}
+    assert colours["goal_seeking"]["goal_seeking"] == colours["navigator"]["goal_seeking"]
+    assert colours["avoidance"]["avoidance"] == colours["navigator"]["avoidance"]
+    assert colours["avoidance"]["avoidance"] != colours["goal_seeking"]["goal_seeking"]

@@ -93,7 +93,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
 
 def handle_run(args: argparse.Namespace) -> int:
     """Run the episodes and print their results (and a summary when there are several)."""
-    from ..control.controllers import load_controller
+    from ..control.controllers import declared_behaviours, load_controller
     from ..runs.episodes import EpisodeLimits, limits_dict, run_episodes, save_trajectory
     from ..world import load_world
 
@@ -112,7 +112,8 @@ def handle_run(args: argparse.Namespace) -> int:
              "seed": args.seed, "goal": {"x": goal.x, "y": goal.y, "tolerance": goal.tolerance},
              "limits": limits_dict(limits), "definitions": DEFINITIONS}
     if args.trajectory:
-        save_trajectory(args.trajectory, episodes, **about)
+        save_trajectory(args.trajectory, episodes, **about,
+                        declared_behaviours=declared_behaviours(path))
     print(_report(episodes, starts, about, args.json))
     return 0
 

@@ -68,7 +68,7 @@ def _check(args: argparse.Namespace, kinds: int) -> None:
 
 def handle_suite(args: argparse.Namespace) -> int:
     """Generate, run, print the per-kind table (and write the results with --out)."""
-    from ..control.controllers import load_controller
+    from ..control.controllers import declared_behaviours, load_controller
     from ..runs.episodes import EpisodeLimits
     from ..runs.suite import episode_rows, run_suite, summarize_suite, summary_table, write_suite
     from ..world.family import generate, load_family
@@ -87,7 +87,8 @@ def handle_suite(args: argparse.Namespace) -> int:
              "ruleset": str(path), "controller": controller.name,
              "starts_per_world": family.starts_per_world, "definitions": DEFINITIONS}
     if args.out is not None:
-        write_suite(args.out, runs, about, limits)
+        write_suite(args.out, runs, {**about, "declared_behaviours": declared_behaviours(path)},
+                    limits)
     if args.json:
         print(json.dumps({**about, "max_steps": args.max_steps, "summary": summary}, indent=2))
     else:

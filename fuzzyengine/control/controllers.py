@@ -40,7 +40,7 @@ from .selector_spec import SelectorSpec, build_selector
 
 __all__ = ["BehaviourController", "Controller", "Decision", "ExpressionBehaviour",
            "ExpressionController", "SelectorController", "build_controllers",
-           "check_controllers", "controller_names", "load_controller"]
+           "check_controllers", "controller_names", "declared_behaviours", "load_controller"]
 
 ROOT: JsonPath = ("controllers",)
 
@@ -246,6 +246,17 @@ def controller_names(ruleset: Ruleset, expressions: tuple[ExpressionBehaviour, .
     names.update({b.name: "behaviour" for b in ruleset.behaviours})
     names.update({e.name: "expression" for e in expressions})
     return names
+
+
+def declared_behaviours(path: str | Path) -> tuple[str, ...]:
+    """The behaviours and expression behaviours of the ruleset at ``path``, in declared
+    order: figures colour a run's behaviours by their place here, so a behaviour has one colour
+    in every figure of its ruleset's runs, whichever controller ran."""
+    data = load_document(path).data
+    sections = [data.get(key) for key in ("behaviours", "controllers")] if isinstance(
+        data, dict) else []
+    return tuple(str(name) for section in sections if isinstance(section, dict)
+                 for name in section)
 
 
 def load_controller(path: str | Path, name: str | None = None) -> Controller:

@@ -67,7 +67,8 @@ def save_run_gif(panel: RunPanel, path: str | Path, *, max_frames: int = 120, fp
     draw_run(axes, panel, colours, paths=False)
     trajectories = trajectories_of(panel.document)
     robots = [_Robot(axes, t, colours, panel.world.robot.radius) for t in trajectories]
-    draw_run_legend_proxies(axes, colours)
+    shown = {a for t in trajectories for a in t.active}
+    draw_run_legend_proxies(axes, {n: c for n, c in colours.items() if n in shown})
     shared_legend(figure, [axes])
     clock = axes.text(0.02, 0.98, "", transform=axes.transAxes, va="top", fontsize=9,
                       bbox={"facecolor": "white", "alpha": 0.8, "linewidth": 0})

@@ -56,6 +56,10 @@ def read_trajectory(path: str | Path) -> dict[str, Any]:
     if world is not None and not (isinstance(world, str) and world.endswith(CONFIG_SUFFIXES)):
         raise _fail(path, "E621", "'world' must name a world file (.yaml or .yml); found "
                                   f"{found_value(world)}")
+    declared = document.get("declared_behaviours", [])
+    if not isinstance(declared, list) or not all(isinstance(name, str) for name in declared):
+        raise _fail(path, "E621", "'declared_behaviours' must be a list of behaviour names; "
+                                  f"found {found_value(declared)}")
     episodes = document.get("episodes")
     if not isinstance(episodes, list) or not episodes:
         raise _fail(path, "E622", "'episodes' must be a non-empty list; found "

@@ -97,9 +97,12 @@ def draw_run(axes: Axes, panel: RunPanel, colours: Mapping[str, str], *,
 
 
 def panel_colours(panels: Sequence[RunPanel]) -> dict[str, str]:
-    """One colour per behaviour over all panels (the same behaviour, the same colour)."""
-    return behaviour_colours(a for p in panels for e in p.document["episodes"]
-                             for a in e.get("active", ()))
+    """One colour per behaviour over all panels, by its place among the behaviours the runs'
+    rulesets declare (then any other in order of appearance): the same behaviour has the same
+    colour in every figure of its ruleset's runs, whichever controller ran."""
+    return behaviour_colours([*(b for p in panels for b in p.document.get(
+        "declared_behaviours", ())), *(a for p in panels for e in p.document["episodes"]
+                                       for a in e.get("active", ()))])
 
 
 def shared_legend(figure: Figure, axes: Sequence[Axes]) -> None:

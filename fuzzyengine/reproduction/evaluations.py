@@ -21,7 +21,7 @@ from ..atomic import write_text_atomic
 from ..compiler.behaviour import compile_behaviour
 from ..config.source import parse_yaml, read_text
 from ..config.validation import load
-from ..control.controllers import Controller, load_controller
+from ..control.controllers import Controller, declared_behaviours, load_controller
 from ..errors import InputError
 from ..inference.evaluation import infer_one
 from ..model.declarations import Behaviour
@@ -113,6 +113,7 @@ def _episode(controller: Controller, source: str, run: Mapping[str, Any], max_st
                                                "tolerance": goal.tolerance}}
     document = trajectory_document(episodes, ruleset=source, world=run["world"],
                                    controller=controller.name, seed=seed,
+                                   declared_behaviours=declared_behaviours(source),
                                    limits=limits_dict(limits), **aim)
     return {**{k: float(metrics[k]) for k in EPISODE_METRICS}, **summaries}, document
 
