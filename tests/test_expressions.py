@@ -260,6 +260,7 @@ def test_eq17_evaluation_is_compiled_not_parsed_per_call(
     checked or compiled per call, and the calls made do not grow with the batch (numpy does
     the per-sample work).  Counted, not timed: the count does not depend on the machine."""
     text = "-1.0 when min(d1, d2, d3, d4, d5) < R * (1 + eps) else 0"
+    expressions._compiled_text.cache_clear()  # a text is compiled once per process: count it
     expr, parsing = count_calls(lambda: parse_expression(text))
     per_call = set()
     rng = np.random.default_rng(17)
@@ -283,3 +284,20 @@ def test_no_eval_or_exec(module: ModuleType) -> None:
     names = {tok.string for tok in tokenize.generate_tokens(io.StringIO(source).readline)
              if tok.type == tokenize.NAME}
     assert not names & {"eval", "exec", "compile", "__import__"}
+
+
+def test_a_text_compiled_once_is_still_placed_where_each_use_is() -> None:
+    """The compilation of a text is shared (a selector included by many variants), its
+    locations are not: each use reports at its own file and line."""
+    def at(file: str) -> Callable[[int, int], Location]:
+        return lambda line, column: Location(file, line + 10, column)
+
+    for _ in range(2):
+        for file in ("a.yaml", "b.yaml"):
+            with pytest.raises(ConfigError) as caught:
+                parse_expression("x + (y < 1)", at(file))
+            (problem,) = caught.value.diagnostics
+            assert (problem.code, problem.location.file, problem.location.line) == (
+                "E483", file, 11)
+    first, second = parse_expression("x * 2", at("a.yaml")), parse_expression("x * 2", at("b"))
+    assert first.evaluator is second.evaluator and first.locate is not second.locate

@@ -40,6 +40,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field
+from functools import lru_cache
 from typing import Any
 
 import numpy as np
@@ -143,27 +144,62 @@ def parse_expression(text: str, locate: Locate | None = None, *,
     bound to the string's path); ``vectors`` are the names whose values have shape (N, K).
     """
     locate = locate or _in_text
+    vector_names = frozenset(vectors)
+    compile_text = _compiled_text if len(text) <= CACHED_CHARS else _compile_text
+    compiled = compile_text(text, vector_names)
+    if compiled.problems:
+        raise ConfigError([_diagnostic(text, locate, pos, code, message)
+                           for pos, code, message in compiled.problems])
+    assert compiled.root is not None and compiled.evaluator is not None
+    return Expression(text, compiled.root, compiled.kind, compiled.vector, compiled.names,
+                      compiled.prev_names, vector_names, locate, compiled.evaluator)
+
+
+@dataclass(frozen=True)
+class _Compiled:
+    """What parsing, checking and compiling a text gives, before it is placed in a file: the
+    problems ((line, column), code, message), or the nodes and their evaluator."""
+
+    problems: tuple[tuple[tuple[int, int], str, str], ...]
+    root: Node | None = None
+    kind: str = ""
+    vector: bool = False
+    names: frozenset[str] = frozenset()
+    prev_names: frozenset[str] = frozenset()
+    evaluator: Evaluator | None = None
+
+
+CACHED_CHARS = 4096
+"""Texts up to this long are compiled once per process (:data:`_compiled_text`), so its cache
+holds at most 4,096 entries of this size: a longer text is compiled every time."""
+
+
+def _compile_text(text: str, vectors: frozenset[str]) -> _Compiled:
+    """:func:`parse_expression` of ``text`` up to its placing in a file."""
     try:
         tree = expression_parser().parse(text)
     except UnexpectedInput as exc:
         pos, message = syntax_message(text, exc)
-        raise ConfigError([_diagnostic(text, locate, line_column(text, pos), "E480",
-                                       message)]) from None
+        return _Compiled(((line_column(text, pos), "E480", message),))
     if tree_depth(tree) > MAX_NESTING:  # checking, compiling and evaluating all recurse
-        raise ConfigError([_diagnostic(text, locate, (1, 1), "E487", (
+        return _Compiled((((1, 1), "E487", (
             f"the expression nests operators, calls and parentheses more than {MAX_NESTING} "
-            "levels deep"))])
+            "levels deep")),))
     root: Node = ToNodes().transform(tree)
-    vector_names = frozenset(vectors)
-    checker = Checker(vector_names)
+    checker = Checker(vectors)
     kind, rank = checker.check(root)
     if checker.problems:
-        raise ConfigError([_diagnostic(text, locate, pos, code, message)
-                           for pos, code, message in sorted(checker.problems)])
+        return _Compiled(tuple(sorted(checker.problems)))
     read = list(_reads(root))
-    return Expression(text, root, kind, bool(rank), frozenset(n.name for n, p in read if not p),
-                      frozenset(n.name for n, p in read if p), vector_names, locate,
-                      build_evaluator(root, vector_names))
+    return _Compiled((), root, kind, bool(rank), frozenset(n.name for n, p in read if not p),
+                     frozenset(n.name for n, p in read if p), build_evaluator(root, vectors))
+
+
+_compiled_text = lru_cache(maxsize=4096)(_compile_text)
+""":func:`_compile_text` once per (text, vectors): a ruleset included by a reproduction's and a
+sweep's variants has its selector's expressions read once per variant (``validate rulesets
+worlds`` parsed 718 expressions, most of them the same few dozen).  The nodes are frozen and
+an evaluator keeps no state, so the result is shared."""
 
 
 def check_names(expr: Expression, known: Iterable[str],
