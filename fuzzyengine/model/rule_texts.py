@@ -10,12 +10,11 @@ folder (E105) or are missing (E106), and collects every diagnostic instead of st
 from __future__ import annotations
 
 import os
-from collections.abc import Callable
 from functools import partial
 from pathlib import Path
 from typing import Any
 
-from ..config.source import Document, JsonPath, read_text, resolved
+from ..config.source import Document, JsonPath, memoized, read_text, resolved
 from ..dsl.parser import parse_rules
 from ..dsl.statements import Statement
 from ..errors import ConfigError, Diagnostic, Location
@@ -52,16 +51,11 @@ class StatementReader:
                 statements += self._rules_file(where, item["file"], item.get("tag", ""))
         return statements
 
-    def _parse(self, text: str, where: JsonPath | Path, tag: str) -> list[Statement]:
-        """Parse DSL text found at a document path (a string scalar) or in a DSL file."""
-        locate: Callable[[int, int], Location]
-        if isinstance(where, Path):
-            locate = partial(Location, str(where))
-        else:
-            locate = partial(self.document.text_location, where)
-            text = _block_lines(self.document, where, text)
+    def _parse(self, text: str, where: JsonPath, tag: str) -> list[Statement]:
+        """Parse DSL text found at a document path (a string scalar)."""
+        locate = partial(self.document.text_location, where)
         try:
-            return parse_rules(text, locate, tag)
+            return parse_rules(_block_lines(self.document, where, text), locate, tag)
         except ConfigError as exc:
             self.diagnostics.extend(exc.diagnostics)
             return []
@@ -82,11 +76,20 @@ class StatementReader:
         elif target.is_dir():
             self.report((*where, "file"), "E106", f"rules file '{name}' is a folder")
         else:
-            try:
-                return self._parse(read_text(target), target, tag)
-            except ConfigError as exc:
-                self.diagnostics.extend(exc.diagnostics)
+            statements, problems = memoized(("rules file", real, tag),
+                                            lambda: _parsed_file(target, tag))
+            self.diagnostics.extend(problems)
+            return list(statements)
         return []
+
+
+def _parsed_file(path: Path, tag: str) -> tuple[list[Statement], list[Diagnostic]]:
+    """The statements of the DSL file at ``path``, or its problems: once per file and tag in a
+    session (the navigator's seed rules are named by every variant that includes it)."""
+    try:
+        return parse_rules(read_text(path), partial(Location, str(path)), tag), []
+    except ConfigError as exc:
+        return [], exc.diagnostics
 
 
 def _block_lines(document: Document, path: JsonPath, value: str) -> str:
