@@ -17,12 +17,12 @@ policy.  Without a C compiler the tests skip, saying so.
 from __future__ import annotations
 
 import dataclasses
-import shutil
 import subprocess
 from pathlib import Path
 
 import numpy as np
 import pytest
+from c_compile_helpers import compile_c, needs_cc
 from test_differential import random_system
 
 from fuzzyengine.cli import main
@@ -39,8 +39,6 @@ from fuzzyengine.model.declarations import (
 )
 
 ROOT = Path(__file__).resolve().parent.parent
-CC = shutil.which("cc") or shutil.which("gcc") or shutil.which("clang")
-needs_cc = pytest.mark.skipif(CC is None, reason="no C compiler (cc, gcc or clang) on PATH")
 STATUS = {"OK": 0, "NO_RULE_FIRED": 1, "OUT_OF_RANGE": 2, "NAN_INPUT": 3}
 ROWS = 10_000
 
@@ -69,17 +67,8 @@ int main(void) {{
 def compiled(ruleset: Ruleset, behaviour: str | None, folder: Path, name: str = "fz") -> Path:
     """The behaviour exported as ``name``, compiled with its driver: the executable."""
     header, source = export_c(ruleset, behaviour, name)
-    folder.mkdir(parents=True, exist_ok=True)
-    (folder / f"{name}.h").write_text(header)
-    (folder / f"{name}.c").write_text(source)
-    (folder / "main.c").write_text(DRIVER.format(name=name, upper=name.upper()))
-    exe = folder / "run"
-    assert CC is not None
-    done = subprocess.run([CC, "-std=c99", "-Wall", "-Wextra", "-Werror", "-O2", "-o", str(exe),
-                           str(folder / "main.c"), str(folder / f"{name}.c"), "-lm"],
-                          capture_output=True, text=True, timeout=600)  # a hang guard only
-    assert done.returncode == 0, done.stderr
-    return exe
+    return compile_c(folder, {f"{name}.h": header, f"{name}.c": source,
+                              "main.c": DRIVER.format(name=name, upper=name.upper())})
 
 
 def run_c(exe: Path, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -25,13 +25,19 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
     exporter = subparsers.add_parser(
         "export", help="write a ruleset (learned ones too) as FLL, FCL or C99",
         description="Export a ruleset; learned per-rule centres become ordinary terms (FLL, "
-                    "FCL) or compiled sets (C: NAME.h and NAME.c, C99 with <math.h> only, one "
-                    "behaviour).")
+                    "FCL) or compiled sets (C: NAME.h and NAME.c, C99 with <math.h> only: one "
+                    "behaviour, an expression controller, or a selector with its behaviours).")
     exporter.add_argument("ruleset", metavar="RULESET", help="a ruleset YAML file or folder")
     exporter.add_argument("--to", choices=("fll", "fcl", "c"), required=True, dest="fmt")
     exporter.add_argument("--behaviour", metavar="NAME", help="export only this behaviour")
+    exporter.add_argument("--controller", metavar="NAME",
+                          help="C: the selector (with its behaviours), an expression controller "
+                               "or a behaviour, by name as run --controller takes it ('-' "
+                               "reads as '_'); without it or --behaviour, the ruleset's only "
+                               "behaviour")
     exporter.add_argument("--prefix", metavar="NAME",
-                          help="C: the files' and functions' name (default: the behaviour's)")
+                          help="C: the files' and functions' name (default: the behaviour's "
+                               "or controller's)")
     exporter.add_argument("-o", "--output", metavar="FILE",
                           help="default: stdout; for C, the folder NAME.h and NAME.c go into "
                                "(required)")
@@ -74,37 +80,48 @@ def handle_export(args: argparse.Namespace) -> int:
     """Print or write the ruleset as FLL or FCL text, or write NAME.h and NAME.c."""
     from ..config.validation import load
 
-    ruleset = load(ruleset_file(args.ruleset))
+    path = ruleset_file(args.ruleset)
+    ruleset = load(path)
     if args.fmt == "c":
-        return _export_c(ruleset, args)
+        return _export_c(ruleset, path, args)
     if args.prefix is not None:
         raise UsageError("--prefix names C files; give --to c")
+    if args.controller is not None:
+        raise UsageError("--controller chooses what C exports; give --to c (or --behaviour)")
     from ..interop import export_ruleset
 
     _emit(export_ruleset(ruleset, args.fmt, args.behaviour), args.output)
     return 0
 
 
-def _export_c(ruleset: Any, args: argparse.Namespace) -> int:
+def _export_c(ruleset: Any, path: Path, args: argparse.Namespace) -> int:
     """Write NAME.h and NAME.c into the ``-o`` folder and list them."""
     from ..atomic import write_text_atomic
-    from ..errors import ConfigError
+    from ..errors import ConfigError, InputError
+    from ..interop.c_controllers import export_controller
     from ..interop.c_export import export_c
 
     if args.output is None:
         raise UsageError("--to c writes two files: give -o FOLDER")
+    if args.behaviour is not None and args.controller is not None:
+        raise UsageError("give --behaviour or --controller, not both")
     try:
-        header, source = export_c(ruleset, args.behaviour, args.prefix)
-    except ConfigError:
+        if args.behaviour is not None:
+            header, source = export_c(ruleset, args.behaviour, args.prefix)
+            name = args.prefix or args.behaviour
+        else:
+            controller = args.controller.replace("-", "_") if args.controller else None
+            unit = export_controller(path, controller, args.prefix)
+            header, source, name = unit.header, unit.source, unit.name
+    except (ConfigError, InputError):
         raise
     except ValueError as error:  # a prefix that is no C identifier
         raise UsageError(str(error)) from None
-    name = args.prefix or (args.behaviour or ruleset.behaviours[0].name)
     folder = Path(args.output)
     if folder.exists() and not folder.is_dir():
         raise UsageError(f"-o {folder}: not a folder (--to c writes {name}.h and {name}.c)")
     folder.mkdir(parents=True, exist_ok=True)
-    for path, text in ((folder / f"{name}.h", header), (folder / f"{name}.c", source)):
-        write_text_atomic(path, text)
-        print(path)
+    for file, text in ((folder / f"{name}.h", header), (folder / f"{name}.c", source)):
+        write_text_atomic(file, text)
+        print(file)
     return 0

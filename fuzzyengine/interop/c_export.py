@@ -28,6 +28,7 @@ from __future__ import annotations
 import math
 import re
 from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
 from itertools import pairwise
 
 import numpy as np
@@ -46,7 +47,8 @@ from ..model.declarations import Behaviour, Ruleset
 from .c_shapes import HEDGES, INVERSES, SHAPES, SNORMS, TNORMS
 from .plan import cannot, selected
 
-__all__ = ["C_KEYWORDS", "export_c"]
+__all__ = ["C_KEYWORDS", "STATUSES", "BehaviourC", "behaviour_c", "c_name", "export_c",
+           "header_file", "source_file"]
 
 GRID_METHODS = ("centroid", "centroid_midpoint", "mean_of_maximum", "smallest_of_maximum",
                 "largest_of_maximum", "bisector")
@@ -65,12 +67,67 @@ def export_c(ruleset: Ruleset, behaviour: str | None = None, prefix: str | None 
     its names prefixed by ``prefix`` (default: the behaviour's name); ConfigError E084 at the
     place of a feature with no C counterpart."""
     chosen = _behaviour(ruleset, behaviour)
-    name = prefix or chosen.name
+    name = c_name(prefix or chosen.name)
+    unit = behaviour_c(ruleset, chosen, name)
+    title = (f"behaviour '{c_comment(chosen.name)}' of ruleset '{c_comment(ruleset.name)}'")
+    return header_file(name, title, unit.declarations), source_file(name, unit.shared, unit.code)
+
+
+def c_name(name: str) -> str:
+    """``name``, if it can prefix C identifiers (ValueError otherwise)."""
     if not name.isidentifier() or not name.isascii() or name in C_KEYWORDS:
         raise ValueError(f"the prefix must be a C identifier, not a keyword; found '{name}'")
-    _check(chosen)
-    tables = compile_behaviour(chosen)
-    return _header(chosen, tables, name, ruleset), _source(tables, name)
+    return name
+
+
+@dataclass(frozen=True)
+class BehaviourC:
+    """A behaviour's C, alone (:func:`export_c`) or beside others in one translation unit
+    (a selector's, :mod:`fuzzyengine.interop.c_controllers`): its header's declarations, the
+    functions it shares with any behaviour (shapes, hedges, inverses: by name, the same C for
+    all) and its own code (norms, tables and ``NAME_infer``)."""
+
+    declarations: list[str]
+    shared: dict[str, str]
+    code: str
+
+
+def behaviour_c(ruleset: Ruleset, behaviour: Behaviour, name: str, scope: str = "") -> BehaviourC:
+    """``behaviour`` as C named ``name``; ``scope`` starts the names of its norms and tables
+    (needed when several behaviours share a translation unit).  E084 as :func:`export_c`."""
+    _check(behaviour)
+    tables = compile_behaviour(behaviour)
+    shared, code = _source(tables, name)
+    return BehaviourC(_declarations(behaviour, tables, name), shared, _scoped(code, scope))
+
+
+def header_file(name: str, title: str, declarations: Sequence[str]) -> str:
+    """``NAME.h``: ``declarations`` inside an include guard, under a first line on ``title``."""
+    guard = f"{name.upper()}_H"
+    return "\n".join([f"/* {name}.h: {title}, exported by fuzzyengine (C99, <math.h> only). */",
+                      f"#ifndef {guard}", f"#define {guard}", "", *declarations,
+                      f"#endif /* {guard} */", ""])
+
+
+def source_file(name: str, shared: dict[str, str], code: str) -> str:
+    """``NAME.c``: the includes, the shared functions, then ``code``."""
+    return "\n".join([f"/* {name}.c: exported by fuzzyengine; see {name}.h. */",
+                      "#include <math.h>", f'#include "{name}.h"', "",
+                      "/* No fused multiply-adds: the engine rounds every product (gcc's ISO modes "
+                      "do not",
+                      " * fuse; clang would, by default, moving some memberships by ~1e-8). */",
+                      "#if defined(__clang__)", "#pragma STDC FP_CONTRACT OFF", "#endif", "",
+                      *shared.values(), code])
+
+
+def _scoped(code: str, scope: str) -> str:
+    """``code`` with ``scope`` before the names of its norms, tables and sizes."""
+    if not scope:
+        return code
+    names = {*re.findall(r"^static const \w+ (\w+)\[", code, re.MULTILINE), "N_RULES",
+             "N_COLUMNS", "conjunction", "disjunction", "implication", "aggregation"}
+    pattern = r"\b(" + "|".join(sorted(names)) + r")\b"
+    return re.sub(pattern, lambda m: scope + m.group(1), code)
 
 
 def _behaviour(ruleset: Ruleset, name: str | None) -> Behaviour:
@@ -80,7 +137,8 @@ def _behaviour(ruleset: Ruleset, name: str | None) -> Behaviour:
     if len(ruleset.behaviours) != 1:
         raise cannot(ruleset.loc, (
             f"to C: one behaviour at a time; ruleset '{ruleset.name}' has "
-            f"{', '.join(b.name for b in ruleset.behaviours)} (give --behaviour)"))
+            f"{', '.join(b.name for b in ruleset.behaviours)} (give --behaviour, or --controller "
+            "for a selector with its behaviours)"))
     return ruleset.behaviours[0]
 
 
@@ -100,7 +158,7 @@ def _check(behaviour: Behaviour) -> None:
                 f"{', '.join(GRID_METHODS + WEIGHTED_METHODS)})"))
 
 
-def _number(value: float) -> str:
+def c_number(value: float) -> str:
     """A double as C reads it back exactly (Python's repr is the shortest round trip)."""
     if math.isnan(value):
         return "NAN"
@@ -113,62 +171,61 @@ def _number(value: float) -> str:
 def _array(ctype: str, name: str, values: Iterable[float], per_line: int = 6) -> str:
     """``static const CTYPE NAME[] = {...};`` (a dummy 0 for an empty table: C has no empty
     arrays)."""
-    items = [_number(v) if ctype == "double" else str(int(v)) for v in values] or ["0"]
+    items = [c_number(v) if ctype == "double" else str(int(v)) for v in values] or ["0"]
     lines = [", ".join(items[k:k + per_line]) for k in range(0, len(items), per_line)]
     body = ",\n    ".join(lines)
     return f"static const {ctype} {name}[{len(items)}] = {{\n    {body}\n}};\n"
 
 
-def _comment(text: str) -> str:
+def c_comment(text: str) -> str:
     """``text`` safe inside a C block comment."""
     return text.replace("*/", "* /").replace("\n", " ")
 
 
-def _header(behaviour: Behaviour, tables: BehaviourTables, name: str, ruleset: Ruleset) -> str:
-    guard = f"{name.upper()}_H"
-    lines = [f"/* {name}.h: behaviour '{_comment(behaviour.name)}' of ruleset "
-             f"'{_comment(ruleset.name)}', exported by fuzzyengine (C99, <math.h> only). */",
-             f"#ifndef {guard}", f"#define {guard}", "",
-             f"#define {name.upper()}_INPUTS {len(behaviour.inputs)}",
+def _declarations(behaviour: Behaviour, tables: BehaviourTables, name: str) -> list[str]:
+    """The header's sizes, statuses, the inputs and outputs documented, and the prototype."""
+    lines = [f"#define {name.upper()}_INPUTS {len(behaviour.inputs)}",
              f"#define {name.upper()}_OUTPUTS {len(behaviour.outputs)}", "",
              "/* Statuses of " + f"{name}_infer. */",
              *(f"#define {name.upper()}_{s} {k}" for k, s in enumerate(STATUSES)), "",
              f"/* in[], in this order (out_of_range: {behaviour.out_of_range.action}):"]
     for k, variable in enumerate(behaviour.inputs):
         low, high = variable.universe
-        about = f" - {_comment(variable.description)}" if variable.description else ""
+        about = f" - {c_comment(variable.description)}" if variable.description else ""
         lines.append(f" *   in[{k}] {variable.name} in [{low:g}, {high:g}]{about}")
     lines.append(" * out[], in this order:")
     for k, output in enumerate(behaviour.outputs):
         low, high = output.universe
         policy = output.no_rule_fired
         fired = (f"default {policy.value:g}" if policy.action == "default" else "error")
-        about = f" - {_comment(output.description)}" if output.description else ""
+        about = f" - {c_comment(output.description)}" if output.description else ""
         lines.append(f" *   out[{k}] {output.name} in [{low:g}, {high:g}], "
                      f"{output.defuzzifier.method}, no rule fired: {fired}{about}")
-    lines += [" * Returns OK, or: OUT_OF_RANGE / NAN_INPUT (out_of_range: error; every out[] NaN),",
-              " * NO_RULE_FIRED (an output under no_rule_fired: error; that out[] NaN).",
-              " * The engine's warnings (warn: true) are not given: check the status. */",
-              f"int {name}_infer(const double in[{name.upper()}_INPUTS], "
-              f"double out[{name.upper()}_OUTPUTS]);", "", f"#endif /* {guard} */", ""]
-    return "\n".join(lines)
+    return [*lines,
+            " * Returns OK, or: OUT_OF_RANGE / NAN_INPUT (out_of_range: error; every out[] NaN),",
+            " * NO_RULE_FIRED (an output under no_rule_fired: error; that out[] NaN).",
+            " * The engine's warnings (warn: true) are not given: check the status. */",
+            f"int {name}_infer(const double in[{name.upper()}_INPUTS], "
+            f"double out[{name.upper()}_OUTPUTS]);", ""]
 
 
-def _source(tables: BehaviourTables, name: str) -> str:
-    """The C source: tables, operators, and the infer function."""
+def _source(tables: BehaviourTables, name: str) -> tuple[dict[str, str], str]:
+    """The shared functions (by name) and the behaviour's own code: norms, tables, infer."""
     upper = name.upper()
     inputs, premises = tables.inputs, tables.premises
     n_cols, n_rules = inputs.ones_column + 1, tables.n_rules
-    parts = [f"/* {name}.c: exported by fuzzyengine; see {name}.h. */",
-             "#include <math.h>", f'#include "{name}.h"', "",
-             "/* No fused multiply-adds: the engine rounds every product (gcc's ISO modes do not",
-             " * fuse; clang would, by default, moving some memberships by ~1e-8). */",
-             "#if defined(__clang__)", "#pragma STDC FP_CONTRACT OFF", "#endif", "",
-             f"#define N_RULES {n_rules}", f"#define N_COLUMNS {n_cols}", ""]
-    shapes = sorted({g.shape for g in inputs.groups})
-    for shape in shapes:
-        parts.append(f"static double mf_{shape}(double x, const double *p, double h) {{"
-                     f"{SHAPES[shape]}\n}}\n")
+    shared = {f"mf_{shape}": f"static double mf_{shape}(double x, const double *p, double h) "
+                             f"{{{SHAPES[shape]}\n}}\n"
+              for shape in sorted({g.shape for g in inputs.groups})}
+    used_hedges = sorted({h for hs in inputs.derived_hedges for h in hs}
+                         | {h for out in tables.outputs for _, hs in out.rule_hedges for h in hs})
+    shared.update({f"hedge_{hedge}": f"static double hedge_{hedge}(double x) "
+                                     f"{{ {HEDGES[hedge]} }}\n" for hedge in used_hedges})
+    shared.update({f"inverse_{shape}": f"static double inverse_{shape}(double y, const double *p, "
+                                       f"double h) {{\n    {INVERSES[shape]}\n}}\n"
+                   for shape in sorted({t for out in tables.outputs if out.method == "tsukamoto"
+                                        for t in out.term_shapes})})
+    parts = [f"#define N_RULES {n_rules}", f"#define N_COLUMNS {n_cols}", ""]
     infer = _infer(tables, name, upper)
     norms = {"conjunction": (premises.conjunction, TNORMS),
              "disjunction": (premises.disjunction, SNORMS),
@@ -178,14 +235,6 @@ def _source(tables: BehaviourTables, name: str) -> str:
         if f"{role}(" in infer:  # C warns of unused functions
             parts.append(f"static double {role}(double a, double b) {{ /* {norm} */\n"
                          f"    {table[norm]}\n}}\n")
-    used_hedges = sorted({h for hs in inputs.derived_hedges for h in hs}
-                         | {h for out in tables.outputs for _, hs in out.rule_hedges for h in hs})
-    for hedge in used_hedges:
-        parts.append(f"static double hedge_{hedge}(double x) {{ {HEDGES[hedge]} }}\n")
-    for shape in sorted({t for out in tables.outputs if out.method == "tsukamoto"
-                         for t in out.term_shapes}):
-        parts.append(f"static double inverse_{shape}(double y, const double *p, double h) {{\n"
-                     f"    {INVERSES[shape]}\n}}\n")
     tables_c = [_array("double", "UNIVERSE", inputs.universes.ravel()),
                 *_membership_tables(tables), *_premise_tables(tables)]
     for o in range(len(tables.outputs)):
@@ -193,7 +242,7 @@ def _source(tables: BehaviourTables, name: str) -> str:
     parts += [text for text in tables_c  # the tables the function reads (C warns of others)
               if re.search(rf"\b{text.split()[3].partition('[')[0]}\b", infer)]
     parts.append(infer)
-    return "\n".join(parts)
+    return shared, "\n".join(parts)
 
 
 def _membership_tables(tables: BehaviourTables) -> list[str]:
@@ -341,7 +390,7 @@ def _premise_code(tables: BehaviourTables) -> list[str]:
                   ": disjunction(v, stack[j]);",
                   "                top -= arg; stack[top++] = v;", "            }", "        }",
                   "        d[PROG_RULE[k]] = stack[0];", "    }"]
-    threshold = _number(premises.threshold)
+    threshold = c_number(premises.threshold)
     lines += ["    for (r = 0; r < N_RULES; r++) {",
               "        double w = d[r] > 0.0 ? d[r] * WEIGHT[r] : 0.0;",
               f"        d[r] = (w > 0.0 && w >= {threshold}) ? w : 0.0;", "    }"]
@@ -381,7 +430,7 @@ def _output_code(tables: BehaviourTables, o: int, upper: str) -> list[str]:
     if out.no_fire_action == "error":
         lines += [f"        if (isnan(raw)) status = {upper}_NO_RULE_FIRED;"]
     else:
-        lines += [f"        if (isnan(raw)) raw = {_number(out.no_fire_value)};"]
+        lines += [f"        if (isnan(raw)) raw = {c_number(out.no_fire_value)};"]
     return [*lines, f"        out[{o}] = raw;", "    }"]
 
 
@@ -392,7 +441,7 @@ def _no_fire_all(tables: BehaviourTables, upper: str) -> list[str]:
         if out.no_fire_action == "error":
             lines += [f"        out[{o}] = NAN; status = {upper}_NO_RULE_FIRED;"]
         else:
-            lines += [f"        out[{o}] = {_number(out.no_fire_value)};"]
+            lines += [f"        out[{o}] = {c_number(out.no_fire_value)};"]
     return lines
 
 
