@@ -73,3 +73,17 @@ MAX_EPISODES = 10_000
 MAX_SEEDS = 1000
 """The most seeds one ``train --seeds`` may train in one batch (each a folder held open, and
 its agents' state in memory)."""
+
+MAX_NO_FIRE_WORK = 1_000_000_000
+"""The most work the search for input regions where no rule can fire may do, counted in
+64-bit words of the clause sets it combines (one operation on the sets of 90,000 rules is
+1,407 words; a billion is about a second): past it the search stops and says so (W425),
+listing the regions found so far.  A grid of 200 x 200 x 2 terms would otherwise search for
+13 s, and a rule base over more pieces for minutes; every shipped ruleset needs less than
+1/100,000 of it."""
+
+MAX_POLYGON_PAIRS = 10_000_000
+"""The most pairs of a polygon's edges with overlapping bounding boxes that its check for
+self-intersection may test (about a second); a polygon with more is refused (E612).  Only
+such pairs are tested, and an ordinary polygon has a few per edge (a circle of 33,000
+vertices: 82,496); a star of 8,000 long spikes has 13.8 million."""

@@ -23,6 +23,7 @@ from dataclasses import dataclass
 
 from ..dsl.statements import And, Atom, Not, Or, Premise
 from ..fuzzy.shapes import Interval, zones
+from ..limits import MAX_NO_FIRE_WORK
 from ..model.declarations import Term, Variable
 
 Clause = dict[str, int]
@@ -174,8 +175,10 @@ class NoFireSearch:
     """Input regions where none of ``clauses`` can fire (see the module docstring).
 
     Regions are reported minimal: an input is left out when the region stays dead for every
-    value of it.  The walk stops after ``max_regions`` regions or ``max_steps`` branches;
-    ``complete`` then says False.
+    value of it.  The walk stops after ``max_regions`` regions, ``max_steps`` branches or
+    :data:`~fuzzyengine.limits.MAX_NO_FIRE_WORK` words of clause sets handled (a branch over
+    many pieces of a large rule base costs far more than one over a few); ``complete`` then
+    says False.
     """
 
     def __init__(self, partitions: Sequence[Partition], names: Sequence[str],
@@ -184,8 +187,10 @@ class NoFireSearch:
         self.partitions = partitions
         self.complete = True
         self._regions: dict[Region, None] = {}
-        self._limits = (max_regions, max_steps)
+        self._limits = (max_regions, max_steps, MAX_NO_FIRE_WORK)
         self._steps = 0
+        self._work = 0
+        self._words = 1 + len(clauses) // 64  # the cost of one operation on a clause set
         size = (len(clauses) + 8) // 8
         self._live: list[list[int]] = []  # per input and piece: the clauses that can fire
         self._free = [(1 << len(clauses)) - 1]  # clauses constraining no input from here on
@@ -216,11 +221,13 @@ class NoFireSearch:
         if level == len(self._live) or alive & self._free[level]:
             return True
         self._steps += 1
-        if self._steps > self._limits[1] or len(self._regions) >= self._limits[0]:
+        if self._steps > self._limits[1] or len(self._regions) >= self._limits[0] \
+                or self._spent(2 * len(self._live[level])):  # its runs, then their sort
             self.complete = False
             return False
         covered: list[int] = []
         result = True
+        last_input = level + 1 == len(self._live)
         for first, last, live in sorted(self._runs(level, alive), key=lambda r: r[2].bit_count()):
             span = (1 << (last + 1)) - (1 << first)
             whole = span | self._dead[level] == self.partitions[level].full
@@ -228,12 +235,22 @@ class NoFireSearch:
             if not live:
                 self._regions[self._minimal(here)] = None
                 result = False
+            elif last_input:
+                continue  # a live clause fires on the whole run: nothing further to walk
+            elif self._spent(len(covered)):  # the subset tests below
+                self.complete = False
+                return False
             elif not any(c & live == c for c in covered):
                 if self._walk(level + 1, live, here):
                     covered.append(live)
                 else:
                     result = False
         return result
+
+    def _spent(self, operations: int) -> bool:
+        """Count ``operations`` on clause sets; whether the work is over its bound."""
+        self._work += operations * self._words
+        return self._work > self._limits[2]
 
     def _runs(self, level: int, alive: int) -> list[tuple[int, int, int]]:
         """Runs of consecutive pieces of input ``level`` with the same live clauses (pieces

@@ -8,15 +8,16 @@ also used by :mod:`fuzzyengine.semantics.coverage`).
 
 from __future__ import annotations
 
-import itertools
 import math
 from collections.abc import Iterator
 from dataclasses import replace
 
+import numpy as np
+
 from ..dsl.statements import Atom, Consequent, Not, Premise, Rule
 from ..errors import Diagnostic, Location
-from ..model.build import cell_key
-from ..model.declarations import Behaviour
+from ..model.build import CellKey, cell_key
+from ..model.declarations import Behaviour, Variable
 
 __all__ = ["MAX_LISTED", "atoms", "capped", "duplicates", "incomplete_grids", "unused"]
 
@@ -120,12 +121,12 @@ def incomplete_grids(behaviour: Behaviour) -> list[Diagnostic]:
     combination is also covered by a rule over fewer of the inputs that it agrees with
     (``if psi is left`` covers ``psi is left`` with every term of ``z``)."""
     groups: dict[frozenset[str], list[tuple[Rule, dict[str, str]]]] = {}
-    cells: list[dict[str, str]] = []  # the premise of every single-cell rule
+    cells: dict[frozenset[str], set[CellKey]] = {}  # single-cell premises, by their inputs
     gridded: dict[Location, frozenset[str]] = {}  # the inputs of each grid statement
     for rule in behaviour.rules:
         key = cell_key(rule.premise)
         if key is not None:
-            cells.append(dict(key))
+            cells.setdefault(frozenset(v for v, _ in key), set()).add(key)
         if rule.tag == "grid":  # every rule of one grid sits at the grid statement
             if rule.loc not in gridded:
                 gridded[rule.loc] = frozenset(a.variable for a in atoms(rule.premise))
@@ -138,14 +139,11 @@ def incomplete_grids(behaviour: Behaviour) -> list[Diagnostic]:
             continue
         order = [v for v in behaviour.inputs if v.name in names]
         total = math.prod(len(v.terms) for v in order)
-        if total > MAX_COMBINATIONS:
+        if total > MAX_COMBINATIONS or len({tuple(cell[v.name] for v in order)
+                                            for _, cell in members}) < 2:
             continue
-        covering = [cell for cell in cells if cell.keys() <= names]
-        combinations = itertools.product(*([t.name for t in v.terms] for v in order))
-        uncovered = [c for c in combinations if not _covered(dict(zip(
-            (v.name for v in order), c, strict=True)), covering)]
-        present = total - len(uncovered)
-        if len({tuple(cell[v.name] for v in order) for _, cell in members}) < 2 or not uncovered:
+        uncovered = _uncovered(order, cells)
+        if not uncovered:
             continue
         missing = uncovered[:5]
         listed = "; ".join(" and ".join(f"{v.name} is {t}"
@@ -154,11 +152,31 @@ def incomplete_grids(behaviour: Behaviour) -> list[Diagnostic]:
         more = len(uncovered) - len(missing)
         problems.append(Diagnostic(
             members[0][0].loc, "W423", f"the rules over {', '.join(v.name for v in order)} "
-            f"cover {present} of their {total} term combinations; missing: {listed}"
-            + (f" and {more} more" if more else ""), "warning"))
+            f"cover {total - len(uncovered)} of their {total} term combinations; missing: "
+            f"{listed}" + (f" and {more} more" if more else ""), "warning"))
     return problems
 
 
-def _covered(combination: dict[str, str], cells: list[dict[str, str]]) -> bool:
-    """Whether some single-cell rule's premise agrees with ``combination`` on its inputs."""
-    return any(all(combination[v] == term for v, term in cell.items()) for cell in cells)
+def _uncovered(order: list[Variable], cells: dict[frozenset[str], set[CellKey]]
+               ) -> list[tuple[str, ...]]:
+    """The term combinations of ``order`` (in product order) that no single-cell premise over
+    some of these inputs agrees with.  Marked on an array of every combination, one pass per
+    set of inputs the premises name: linear in the combinations and the premises, where
+    testing every premise against every combination cost their product."""
+    axes = {v.name: axis for axis, v in enumerate(order)}
+    index = [{t.name: i for i, t in enumerate(v.terms)} for v in order]
+    covered = np.zeros([len(v.terms) for v in order], dtype=bool)
+    for names, premises in cells.items():
+        if not names <= axes.keys():
+            continue
+        kept = sorted(axes[n] for n in names)
+        marked = np.zeros([covered.shape[a] for a in kept], dtype=bool)
+        for premise in premises:
+            terms = dict(premise)
+            spot = tuple(index[a].get(terms[order[a].name], -1) for a in kept)
+            if -1 not in spot:
+                marked[spot] = True
+        covered |= marked.reshape([covered.shape[a] if a in kept else 1
+                                   for a in range(len(order))])
+    return [tuple(order[a].terms[i].name for a, i in enumerate(combination))
+            for combination in np.argwhere(~covered).tolist()]
