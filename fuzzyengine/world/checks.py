@@ -12,8 +12,11 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
+from numpy.typing import NDArray
 
+from ..arrays import FloatArray
 from ..errors import Diagnostic, Location
+from ..limits import MAX_POLYGON_PAIRS
 from .geometry import obstacle_clearances
 from .model import Circle, Obstacle, Point, Polygon, World
 
@@ -46,25 +49,104 @@ def segments_intersect(a: Point, b: Point, c: Point, d: Point) -> bool:
                ((d1, a, c, d), (d2, b, c, d), (d3, c, a, b), (d4, d, a, b)))
 
 
-def _crossing_edges(vertices: Sequence[Point]) -> tuple[int, int] | None:
+def _crossing_edges(vertices: Sequence[Point], sweep: _Sweep) -> tuple[int, int] | None:
     """The first pair of edges (1-based, edge i runs from vertex i to i+1) of a closed polygon
-    that meet other than at a shared vertex, or None if the polygon is simple."""
+    that meet other than at a shared vertex, or None if the polygon is simple.
+
+    Adjacent edges are tested in turn; the others only where their boxes (grown by
+    ``_EPSILON``, inside which :func:`segments_intersect` reads "touching") overlap, found by
+    ``sweep`` along one axis: about n log n for an ordinary polygon, where testing every pair
+    was n^2 / 2 (91 s for 8,000 vertices)."""
     n = len(vertices)
-    edges = [(vertices[i], vertices[(i + 1) % n]) for i in range(n)]
-    for i in range(n):
-        for j in range(i + 1, n):
-            adjacent = j == i + 1 or (i == 0 and j == n - 1)
-            if adjacent:
-                # adjacent edges share a vertex; they cross only by folding back onto each other
-                shared = edges[i][1] if j == i + 1 else edges[i][0]
-                far_i = edges[i][0] if j == i + 1 else edges[i][1]
-                far_j = edges[j][1] if j == i + 1 else edges[j][0]
-                if abs(_cross(shared, far_i, far_j)) <= _EPSILON and \
-                        np.dot(np.subtract(far_i, shared), np.subtract(far_j, shared)) > 0:
-                    return i + 1, j + 1
-            elif segments_intersect(*edges[i], *edges[j]):
-                return i + 1, j + 1
-    return None
+    found = [(i + 1, i + 2) for i in range(n - 1)
+             if _folds_back(vertices[i + 1], vertices[i], vertices[(i + 2) % n])]
+    if n > 2 and _folds_back(vertices[0], vertices[1], vertices[-1]):
+        found.append((1, n))
+    crossing = sweep.first_crossing()
+    if crossing is not None:
+        found.append((crossing[0] + 1, crossing[1] + 1))
+    return min(found, default=None)
+
+
+def _folds_back(shared: Point, far_i: Point, far_j: Point) -> bool:
+    """Whether two edges from ``shared`` overlap: adjacent edges cross only that way."""
+    return abs(_cross(shared, far_i, far_j)) <= _EPSILON and \
+        bool(np.dot(np.subtract(far_i, shared), np.subtract(far_j, shared)) > 0)
+
+
+_BATCH = 1 << 18
+"""Pairs of edges tested at once by :meth:`_Sweep.first_crossing` (a few MB of arrays)."""
+
+
+class _Sweep:
+    """The boxes of a closed polygon's edges (grown by ``_EPSILON``), sorted along the axis
+    on which fewer of them overlap: ``pairs`` pairs of edges overlap on it."""
+
+    def __init__(self, ring: FloatArray) -> None:
+        self.ring = ring
+        ends = np.roll(ring, -1, axis=0)
+        self.low, self.high = np.minimum(ring, ends) - _EPSILON, np.maximum(ring, ends) + _EPSILON
+        n = len(ring)
+        sweeps = []
+        for axis in (0, 1):
+            order = np.argsort(self.low[:, axis], kind="stable")
+            reach = np.searchsorted(self.low[order, axis], self.high[order, axis], side="right")
+            counts = np.maximum(reach - np.arange(n) - 1, 0)  # later boxes overlapping on it
+            sweeps.append((int(counts.sum()), axis, order, counts))
+        self.pairs, self.axis, self.order, self.counts = min(sweeps, key=lambda s: s[:2])
+
+    def first_crossing(self) -> tuple[int, int] | None:
+        """The first pair (0-based, i < j) of non-adjacent edges that
+        :func:`segments_intersect` says meet, or None; tested :data:`_BATCH` pairs at a time."""
+        n, other, counts = len(self.ring), 1 - self.axis, self.counts
+        starts, ends, low, high = self.ring, np.roll(self.ring, -1, axis=0), self.low, self.high
+        best = n * n  # the first pair found so far, as i * n + j
+        totals = np.cumsum(counts)
+        first = 0
+        while first < n:
+            last = max(first + 1, int(np.searchsorted(totals, totals[first] - counts[first]
+                                                      + _BATCH, "right")))
+            sizes = counts[first:last]
+            p = np.repeat(np.arange(first, last), sizes)
+            q = p + 1 + np.arange(len(p)) - np.repeat(np.cumsum(sizes) - sizes, sizes)
+            i, j = np.minimum(self.order[p], self.order[q]), np.maximum(self.order[p],
+                                                                          self.order[q])
+            keep = ((low[j, other] <= high[i, other]) & (low[i, other] <= high[j, other])
+                    & (j - i > 1) & ~((i == 0) & (j == n - 1)))
+            i, j = i[keep], j[keep]
+            hit = _intersect(starts[i], ends[i], starts[j], ends[j])
+            best = min(best, int((i[hit] * n + j[hit]).min(initial=best)))
+            first = last
+        return divmod(best, n) if best < n * n else None
+
+
+def _cross_many(o: FloatArray, a: FloatArray, b: FloatArray) -> FloatArray:
+    """:func:`_cross` row by row, in the same order of operations (so the same values)."""
+    result: FloatArray = ((a[:, 0] - o[:, 0]) * (b[:, 1] - o[:, 1])
+                          - (a[:, 1] - o[:, 1]) * (b[:, 0] - o[:, 0]))
+    return result
+
+
+def _on_segments(p: FloatArray, a: FloatArray, b: FloatArray) -> NDArray[np.bool_]:
+    """:func:`_on_segment` row by row."""
+    inside: NDArray[np.bool_] = (np.minimum(a, b) - _EPSILON <= p) & (p <= np.maximum(a, b)
+                                                                     + _EPSILON)
+    return np.asarray(inside.all(axis=1))
+
+
+def _intersect(a: FloatArray, b: FloatArray, c: FloatArray, d: FloatArray
+               ) -> NDArray[np.bool_]:
+    """:func:`segments_intersect` row by row, with the same tests."""
+    d1, d2, d3, d4 = _cross_many(c, d, a), _cross_many(c, d, b), _cross_many(a, b, c), \
+        _cross_many(a, b, d)
+    crossing = ((((d1 > _EPSILON) & (d2 < -_EPSILON)) | ((d1 < -_EPSILON) & (d2 > _EPSILON)))
+                & (((d3 > _EPSILON) & (d4 < -_EPSILON)) | ((d3 < -_EPSILON) & (d4 > _EPSILON))))
+    touching = ((np.abs(d1) <= _EPSILON) & _on_segments(a, c, d)) \
+        | ((np.abs(d2) <= _EPSILON) & _on_segments(b, c, d)) \
+        | ((np.abs(d3) <= _EPSILON) & _on_segments(c, a, b)) \
+        | ((np.abs(d4) <= _EPSILON) & _on_segments(d, a, b))
+    result: NDArray[np.bool_] = crossing | touching
+    return result
 
 
 def _short_piece(points: Sequence[Point], closed: bool) -> int | None:
@@ -78,8 +160,8 @@ def _short_piece(points: Sequence[Point], closed: bool) -> int | None:
     return None
 
 
-def _degenerate(obstacle: Obstacle) -> str | None:
-    """Why ``obstacle`` has no proper shape, or None."""
+def _degenerate(obstacle: Obstacle) -> tuple[str, str] | None:
+    """The code and why ``obstacle`` has no proper shape, or None."""
     if isinstance(obstacle, Circle) or (isinstance(obstacle, Polygon)
                                          and obstacle.shape != "polygon"):
         return None  # the schema requires radius > 0; the builder checks rectangles' corners
@@ -88,14 +170,19 @@ def _degenerate(obstacle: Obstacle) -> str | None:
     short = _short_piece(points, closed)
     if short is not None:
         word = "edge" if closed else "segment"
-        return f"has a zero-length {word} ({word} {short}: two equal consecutive points)"
+        return "E601", f"has a zero-length {word} ({word} {short}: two equal consecutive points)"
     if not closed:
         return None
     if all(abs(_cross(points[0], points[1], p)) <= _EPSILON for p in points[2:]):
-        return "has zero area (its vertices are collinear)"
-    crossing = _crossing_edges(points)
+        return "E601", "has zero area (its vertices are collinear)"
+    sweep = _Sweep(np.array(points, float))
+    if sweep.pairs > MAX_POLYGON_PAIRS:
+        return "E612", (f"has {sweep.pairs:,} pairs of edges whose bounding boxes overlap, more "
+                        f"than the {MAX_POLYGON_PAIRS:,} its check for self-intersection "
+                        "tests: split it into simpler polygons")
+    crossing = _crossing_edges(points, sweep)
     if crossing is not None:
-        return f"is self-intersecting (edge {crossing[0]} meets edge {crossing[1]})"
+        return "E602", f"is self-intersecting (edge {crossing[0]} meets edge {crossing[1]})"
     return None
 
 
@@ -116,9 +203,8 @@ def _check_obstacles(world: World, bounded: bool) -> tuple[list[Diagnostic], set
     for i, obstacle in enumerate(world.obstacles):
         problem = _degenerate(obstacle)
         if problem is not None:
-            code = "E602" if problem.startswith("is self") else "E601"
-            diagnostics.append(Diagnostic(obstacle.loc, code,
-                                          f"{_describe(i, obstacle)} {problem}"))
+            diagnostics.append(Diagnostic(obstacle.loc, problem[0],
+                                          f"{_describe(i, obstacle)} {problem[1]}"))
             broken.add(i)
         elif bounded and _outside_bounds(world, obstacle):
             diagnostics.append(Diagnostic(obstacle.loc, "E603", f"{_describe(i, obstacle)} lies "
