@@ -145,9 +145,11 @@ def _discrete(engine: EngineDef, term: TermDef, values: list[float]) -> Mapping 
 
 
 def _trimmed(points: list[tuple[float, float]]) -> list[tuple[float, float]]:
-    """Points without the flat runs at either end that the constant extension makes redundant."""
-    while len(points) > 1 and points[0][1] == points[1][1]:
-        points = points[1:]
-    while len(points) > 1 and points[-1][1] == points[-2][1]:
-        points = points[:-1]
-    return points
+    """Points without the flat runs at either end that the constant extension makes redundant
+    (found by index and cut once: cutting a point at a time copied the list each time)."""
+    first, last = 0, len(points) - 1
+    while first < last and points[first][1] == points[first + 1][1]:
+        first += 1
+    while last > first and points[last][1] == points[last - 1][1]:
+        last -= 1
+    return points[first:last + 1]
