@@ -337,16 +337,34 @@ def parse_yaml(text: str, file: str) -> Document:
 
 def _compose(text: str, file: str) -> yaml.Node | None:
     """The node tree of ``text``, its size checked first (:func:`_check_size`).  The C parser
-    tries first; a document it refuses is parsed again by PyYAML's own, whose messages (and
-    acceptance) are the ones reported, so the C parser changes only the speed."""
+    tries first; a document it refuses is parsed again by PyYAML's own (checking the size as
+    it composes), whose messages (and acceptance) are the ones reported, so the C parser
+    changes only the speed."""
     try:
         yaml.reader.Reader(text)  # PyYAML's check for characters YAML does not allow
         _check_size(yaml.parse(text, Loader=_FastLoader), file)
         return yaml.compose(text, Loader=_FastLoader)
     except yaml.YAMLError:
         pass
-    _check_size(yaml.parse(text, Loader=_Loader), file)
-    return yaml.compose(text, Loader=_Loader)
+    loader = _CheckedLoader(text, file)
+    try:
+        return loader.get_single_node()
+    finally:
+        loader.dispose()
+
+
+class _CheckedLoader(_Loader):
+    """:class:`_Loader` checking the document's size as it composes (:class:`_NodeCounter`),
+    so that PyYAML's own parser, 20 times slower than libyaml's, reads the text once."""
+
+    def __init__(self, text: str, file: str) -> None:
+        super().__init__(text)
+        self._counter = _NodeCounter(file)
+
+    def get_event(self) -> yaml.Event:
+        event: yaml.Event = super().get_event()  # type: ignore[no-untyped-call]
+        self._counter.check(event)
+        return event
 
 
 def _syntax_problem(exc: yaml.MarkedYAMLError) -> str:
@@ -433,28 +451,34 @@ def _enclosing_block(lines: list[str], above: list[int], indent: int, *, at_key:
 
 
 def _check_size(events: Iterable[yaml.Event], file: str) -> None:
-    """Refuse, from the parser's events and before anything is built, a document nested deeper
-    than MAX_DEPTH, expanding to more than MAX_NODES nodes, or with an alias inside its own
-    anchor (a cycle).  Undefined aliases are left to the composer, which reports them."""
-    counter = _NodeCounter()
+    """Refuse, from the parser's events and before anything is built, a document too deep,
+    too large or with a cycle (:meth:`_NodeCounter.check`)."""
+    counter = _NodeCounter(file)
     for event in events:
-        problem = counter.add(event)
-        if problem is None and counter.count > MAX_NODES:
-            problem = (f"the document has more than {MAX_NODES} nodes (counting what each "
-                       "alias repeats); configs are limited to that many")
-        if problem:
-            mark = event.start_mark  # the parser marks every event it makes
-            line, column = (mark.line + 1, mark.column + 1) if mark is not None else (1, 1)
-            raise ConfigError([Diagnostic(Location(file, line, column), "E005", problem)])
+        counter.check(event)
 
 
 class _NodeCounter:
     """Counts the nodes a stream of parser events builds, each alias as what it repeats."""
 
-    def __init__(self) -> None:
+    def __init__(self, file: str) -> None:
+        self.file = file
         self.count = 0
         self.sizes: dict[str, int] = {}  # anchor -> nodes it stands for
         self.opened: list[tuple[str | None, int]] = []  # open collections: anchor, count then
+
+    def check(self, event: yaml.Event) -> None:
+        """Count ``event``; raise ConfigError (E005) once the document is nested deeper than
+        MAX_DEPTH, expands to more than MAX_NODES nodes or has an alias inside its own anchor
+        (a cycle).  Undefined aliases are left to the composer, which reports them."""
+        problem = self.add(event)
+        if problem is None and self.count > MAX_NODES:
+            problem = (f"the document has more than {MAX_NODES} nodes (counting what each "
+                       "alias repeats); configs are limited to that many")
+        if problem:
+            mark = event.start_mark  # the parser marks every event it makes
+            line, column = (mark.line + 1, mark.column + 1) if mark is not None else (1, 1)
+            raise ConfigError([Diagnostic(Location(self.file, line, column), "E005", problem)])
 
     def add(self, event: yaml.Event) -> str | None:
         """Count ``event``; what is wrong with the document so far, if anything."""
@@ -603,9 +627,25 @@ def _load_tree(path: Path, allow_outside: bool, seen: tuple[Path, ...]
     return found
 
 
+def parse_file(path: Path) -> Document:
+    """The document of the file at ``path``, without its includes; inside a :func:`session`
+    each file is read and parsed once, its failure kept too (``validate`` reads every file's
+    includes before it loads them, and a 16 MiB file takes seconds to parse)."""
+    def parse() -> Document | ConfigError:
+        try:
+            return parse_yaml(read_text(path), str(path))
+        except ConfigError as exc:
+            return exc
+
+    found = memoized(("parsed", str(path), resolved(path)), parse)
+    if isinstance(found, ConfigError):
+        raise ConfigError(found.diagnostics)
+    return found
+
+
 def _read_tree(path: Path, allow_outside: bool, seen: tuple[Path, ...]
                ) -> tuple[Document, frozenset[Path]]:
-    document = parse_yaml(read_text(path), str(path))
+    document = parse_file(path)
     files = {resolved(path) or path}
     data = document.data
     if not isinstance(data, dict) or "include" not in data:

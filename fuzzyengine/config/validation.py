@@ -23,7 +23,7 @@ from typing import TYPE_CHECKING
 from ..errors import ConfigError, Diagnostic, did_you_mean
 from .kinds import KINDS, resolve
 from .schema import check_schema
-from .source import Document, load_document, parse_yaml, read_text, resolved, session
+from .source import Document, load_document, parse_file, parse_yaml, read_text, resolved, session
 
 if TYPE_CHECKING:  # the model is built by a later layer, resolved through RULESET_PASSES
     from ..model.declarations import Ruleset
@@ -50,10 +50,10 @@ def validate(*paths: str | Path, skip_without_kind: bool = False) -> list[Diagno
     >>> [(d.code, d.location.line) for d in validate(broken)]
     [('E401', 21), ('E401', 23)]
     """
-    files = _config_files([Path(path) for path in paths])
-    if skip_without_kind:
-        files = [file for file in files if not _without_kind(file)]
-    with session():  # each file loaded and checked once, however many configs include it
+    with session():  # each file parsed, loaded and checked once, however many include it
+        files = _config_files([Path(path) for path in paths])
+        if skip_without_kind:
+            files = [file for file in files if not _without_kind(file)]
         return list(dict.fromkeys(d for file in files for d in _check_file(file)))
 
 
@@ -188,7 +188,7 @@ def _walk(path: Path) -> Iterator[Path]:
 def _includes(file: Path) -> list[Path]:
     """The files ``file`` includes (resolved); none if it cannot be read (reported later)."""
     try:
-        data = parse_yaml(read_text(file), str(file)).data
+        data = parse_file(file).data
     except ConfigError:
         return []
     names = data.get("include") if isinstance(data, dict) else None
