@@ -96,7 +96,8 @@ def check_engine(path: Path, name: str, threshold: float = 0.0, resolution: int 
     ``recompute``: compare with pyfuzzylite's outputs on the dataset's inputs (:data:`STALE`).
     """
     try:
-        ruleset = import_ruleset(path, activation_threshold=threshold, resolution=resolution)
+        ruleset = import_ruleset(path, activation_threshold=threshold, resolution=resolution,
+                                 dialect="fuzzylite")  # a .fis is compared with fuzzylite
     except ConfigError as err:
         unsupported = all(d.code == "E081" for d in err.diagnostics)
         messages = dict.fromkeys(d.message for d in err.diagnostics)

@@ -183,8 +183,8 @@ def _randomised(seed: int) -> Behaviour:
         method = out.defuzzifier
         if kind == "mamdani":
             method = Defuzzifier(str(rng.choice(
-                ["centroid", "centroid_midpoint", "bisector", "mean_of_maximum",
-                 "smallest_of_maximum", "largest_of_maximum"])),
+                ["centroid", "centroid_midpoint", "centroid_trapezoidal", "bisector",
+                 "mean_of_maximum", "smallest_of_maximum", "largest_of_maximum"])),
                 resolution=method.resolution if rng.random() < 0.5 else None,
                 points=None) if rng.random() < 0.5 else method
             if method.resolution is None and method.points is None:

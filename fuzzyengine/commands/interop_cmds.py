@@ -20,7 +20,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
     importer.add_argument("--threshold", type=number_in(0, 1), default=0.0, metavar="T",
                           help="rules fire only at degrees >= T (1e-6 reproduces fuzzylite C++)")
     importer.add_argument("--resolution", type=positive_int, default=1000, metavar="N",
-                          help="centroid resolution when the file gives none (FCL, FIS)")
+                          help="centroid resolution when the file gives none (FCL; FIS in "
+                               "the fuzzylite dialect)")
+    importer.add_argument("--dialect", choices=("matlab", "octave", "fuzzylite"),
+                          default="matlab",
+                          help="FIS: evaluate as MATLAB's evalfis (default), Octave's "
+                               "fuzzy-logic-toolkit or fuzzylite (docs/interop.md)")
     importer.set_defaults(handler=handle_import)
     exporter = subparsers.add_parser(
         "export", help="write a ruleset (learned ones too) as FLL, FCL or C99",
@@ -64,7 +69,7 @@ def handle_import(args: argparse.Namespace) -> int:
     from ..interop import import_file
 
     text = import_file(args.file, activation_threshold=args.threshold,
-                       resolution=args.resolution)
+                       resolution=args.resolution, dialect=args.dialect)
     name = f"{args.output or Path(args.file).name + '.yaml'} (not written)"
     errors = [d for d in validate_text(text, name) if d.severity == "error"]
     if errors:

@@ -4,8 +4,9 @@ Three kinds (``Defuzzifier.kind``):
 
 - ``grid``: the aggregated set sampled at grid points, ``kernel(grid (P,), mu (N, P)) -> (N,)``.
   ``centroid`` samples ``linspace(low, high, points)`` (both ends: the paper's eqs. 12-13),
-  ``centroid_midpoint`` fuzzylite's midpoints ``low + (i + 1/2)(high - low)/N``; bisector and the
-  maxima methods sample either (``points`` or ``resolution``).
+  ``centroid_trapezoidal`` the same points by the trapezoidal rule (Octave's), ``centroid_midpoint``
+  fuzzylite's midpoints ``low + (i + 1/2)(high - low)/N``; bisector and the maxima methods sample
+  either (``points`` or ``resolution``).
 - ``weighted``: per-rule (or per-term) weights w and values z in COO form, ``kernel(rows, w, z,
   n) -> (n,)``: weighted_average = sum w z / sum w, weighted_sum = sum w z; ``tsukamoto`` is the
   weighted average with z = the x where a fired monotonic term's membership equals its degree
@@ -77,6 +78,17 @@ def centroid(grid: Array, mu: Array) -> Array:
     """Discrete centre of gravity z = sum_p x_p mu_p / sum_p mu_p (eqs. 12-13; NaN if sum mu = 0)."""
     num = np.asarray((mu * grid).sum(axis=-1))
     den = np.asarray(mu.sum(axis=-1))
+    out: Array = np.divide(num, den, out=np.full(den.shape, np.nan), where=den != 0.0)
+    return out
+
+
+def centroid_trapezoidal(grid: Array, mu: Array) -> Array:
+    """Centre of gravity by the trapezoidal rule, trapz(x, x mu) / trapz(x, mu): the ends
+    weigh half (Octave's fuzzy-logic-toolkit, defuzz.m; NaN if the area is 0)."""
+    weights = np.ones(grid.shape[-1])
+    weights[[0, -1]] = 0.5
+    num = np.asarray((mu * (weights * grid)).sum(axis=-1))
+    den = np.asarray((mu * weights).sum(axis=-1))
     out: Array = np.divide(num, den, out=np.full(den.shape, np.nan), where=den != 0.0)
     return out
 
@@ -240,6 +252,7 @@ EXACT_IMPLICATIONS = ("min", "product")
 
 DEFUZZIFIERS: dict[str, Defuzzifier] = {
     "centroid": Defuzzifier("centroid", "grid", centroid),
+    "centroid_trapezoidal": Defuzzifier("centroid_trapezoidal", "grid", centroid_trapezoidal),
     "centroid_midpoint": Defuzzifier("centroid_midpoint", "grid", centroid),
     "centroid_exact": Defuzzifier("centroid_exact", "exact", None),
     "bisector": Defuzzifier("bisector", "grid", bisector),

@@ -50,8 +50,8 @@ from .plan import cannot, selected
 __all__ = ["C_KEYWORDS", "STATUSES", "BehaviourC", "behaviour_c", "c_name", "export_c",
            "header_file", "source_file"]
 
-GRID_METHODS = ("centroid", "centroid_midpoint", "mean_of_maximum", "smallest_of_maximum",
-                "largest_of_maximum", "bisector")
+GRID_METHODS = ("centroid", "centroid_midpoint", "centroid_trapezoidal", "mean_of_maximum",
+                "smallest_of_maximum", "largest_of_maximum", "bisector")
 WEIGHTED_METHODS = ("weighted_average", "weighted_sum", "tsukamoto")
 C_KEYWORDS = frozenset((
     "auto", "break", "case", "char", "const", "continue", "default", "do", "double", "else",
@@ -469,6 +469,12 @@ def _grid_code(tables: BehaviourTables, o: int) -> list[str]:
         lines += ["        { double num = 0.0, den = 0.0;",
                   f"          for (p = 0; p < {points}; p++) {{ num += acc[p] * {grid}[p]; "
                   "den += acc[p]; }",
+                  "          if (den != 0.0) raw = num / den; }"]
+    elif out.method == "centroid_trapezoidal":   # the ends weigh half (defuzzifiers.py)
+        lines += ["        { double num = 0.0, den = 0.0;",
+                  f"          for (p = 0; p < {points}; p++) {{",
+                  f"              double w = (p == 0 || p == {points - 1}) ? 0.5 : 1.0;",
+                  f"              num += acc[p] * (w * {grid}[p]); den += acc[p] * w; }}",
                   "          if (den != 0.0) raw = num / den; }"]
     elif out.method == "bisector":
         lines += _bisector_code(grid, points)

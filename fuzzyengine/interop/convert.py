@@ -58,6 +58,10 @@ INTEGRAL = {"Centroid": "centroid_midpoint", "Bisector": "bisector",
             "MeanOfMaximum": "mean_of_maximum", "SmallestOfMaximum": "smallest_of_maximum",
             "LargestOfMaximum": "largest_of_maximum"}
 WEIGHTED = {"WeightedAverage": "weighted_average", "WeightedSum": "weighted_sum"}
+SAMPLED = {"Centroid": "centroid", "TrapezoidalCentroid": "centroid_trapezoidal",
+           "Bisector": "bisector", "MeanOfMaximum": "mean_of_maximum",
+           "SmallestOfMaximum": "smallest_of_maximum", "LargestOfMaximum": "largest_of_maximum"}
+"""Integral defuzzifiers on ``linspace(low, high, points)`` (an engine with ``points``: FIS)."""
 
 Mapping = dict[str, Any]
 Path = tuple[str, ...]
@@ -143,7 +147,7 @@ class _Converter:
         if not variable.enabled:
             report(variable.where.get("enabled", variable.loc), UNSUPPORTED,
                    "disabled variables ('enabled: false') are not supported yet")
-        mapping: Mapping = {}
+        mapping: Mapping = {"label": variable.label} if variable.label else {}
         if variable.description:
             mapping["description"] = variable.description
         low, high = variable.universe or (math.nan, math.nan)
@@ -156,7 +160,9 @@ class _Converter:
         if not variable.terms and variable.output:
             report(variable.loc, INVALID, f"output '{variable.name}' has no terms")
         terms = {t.name: convert_term(self.engine, t, self.input_names) for t in variable.terms}
-        mapping["terms"] = {name: term for name, term in terms.items() if term is not None}
+        labels = {t.name: {"label": t.label} for t in variable.terms if t.label}
+        mapping["terms"] = {name: {**labels.get(name, {}), **term} for name, term in terms.items()
+                            if term is not None}
         return mapping
 
     def assign_outputs(self) -> list[list[VariableDef]]:
@@ -260,6 +266,8 @@ class _Converter:
     def defuzzifier(self, variable: VariableDef, kind: str) -> Mapping:
         name, args = variable.defuzzifier, variable.defuzzifier_args
         where = variable.where.get("defuzzifier", variable.loc)
+        if name in SAMPLED and self.engine.points is not None:
+            return {"method": SAMPLED[name], "points": self.engine.points}
         if name in INTEGRAL:
             resolution = parse_number(args[0]) if args else self.options.resolution
             if len(args) > 1 or resolution is None or resolution < 1 or resolution % 1:

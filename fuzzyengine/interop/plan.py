@@ -105,9 +105,9 @@ def output_plan(behaviour: Behaviour, variable: OutputVariable) -> OutputOut:
     low, high = variable.universe
     notes: list[str] = []
     resolution = variable.defuzzifier.resolution
-    if method == "centroid_exact":
-        raise cannot(variable.defuzzifier.loc, "centroid_exact has no fuzzylite equivalent; "
-                      "use centroid_midpoint with a resolution")
+    if method not in FLL_METHODS:   # centroid_exact, centroid_trapezoidal
+        raise cannot(variable.defuzzifier.loc, f"{method} has no fuzzylite equivalent; "
+                     "use centroid_midpoint with a resolution")
     if method in ("centroid", *INTEGRAL.values()) and resolution is None:
         count = points or 101
         step = (high - low) / (count - 1)

@@ -46,6 +46,8 @@ class TermDef:
     args: tuple[tuple[str, Location], ...]
     loc: Location
     notes: Notes = field(default_factory=Notes)
+    label: str = ""
+    """The name as the file wrote it, when ``name`` had to be made an identifier (FIS)."""
 
 
 @dataclass
@@ -57,6 +59,8 @@ class VariableDef:
     output: bool
     loc: Location
     description: str = ""
+    label: str = ""
+    """The name as the file wrote it, when ``name`` had to be made an identifier (FIS)."""
     enabled: bool = True
     universe: tuple[float, float] | None = None
     lock_range: bool = False
@@ -119,6 +123,11 @@ class EngineDef:
     """Comment lines before the engine's first entry."""
     lines: list[str] = field(default_factory=list)
     diagnostics: list[Diagnostic] = field(default_factory=list)
+    points: int | None = None
+    """Integral defuzzifiers sample ``linspace(low, high, points)`` (MATLAB's and Octave's
+    evalfis, 101) instead of fuzzylite's midpoints; ``TrapezoidalCentroid`` is Octave's."""
+    cascade: bool = True
+    """A consequent's hedges carry to the consequents after it (fuzzylite's rules)."""
 
     def report(self, loc: Location, code: str, message: str) -> None:
         """Record an error at ``loc``, with the source line as caret context."""

@@ -75,7 +75,7 @@ def _parse(engine: EngineDef, rule: RuleDef) -> Rule | None:
     if len(statements) != 1 or not isinstance(statements[0], Rule):
         engine.report(start, INVALID, "expected one rule 'if ... then ...'")
         return None
-    return _cascaded(statements[0])
+    return _cascaded(statements[0]) if engine.cascade else statements[0]
 
 
 def _cascaded(rule: Rule) -> Rule:

@@ -61,7 +61,8 @@ class Defuzzifier:
     """How an output's aggregated set becomes a crisp value.
 
     ``method`` is one of ``centroid`` (discrete universe of ``points`` equally spaced points,
-    both ends included: the paper's eqs. 12-13), ``centroid_midpoint`` (fuzzylite's midpoint
+    both ends included: the paper's eqs. 12-13), ``centroid_trapezoidal`` (the same points by
+    the trapezoidal rule: Octave's fuzzy-logic-toolkit), ``centroid_midpoint`` (fuzzylite's midpoint
     rule at ``resolution``), ``centroid_exact`` (closed form for piecewise-linear sets),
     ``bisector``, ``mean_of_maximum``, ``smallest_of_maximum``, ``largest_of_maximum`` (these
     evaluate on ``points``/``resolution`` like the centroids), ``weighted_average`` and
