@@ -214,6 +214,18 @@ def test_unreadable_files_are_diagnostics_not_exceptions(tmp_path: Path) -> None
         ("E001", "file is not UTF-8 text (byte 6)")]
 
 
+def test_an_included_files_problems_name_it_as_the_include_does(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Relative, as written: a fragment's problem named it by its absolute path."""
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "cfg" / "parts").mkdir(parents=True)
+    (tmp_path / "cfg" / "main.yaml").write_text("kind: ruleset\nname: m\n"
+                                                "include: [parts/../parts/bad.yaml]\n")
+    (tmp_path / "cfg" / "parts" / "bad.yaml").write_text("name: [\n")
+    [problem] = validate("cfg/main.yaml")
+    assert problem.location.file == "cfg/parts/bad.yaml" and problem.code == "E001"
+
+
 def test_a_long_found_value_is_quoted_cut_to_a_line(tmp_path: Path) -> None:
     """A wrong file read as YAML is one long plain string (/etc/passwd came back whole as the
     "found string" of E012); the message quotes its first 57 characters and '...'."""

@@ -16,6 +16,7 @@ keeps the location of the file it came from.
 
 from __future__ import annotations
 
+import os
 import re
 import stat
 import sys
@@ -665,8 +666,9 @@ def _read_tree(path: Path, allow_outside: bool, seen: tuple[Path, ...]
             problems.append(document.diagnostic(("include", index), *problem))
             continue
         assert target is not None  # one that does not resolve is a problem above
-        try:
-            included, its_files = _load_tree(target, allow_outside, seen)
+        try:  # loaded by the path as written, so that its messages name it so (not absolute)
+            included, its_files = _load_tree(Path(os.path.normpath(path.parent / name)),
+                                             allow_outside, seen)
         except ConfigError as exc:
             problems.extend(exc.diagnostics)
             continue
