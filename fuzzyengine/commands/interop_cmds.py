@@ -28,13 +28,17 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
                                "fuzzy-logic-toolkit or fuzzylite (docs/interop.md)")
     importer.set_defaults(handler=handle_import)
     exporter = subparsers.add_parser(
-        "export", help="write a ruleset (learned ones too) as FLL, FCL or C99",
+        "export", help="write a ruleset (learned ones too) as FLL, FCL, FIS or C99",
         description="Export a ruleset; learned per-rule centres become ordinary terms (FLL, "
-                    "FCL) or compiled sets (C: NAME.h and NAME.c, C99 with <math.h> only: one "
+                    "FCL, FIS: one behaviour, for MATLAB's or Octave's evalfis) or compiled "
+                    "sets (C: NAME.h and NAME.c, C99 with <math.h> only: one "
                     "behaviour, an expression controller, or a selector with its behaviours).")
     exporter.add_argument("ruleset", metavar="RULESET", help="a ruleset YAML file or folder")
-    exporter.add_argument("--to", choices=("fll", "fcl", "c"), required=True, dest="fmt")
+    exporter.add_argument("--to", choices=("fll", "fcl", "fis", "c"), required=True, dest="fmt")
     exporter.add_argument("--behaviour", metavar="NAME", help="export only this behaviour")
+    exporter.add_argument("--dialect", choices=("matlab", "octave"),
+                          help="FIS: the file gives our numbers in MATLAB's evalfis (default) or "
+                               "Octave's fuzzy-logic-toolkit (docs/interop.md)")
     exporter.add_argument("--controller", metavar="NAME",
                           help="C: the selector (with its behaviours), an expression controller "
                                "or a behaviour, by name as run --controller takes it ('-' "
@@ -82,11 +86,13 @@ def handle_import(args: argparse.Namespace) -> int:
 
 
 def handle_export(args: argparse.Namespace) -> int:
-    """Print or write the ruleset as FLL or FCL text, or write NAME.h and NAME.c."""
+    """Print or write the ruleset as FLL, FCL or FIS text, or write NAME.h and NAME.c."""
     from ..config.validation import load
 
     path = ruleset_file(args.ruleset)
     ruleset = load(path)
+    if args.dialect is not None and args.fmt != "fis":
+        raise UsageError("--dialect chooses whose evalfis a FIS file is for; give --to fis")
     if args.fmt == "c":
         return _export_c(ruleset, path, args)
     if args.prefix is not None:
@@ -95,7 +101,8 @@ def handle_export(args: argparse.Namespace) -> int:
         raise UsageError("--controller chooses what C exports; give --to c (or --behaviour)")
     from ..interop import export_ruleset
 
-    _emit(export_ruleset(ruleset, args.fmt, args.behaviour), args.output)
+    _emit(export_ruleset(ruleset, args.fmt, args.behaviour, dialect=args.dialect or "matlab"),
+          args.output)
     return 0
 
 

@@ -1,13 +1,16 @@
-"""Write a model :class:`~fuzzyengine.model.declarations.Ruleset` as FuzzyLite Language or IEC 61131-7 FCL.
+"""Write a model :class:`~fuzzyengine.model.declarations.Ruleset` as FuzzyLite Language, IEC
+61131-7 FCL or a MATLAB FIS.
 
     fll = export_ruleset(ruleset, "fll")                       # fl.FllImporter().from_string(fll)
     fcl = export_ruleset(ruleset, "fcl", behaviour="tipping")  # a PLC tool chain, or fuzzylite
+    fis = export_ruleset(ruleset, "fis", dialect="octave")     # readfis, then evalfis(x, fis, 101)
 
 What is translated, and how, is planned in :mod:`fuzzyengine.interop.plan`; this module only
 writes text.  FCL cannot record a resolution, an input range policy or an activation
 threshold: the writer states them in ``//`` comments, and our FCL importer takes the
 resolution and threshold as options.  Triangles, trapezoids and shoulders are written as IEC
-points; other shapes in fuzzylite's typed form (``TERM x := Gaussian 5 1.5;``).
+points; other shapes in fuzzylite's typed form (``TERM x := Gaussian 5 1.5;``).  FIS files
+hold one behaviour, for MATLAB or Octave (:mod:`fuzzyengine.interop.fis_export`).
 """
 
 from __future__ import annotations
@@ -19,6 +22,7 @@ from itertools import pairwise
 from ..errors import Location
 from ..model.declarations import Behaviour, NoFirePolicy, Ruleset, Variable
 from .fcl import METHODS, SNORMS, TNORMS
+from .fis_export import EXPORT_DIALECTS, fis_lines
 from .plan import (
     FLL_METHODS,
     FLL_SNORMS,
@@ -40,17 +44,27 @@ _FCL_WORDS = {fuzzylite: word for table in (TNORMS, SNORMS, METHODS)
 Plans = dict[str, tuple[Behaviour, OutputOut]]
 
 
-def export_ruleset(ruleset: Ruleset, fmt: str, behaviour: str | None = None) -> str:
-    """``ruleset`` (or its ``behaviour``) as ``fmt`` text, ``fll`` or ``fcl``.
+def export_ruleset(ruleset: Ruleset, fmt: str, behaviour: str | None = None, *,
+                   dialect: str = "matlab") -> str:
+    """``ruleset`` (or its ``behaviour``) as ``fmt`` text, ``fll``, ``fcl`` or ``fis``.
 
-    Several behaviours become one engine with a rule block each, if they share their inputs.
-    Raises ConfigError (E084, at the YAML location) for what the format cannot express.
+    Several behaviours become one engine with a rule block each, if they share their inputs
+    (FLL, FCL; a FIS file holds one).  ``dialect``: whose evalfis a FIS file is for, ``matlab``
+    or ``octave`` (docs/interop.md).  Raises ConfigError (E084, at the YAML location) for what
+    the format cannot express.
     """
     writers: dict[str, Callable[[Ruleset, tuple[Behaviour, ...], Plans], list[str]]] = {
         "fll": _fll, "fcl": _fcl}
-    if fmt not in writers:
-        raise ValueError(f"unknown export format '{fmt}'; expected one of {', '.join(writers)}")
+    if fmt not in (*writers, "fis") or dialect not in EXPORT_DIALECTS:
+        raise ValueError(f"unknown export format '{fmt}' or FIS dialect '{dialect}'; expected "
+                         f"one of {', '.join((*writers, 'fis'))} and of "
+                         f"{', '.join(EXPORT_DIALECTS)}")
     behaviours = selected(ruleset, behaviour)
+    if fmt == "fis":
+        if len(behaviours) > 1:
+            raise cannot(behaviours[1].loc, "a FIS file holds one behaviour; export one with "
+                         "--behaviour NAME (behaviour=NAME in Python)")
+        return "\n".join(fis_lines(ruleset, behaviours[0], dialect)) + "\n"
     plans = {o.name: (b, output_plan(b, o)) for b in behaviours for o in b.outputs}
     return "\n".join(writers[fmt](ruleset, behaviours, plans)) + "\n"
 

@@ -41,14 +41,14 @@ from .records import (
     parse_line,
 )
 
-_CLASSES = {"trimf": "Triangle", "trapmf": "Trapezoid", "gaussmf": "Gaussian",
+MF_CLASSES = {"trimf": "Triangle", "trapmf": "Trapezoid", "gaussmf": "Gaussian",
             "gbellmf": "Bell", "sigmf": "Sigmoid", "rampmf": "Ramp", "rectmf": "Rectangle",
             "constant": "Constant", "linear": "Linear", "discretemf": "Discrete",
             "binarymf": "Binary", "concavemf": "Concave", "cosinemf": "Cosine",
             "gauss2mf": "GaussianProduct", "pimf": "PiShape", "smf": "SShape", "zmf": "ZShape",
             "dsigmf": "SigmoidDifference", "psigmf": "SigmoidProduct", "spikemf": "Spike",
             "function": "Function", "linsmf": "Ramp", "linzmf": "Ramp"}
-_ORDER = {"linzmf": (1, 0), "gaussmf": (1, 0), "gbellmf": (2, 0, 1), "sigmf": (1, 0),
+MF_ORDER = {"linzmf": (1, 0), "gaussmf": (1, 0), "gbellmf": (2, 0, 1), "sigmf": (1, 0),
           "gauss2mf": (1, 0, 3, 2), "dsigmf": (1, 0, 2, 3), "psigmf": (1, 0, 2, 3)}
 """MATLAB's parameter order → fuzzylite's (Gaussian mean sigma, Bell centre width slope,
 GaussianProduct mean_a sigma_a mean_b sigma_b, SigmoidDifference left rising falling right...)."""
@@ -126,7 +126,7 @@ DIALECTS = {
          "drastic_sum": _DRASTIC.format("drastic_sum")}, _MATLAB_MFS, 101, "octave", True),
     "fuzzylite": Dialect("fuzzylite", {
         "AndMethod": _TNORMS, "OrMethod": _SNORMS, "ImpMethod": _TNORMS, "AggMethod": _SNORMS,
-        "DefuzzMethod": _METHODS}, {}, tuple(_CLASSES), None, "fuzzylite", False),
+        "DefuzzMethod": _METHODS}, {}, tuple(MF_CLASSES), None, "fuzzylite", False),
 }
 """The dialects by name: ``matlab`` (the default), ``octave``, ``fuzzylite``."""
 
@@ -258,17 +258,17 @@ class _Reader:
         """``MFk='name':'class',[p1 p2 ...]`` in fuzzylite's class and parameter order."""
         name, kind = _unquoted(tokens[1]), _unquoted(tokens[2])
         args = [(str(t), self.at(t)) for t in tokens[3:]]
-        if kind not in self.tool.mfs and kind in _CLASSES:
+        if kind not in self.tool.mfs and kind in MF_CLASSES:
             self.engine.report(self.at(tokens[2]), UNSUPPORTED, f"'{kind}' is not a "
                                f"{self.tool.name} membership function: {self.hint()}")
         elif kind not in self.tool.mfs:
             self.engine.report(self.at(tokens[2]), UNSUPPORTED, f"custom membership function "
                                f"'{kind}' (a function of that name on the {self.tool.name} "
                                "path) is not supported")
-        order = _ORDER.get(kind)
+        order = MF_ORDER.get(kind)
         if order and len(args) >= len(order):
             args = [args[i] for i in order] + args[len(order):]
-        return TermDef(name, _CLASSES.get(kind, kind), tuple(args), self.at(tokens[1]), notes)
+        return TermDef(name, MF_CLASSES.get(kind, kind), tuple(args), self.at(tokens[1]), notes)
 
     def hint(self) -> str:
         """Where a name the dialect lacks may come from."""

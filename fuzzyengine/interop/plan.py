@@ -120,7 +120,7 @@ def output_plan(behaviour: Behaviour, variable: OutputVariable) -> OutputOut:
     aggregation = behaviour.operators.aggregation
     plan = OutputOut(variable, (low, high), terms, method, resolution,
                      None if weighted and aggregation == "unbounded_sum" else aggregation, notes)
-    _rule_set_terms(behaviour, plan, weighted)
+    rule_set_terms(behaviour, plan, weighted)
     return plan
 
 
@@ -146,7 +146,7 @@ def term_out(term: Term, behaviour: Behaviour, weighted: bool = False) -> TermOu
     return TermOut(term.name, _CLASSES[term.shape], p, term.height, term.shape)
 
 
-def _rule_set_terms(behaviour: Behaviour, plan: OutputOut, weighted: bool) -> None:
+def rule_set_terms(behaviour: Behaviour, plan: OutputOut, weighted: bool) -> None:
     """Per-rule sets → terms: one per distinct centre (one per rule if weights would merge)."""
     variable = plan.variable
     shape = variable.rule_sets

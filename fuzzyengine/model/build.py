@@ -97,7 +97,8 @@ class _Builder(StatementReader):
     def variable(self, path: JsonPath, name: str, spec: dict[str, Any]) -> Variable:
         """An input variable."""
         return Variable(name, _universe(spec), self._terms(path, spec.get("terms", {})),
-                        spec.get("description", ""), loc=self.document.locate(path, key=True))
+                        spec.get("description", ""), loc=self.document.locate(path, key=True),
+                        label=spec.get("label"))
 
     def output(self, path: JsonPath, name: str, spec: dict[str, Any], kind: str
                ) -> OutputVariable:
@@ -118,7 +119,7 @@ class _Builder(StatementReader):
             loc=locate((*path, "rule_sets")))
         return OutputVariable(name, _universe(spec), self._terms(path, spec.get("terms", {})),
                               spec.get("description", ""), loc=locate(path, key=True),
-                              defuzzifier=defuzzifier, no_rule_fired=no_fire,
+                              label=spec.get("label"), defuzzifier=defuzzifier, no_rule_fired=no_fire,
                               rule_sets=rule_sets)
 
     def _terms(self, path: JsonPath, specs: dict[str, Any]) -> tuple[Term, ...]:
@@ -131,7 +132,8 @@ class _Builder(StatementReader):
                 params, coefficients = tuple(map(float, spec["params"])), ()
             terms.append(Term(name, spec["shape"], params, float(spec.get("height", 1.0)),
                               coefficients, loc=self.document.locate((*path, "terms", name),
-                                                                     key=True)))
+                                                                     key=True),
+                              label=spec.get("label")))
         return tuple(terms)
 
     def _check_coefficients(self, path: JsonPath, inputs: tuple[Variable, ...],

@@ -39,6 +39,8 @@ class Term:
     height: float = 1.0
     coefficients: tuple[tuple[str, float], ...] = ()
     loc: Location = located()
+    label: str | None = None
+    """The name as an imported file wrote it (a MATLAB 'Food-Quality'): export writes it back."""
 
 
 @dataclass(frozen=True)
@@ -106,6 +108,8 @@ class Variable:
     terms: tuple[Term, ...]
     description: str = ""
     loc: Location = located()
+    label: str | None = None
+    """The name as an imported file wrote it (a MATLAB 'Food-Quality'): export writes it back."""
 
     def term(self, name: str) -> Term | None:
         """The term called ``name``, or None."""
