@@ -264,7 +264,10 @@ def compile_behaviour(behaviour: Behaviour) -> BehaviourTables:
                                else np.zeros((len(behaviour.rules), 0))),
         grid_offsets=frozen_array(np.cumsum([0] + [g.shape[1] for g in grids]), np.int64),
         grids=frozen_array(np.concatenate([c[0].grid for c in compiled]) if compiled else []),
-        implication=ops.implication, aggregation=ops.aggregation)
+        implication=ops.implication, aggregation=ops.aggregation,
+        window_starts=frozen_array(np.stack([c[0].window_start for c in compiled], axis=1)
+                                   .reshape(len(behaviour.rules), -1), np.int64),
+        window_widths=frozen_array([c[0].window.shape[1] for c in compiled], np.int64))
     return BehaviourTables(
         name=behaviour.name, kind=behaviour.kind, input_names=input_names,
         output_names=tuple(v.name for v in behaviour.outputs),

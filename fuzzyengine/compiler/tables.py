@@ -210,7 +210,9 @@ class ConsequentTables:
     ``centres`` (R, O) per-rule set centres (NaN where a rule does not set a per-rule set of
     that output); ``rule_grid`` (R, sum P) every rule's output set on each output's grid
     (compiled centres), concatenated at ``grid_offsets`` (O + 1,), as are the grids themselves
-    in ``grids`` (sum P,); the ``implication`` and ``aggregation`` norms.
+    in ``grids`` (sum P,); the ``implication`` and ``aggregation`` norms.  ``window_starts``
+    (R, O) and ``window_widths`` (O,): each output's ``OutputTables.window_start`` and window
+    width side by side, so that a compiled loop folds only the windows of every output at once.
     """
 
     centres: Array
@@ -219,6 +221,8 @@ class ConsequentTables:
     grids: Array
     implication: str
     aggregation: str
+    window_starts: Array
+    window_widths: Array
 
 
 @dataclass(frozen=True, eq=False)

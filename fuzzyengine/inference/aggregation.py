@@ -66,8 +66,11 @@ def rule_rows(tables: BehaviourTables, o: int, rules: Array, centres: Array | No
 
 
 def fired_entries(tables: BehaviourTables, o: int, f: Firing) -> tuple[Array, Array, Array]:
-    """The firings of rules that set output ``o``, consequent hedges applied to the degree."""
+    """The firings of rules that set output ``o``, consequent hedges applied to the degree;
+    ``f``'s own arrays (to be read, not written) where every rule sets it, unhedged."""
     out = tables.outputs[o]
+    if not out.rule_hedges and bool((out.rule_term >= RULE_SET).all()):
+        return f.rows, f.rules, f.degrees  # nothing to leave out: no copies of every firing
     mine = out.rule_term[f.rules] >= RULE_SET
     rows, rules, degrees = f.rows[mine], f.rules[mine], f.degrees[mine]
     for rule, hedges in out.rule_hedges:

@@ -6,7 +6,8 @@ by max or sum, then the centroid) is where small systems spend their time, in pa
 one compiled loop that keeps a row's grid in cache and touches only each fired set's window.
 Grid rule bases find their fired rules by enumerating each input's non-zero terms
 (:func:`cell_firing`), which numpy does with arrays of every combination; the loop walks them.
-One sample's grids (:func:`single_centroids`) cost numpy about ten calls; the loop is one.
+One sample's grids (:func:`single_centroids`) cost numpy about ten calls; the loop is one, and
+a grid rule base's sample is fired and defuzzified in a single call (:func:`single_cells`).
 
 Both give the numpy path's numbers bit for bit, and the firings in its order: max folds are
 exact in any order, sums fold in the firing order as ``np.add.at`` does, the centroid's two
@@ -26,9 +27,10 @@ from typing import Any
 import numpy as np
 
 from ..arrays import Array
+from ..compiler.tables import BehaviourTables, ConsequentTables
 
 __all__ = ["BACKENDS", "BackendUnavailableError", "cell_firing", "centroid_outputs", "covers",
-           "fires_cells", "require", "single_centroids"]
+           "fires_cells", "require", "single_cells", "single_centroids"]
 
 BACKENDS = ("numpy", "numba")
 """What runs inference: numpy (the default), or numba for the stages it covers."""
@@ -98,27 +100,51 @@ def cell_firing(m: Array, term_offsets: Array, cells: tuple[Array, Array, Array,
     return found
 
 
-def single_centroids(fired: tuple[Array, Array], consequents: tuple[Array, Array, Array],
-                     norms: tuple[str, str]) -> list[float]:
+def single_centroids(fired: tuple[Array, Array], consequents: ConsequentTables) -> list[float]:
     """One sample's centroids (O,) from its fired rules and strengths, as
-    :func:`~.one_sample.single_values` computes them; ``consequents``: the rules' grid rows,
-    the grid offsets and the grids (:class:`~fuzzyengine.compiler.tables.ConsequentTables`);
-    ``norms``: the implication and aggregation (:func:`covers`)."""
+    :func:`~.one_sample.single_values` computes them, folding only each set's window
+    (``consequents``' window starts and widths; its norms :func:`covers`)."""
     rules, strengths = fired
-    rule_grid, offsets, grids = consequents
     out: list[float] = _compiled()[2](
-        np.asarray(rules, dtype=np.int64), np.asarray(strengths, dtype=np.float64), rule_grid,
-        offsets, grids, IMPLICATIONS[norms[0]], AGGREGATIONS[norms[1]]).tolist()
+        np.asarray(rules, dtype=np.int64), np.asarray(strengths, dtype=np.float64),
+        consequents.rule_grid, _grid_sets(consequents), consequents.grids,
+        IMPLICATIONS[consequents.implication], AGGREGATIONS[consequents.aggregation]).tolist()
     return out
 
 
+def single_cells(m: list[float], tables: BehaviourTables) -> list[float]:
+    """One sample's centroids (O,) from its membership columns ``m`` in one compiled call:
+    the cell firings of :func:`cell_firing`, weighed as the single-sample path weighs them,
+    folded and defuzzified as :func:`single_centroids` does; for ``fast_single`` tables whose
+    conjunction :func:`fires_cells` and whose outputs the loop :func:`covers` (no firing
+    arrays and one call instead of two: a simulator's step)."""
+    cells, premises, consequents = tables.cells, tables.premises, tables.consequents
+    out: list[float] = _compiled()[3](
+        np.array([m]), tables.inputs.term_offsets,
+        (cells.strides, cells.lookup, cells.keys, cells.rules),
+        (premises.weights, premises.threshold, CONJUNCTIONS[premises.conjunction]),
+        consequents.rule_grid, _grid_sets(consequents), consequents.grids,
+        (IMPLICATIONS[consequents.implication], AGGREGATIONS[consequents.aggregation])).tolist()
+    return out
+
+
+def _grid_sets(consequents: ConsequentTables) -> tuple[Array, Array, Array]:
+    """The grid bounds, window starts and window widths the single-sample loops fold by."""
+    return consequents.grid_offsets, consequents.window_starts, consequents.window_widths
+
+
 @cache
-def _compiled() -> tuple[Callable[..., Any], Callable[..., Any], Callable[..., Any]]:
-    """The jitted loops: batch centroids, cell firing, one sample's centroids (compiled on
-    first use; numba caches them on disk)."""
+def _compiled() -> tuple[Callable[..., Any], ...]:
+    """The jitted loops: batch centroids, cell firing, one sample's centroids, one sample's
+    firing and centroids (compiled on first use; numba caches them on disk)."""
     try:
-        from .numba_loops import cell_firing_loop, centroid_loop, single_centroids_loop
+        from .numba_loops import (
+            cell_firing_loop,
+            centroid_loop,
+            single_cells_loop,
+            single_centroids_loop,
+        )
     except ImportError as error:
         raise BackendUnavailableError("backend 'numba' needs numba: pip install "
                                       "'fuzzyengine[numba]'") from error
-    return centroid_loop, cell_firing_loop, single_centroids_loop
+    return centroid_loop, cell_firing_loop, single_centroids_loop, single_cells_loop

@@ -25,6 +25,8 @@ from .compiled import require
 from .firing import Firing, cells_apply, dense_firing, firing, memberships
 from .one_sample import (
     compiled_cell_firing,
+    compiled_single,
+    fuses,
     inside_universes,
     python_firing,
     python_weighted,
@@ -233,6 +235,8 @@ def _fast_raw(tables: BehaviourTables, values: list[float], centres: Array | Non
     table, or plain-Python firing), or None where the batch path must take over."""
     one = tables.one_sample
     if one.fast_single:
+        if backend == "numba" and centres is None and fuses(tables):
+            return compiled_single(tables, values)
         cells = single_firing(tables, values) if backend == "numpy" or one.weighted_single \
             else compiled_cell_firing(tables, values)
         if cells is None:

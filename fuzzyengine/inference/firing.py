@@ -184,11 +184,19 @@ def firing(tables: BehaviourTables, x: Array, backend: str = "numpy") -> Firing:
                      else _cell_firing(tables, m))
     else:
         dense = np.flatnonzero(tables.premises.conjunctive)
-    for rules, degrees in ((dense, _dense_degrees(tables, m, dense)),
-                           (tables.premises.program_rules, _program_degrees(tables, m))):
-        rows, cols = np.nonzero(degrees > 0)
-        parts.append((rows, rules[cols], degrees[rows, cols]))
-    rows, rules, degrees = (np.concatenate(p) for p in zip(*parts, strict=True))
+    programs = tables.premises.program_rules
+    for rules, degrees in ((dense, _dense_degrees(tables, m, dense) if len(dense) else None),
+                           (programs, _program_degrees(tables, m) if len(programs) else None)):
+        if degrees is not None:  # None: no rules of this kind (a grid rule base's common case)
+            rows, cols = np.nonzero(degrees > 0)
+            parts.append((rows, rules[cols], degrees[rows, cols]))
+    if not parts:
+        return Firing(np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros(0), len(x),
+                      tables.n_rules)
+    rows, rules, degrees = (np.concatenate(p) if len(parts) > 1 else p[0]
+                            for p in zip(*parts, strict=True))
+    if tables.premises.unit_weights and tables.premises.threshold <= 0:
+        return Firing(rows, rules, degrees, len(x), tables.n_rules)  # d·1 = d, d > 0 ≥ threshold
     degrees = degrees * tables.premises.weights[rules]
     keep = (degrees > 0) & (degrees >= tables.premises.threshold)
     return Firing(rows[keep], rules[keep], degrees[keep], len(x), tables.n_rules)

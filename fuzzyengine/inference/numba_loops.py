@@ -7,7 +7,8 @@ import numpy as np
 
 from ..arrays import Array
 
-__all__ = ["cell_firing_loop", "centroid_loop", "pairwise_sum", "single_centroids_loop"]
+__all__ = ["cell_firing_loop", "centroid_loop", "pairwise_sum", "single_cells_loop",
+           "single_centroids_loop"]
 
 
 BLOCK = 128
@@ -83,22 +84,35 @@ def pairwise_sum(a: Array, n: int, frames: Array, sums: Array) -> float:  # prag
 
 
 @numba.njit(cache=True, nogil=True)
+def _buckets(rows: Array, n_rows: int) -> tuple[Array, Array]:  # pragma: no cover (compiled)
+    """Where each row's firings begin (N + 1,) in ``order``, the firings bucketed by row
+    (stable); ``order`` is the identity where the rows ascend already (cell firings do), and no
+    pass scatters them."""
+    begin = np.zeros(n_rows + 1, dtype=np.int64)
+    ascending = True
+    for k in range(len(rows)):
+        begin[rows[k] + 1] += 1
+        ascending &= k == 0 or rows[k - 1] <= rows[k]
+    for r in range(n_rows):
+        begin[r + 1] += begin[r]
+    if ascending:
+        return begin, np.arange(len(rows))
+    order = np.empty(len(rows), dtype=np.int64)
+    filled = begin[:-1].copy()
+    for k in range(len(rows)):
+        order[filled[rows[k]]] = k
+        filled[rows[k]] += 1
+    return begin, order
+
+
+@numba.njit(cache=True, nogil=True)
 def centroid_loop(rows: Array, which: Array, degrees: Array, n_rows: int, starts: Array,
                   values: Array, grid: Array, implication: int, aggregation: int
                   ) -> Array:  # pragma: no cover (compiled)
     """:func:`.compiled.centroid_outputs`' loop: the firings bucketed by row (stable), then per
     row the fold of its firings' windows and the centroid of the first ``len(grid)`` points."""
     points, width = len(grid), values.shape[1]
-    begin = np.zeros(n_rows + 1, dtype=np.int64)
-    for k in range(len(rows)):
-        begin[rows[k] + 1] += 1
-    for r in range(n_rows):
-        begin[r + 1] += begin[r]
-    order = np.empty(len(rows), dtype=np.int64)
-    filled = begin[:-1].copy()
-    for k in range(len(rows)):
-        order[filled[rows[k]]] = k
-        filled[rows[k]] += 1
+    begin, order = _buckets(rows, n_rows)
     acc = np.zeros(points + width)
     moment = np.empty(points)
     frames, sums = np.empty((3, DEPTH), dtype=np.int64), np.empty(DEPTH)
@@ -177,6 +191,21 @@ def _advance(slot: Array, counts: Array) -> bool:  # pragma: no cover (compiled)
 
 
 @numba.njit(cache=True, nogil=True)
+def _combination(m: Array, r: int, term_offsets: Array, strides: Array, active: Array,
+                 slot: Array, conjunction: int) -> tuple[int, float]:  # pragma: no cover
+    """The cell key and degree of row ``r``'s combination ``slot`` of active terms, the
+    degree folded input by input (as numpy broadcasts the conjunction)."""
+    key, degree = 0, 0.0
+    for i in range(len(strides)):
+        term = active[i, slot[i]]
+        key += term * strides[i]
+        value = m[r, term_offsets[i] + term]
+        degree = value if i == 0 else (min(degree, value) if conjunction == 0
+                                       else degree * value)
+    return key, degree
+
+
+@numba.njit(cache=True, nogil=True)
 def cell_firing_loop(m: Array, term_offsets: Array, strides: Array, lookup: Array, keys: Array,
                      key_rules: Array, conjunction: int
                      ) -> tuple[Array, Array, Array]:  # pragma: no cover (compiled)
@@ -197,13 +226,7 @@ def cell_firing_loop(m: Array, term_offsets: Array, strides: Array, lookup: Arra
         slot[:] = 0
         more = True
         while more:
-            key, degree = 0, 0.0
-            for i in range(n_inputs):
-                term = active[i, slot[i]]
-                key += term * strides[i]
-                value = m[r, term_offsets[i] + term]
-                degree = value if i == 0 else (min(degree, value) if conjunction == 0
-                                               else degree * value)
+            key, degree = _combination(m, r, term_offsets, strides, active, slot, conjunction)
             rule = _rule_of(key, lookup, keys, key_rules)
             if rule >= 0 and degree > 0:
                 rows[hits], rules[hits], degrees[hits] = r, rule, degree
@@ -213,24 +236,29 @@ def cell_firing_loop(m: Array, term_offsets: Array, strides: Array, lookup: Arra
 
 
 @numba.njit(cache=True, nogil=True)
-def single_centroids_loop(rules: Array, strengths: Array, rule_grid: Array, bounds: Array,
-                          grids: Array, implication: int, aggregation: int
-                          ) -> Array:  # pragma: no cover (compiled)
-    """:func:`.compiled.single_centroids`' loop: the fired rules' whole grid rows (every output's, side by
-    side, split at ``bounds``) implicated and folded in firing order, then each output's two
-    pairwise sums; NaN where an output's area is 0."""
-    acc = np.zeros(rule_grid.shape[1])
-    for k in range(len(rules)):
-        degree = strengths[k]
-        row = rule_grid[rules[k]]
-        for p in range(len(acc)):
-            v = min(degree, row[p]) if implication == 0 else degree * row[p]
-            if k == 0:
-                acc[p] = v
-            elif aggregation == 0:
+def _fold_windows(acc: Array, rule: int, degree: float, rule_grid: Array,
+                  grid_sets: tuple[Array, Array, Array], norms: tuple[int, int]
+                  ) -> None:  # pragma: no cover (compiled)
+    """One fired rule's sets folded into ``acc`` (every output's grid side by side): only each
+    set's window (``grid_sets``: the grid bounds (O + 1,), window starts (R, O) and widths
+    (O,)); the points outside it are 0, which neither max nor a sum changes."""
+    bounds, starts, widths = grid_sets
+    implication, aggregation = norms
+    for o in range(len(widths)):
+        first = bounds[o] + starts[rule, o]
+        for p in range(first, min(first + widths[o], bounds[o + 1])):
+            v = rule_grid[rule, p]
+            v = min(degree, v) if implication == 0 else degree * v
+            if aggregation == 0:
                 acc[p] = max(acc[p], v)
             else:
                 acc[p] += v
+
+
+@numba.njit(cache=True, nogil=True)
+def _grid_centroids(acc: Array, bounds: Array, grids: Array) -> Array:  # pragma: no cover
+    """Each output's centroid (O,) of its part of ``acc`` by numpy's two pairwise sums; NaN
+    where its area is 0."""
     moment = acc * grids
     frames, sums = np.empty((3, DEPTH), dtype=np.int64), np.empty(DEPTH)
     out = np.empty(len(bounds) - 1)
@@ -239,3 +267,44 @@ def single_centroids_loop(rules: Array, strengths: Array, rule_grid: Array, boun
         den = pairwise_sum(acc[lo:hi], hi - lo, frames, sums)
         out[o] = pairwise_sum(moment[lo:hi], hi - lo, frames, sums) / den if den != 0.0 else np.nan
     return out
+
+
+@numba.njit(cache=True, nogil=True)
+def single_centroids_loop(rules: Array, strengths: Array, rule_grid: Array,
+                          grid_sets: tuple[Array, Array, Array], grids: Array, implication: int,
+                          aggregation: int) -> Array:  # pragma: no cover (compiled)
+    """:func:`.compiled.single_centroids`' loop: the fired rules' windows on every output's
+    grid implicated and folded in firing order from 0 (as the batch loop folds a row), then
+    each output's centroid."""
+    acc = np.zeros(rule_grid.shape[1])
+    for k in range(len(rules)):
+        _fold_windows(acc, rules[k], strengths[k], rule_grid, grid_sets, (implication, aggregation))
+    return _grid_centroids(acc, grid_sets[0], grids)
+
+
+@numba.njit(cache=True, nogil=True)
+def single_cells_loop(m: Array, term_offsets: Array, cells: tuple[Array, Array, Array, Array],
+                      strengths: tuple[Array, float, int], rule_grid: Array,
+                      grid_sets: tuple[Array, Array, Array], grids: Array,
+                      norms: tuple[int, int]) -> Array:  # pragma: no cover (compiled)
+    """:func:`.compiled.single_cells`' loop: one sample's cell firings (``m`` (1, C); ``cells``
+    the strides, lookup, keys and key rules), as :func:`cell_firing_loop` finds them, weighed
+    (``strengths``: the weights, the threshold, the conjunction) and folded as they are found,
+    then each output's centroid: one call, no arrays of firings."""
+    strides, lookup, keys, key_rules = cells
+    weights, threshold, conjunction = strengths
+    n_inputs = len(strides)
+    widest = np.max(term_offsets[1:] - term_offsets[:-1])
+    active = np.empty((n_inputs, widest), dtype=np.int64)
+    counts, slot = np.empty(n_inputs, dtype=np.int64), np.zeros(n_inputs, dtype=np.int64)
+    acc = np.zeros(rule_grid.shape[1])
+    more = _active_terms(m, 0, term_offsets, active, counts)
+    while more:
+        key, degree = _combination(m, 0, term_offsets, strides, active, slot, conjunction)
+        rule = _rule_of(key, lookup, keys, key_rules)
+        more = _advance(slot, counts)
+        if rule >= 0 and degree > 0:
+            strength = degree * weights[rule]
+            if threshold <= 0 or strength >= threshold:
+                _fold_windows(acc, rule, strength, rule_grid, grid_sets, norms)
+    return _grid_centroids(acc, grid_sets[0], grids)

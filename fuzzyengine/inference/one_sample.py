@@ -20,11 +20,11 @@ from ..fuzzy.defuzzifiers import DEFUZZIFIERS
 from ..fuzzy.norms import TNORMS, aggregate
 from ..fuzzy.shapes.basic import linear_value
 from .aggregation import rule_rows
-from .compiled import cell_firing, covers, fires_cells, single_centroids
+from .compiled import cell_firing, covers, fires_cells, single_cells, single_centroids
 from .firing import python_memberships
 
-__all__ = ["compiled_cell_firing", "inside_universes", "python_firing", "python_weighted",
-           "single_firing", "single_outputs", "single_values"]
+__all__ = ["compiled_cell_firing", "compiled_single", "fuses", "inside_universes", "python_firing",
+           "python_weighted", "single_firing", "single_outputs", "single_values"]
 
 
 
@@ -115,6 +115,24 @@ def compiled_cell_firing(tables: BehaviourTables, x: list[float]) -> tuple[Array
     return _weighed(tables, rules, degrees)
 
 
+def fuses(tables: BehaviourTables) -> bool:
+    """Whether the numba backend fires and defuzzifies one sample in one compiled call
+    (:func:`compiled_single`): a ``fast_single`` grid rule base of centroids under norms the
+    loops cover."""
+    consequents = tables.consequents
+    return (tables.one_sample.fast_single and not tables.one_sample.weighted_single
+            and fires_cells(tables.premises.conjunction)
+            and all(covers(out.method, consequents.implication, consequents.aggregation)
+                    for out in tables.outputs))
+
+
+def compiled_single(tables: BehaviourTables, x: list[float]) -> list[float] | None:
+    """Raw outputs (O,) of one sample by :func:`~.compiled.single_cells` on the plain-Python
+    memberships (:func:`fuses` tables); None where those are (the batch path takes over)."""
+    m = python_memberships(tables, x)
+    return None if m is None else single_cells(m, tables)
+
+
 def _weighed(tables: BehaviourTables, rules: Array, degree: Array) -> tuple[Array, Array]:
     """The fired rules and their strengths: degrees times weights, at least the threshold."""
     strength = degree if tables.premises.unit_weights else degree * tables.premises.weights[rules]
@@ -138,9 +156,7 @@ def single_values(tables: BehaviourTables, rules: Array, strength: Array,
     if backend == "numba" and centres is None and all(
             covers(out.method, consequents.implication, consequents.aggregation)
             for out in tables.outputs):
-        return single_centroids((rules, strength), (consequents.rule_grid,
-                                                    consequents.grid_offsets, consequents.grids),
-                                (consequents.implication, consequents.aggregation))
+        return single_centroids((rules, strength), consequents)
     sets = tables.consequents.rule_grid[rules]
     if centres is not None:
         for o in range(len(tables.outputs)):
