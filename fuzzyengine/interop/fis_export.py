@@ -7,7 +7,8 @@ written: every feature the dialect would read differently is refused with E084 w
 ruleset says it (docs/interop.md, "Exporting to FIS").  Names are written as their ``label``
 where an import kept one, so import, export and import again give the same names.  Learned
 per-rule centres become ordinary MFs (:func:`.plan.rule_set_terms`); a shoulder or ramp
-becomes a ``trapmf`` with infinite ends (both tools' trapmf give exactly the ramp).
+becomes MATLAB's ``linsmf``/``linzmf``, or for Octave (which has neither) a ``trapmf`` closed
+beyond the range, exact on the range only (:func:`_mf`).
 """
 
 from __future__ import annotations
