@@ -123,6 +123,18 @@ def test_the_startup_figures_cover_the_three_commands_and_their_targets() -> Non
     assert data["load_average"] >= 0
 
 
+def test_the_csv_figures_cover_the_issues_two_sizes_with_pyfuzzylite_at_the_smaller() -> None:
+    """Issue 14 item 3's sizes: 100,000 rows beside pyfuzzylite, 10^6 rows alone; each rate
+    is its rows over its seconds."""
+    data = json.loads((DATA / "csv_batch.json").read_text(encoding="utf-8"))
+    by_rows = {(r["rows"], r["file"]): r for r in data["results"]}
+    assert {(100_000, "csv"), (1_000_000, "csv")} <= set(by_rows)
+    assert by_rows[100_000, "csv"]["pyfuzzylite_seconds"] > 0
+    assert all(r["rows_per_second"] == pytest.approx(r["rows"] / r["seconds"])
+               for r in data["results"])
+    assert data["environment"]["pyfuzzylite"]
+
+
 def test_the_scaling_figures_cover_this_process_and_one_and_two_workers() -> None:
     data = json.loads((DATA / "scaling.json").read_text(encoding="utf-8"))
     runs = {c["configuration"]: c for c in data["configurations"]}

@@ -10,6 +10,7 @@ The figures come from the benchmarks' ``--json`` output, kept in ``docs/performa
     python benchmarks/bench_scaling.py --json docs/performance/scaling.json
     python benchmarks/bench_sweep_scaling.py --json docs/performance/sweep_scaling.json
     python benchmarks/bench_export_c.py --json docs/performance/export_c.json
+    python benchmarks/bench_csv_batch.py --json docs/performance/csv_batch.json
     python tools/performance_page.py render            # rewrite the page's tables
     python tools/performance_page.py render --check    # 1 if the page is out of date
     python tools/performance_page.py plot              # redraw docs/images/performance_growth.png
@@ -210,9 +211,23 @@ def export_c(data: dict[str, Any]) -> str:
             "\n\n" + "\n".join(lines) + "\n\n" + measured_on(data))
 
 
+def csv_batch(data: dict[str, Any]) -> str:
+    """One row per size and file kind: the whole process's seconds and rows per second, and
+    pyfuzzylite's in-process seconds on the same rows with its time over ours."""
+    lines = ["| rows | file | fuzzyengine infer --batch, s | rows/s | pyfuzzylite in-process, s | "
+             "× pyfuzzylite |", "|---|---|---|---|---|---|"]
+    for r in data["results"]:
+        theirs = r["pyfuzzylite_seconds"]
+        lines.append(f"| {r['rows']:,} | {r['file']} | {r['seconds']:.2f} | "
+                     f"{r['rows_per_second']:,.0f} | "
+                     + (f"{theirs:.2f} | {theirs / r['seconds']:.1f} |" if theirs else "| |"))
+    return (f"Medians of {data['runs']} runs; load average {data['load_average']:.1f}.\n\n"
+            + "\n".join(lines) + "\n\n" + measured_on(data))
+
+
 TABLES = {"small_systems": small_systems, "learning_loop": learning_loop, "inference": inference,
           "growth": growth, "startup": startup, "scaling": scaling,
-          "sweep_scaling": sweep_scaling, "export_c": export_c}
+          "sweep_scaling": sweep_scaling, "export_c": export_c, "csv_batch": csv_batch}
 
 
 def load(name: str) -> dict[str, Any]:
