@@ -19,10 +19,11 @@ MAMDANI_DEFUZZ = ("centroid", "mom", "som", "lom")
 SUGENO_DEFUZZ = ("wtaver", "wtsum")
 MFS = ("trimf", "trapmf", "gaussmf", "gauss2mf", "gbellmf", "sigmf", "dsigmf", "psigmf", "pimf",
        "smf", "zmf")
-PREMISE_HEDGES = (0.0, 0.0, 0.05, 0.1, 0.2, 0.4, 0.8)
-"""Fractions of a premise code: exponents 0.5, 1, 2, 4, 8 (Octave: round(100 f)/10)."""
-SUGENO_HEDGES = (0.0, 0.0, 0.05, 0.2, 0.4)
-"""Fractions of a Sugeno conclusion: the degree to the power 2, 1/2, 1/4."""
+PREMISE_HEDGES = (0.0, 0.0, 0.05, 0.1, 0.2, 0.4, 0.8, 0.3, 0.15, 0.07)
+"""Fractions of a premise code: exponents 0.5, 1, 2, 4, 8 (very, somewhat) and 3, 1.5, 0.7
+(the power hedge; Octave: round(100 f)/10)."""
+SUGENO_HEDGES = (0.0, 0.0, 0.05, 0.2, 0.4, 0.3, 0.15, 0.07)
+"""Fractions of a Sugeno conclusion: the degree to the power 2, 1/2, 1/4, 1/3, 1/1.5, 1/0.7."""
 NAMES = ("Low-Level", "Mid.Level", "High", "2nd", "if", "a-b", "a_b", "Very-High")
 """Term names: hyphens, a dot, a digit first, a keyword, two that map alike (Octave's readfis
 splits names at spaces, so none has one)."""

@@ -26,6 +26,7 @@ from fuzzyengine.dsl.statements import (
     Premise,
     Rule,
     Statement,
+    power_hedge,
 )
 from fuzzyengine.errors import ConfigError, Location
 
@@ -79,6 +80,16 @@ def test_seldom_is_a_hedge_and_round_trips() -> None:
     assert format_rule(rule(text)) == text
     with pytest.raises(ConfigError, match="'seldom' is a reserved word"):
         parse_rules("if x is low then seldom is 1")
+
+
+def test_a_power_hedge_composes_like_the_others_and_round_trips() -> None:
+    """``^h`` is x^h, any h > 0; hedges apply right to left, so ``^3 very`` is (x^2)^3."""
+    assert premise("x is ^3 very low") == Atom("x", "low", ("^3", "very"))
+    assert premise("x is not ^2.5e-1 low") == Atom("x", "low", ("not", "^0.25"))
+    assert premise("x is ^3.0 low") == premise("x is ^3 low") == Atom("x", "low", (power_hedge(3),))
+    text = "if x is ^1.5 low then v is ^0.3333333333333333 fast"
+    assert format_rule(rule(text)) == text
+    assert rule(text).consequents[0].hedges == (power_hedge(1 / 3),)
 
 
 def test_numeric_and_learned_consequents_separated_by_comma_or_and() -> None:
@@ -185,6 +196,9 @@ def test_format_rule_writes_centres_exactly_and_drops_redundant_parentheses() ->
     (Rule(A, (Consequent("v", centre=1.0, hedges=("very",)),)), "hedges only with a term"),
     (Rule(Atom("x", "low", ("slightly",)), (Consequent("v", learned=True),)),
      "'slightly' is not a hedge"),
+    (Rule(Atom("x", "low", ("^0",)), (Consequent("v", learned=True),)), "'\\^0' is not a hedge"),
+    (Rule(Atom("x", "low", ("^3.0",)), (Consequent("v", learned=True),)),
+     "'\\^3.0' is not a hedge"),
 ])
 def test_format_refuses_what_the_dsl_could_not_read_back(statement: Statement,
                                                          complaint: str) -> None:
@@ -193,7 +207,9 @@ def test_format_refuses_what_the_dsl_could_not_read_back(statement: Statement,
 
 
 NAMES = st.sampled_from(["x", "y", "speed", "d1", "_z", "VN", "far_away"])
-ATOMS = st.builds(Atom, NAMES, NAMES, st.lists(st.sampled_from(HEDGES), max_size=3).map(tuple))
+HEDGE = st.one_of(st.sampled_from(HEDGES), st.floats(min_value=0.0, exclude_min=True,
+                                                    allow_infinity=False).map(power_hedge))
+ATOMS = st.builds(Atom, NAMES, NAMES, st.lists(HEDGE, max_size=3).map(tuple))
 PREMISES = st.recursive(ATOMS, lambda inner: st.one_of(
     st.builds(Not, inner),
     st.builds(And, st.lists(inner, min_size=2, max_size=4).map(tuple)),
@@ -201,7 +217,7 @@ PREMISES = st.recursive(ATOMS, lambda inner: st.one_of(
 FINITE = st.floats(allow_nan=False, allow_infinity=False)
 CONSEQUENTS = st.one_of(
     st.builds(Consequent, NAMES, term=NAMES,
-              hedges=st.lists(st.sampled_from(HEDGES), max_size=2).map(tuple)),
+              hedges=st.lists(HEDGE, max_size=2).map(tuple)),
     st.builds(Consequent, NAMES, centre=FINITE),
     st.builds(Consequent, NAMES, learned=st.just(True)))
 WEIGHTS = st.floats(min_value=0.0, max_value=1.0)
@@ -271,6 +287,11 @@ GOLDEN = [
     ("if x is low then v is 1.2.3", "1:23 E402 '1.2.3' is not a valid number"),
     ("if x is low then v is 1_000", "1:23 E402 '1_000' is not a valid number"),
     ("if x is low then v is 1e999", "1:23 E402 '1e999' is too large: numbers must be finite"),
+    ("if x is ^0 low then v is 1", "1:10 E402 a power hedge's exponent must be > 0; found 0"),
+    ("if x is ^-2 low then v is 1", "1:10 E402 a power hedge's exponent must be > 0; found -2"),
+    ("if x is low then v is ^1e999 fast",
+     "1:24 E402 '1e999' is too large: numbers must be finite"),
+    ("if x is ^ low then v is 1", "1:11 E401 expected a number after '^', found 'low'"),
     ("grid then v is ?", "1:6 E401 expected a variable name after 'grid', found 'then'"),
     ("grid a b then v is ?", "1:8 E401 expected ',', 'in' or 'then' after 'a', found 'b'"),
     ("grid a in [] then v is ?", "1:12 E401 expected a term name after '[', found ']'"),

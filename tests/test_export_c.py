@@ -155,6 +155,19 @@ def test_shipped_behaviours_give_the_engines_numbers(path: str, behaviour: str |
 
 
 @needs_cc
+def test_power_hedges_are_pow_of_their_exponent(tmp_path: Path) -> None:
+    """``^h`` in a premise and a consequent is ``pow(x, h)``, the engine's numbers within 1e-9."""
+    text = (ROOT / "rulesets/examples/tipper.yaml").read_text(encoding="utf-8").replace(
+        "service is good then tip is average", "service is ^3 good then tip is ^0.7 average"
+    ).replace("food is delicious", "food is not ^1.5 delicious")
+    (tmp_path / "tipper.yaml").write_text(text, encoding="utf-8")
+    ruleset = load(tmp_path / "tipper.yaml")
+    source = export_c(ruleset, None, "fz")[1]
+    assert "pow(m[1], 3.0)" in source and "pow(m[4], 1.5)" in source and "pow(g, 0.7)" in source
+    assert_agrees(ruleset, None, tmp_path / "c")
+
+
+@needs_cc
 def test_a_learned_behaviour_exports_as_it_was_learned(tmp_path: Path) -> None:
     """A short training moves the per-rule centres; the learned ruleset's C gives the learned
     numbers, and they are not the declared ones."""

@@ -122,12 +122,29 @@ def test_seldom_is_fuzzylites_seldom():
                                atol=1e-15)
 
 
+def test_a_power_hedge_raises_the_membership_to_its_exponent():
+    rules = [rule(Atom("x1", "up", ("^3",)), ("y", "A")),                  # .5^3 = .125
+             rule(Atom("x2", "up", ("not", "^1.5")), ("y", "B")),         # 1 - .64^1.5 = .488
+             rule(Atom("x2", "down", ("^0.5", "very")), ("y", "A"))]     # sqrt(.36^2) = .36
+    tables = compile_behaviour(behaviour([unit("x1"), unit("x2")], [output(terms=(A, B))], rules))
+    x = np.array([0.5, 0.64])
+    np.testing.assert_allclose(evaluate(tables, x).strengths, [[0.125, 0.488, 0.36]], atol=1e-15)
+    # mu = .36 .36 0 .488 .488 -> (.36 + 3 * .488 + 4 * .488) / (2 * .36 + 2 * .488)
+    expected = (0.36 + 7 * 0.488) / (0.72 + 0.976)
+    assert evaluate(tables, x).outputs[0, 0] == pytest.approx(expected, abs=1e-12)
+    assert infer_one(tables, x)[0] == pytest.approx(expected, abs=1e-12)
+
+
 def test_consequent_hedges_modify_the_degree():
     rules = [Rule(Atom("x1", "up"), (Consequent("y", "A", hedges=("very",)),)),
              Rule(Atom("x2", "up"), (Consequent("y", "B"),))]
     tables = compile_behaviour(behaviour([unit("x1"), unit("x2")], [output(terms=(A, B))], rules))
     # very .6 = .36: mu = .36 .36 0 .5 .5 -> (.36 + 3.5) / 1.72
     assert evaluate(tables, np.array([0.6, 0.5])).outputs[0, 0] == pytest.approx(3.86 / 1.72)
+    cubed = compile_behaviour(behaviour([unit("x1"), unit("x2")], [output(terms=(A, B))], [
+        Rule(Atom("x1", "up"), (Consequent("y", "A", hedges=("^3",)),)), rules[1]]))
+    # .6^3 = .216: mu = .216 .216 0 .5 .5 -> (.216 + 3.5) / 1.432
+    assert evaluate(cubed, np.array([0.6, 0.5])).outputs[0, 0] == pytest.approx(3.716 / 1.432)
 
 
 def takagi_sugeno(method: str, aggregation: str = "max") -> Behaviour:

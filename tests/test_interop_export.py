@@ -203,6 +203,19 @@ def test_refusals_name_the_feature_and_place(tmp_path: Path) -> None:
         "one with --behaviour NAME (behaviour=NAME in Python)")
 
 
+@pytest.mark.parametrize("fmt", ["fll", "fcl"])
+def test_power_hedges_are_refused_where_written(fmt: str, tmp_path: Path) -> None:
+    """Fuzzylite has no power hedge, in a premise or a conclusion."""
+    ruleset = small(tmp_path, "if x is ^3 lo then u is small, w is small\nif x is hi then u is "
+                    "big, w is ^0.5 big")
+    assert errors_of(ruleset, fmt) == [("small.yaml:29:10: E084: cannot export: the power hedge "
+                                        "'^3': fuzzylite has no power hedge")]
+    ruleset = small(tmp_path, "if x is lo then u is small, w is small\nif x is hi then u is "
+                    "big, w is ^0.5 big")
+    assert errors_of(ruleset, fmt) == [("small.yaml:30:33: E084: cannot export: the power hedge "
+                                        "'^0.5': fuzzylite has no power hedge")]
+
+
 def test_names_fuzzylite_reads_as_functions_are_refused(tmp_path: Path) -> None:
     ruleset = small(tmp_path, "if x is lo then u is max, w is small\nif x is hi then u is big, "
                     "w is big", u=NAMED.replace("big:", "max: {shape: gaussian, params: [0, "

@@ -174,8 +174,6 @@ def test_matlab_dialect_is_evalfis_defaults() -> None:
     ("matlab", ("DefuzzMethod='centroid'", "DefuzzMethod='som'"), "t.fis:13:14: E081: MATLAB's "
      "som (the smallest magnitude among the maxima) is not supported yet"),
     ("matlab", ("2 0, 2 (1)", "2 0, -2 (1)"), "t.fis:40:6: E081: code -2: a negated output"),
-    ("octave", ("2 0, 2 (1)", "2.3 0, 2 (1)"), "t.fis:40:1: E081: code 2.3: the Octave hedge "
-     "x^3 is not supported yet"),
     ("octave", ("2 0, 2 (1)", "2 0, 2.2 (1)"), "t.fis:40:6: E081: code 2.2: an Octave hedge of "
      "a Mamdani output set (its membership to the power 2) is not supported yet"),
     ("octave", ("DefuzzMethod='centroid'", "DefuzzMethod='bisector'"), "t.fis:13:14: E081: "
@@ -199,6 +197,22 @@ def test_octave_hedge_codes_are_powers() -> None:
     assert rules[1] == "if service is not very good then tip is average"
     assert rules[2] == ("if service is somewhat excellent or food is very very delicious then "
                         "tip is generous with 0.5")
+
+
+def test_octave_codes_of_other_powers_are_power_hedges() -> None:
+    """.3, .15, .07 are x^3, x^1.5, x^0.7 in a premise; in a Sugeno conclusion the degree to
+    1/h (eval_rules_sugeno.m): .3 is ^(1/3), .05 (h = 0.5) very."""
+    text = (TIPPER.replace("Type='mamdani'", "Type='sugeno'")
+            .replace("DefuzzMethod='centroid'", "DefuzzMethod='wtaver'")
+            .replace("'trimf',[0 5 10]", "'constant',[5]").replace("'trimf',[10 15 20]",
+                                                                   "'constant',[15]")
+            .replace("'sigmf',[1 25]", "'constant',[25]")
+            .replace("1 1, 1 (1)", "1.3 1.15, 1.3 (1)").replace("2 0, 2 (1)", "-2.07 0, 2.05 (1)"))
+    rules = yaml.safe_load(import_text(text, "fis", "t.fis", dialect="octave"))[
+        "behaviours"]["tipper"]["rules"].splitlines()
+    assert rules[:2] == ["if service is ^3 poor or food is ^1.5 rancid then tip is "
+                         "^0.3333333333333333 cheap",
+                         "if service is not ^0.7 good then tip is very average"]
 
 
 def test_the_import_command_offers_every_dialect_the_reader_has() -> None:

@@ -22,9 +22,9 @@ from fuzzyengine.training.train import train
 from fuzzyengine.training.worlds import load_training_world
 
 ROOT = Path(__file__).parent.parent
-EXAMPLES = ("cubic_approximator", "heart_disease_risk", "linear_tip_calculator",
-            "mamdani_tip_calculator")
-"""The toolkit's examples fuzzyengine imports (the other two use x^3 hedges)."""
+EXAMPLES = ("cubic_approximator", "heart_disease_risk", "investment_portfolio",
+            "linear_tip_calculator", "mamdani_tip_calculator", "sugeno_tip_calculator")
+"""The toolkit's examples (two with codes .3: the power hedges ``^3`` and ``^(1/3)``)."""
 
 NAMED = """[System]
 Name='Tip-Calc'
@@ -190,6 +190,9 @@ SUGENO = (SMALL.replace("small: {shape: triangle, params: [0, 0.25, 0.5]}",
      "very or somewhat, repeated"),
     (SMALL, ("x is lo and", "x is very very very very lo and"), "octave", "x is very very",
      "the power 16"),
+    (SMALL, ("x is lo and", "x is ^3 very lo and"), "octave", "x is ^3 very lo",
+     "very or somewhat, repeated, or one ^h"),
+    (SMALL, ("x is lo and", "x is ^0.25 lo and"), "octave", "x is ^0.25 lo", "the power 0.25"),
     (SMALL, ("then u is small", "then u is very small"), "octave", "u is very small",
      "Octave hedges a Mamdani output set"),
     (SMALL, ("conjunction: min", "conjunction: einstein_product"), "matlab", "{conjunction",

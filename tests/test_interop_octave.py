@@ -12,7 +12,6 @@ import pytest
 from fis_generator import random_fis
 from octave_runs import TOOLKIT, evaluated_by_octave
 
-from fuzzyengine.errors import ConfigError
 from fuzzyengine.inference.engine import compile_ruleset
 from fuzzyengine.interop import import_ruleset
 
@@ -20,8 +19,8 @@ pytestmark = pytest.mark.octave
 
 EXAMPLES = ("cubic_approximator", "heart_disease_risk", "investment_portfolio",
             "linear_tip_calculator", "mamdani_tip_calculator", "sugeno_tip_calculator")
-CUBED = {"investment_portfolio", "sugeno_tip_calculator"}
-"""Examples with codes .3 (Octave: a membership cubed), which fuzzyengine's hedges lack."""
+"""All six; investment_portfolio and sugeno_tip_calculator have codes .3 (a membership cubed,
+a Sugeno degree to the power 1/3): the power hedges ``^3`` and ``^0.3333333333333333``."""
 GENERATED = 50
 
 
@@ -45,18 +44,9 @@ def _compare(folder: Path, name: str) -> None:
                                err_msg=name)
 
 
-@pytest.mark.parametrize("name", sorted(set(EXAMPLES) - CUBED))
+@pytest.mark.parametrize("name", EXAMPLES)
 def test_toolkit_examples_give_octaves_numbers(octave: Path, name: str) -> None:
     _compare(octave, name)
-
-
-@pytest.mark.parametrize("name", sorted(CUBED))
-def test_toolkit_examples_with_cubes_are_refused_where_written(octave: Path, name: str) -> None:
-    with pytest.raises(ConfigError) as caught:
-        import_ruleset(octave / f"{name}.fis", dialect="octave")
-    found = caught.value.diagnostics[0]
-    assert found.code == "E081" and "x^3" in found.message
-    assert ".3" in (octave / f"{name}.fis").read_text().splitlines()[found.location.line - 1]
 
 
 def test_random_files_give_octaves_numbers(octave: Path) -> None:

@@ -10,7 +10,20 @@ from __future__ import annotations
 
 import math
 
-from .statements import HEDGES, And, Atom, Consequent, GridAxis, Not, Or, Premise, Rule, Statement
+from .statements import (
+    HEDGES,
+    And,
+    Atom,
+    Consequent,
+    GridAxis,
+    Not,
+    Or,
+    Premise,
+    Rule,
+    Statement,
+    hedge_power,
+    power_hedge,
+)
 from .words import is_name
 
 __all__ = ["format_rule", "format_statement"]
@@ -74,10 +87,20 @@ def _format_axis(axis: GridAxis) -> str:
 
 
 def _hedged(hedges: tuple[str, ...], term: str) -> str:
-    bad = [h for h in hedges if h not in HEDGES]
+    bad = [h for h in hedges if h not in HEDGES and not _is_power(h)]
     if bad:
-        raise ValueError(f"'{bad[0]}' is not a hedge; expected one of {', '.join(HEDGES)}")
+        raise ValueError(f"'{bad[0]}' is not a hedge; expected one of {', '.join(HEDGES)} or "
+                         "^h (h > 0, finite, as power_hedge writes it)")
     return " ".join((*hedges, _name(term)))
+
+
+def _is_power(hedge: str) -> bool:
+    """Whether ``hedge`` is a power hedge the DSL reads back as itself."""
+    try:
+        exponent = hedge_power(hedge)
+    except ValueError:
+        return False
+    return exponent is not None and 0.0 < exponent < math.inf and power_hedge(exponent) == hedge
 
 
 def _format_number(value: float) -> str:

@@ -5,7 +5,8 @@ into statements at ``if``/``grid`` (reserved words that only ever start a statem
 statement is parsed on its own: one bad statement does not hide the problems of the next, and
 the first problem is always reported exactly.  A separate transformer pass builds the frozen
 model nodes with their locations.  Lark's errors are translated here, at the boundary, into
-:class:`Diagnostic` objects worded for users (E401 syntax, E402 invalid number or weight).
+:class:`Diagnostic` objects worded for users (E401 syntax, E402 invalid number, weight or
+exponent).
 
 The stages live apart: :mod:`~fuzzyengine.dsl.words` (reserved words and names),
 :mod:`~fuzzyengine.dsl.syntax_errors` (located-error reporting), :mod:`~fuzzyengine.dsl.transform`
@@ -48,8 +49,8 @@ def parse_rules(text: str, locate: Locate | None = None, tag: str = "") -> list[
 
     ``locate(line, column)`` maps 1-based positions inside ``text`` to file Locations (default:
     ``Location("<rules>", line, column)``).  Every Rule gets ``tag``.  Raises ConfigError with
-    a Diagnostic per problem found (E401 syntax; E402 invalid number or weight; E403 premise
-    nested deeper than MAX_NESTING; E427 more than MAX_RULES statements), each with
+    a Diagnostic per problem found (E401 syntax; E402 invalid number, weight or exponent; E403
+    premise nested deeper than MAX_NESTING; E427 more than MAX_RULES statements), each with
     ``context`` = the offending source line, so the caret renders under the column.
     """
     source = RuleSource(text, locate or (lambda line, column: Location("<rules>", line, column)))

@@ -14,11 +14,25 @@ from dataclasses import dataclass
 from ..errors import Location, located
 
 HEDGES = ("not", "very", "somewhat", "extremely", "seldom")
+"""The hedge words; a power hedge ``^h`` (x to the power h > 0, finite) is the string
+:func:`power_hedge` writes."""
+
+
+def power_hedge(exponent: float) -> str:
+    """The hedge ``^h``: its exponent written as a whole number when it is one, else ``repr``."""
+    value = float(exponent)
+    return f"^{int(value)}" if value.is_integer() and abs(value) < 1e15 else f"^{value!r}"
+
+
+def hedge_power(hedge: str) -> float | None:
+    """The exponent of a power hedge ``^h``; None for a hedge word."""
+    return float(hedge[1:]) if hedge.startswith("^") else None
 
 
 @dataclass(frozen=True)
 class Atom:
-    """``VARIABLE is HEDGE... TERM``; hedges apply right to left (``very not x`` = very(not x))."""
+    """``VARIABLE is HEDGE... TERM``; hedges apply right to left (``very not x`` = very(not x),
+    ``^3 very x`` = (x^2)^3)."""
 
     variable: str
     term: str

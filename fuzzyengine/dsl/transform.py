@@ -2,7 +2,8 @@
 
 A separate pass after parsing (a transformer given to lark itself would lose ``meta``
 positions): each node is located at its first token.  Numbers and weights are checked here,
-where their tokens are: a malformed or infinite number is E402, a weight outside [0, 1] too.
+where their tokens are: a malformed or infinite number is E402, a weight outside [0, 1] or a
+power hedge's exponent <= 0 too.
 """
 
 from __future__ import annotations
@@ -14,7 +15,19 @@ from lark import Token, Transformer, v_args
 from lark.tree import Meta
 
 from ..errors import Location
-from .statements import And, Atom, Consequent, Grid, GridAxis, Not, Or, Premise, Rule, Statement
+from .statements import (
+    And,
+    Atom,
+    Consequent,
+    Grid,
+    GridAxis,
+    Not,
+    Or,
+    Premise,
+    Rule,
+    Statement,
+    power_hedge,
+)
 from .syntax_errors import RuleSource
 
 __all__ = ["ToModel"]
@@ -67,6 +80,12 @@ class ToModel(Transformer[Token, list[Statement]]):
     def atom(self, variable: Token, *words: Token) -> Atom:
         return Atom(str(variable), str(words[-1]), tuple(map(str, words[:-1])),
                     loc=self._at(variable))
+
+    def power(self, number: Token) -> str:
+        exponent = self._number(number)
+        if exponent <= 0.0:
+            self._invalid(number, f"a power hedge's exponent must be > 0; found {number}")
+        return power_hedge(exponent)
 
     def negation(self, keyword: Token, operand: Premise) -> Not:
         return Not(operand, loc=self._at(keyword))

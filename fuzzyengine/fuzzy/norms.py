@@ -18,6 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..arrays import Array
+from ..dsl.statements import hedge_power
 
 Binary = Callable[[Array, Array], Array]
 
@@ -195,20 +196,25 @@ SCALAR_HEDGES: dict[str, Callable[[float], float]] = {
     "seldom": _seldom_s,
 }
 """The hedges on one float, with the arithmetic of :data:`HEDGES` in the same order (so the
-same numbers: +, -, * and sqrt are correctly rounded in both); ValueError below 0 for sqrt."""
+same numbers: +, -, * and sqrt are correctly rounded in both); ValueError below 0 for sqrt.
+A power hedge ``^h`` is ``math.pow`` here (ValueError below 0 too), ``np.power`` there: C's
+``pow`` both, unless numpy's SIMD build differs from it by an ulp."""
 
 
 def apply_scalar_hedges(hedges: tuple[str, ...], value: float) -> float:
     """:func:`apply_hedges` on one float (:data:`SCALAR_HEDGES`)."""
     for hedge in reversed(hedges):
-        value = SCALAR_HEDGES[hedge](value)
+        exponent = hedge_power(hedge)
+        value = SCALAR_HEDGES[hedge](value) if exponent is None else math.pow(value, exponent)
     return value
 
 
 def apply_hedges(hedges: tuple[str, ...], values: Array) -> Array:
-    """``values`` modified by ``hedges`` applied right to left (``very not x`` = very(not x))."""
+    """``values`` modified by ``hedges`` applied right to left (``very not x`` = very(not x)); a
+    power hedge ``^h`` is x^h (:func:`~fuzzyengine.dsl.statements.hedge_power`)."""
     for hedge in reversed(hedges):
-        values = HEDGES[hedge](values)
+        exponent = hedge_power(hedge)
+        values = HEDGES[hedge](values) if exponent is None else np.power(values, exponent)
     return values
 
 

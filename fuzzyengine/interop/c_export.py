@@ -43,6 +43,7 @@ from ..compiler.tables import (
     PremiseTables,
     ShapeGroup,
 )
+from ..dsl.statements import hedge_power
 from ..model.declarations import Behaviour, Ruleset
 from .c_shapes import HEDGES, INVERSES, SHAPES, SNORMS, TNORMS
 from .plan import cannot, selected
@@ -217,8 +218,9 @@ def _source(tables: BehaviourTables, name: str) -> tuple[dict[str, str], str]:
     shared = {f"mf_{shape}": f"static double mf_{shape}(double x, const double *p, double h) "
                              f"{{{SHAPES[shape]}\n}}\n"
               for shape in sorted({g.shape for g in inputs.groups})}
-    used_hedges = sorted({h for hs in inputs.derived_hedges for h in hs}
-                         | {h for out in tables.outputs for _, hs in out.rule_hedges for h in hs})
+    used_hedges = sorted(h for h in {h for hs in inputs.derived_hedges for h in hs}
+                         | {h for out in tables.outputs for _, hs in out.rule_hedges for h in hs}
+                         if hedge_power(h) is None)
     shared.update({f"hedge_{hedge}": f"static double hedge_{hedge}(double x) "
                                      f"{{ {HEDGES[hedge]} }}\n" for hedge in used_hedges})
     shared.update({f"inverse_{shape}": f"static double inverse_{shape}(double y, const double *p, "
@@ -310,9 +312,11 @@ def _output_tables(tables: BehaviourTables, o: int) -> list[str]:
 
 
 def _hedged(hedges: Sequence[str], value: str) -> str:
-    """``value`` under ``hedges`` applied right to left."""
+    """``value`` under ``hedges`` applied right to left (a power hedge ``^h``: ``pow``)."""
     for hedge in reversed(hedges):
-        value = f"hedge_{hedge}({value})"
+        exponent = hedge_power(hedge)
+        value = f"hedge_{hedge}({value})" if exponent is None else \
+            f"pow({value}, {c_number(exponent)})"
     return value
 
 

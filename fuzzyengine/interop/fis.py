@@ -25,6 +25,7 @@ from dataclasses import dataclass
 
 from lark import Token, Tree
 
+from ..dsl.statements import power_hedge
 from ..dsl.words import KEYWORDS, is_name
 from ..errors import Location
 from .records import (
@@ -388,35 +389,40 @@ class _Reader:
         """The DSL hedges of a code's sign and fraction, or None after refusing them.
 
         MATLAB codes are whole numbers.  The toolkit (get_mf_index_and_hedge.m) reads the
-        fraction f as the exponent h = round(100 f)/10, a membership to the power h then
-        ``not`` (evalmf_private.m): the powers 2^k are very (k > 0) and somewhat (k < 0).  A
-        Sugeno conclusion raises the rule's degree to 1/h (eval_rules_sugeno.m), which our
-        consequent hedges do; a Mamdani one hedges the output set, which they do not.
+        fraction as the exponent h of :func:`octave_exponent`, a membership to the power h then
+        ``not`` (evalmf_private.m): the powers 2^k are very (k > 0) and somewhat (k < 0), the
+        others the power hedge ``^h``.  A Sugeno conclusion raises the rule's degree to 1/h
+        (eval_rules_sugeno.m), which our consequent hedges do; a Mamdani one hedges the output
+        set, which they do not.
         """
         negated = value < 0
         if self.tool.hedges == "none" and fraction:
             self.engine.report(where, UNSUPPORTED, f"code {value:g}: MATLAB's codes are whole "
                                f"numbers (a fraction is a hedge): {self.hint()}")
             return None
-        exponent = round(100 * fraction) / 10 if fraction else 1.0
+        exponent = octave_exponent(abs(value))
         if sugeno is not None and negated:
             self.engine.report(where, UNSUPPORTED, f"code {value:g}: a negated output (the "
                                "complement of its set or degree) is not supported yet")
             return None
-        if sugeno is False and exponent != 1.0:
+        if sugeno is False and exponent not in (0.0, 1.0):
             self.engine.report(where, UNSUPPORTED, f"code {value:g}: an Octave hedge of a "
                                "Mamdani output set (its membership to the power "
                                f"{exponent:g}) is not supported yet")
             return None
-        power = math.log2(1.0 / exponent if sugeno else exponent)
-        if power != round(power):
-            self.engine.report(where, UNSUPPORTED, f"code {value:g}: the Octave hedge "
-                               f"x^{exponent if sugeno is None else 1 / exponent:g} is not "
-                               "supported yet (fuzzyengine's very and somewhat give the powers "
-                               "of 2: codes .05, .1, .2, .4, .8)")
-            return None
-        word = "very" if power > 0 else "somewhat"
-        return ("not",) * negated + (word,) * abs(round(power))
+        power = 1.0 if not exponent else 1.0 / exponent if sugeno else exponent
+        twos = round(math.log2(power))
+        if 2.0 ** twos != power:
+            return ("not",) * negated + (power_hedge(power),)
+        return ("not",) * negated + ("very" if twos > 0 else "somewhat",) * abs(twos)
+
+
+def octave_exponent(code: float) -> float:
+    """The toolkit's hedge exponent h of a code >= 0: round(100 (code - fix(code))) / 10, the
+    round half away from zero (get_mf_index_and_hedge.m); 0 is no hedge."""
+    hundredths = 100.0 * (code - math.trunc(code))
+    whole = math.floor(hundredths)
+    return (whole + (hundredths - whole >= 0.5)) / 10
 
 
 def identifiers(names: list[str], taken: tuple[str, ...] = ()) -> list[str]:

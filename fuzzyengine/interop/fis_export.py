@@ -16,11 +16,11 @@ from __future__ import annotations
 import math
 from collections import Counter
 
-from ..dsl.statements import And, Atom, Consequent, Not, Or, Premise, Rule
+from ..dsl.statements import And, Atom, Consequent, Not, Or, Premise, Rule, hedge_power
 from ..errors import Location
 from ..model.declarations import Behaviour, OutputVariable, Ruleset, Term, Variable
 from .convert import SAMPLED, WEIGHTED
-from .fis import DIALECTS, MF_CLASSES, MF_ORDER, Dialect
+from .fis import DIALECTS, MF_CLASSES, MF_ORDER, Dialect, octave_exponent
 from .plan import FLL_SNORMS, FLL_TNORMS, OutputOut, TermOut, cannot, number, rule_set_terms, term_out
 
 EXPORT_DIALECTS = ("matlab", "octave")
@@ -307,21 +307,32 @@ def _code(index: int, negated: bool, hedges: tuple[str, ...], tool: Dialect,
         negated, hedges = True, hedges[1:]
     if not hedges:
         return f"{'-' if negated else ''}{index}"
-    words = set(hedges)
-    if tool.hedges == "none" or sugeno is False or not words <= {"very", "somewhat"} or \
-            len(words) > 1:
+    power = _power(hedges)
+    if tool.hedges == "none" or sugeno is False or power is None:
         what = ("MATLAB's codes have no hedges (export with dialect octave)"
                 if tool.hedges == "none" else "Octave hedges a Mamdani output set, not the "
                 "degree" if sugeno is False else "Octave's codes give powers of a membership: "
-                "very or somewhat, repeated")
+                "very or somewhat, repeated, or one ^h")
         raise cannot(at, f"the hedges '{' '.join(hedges)}': {what}")
-    power = len(hedges) if "very" in words else -len(hedges)
-    exponent = 2.0 ** (-power if sugeno else power)
+    wanted = 1.0 / power if sugeno else power
+    # A Sugeno degree's power p is 1/h: the tenths h whose 1/h is p (1/(1/0.9) is not 0.9).
+    exponent = round(10.0 * wanted) / 10 if sugeno and wanted < 10 else wanted
     fraction = exponent / 10
-    if not 0 < fraction < 1 or round(100 * fraction) / 10 != exponent:
-        raise cannot(at, f"the hedges '{' '.join(hedges)}' (the power {exponent:g}): an "
+    code = index + fraction
+    if not 0 < fraction < 1 or octave_exponent(code) != exponent or \
+            (sugeno and 1.0 / exponent != power):
+        raise cannot(at, f"the hedges '{' '.join(hedges)}' (the power {wanted:g}): an "
                      "Octave code's fraction f gives round(100 f) / 10, 0.1 to 9.9")
-    return f"{'-' if negated else ''}{number(index + fraction)}"
+    return f"{'-' if negated else ''}{number(code)}"
+
+
+def _power(hedges: tuple[str, ...]) -> float | None:
+    """The power of a membership that ``hedges`` are: very or somewhat repeated, or one ``^h``;
+    None for other hedges."""
+    words = set(hedges)
+    if words in ({"very"}, {"somewhat"}):
+        return 2.0 ** (len(hedges) if "very" in words else -len(hedges))
+    return hedge_power(hedges[0]) if len(hedges) == 1 else None
 
 
 def _number(value: float) -> str:

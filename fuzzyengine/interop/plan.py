@@ -13,7 +13,7 @@ what cannot be written (E084).  What needs translating:
 - shoulders become Ramps; ``not (A and B)`` becomes ``not A or not B`` when the block's norms
   are De Morgan duals; consequent hedges are regrouped for fuzzylite's cascade (a hedge also
   applies to the conclusions after it, see :mod:`fuzzyengine.interop.rules`), splitting a rule
-  when its hedges cannot be chained;
+  when its hedges cannot be chained; a power hedge ``^h`` is refused (fuzzylite has none);
 - several behaviours become one engine with a rule block each when they share their inputs.
 """
 
@@ -24,7 +24,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..dsl.statements import And, Atom, Not, Premise, Rule
+from ..dsl.statements import And, Atom, Not, Premise, Rule, hedge_power
 from ..errors import ConfigError, Diagnostic, Location
 from ..fuzzy.shapes import SHAPES, rule_set_params
 from ..model.declarations import Behaviour, OutputVariable, Ruleset, RuleSetShape, Term
@@ -203,7 +203,8 @@ def rule_lines(behaviour: Behaviour, plans: dict[str, OutputOut]) -> list[str]:
 def _premise(premise: Premise, negated: bool, dual: bool, rule: Rule, top: bool = True) -> str:
     """Fuzzylite premise text; ``negated`` pushes a ``not`` down to the atoms (De Morgan)."""
     if isinstance(premise, Atom):
-        hedges = ("not", *premise.hedges) if negated else premise.hedges
+        hedges = ("not", *_words(premise.hedges, premise.loc)) if negated else \
+            _words(premise.hedges, premise.loc)
         return " ".join((_name(premise.variable, premise.loc), "is", *hedges,
                          _name(premise.term, premise.loc)))
     if isinstance(premise, Not):
@@ -223,7 +224,7 @@ def _chained(rule: Rule, r: int, plans: dict[str, OutputOut]) -> list[list[str]]
     groups: list[list[str]] = []
     carried: tuple[str, ...] | None = None
     for c, consequent in enumerate(rule.consequents):
-        hedges = consequent.hedges
+        hedges = _words(consequent.hedges, consequent.loc)
         if carried is None or hedges[len(hedges) - len(carried):] != carried:
             groups.append([])
             carried = ()
@@ -233,6 +234,14 @@ def _chained(rule: Rule, r: int, plans: dict[str, OutputOut]) -> list[list[str]]
         groups[-1].append(" ".join((_name(consequent.variable, consequent.loc), "is", *own,
                                     _name(term, consequent.loc))))
     return groups
+
+
+def _words(hedges: tuple[str, ...], where: Location) -> tuple[str, ...]:
+    """``hedges``, which must be fuzzylite's: it has no power hedge ``^h``."""
+    powers = [h for h in hedges if hedge_power(h) is not None]
+    if powers:
+        raise cannot(where, f"the power hedge '{powers[0]}': fuzzylite has no power hedge")
+    return hedges
 
 
 def _name(name: str, where: Location) -> str:

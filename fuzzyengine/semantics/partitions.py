@@ -5,8 +5,8 @@ the membership is > 0, and where it is 1): breakpoints ``low = p0 < p1 < ... < p
 the points ``{p_j}`` (even piece numbers ``2j``) and the open intervals ``(p_j, p_j+1)`` (odd
 numbers).  On one piece each term is 0 throughout or > 0 throughout, and 1 throughout or < 1
 throughout, so "can this atom be > 0 here" is exact per piece, and a set of pieces is a
-bitmask (a Python int).  The hedges very, somewhat, extremely and seldom keep 0 and 1 where
-they are; ``not`` swaps "> 0" with "< 1".
+bitmask (a Python int).  The hedges very, somewhat, extremely, seldom and the powers ``^h``
+(h > 0) keep 0 and 1 where they are; ``not`` swaps "> 0" with "< 1".
 
 A rule's premise becomes clauses in disjunctive normal form, negations pushed down to the
 atoms (``not (a and b)`` > 0 iff a < 1 or b < 1): exact for min/max and product/probabilistic
