@@ -469,16 +469,13 @@ def _grid_code(tables: BehaviourTables, o: int) -> list[str]:
                   "                acc[p] = aggregation(acc[p], implication(g, set[p]));"]
     lines += ["            }", "        }"]
     grid = f"O{o}_GRID"
-    if out.method in ("centroid", "centroid_midpoint"):
+    if out.method in ("centroid", "centroid_midpoint", "centroid_trapezoidal"):
+        moments = (f"num += acc[p] * {grid}[p]; den += acc[p];"
+                   if out.method != "centroid_trapezoidal" else  # the ends weigh half
+                   f"double w = (p == 0 || p == {points - 1}) ? 0.5 : 1.0; "
+                   f"num += acc[p] * (w * {grid}[p]); den += acc[p] * w;")
         lines += ["        { double num = 0.0, den = 0.0;",
-                  f"          for (p = 0; p < {points}; p++) {{ num += acc[p] * {grid}[p]; "
-                  "den += acc[p]; }",
-                  "          if (den != 0.0) raw = num / den; }"]
-    elif out.method == "centroid_trapezoidal":   # the ends weigh half (defuzzifiers.py)
-        lines += ["        { double num = 0.0, den = 0.0;",
-                  f"          for (p = 0; p < {points}; p++) {{",
-                  f"              double w = (p == 0 || p == {points - 1}) ? 0.5 : 1.0;",
-                  f"              num += acc[p] * (w * {grid}[p]); den += acc[p] * w; }}",
+                  f"          for (p = 0; p < {points}; p++) {{ {moments} }}",
                   "          if (den != 0.0) raw = num / den; }"]
     elif out.method == "bisector":
         lines += _bisector_code(grid, points)
