@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from fuzzyengine.compiler.behaviour import compile_behaviour
+from fuzzyengine.compiler.tables import AND, NOT, OR
 from fuzzyengine.dsl.statements import And, Atom, Consequent, Not, Or, Rule
 from fuzzyengine.errors import ConfigError, InputError, Location, NoRuleFiredError
 from fuzzyengine.inference.engine import compile_ruleset
@@ -202,6 +203,28 @@ def test_batch_equals_single_bit_for_bit():
         tables = compile_behaviour(system)
         single = np.array([infer_one(tables, row) for row in inputs])
         np.testing.assert_array_equal(evaluate(tables, inputs).outputs, single)
+
+
+def test_mamdani_rules_fired_in_python_equal_the_batch_bit_for_bit():
+    """The tipper's ``or`` rules are fired in plain Python, each by one getter of its columns
+    (``rule_reads``); a ``not`` premise runs its program: both give the batch numbers."""
+    from fuzzyengine.config.validation import load
+
+    tipper = load(Path(__file__).resolve().parent.parent / "rulesets/examples/tipper.yaml")
+    rng = np.random.default_rng(5)
+    x = np.concatenate([rng.uniform(0, 10, (300, 2)), [[0, 0], [10, 10], [5, 5], [0, 10]]])
+    for system in (tipper.behaviours[0], weighted_mix("max")):
+        tables = compile_behaviour(system)
+        assert tables.one_sample.python_single
+        inputs = x if system is tipper.behaviours[0] else x / 10
+        single = np.array([infer_one(tables, row) for row in inputs])
+        np.testing.assert_array_equal(evaluate(tables, inputs).outputs, single)
+    reads = compile_behaviour(weighted_mix("max")).one_sample.rule_reads
+    # weighted_mix's rules: or, and, x2 alone, x1 alone, not, x2 alone; the batch order lists
+    # the conjunctive ones (1, 2, 3, 5), then the programs (0: or, 4: not)
+    assert [(r, op, read is None) for r, op, read in reads] == [
+        (1, AND, False), (2, AND, False), (3, AND, False), (5, AND, False), (0, OR, False),
+        (4, NOT, True)]
 
 
 def weighted_mix(aggregation: str) -> Behaviour:

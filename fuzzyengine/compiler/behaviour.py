@@ -29,6 +29,7 @@ from .premises import (
     fail,
     input_slots,
     rule_codes,
+    rule_reads,
     scalar_terms,
 )
 from .tables import (
@@ -249,10 +250,12 @@ def compile_behaviour(behaviour: Behaviour) -> BehaviourTables:
         fast_single=(fast := _fast_single(behaviour, rules, len(combos[0]) if combos.size else 0)),
         python_single=not fast and _python_single(behaviour),
         derived_list=tuple((key[0], key[1]) for key, _ in derived),
-        rule_codes=rule_codes(rules), weight_list=tuple(float(r.weight) for r in behaviour.rules),
+        rule_codes=(codes := rule_codes(rules)),
+        weight_list=tuple(float(r.weight) for r in behaviour.rules),
         grid_bounds=tuple(int(b) for b in np.cumsum([0] + [c[2].shape[1] for c in compiled])),
-        fire_order=tuple(np.concatenate([np.flatnonzero(rules.conjunctive),
-                                         rules.program_rules]).tolist()),
+        fire_order=(order := tuple(np.concatenate([np.flatnonzero(rules.conjunctive),
+                                                   rules.program_rules]).tolist())),
+        rule_reads=rule_reads(codes, order),
         weighted_single=_weighted_single(behaviour),
         rule_terms=tuple(tuple(c[0].rule_term.tolist()) for c in compiled),
         centre_list=tuple(tuple(row) for row in centres.tolist()),

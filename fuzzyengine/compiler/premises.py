@@ -14,6 +14,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from itertools import product
+from operator import itemgetter
 
 import numpy as np
 
@@ -22,10 +23,10 @@ from ..dsl.statements import And, Atom, Not, Premise
 from ..errors import ConfigError, Diagnostic, Location
 from ..fuzzy.shapes import SHAPES, zones
 from ..model.declarations import Behaviour
-from .tables import AND, NOT, OR, PUSH, RuleCode, ScalarTerm, frozen_array
+from .tables import AND, NOT, OR, PUSH, RuleCode, RuleRead, ScalarTerm, frozen_array
 
 __all__ = ["MAX_COMBOS", "Columns", "combo_select", "compile_rules", "fail", "input_slots",
-           "rule_codes", "scalar_terms"]
+           "rule_codes", "rule_reads", "scalar_terms"]
 
 
 MAX_COMBOS = 4096
@@ -201,6 +202,25 @@ def rule_codes(rules: CompiledRules) -> tuple[RuleCode, ...]:
     for j, r in enumerate(rules.program_rules.tolist()):
         codes[r] = tuple(program[starts[j]:starts[j + 1]])
     return tuple(codes)
+
+
+def rule_reads(codes: tuple[RuleCode, ...], order: tuple[int, ...]) -> tuple[RuleRead, ...]:
+    """Each rule of ``order`` as the single-sample path reads it (:data:`~.tables.RuleRead`):
+    a program of pushes and one fold reads its columns by one ``itemgetter`` (in C), where
+    the stack machine would cost a Python step per opcode."""
+    reads: list[RuleRead] = []
+    for r in order:
+        *pushes, (op, arg) = codes[r]
+        flat = all(o == PUSH for o, _ in pushes) and op in (AND, OR) and arg == len(pushes)
+        if flat and len(pushes) == 1:
+            reads.append((r, PUSH, itemgetter(pushes[0][1])))
+        elif flat:
+            reads.append((r, op, itemgetter(*(c for _, c in pushes))))
+        elif not pushes and op == PUSH:
+            reads.append((r, PUSH, itemgetter(arg)))
+        else:
+            reads.append((r, NOT, None))
+    return tuple(reads)
 
 
 def combo_select(slots: Array) -> Array:

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -163,6 +164,12 @@ RuleCode = tuple[tuple[int, int], ...]
 (PUSH, column), (NOT, 0), (AND, n) or (OR, n); a conjunctive rule is its premise row pushed
 (the ones column included) and one AND."""
 
+RuleRead = tuple[int, int, Callable[[Sequence[float]], Any] | None]
+"""One rule as the single-sample path fires it: (rule, op, getter).  A program that pushes
+columns and folds them once reads them with one ``operator.itemgetter``: op PUSH (one column:
+the degree is what the getter reads), AND (the least of what it reads) or OR (the greatest);
+any other program has op NOT and no getter (its :data:`RuleCode` runs)."""
+
 
 @dataclass(frozen=True, eq=False)
 class OneSampleTables:
@@ -179,6 +186,7 @@ class OneSampleTables:
 
     ``fire_order`` (R,): the rules in the order the batch path lists one row's firings
     (conjunctive rules, then premise programs), which the sums of the weighted methods follow;
+    ``rule_reads`` (R,) every rule's :data:`RuleRead`, in ``fire_order``;
     ``weighted_single``: whether the outputs are weighted averages or sums, defuzzified by
     :func:`~fuzzyengine.inference.one_sample.python_weighted`; ``rule_terms`` (O, R) and
     ``centre_list`` (R, O) ``OutputTables.rule_term`` and the compiled centres as lists;
@@ -196,6 +204,7 @@ class OneSampleTables:
     weight_list: tuple[float, ...] = ()
     grid_bounds: tuple[int, ...] = ()
     fire_order: tuple[int, ...] = ()
+    rule_reads: tuple[RuleRead, ...] = ()
     weighted_single: bool = False
     rule_terms: tuple[tuple[int, ...], ...] = ()
     centre_list: tuple[tuple[float, ...], ...] = ()

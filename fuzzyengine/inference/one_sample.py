@@ -17,7 +17,7 @@ import numpy as np
 from ..arrays import Array
 from ..compiler.tables import AND, NOT, PUSH, RULE_SET, BehaviourTables
 from ..fuzzy.defuzzifiers import DEFUZZIFIERS
-from ..fuzzy.norms import TNORMS, aggregate
+from ..fuzzy.norms import SNORMS, TNORMS, aggregate
 from ..fuzzy.shapes.basic import linear_value
 from .aggregation import rule_rows
 from .compiled import cell_firing, covers, fires_cells, single_cells, single_centroids
@@ -56,8 +56,9 @@ def _run(code: tuple[tuple[int, int], ...], m: list[float]) -> float:
 
 def python_firing(tables: BehaviourTables, x: list[float]
                   ) -> tuple[list[int], list[float]] | None:
-    """(rules, strengths) of one sample, fired in plain Python (``python_single`` rule bases),
-    with the batch path's weight and threshold, in its order (``fire_order``); None where
+    """(rules, strengths) of one sample, fired in plain Python (``python_single`` rule bases):
+    each rule's columns read at once where its program allows (``rule_reads``), with the batch
+    path's weight and threshold, in its order (``fire_order``); None where
     :func:`python_memberships` is."""
     m = python_memberships(tables, x)
     if m is None:
@@ -65,8 +66,11 @@ def python_firing(tables: BehaviourTables, x: list[float]
     one = tables.one_sample
     threshold = tables.premises.threshold
     rules, strengths = [], []
-    for r in one.fire_order:
-        degree = _run(one.rule_codes[r], m)
+    for r, op, read in one.rule_reads:
+        if read is None:
+            degree = _run(one.rule_codes[r], m)
+        else:
+            degree = read(m) if op == PUSH else min(read(m)) if op == AND else max(read(m))
         if degree > 0.0:
             degree = degree * one.weight_list[r]
             if degree > 0.0 and degree >= threshold:
@@ -157,21 +161,24 @@ def single_values(tables: BehaviourTables, rules: Array, strength: Array,
             covers(out.method, consequents.implication, consequents.aggregation)
             for out in tables.outputs):
         return single_centroids((rules, strength), consequents)
-    sets = tables.consequents.rule_grid[rules]
+    sets = consequents.rule_grid[rules]
     if centres is not None:
         for o in range(len(tables.outputs)):
-            sets[:, tables.consequents.grid_offsets[o]:tables.consequents.grid_offsets[o + 1]] = \
+            sets[:, consequents.grid_offsets[o]:consequents.grid_offsets[o + 1]] = \
                 rule_rows(tables, o, rules, np.asarray(centres, dtype=float))
-    implied = TNORMS[tables.consequents.implication].binary(strength[:, None], sets)
-    aggregated = aggregate(tables.consequents.aggregation, implied)
-    moment = aggregated * tables.consequents.grids
+    implied = TNORMS[consequents.implication].binary(strength[:, None], sets)
+    aggregated = SNORMS[consequents.aggregation].reduce(implied, axis=0) if len(rules) \
+        else aggregate(consequents.aggregation, implied)
+    moment = aggregated * consequents.grids
     bounds = tables.one_sample.grid_bounds
     values = []
     for o, out in enumerate(tables.outputs):
         mu = aggregated[bounds[o]:bounds[o + 1]]
         if out.method in ("centroid", "centroid_midpoint"):
-            area = float(mu.sum())  # the arithmetic of defuzzifiers.centroid, for equal results
-            values.append(float(moment[bounds[o]:bounds[o + 1]].sum()) / area if area else math.nan)
+            # the arithmetic of defuzzifiers.centroid (ndarray.sum is np.add.reduce), for equal results
+            area = float(np.add.reduce(mu))
+            values.append(float(np.add.reduce(moment[bounds[o]:bounds[o + 1]])) / area
+                          if area else math.nan)
         else:
             kernel = DEFUZZIFIERS[out.method].kernel
             assert kernel is not None
