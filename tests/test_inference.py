@@ -13,7 +13,7 @@ from fuzzyengine.compiler.tables import AND, NOT, OR
 from fuzzyengine.dsl.statements import And, Atom, Consequent, Not, Or, Rule
 from fuzzyengine.errors import ConfigError, InputError, Location, NoRuleFiredError
 from fuzzyengine.inference.engine import compile_ruleset
-from fuzzyengine.inference.evaluation import defuzzify, evaluate, infer_one
+from fuzzyengine.inference.evaluation import defuzzify, evaluate, infer_batch, infer_one
 from fuzzyengine.inference.explain import explain
 from fuzzyengine.model.declarations import (
     Behaviour,
@@ -286,6 +286,26 @@ def test_dense_weighted_batches_equal_the_sparse_path_and_the_single_one(aggrega
     np.testing.assert_array_equal(batch.outputs, evaluate(sparse, x).outputs)
     np.testing.assert_array_equal(batch.strengths, evaluate(sparse, x).strengths)
     np.testing.assert_array_equal(batch.outputs, np.array([infer_one(tables, r) for r in x]))
+    # the outputs alone (the strengths never listed), in chunks as the batch path cuts them
+    wide = np.random.default_rng(13).uniform(0, 1, (20_000, 2))
+    np.testing.assert_array_equal(infer_batch(tables, wide), evaluate(sparse, wide).outputs)
+
+
+def test_infer_batch_gives_evaluate_s_outputs() -> None:
+    """Outputs alone equal :func:`evaluate`'s on every path: grids (numpy and policies), per-rule
+    centres moved, weighted outputs, a NaN row, several chunks."""
+    import dataclasses
+
+    x = np.random.default_rng(14).uniform(-0.1, 1.1, (20_000, 2))  # some outside: clamped
+    moved = np.array([[0.2], [2.5], [1.5], [3.0]])
+    for system, centres in ((per_rule(), None), (per_rule(), moved),
+                            (weighted_mix("unbounded_sum"), None)):
+        tables = compile_behaviour(system)
+        np.testing.assert_array_equal(infer_batch(tables, x, centres),
+                                      evaluate(tables, x, centres).outputs)
+    x[7] = np.nan  # NaN outputs before the no-fire policy, under out_of_range: evaluate
+    tables = compile_behaviour(dataclasses.replace(per_rule(), out_of_range=RangePolicy("evaluate")))
+    np.testing.assert_array_equal(infer_batch(tables, x), evaluate(tables, x).outputs)
 
 
 def test_a_learner_moves_per_rule_centres_without_recompiling():

@@ -33,11 +33,11 @@ class _ReaderError(Exception):
 
 def _score(shared: tuple[BehaviourTables, str], item: tuple[int, Array]) -> Array:
     """A worker's task: the outputs of one chunk (its first row's number, its inputs)."""
-    from ..inference.evaluation import evaluate
+    from ..inference.evaluation import infer_batch
 
     tables, backend = shared
     first_row, inputs = item
-    return evaluate(tables, inputs, first_row=first_row, backend=backend).outputs
+    return infer_batch(tables, inputs, first_row=first_row, backend=backend)
 
 
 def scored(tables: BehaviourTables, chunks: Iterable[Chunk], inputs_of: Callable[[Chunk], Array],

@@ -32,7 +32,7 @@ from ..config.source import Document, JsonPath, load_document
 from ..config.validation import load
 from ..errors import ConfigError, Diagnostic, InputError, Location, located
 from ..expressions.expression import Expression
-from ..inference.evaluation import evaluate, infer_one
+from ..inference.evaluation import infer_batch, infer_one
 from ..model.declarations import Ruleset
 from .selector import RobotRows, Selector, State, broadcast_rows, evaluate_expression, guarded
 from .selector_reader import ExpressionReader
@@ -178,7 +178,7 @@ class BehaviourController(_Stateless):
         x = np.stack(columns if rows is None else [c[rows] for c in columns], axis=1)
         if len(x) == 1:
             return infer_one(self.tables, x[0])[None, :]
-        result: FloatArray = evaluate(self.tables, x).outputs
+        result: FloatArray = infer_batch(self.tables, x)
         return result
 
 

@@ -95,13 +95,13 @@ class Engine:
             inference.inputs_from_mapping(tables, dict.fromkeys(inputs, 0.0))  # names checked
             columns = np.broadcast_arrays(*(np.asarray(inputs[n], dtype=float)
                                             for n in tables.input_names))
-            outputs = inference.evaluate(tables, np.stack(columns, axis=-1),
-                                         backend=self.backend).outputs
+            outputs = inference.infer_batch(tables, np.stack(columns, axis=-1),
+                                            backend=self.backend)
             return dict(zip(tables.output_names, outputs.T, strict=True))
         array = np.asarray(inputs, dtype=float)
         if array.ndim == 1:
             return inference.infer_one(tables, array, backend=self.backend)
-        return inference.evaluate(tables, array, backend=self.backend).outputs
+        return inference.infer_batch(tables, array, backend=self.backend)
 
 
 def _floats(tables: BehaviourTables, inputs: Mapping[str, Any]) -> list[float] | None:

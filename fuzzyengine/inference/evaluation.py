@@ -37,8 +37,8 @@ from .one_sample import (
 
 __all__ = ["Evaluation", "Firing", "aggregate_grid", "apply_no_fire_policy",
            "apply_range_policy", "as_batch", "defuzzify", "dense_firing", "evaluate",
-           "fired_entries", "firing", "infer_fired", "infer_one", "infer_values", "inputs_from_mapping",
-           "memberships"]
+           "fired_entries", "firing", "infer_batch", "infer_fired", "infer_one", "infer_values",
+           "inputs_from_mapping", "memberships"]
 
 ROW_BUDGET = 1 << 21
 """Rows are processed in chunks so that no intermediate array exceeds about this many items."""
@@ -165,18 +165,36 @@ def _chunk_rows(tables: BehaviourTables) -> int:
     return max(1, min(8192, ROW_BUDGET // width, GRID_BUDGET // max(grid, 1)))
 
 
-def _evaluate_raw(tables: BehaviourTables, x: Array, centres: Array | None, backend: str
-                  ) -> tuple[Array, Firing]:
+def _evaluate_raw(tables: BehaviourTables, x: Array, centres: Array | None, backend: str,
+                  keep_firing: bool = True) -> tuple[Array, Firing | None]:
+    """Raw outputs of one chunk, and its firing where ``keep_firing`` (or it is made anyway)."""
+    f: Firing | None
     if tables.one_sample.dense_weighted:  # few rules, weighted outputs: no scatter
         mu = dense_firing(tables, x)
-        rows, rules = np.nonzero(mu > 0)
-        f = Firing(rows, rules, mu[rows, rules], len(x), tables.n_rules)
+        f = None
+        if keep_firing:
+            rows, rules = np.nonzero(mu > 0)
+            f = Firing(rows, rules, mu[rows, rules], len(x), tables.n_rules)
         raw = dense_weighted(tables, mu, x)
     else:
         f = firing(tables, x, backend)
         raw = raw_outputs(tables, f, centres, x, backend)
     raw[np.isnan(x).any(axis=1)] = np.nan
     return raw, f
+
+
+def _chunks(tables: BehaviourTables, inputs: Array, how: tuple[Array | None, int, str],
+            keep_firing: bool) -> tuple[Array, list[tuple[Array, Firing | None]]]:
+    """The batch under the range policy, and each chunk's raw outputs and firing;
+    ``how``: the centres, the first row's number and the backend."""
+    centres, first_row, backend = how
+    if backend != "numpy":
+        require(backend)
+    x = apply_range_policy(tables, as_batch(tables, inputs), first_row)
+    step = _chunk_rows(tables)
+    return x, ([_evaluate_raw(tables, x[i:i + step], centres, backend, keep_firing)
+                for i in range(0, len(x), step)]
+               or [_evaluate_raw(tables, x, centres, backend, keep_firing)])
 
 
 def evaluate(tables: BehaviourTables, inputs: Array, centres: Array | None = None,
@@ -188,19 +206,25 @@ def evaluate(tables: BehaviourTables, inputs: Array, centres: Array | None = Non
     fuzzylite.  ``centres`` (R, O) as in :func:`defuzzify`.  ``first_row``: the number of the
     first row in the policies' messages and errors (a chunk of a larger table).  ``backend``:
     ``"numba"`` for the compiled loop where it applies (:mod:`.compiled`; the same numbers).
+    :func:`infer_batch` when only the outputs are wanted.
     """
-    if backend != "numpy":
-        require(backend)
-    x = apply_range_policy(tables, as_batch(tables, inputs), first_row)
-    step = _chunk_rows(tables)
-    parts = [_evaluate_raw(tables, x[i:i + step], centres, backend)
-             for i in range(0, len(x), step)] or [_evaluate_raw(tables, x, centres, backend)]
+    x, parts = _chunks(tables, inputs, (centres, first_row, backend), keep_firing=True)
+    firings = [f for _, f in parts if f is not None]
     raw = np.concatenate([p[0] for p in parts])
-    offsets = np.cumsum([0] + [p[1].n_rows for p in parts])
-    f = Firing(np.concatenate([p[1].rows + off for p, off in zip(parts, offsets[:-1], strict=True)]),
-               np.concatenate([p[1].rules for p in parts]),
-               np.concatenate([p[1].degrees for p in parts]), len(x), tables.n_rules)
+    offsets = np.cumsum([0] + [f.n_rows for f in firings])
+    f = Firing(np.concatenate([f.rows + off for f, off in zip(firings, offsets[:-1], strict=True)]),
+               np.concatenate([f.rules for f in firings]),
+               np.concatenate([f.degrees for f in firings]), len(x), tables.n_rules)
     return Evaluation(apply_no_fire_policy(tables, raw, x, first_row), f)
+
+
+def infer_batch(tables: BehaviourTables, inputs: Array, centres: Array | None = None,
+                first_row: int = 0, backend: str = "numpy") -> Array:
+    """:func:`evaluate`'s outputs (N, O) alone: the firing is not gathered, and where weighted
+    outputs are defuzzified from dense strengths it is never listed (the listing cost
+    Takagi-Sugeno batches of a few rules more than their inference)."""
+    x, parts = _chunks(tables, inputs, (centres, first_row, backend), keep_firing=False)
+    return apply_no_fire_policy(tables, np.concatenate([p[0] for p in parts]), x, first_row)
 
 
 def infer_one(tables: BehaviourTables, x: Array, centres: Array | None = None,
@@ -268,7 +292,7 @@ def _infer_row(tables: BehaviourTables, values: list[float], how: tuple[Array | 
         return raw
     x = np.array([values], dtype=float) if row is None else row
     if raw is None:
-        out: list[float] = evaluate(tables, x, centres, backend=backend).outputs[0].tolist()
+        out: list[float] = infer_batch(tables, x, centres, backend=backend)[0].tolist()
         return out
     fixed: list[float] = apply_no_fire_policy(tables, np.array([raw]), x)[0].tolist()
     return fixed

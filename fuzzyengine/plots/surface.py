@@ -1,10 +1,11 @@
 """Control surfaces: a behaviour's outputs over a grid of two inputs, the others held fixed.
 
 As the paper's Figs. 10, 11 and 15 (the avoidance behaviour's v and dtheta over (d1, d3) with the
-other suits at 3R, 5R, 7R).  :func:`surface_values` computes the grid with one batched
-:func:`~fuzzyengine.inference.evaluation.evaluate` call and needs no matplotlib; :func:`plot_surface` draws
-it as a 3-D surface or a heatmap.  Every input off the axes must be given a value: the middle of
-its universe is used only when asked for (``rest_at_middle``), never silently.
+other suits at 3R, 5R, 7R).  :func:`surface_values` computes the grid with one
+:func:`~fuzzyengine.inference.evaluation.infer_batch` call and needs no matplotlib;
+:func:`plot_surface` draws it as a 3-D surface or a heatmap.  Every input off the axes must be
+given a value: the middle of its universe is used only when asked for (``rest_at_middle``),
+never silently.
 """
 
 from __future__ import annotations
@@ -18,7 +19,7 @@ from ..arrays import Array
 from ..compiler.behaviour import compile_behaviour
 from ..compiler.tables import BehaviourTables
 from ..errors import InputError
-from ..inference.evaluation import evaluate
+from ..inference.evaluation import infer_batch
 from ..model.declarations import Behaviour, Variable
 from .style import STYLES, axis_label, new_figure
 
@@ -85,8 +86,8 @@ def surface_values(tables: BehaviourTables, x: str, y: str, fixed: Mapping[str, 
     """The grid X, Y (points, points) over the universes of inputs ``x`` and ``y``
     (``X[j, i]`` = i-th x, ``Y[j, i]`` = j-th y) and every output Z[name] on it.
 
-    One batched :func:`~fuzzyengine.inference.evaluation.evaluate` over all points x points rows; the
-    other inputs as :func:`surface_inputs` resolves them; ``centres`` (R, O) as in ``evaluate``.
+    One :func:`~fuzzyengine.inference.evaluation.infer_batch` over all points x points rows;
+    the other inputs as :func:`surface_inputs` resolves them; ``centres`` (R, O) as in ``infer_batch``.
     """
     if isinstance(points, bool) or not isinstance(points, int) or points < 2:
         raise InputError(f"a surface needs at least 2 points per axis; found {points!r}")
@@ -96,7 +97,7 @@ def surface_values(tables: BehaviourTables, x: str, y: str, fixed: Mapping[str, 
     batch = np.empty((grid_x.size, len(tables.input_names)))
     for i, name in enumerate(tables.input_names):
         batch[:, i] = grid_x.ravel() if name == x else grid_y.ravel() if name == y else others[name]
-    outputs = evaluate(tables, batch, centres).outputs
+    outputs = infer_batch(tables, batch, centres)
     return grid_x, grid_y, {name: outputs[:, o].reshape(grid_x.shape)
                             for o, name in enumerate(tables.output_names)}
 
