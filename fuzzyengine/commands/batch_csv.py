@@ -213,10 +213,15 @@ def _parsed(rows: list[list[str]], numbers: list[int], header: list[str], column
 
 
 def write_chunk(sink: TextIO, chunk: Chunk, outputs: Array) -> None:
-    """The chunk's rows with the outputs appended (``repr`` of each float: exact)."""
-    values = [",".join(map(repr, row)) for row in outputs.tolist()]
+    """The chunk's rows with the outputs appended (``repr`` of each float: exact).  Plain lines
+    are written by one ``str.format`` per line over the flat list of reprs: the reprs are
+    then nearly all the cost."""
     if chunk.lines is not None:
-        sink.write("".join(f"{line},{v}\n" for line, v in zip(chunk.lines, values, strict=True)))
+        assert len(chunk.lines) == len(outputs)  # map() would stop at the shorter silently
+        reprs = list(map(repr, outputs.ravel().tolist()))
+        width = outputs.shape[1]
+        line = ("{}" + ",{}" * width + "\n").format
+        sink.write("".join(map(line, chunk.lines, *(reprs[k::width] for k in range(width)))))
         return
     assert chunk.rows is not None
     writer = csv.writer(sink, lineterminator="\n")
