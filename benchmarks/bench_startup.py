@@ -23,7 +23,6 @@ import os
 import statistics
 import subprocess
 import sys
-import tempfile
 import time
 from pathlib import Path
 from typing import Any
@@ -44,11 +43,6 @@ COMMANDS = {
     "fuzzyengine validate rulesets worlds": [*CLI, "validate", "rulesets", "worlds"],
     "python -c pass (the interpreter alone)": [sys.executable, "-c", "pass"],
 }
-ENV = {**{k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"},
-       "PYTHONPATH": str(ROOT),
-       "PYTHONPYCACHEPREFIX": str(Path(tempfile.gettempdir()) / "fuzzyengine-bench-pycache")}
-"""As installed: with bytecode (pip writes it at install; compiling the package's modules
-afresh costs ~0.2 s a run), kept apart from the source tree."""
 PEERS = {"python -c 'import fuzzylite' (pyfuzzylite)": ("fuzzylite",
                                                         [sys.executable, "-c", "import fuzzylite"])}
 
@@ -57,7 +51,7 @@ def timed(command: list[str]) -> tuple[float, float]:
     """(wall, CPU) seconds of one run of ``command`` in ROOT, its output discarded."""
     start = time.perf_counter()
     process = subprocess.Popen(command, cwd=ROOT, stdout=subprocess.DEVNULL,
-                               stderr=subprocess.DEVNULL, env=ENV)
+                               stderr=subprocess.DEVNULL, env=systems.PROCESS_ENV)
     _, status, usage = os.wait4(process.pid, 0)
     wall = time.perf_counter() - start
     process.returncode = os.waitstatus_to_exitcode(status)

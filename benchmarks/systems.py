@@ -17,6 +17,7 @@ import math
 import os
 import statistics
 import string
+import tempfile
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -38,6 +39,13 @@ from fuzzyengine.model.declarations import (
 )
 
 R = 0.2
+ROOT = Path(__file__).resolve().parent.parent
+PROCESS_ENV = {**{k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"},
+               "PYTHONPATH": str(ROOT),
+               "PYTHONPYCACHEPREFIX": str(Path(tempfile.gettempdir()) / "fuzzyengine-bench-pycache")}
+"""The environment of a timed command in a fresh process, as installed: with bytecode (pip
+writes it at install; compiling the package's modules afresh costs ~0.2 s a run), kept apart
+from the source tree, and this checkout's package."""
 
 
 def environment() -> dict[str, Any]:
