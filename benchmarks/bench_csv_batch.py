@@ -57,13 +57,15 @@ def write_inputs(folder: Path, rows: int) -> dict[str, Path]:
 
 
 def ours(source: Path, folder: Path, runs: int) -> float:
-    """Median wall seconds of the whole ``infer --batch`` process on ``source``."""
+    """Median wall seconds of the whole ``infer --batch`` process on ``source``, with bytecode
+    as an installed package has it (:data:`systems.PROCESS_ENV`)."""
     target = folder / f"out{source.suffix}"
     seconds = []
     for _ in range(runs + 1):  # the first run writes the bytecode and lark's cache: not counted
         started = time.perf_counter()
         subprocess.run([sys.executable, "-m", "fuzzyengine.cli", "infer", str(RULESET),
-                        "--batch", str(source), "-o", str(target)], check=True, cwd=ROOT)
+                        "--batch", str(source), "-o", str(target)], check=True, cwd=ROOT,
+                       env=systems.PROCESS_ENV)
         seconds.append(time.perf_counter() - started)
     return statistics.median(seconds[1:])
 
