@@ -12,7 +12,7 @@ import pytest
 from fuzzyengine.cli import main
 from fuzzyengine.compiler.behaviour import compile_behaviour
 from fuzzyengine.config.validation import load
-from fuzzyengine.dsl.statements import And, Atom, Consequent, Or, Rule
+from fuzzyengine.dsl.statements import And, Atom, Consequent, Not, Or, Rule
 from fuzzyengine.inference import compiled
 from fuzzyengine.inference.engine import Engine, compile_ruleset
 from fuzzyengine.inference.evaluation import evaluate
@@ -167,6 +167,8 @@ def test_one_sample_through_the_engine_gives_the_same_numbers(system: str) -> No
     tables = engine.behaviour()
     assert tables.one_sample.fast_single == (system not in ("tipper", "grid-and-programs"))
     assert tables.one_sample.fast_single or tables.one_sample.python_single
+    # rules fired in plain Python, each one fold of columns: fired and folded in one call
+    assert compiled.reads_fuse(tables) == (system in ("tipper", "grid-and-programs"))
     universes = tables.inputs.universes
     span = universes[:, 1] - universes[:, 0]
     x = np.random.default_rng(27).uniform(universes[:, 0] - 0.05 * span,
@@ -176,6 +178,22 @@ def test_one_sample_through_the_engine_gives_the_same_numbers(system: str) -> No
         given = dict(zip(tables.input_names, row.tolist(), strict=True))
         assert ours.infer(given) == engine.infer(given)
         np.testing.assert_array_equal(ours.infer(row), engine.infer(row))
+
+
+def test_a_not_premise_is_run_in_python_and_gives_the_same_numbers() -> None:
+    """A ``not`` rule is no single fold of columns: the one-call loop is not used, the rules
+    are fired in Python (its program run) and the grids folded by the compiled loop."""
+    import dataclasses
+
+    base = _grid("min", others=True, gaussians=False)
+    extra = Rule(Not(Atom("x2", "t1")), (Consequent("y", "high"),), 0.7)
+    tables = compile_behaviour(dataclasses.replace(base, rules=(*base.rules, extra)))
+    assert tables.one_sample.python_single and not compiled.reads_fuse(tables)
+    x = np.random.default_rng(28).uniform(0.0, 1.0, (800, 3))
+    numpy_path, numba_path = Engine({"grid": tables}), Engine({"grid": tables}, backend="numba")
+    for row in x:
+        given = dict(zip(tables.input_names, row.tolist(), strict=True))
+        assert numba_path.infer(given) == numpy_path.infer(given)
 
 
 @pytest.mark.parametrize(("path", "low", "high"), [

@@ -246,7 +246,8 @@ def compile_behaviour(behaviour: Behaviour) -> BehaviourTables:
     centres = np.stack([c[1] for c in compiled], axis=1).reshape(len(behaviour.rules), -1)
     one_sample = OneSampleTables(
         scalar_terms=scalar_terms(behaviour, rules.strides),
-        universe_list=tuple((float(v.universe[0]), float(v.universe[1])) for v in behaviour.inputs),
+        universe_lows=tuple(float(v.universe[0]) for v in behaviour.inputs),
+        universe_highs=tuple(float(v.universe[1]) for v in behaviour.inputs),
         fast_single=(fast := _fast_single(behaviour, rules, len(combos[0]) if combos.size else 0)),
         python_single=not fast and _python_single(behaviour),
         derived_list=tuple((key[0], key[1]) for key, _ in derived),
@@ -255,7 +256,7 @@ def compile_behaviour(behaviour: Behaviour) -> BehaviourTables:
         grid_bounds=tuple(int(b) for b in np.cumsum([0] + [c[2].shape[1] for c in compiled])),
         fire_order=(order := tuple(np.concatenate([np.flatnonzero(rules.conjunctive),
                                                    rules.program_rules]).tolist())),
-        rule_reads=rule_reads(codes, order),
+        rule_reads=(reads := rule_reads(codes, order))[0], read_table=reads[1],
         weighted_single=_weighted_single(behaviour),
         rule_terms=tuple(tuple(c[0].rule_term.tolist()) for c in compiled),
         centre_list=tuple(tuple(row) for row in centres.tolist()),

@@ -204,23 +204,24 @@ def rule_codes(rules: CompiledRules) -> tuple[RuleCode, ...]:
     return tuple(codes)
 
 
-def rule_reads(codes: tuple[RuleCode, ...], order: tuple[int, ...]) -> tuple[RuleRead, ...]:
-    """Each rule of ``order`` as the single-sample path reads it (:data:`~.tables.RuleRead`):
-    a program of pushes and one fold reads its columns by one ``itemgetter`` (in C), where
-    the stack machine would cost a Python step per opcode."""
+def rule_reads(codes: tuple[RuleCode, ...], order: tuple[int, ...]
+               ) -> tuple[tuple[RuleRead, ...], Array]:
+    """Each rule of ``order`` as the single-sample path reads it (:data:`~.tables.RuleRead`),
+    and the same as a ``read_table`` (:class:`~.tables.OneSampleTables`): a program of
+    pushes and one fold reads its columns by one ``itemgetter`` (in C), where the stack
+    machine would cost a Python step per opcode."""
     reads: list[RuleRead] = []
+    rows: list[list[int]] = []
     for r in order:
         *pushes, (op, arg) = codes[r]
         flat = all(o == PUSH for o, _ in pushes) and op in (AND, OR) and arg == len(pushes)
-        if flat and len(pushes) == 1:
-            reads.append((r, PUSH, itemgetter(pushes[0][1])))
-        elif flat:
-            reads.append((r, op, itemgetter(*(c for _, c in pushes))))
-        elif not pushes and op == PUSH:
-            reads.append((r, PUSH, itemgetter(arg)))
-        else:
-            reads.append((r, NOT, None))
-    return tuple(reads)
+        columns = [c for _, c in pushes] if flat else [arg] if not pushes and op == PUSH else []
+        kind = (PUSH if len(columns) == 1 else op) if columns else NOT
+        reads.append((r, kind, itemgetter(*columns) if columns else None))
+        rows.append([r, kind, *columns])
+    width = max(map(len, rows), default=2)
+    table = frozen_array([row + [-1] * (width - len(row)) for row in rows], np.int64)
+    return tuple(reads), table.reshape(len(rows), width)
 
 
 def combo_select(slots: Array) -> Array:

@@ -12,7 +12,7 @@ final column of ones that an unused premise slot points at (T(a, 1) = a for ever
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -173,9 +173,10 @@ any other program has op NOT and no getter (its :data:`RuleCode` runs)."""
 
 @dataclass(frozen=True, eq=False)
 class OneSampleTables:
-    """The single-sample path: ``scalar_terms`` per input, per term; ``universe_list`` the
-    universes as floats; ``fast_single`` whether the path applies (Mamdani grid outputs, max or
-    sum aggregation, every rule in the cell index's lookup table).
+    """The single-sample path: ``scalar_terms`` per input, per term; ``universe_lows`` and
+    ``universe_highs`` the universes' ends as floats; ``fast_single`` whether the path applies
+    (Mamdani grid outputs, max or sum aggregation, every rule in the cell index's lookup
+    table).
 
     ``python_single``: whether any other rule base is fired in plain Python instead
     (Mamdani grid outputs aggregated by max or weighted outputs, min/max connectives, input
@@ -186,7 +187,9 @@ class OneSampleTables:
 
     ``fire_order`` (R,): the rules in the order the batch path lists one row's firings
     (conjunctive rules, then premise programs), which the sums of the weighted methods follow;
-    ``rule_reads`` (R,) every rule's :data:`RuleRead`, in ``fire_order``;
+    ``rule_reads`` (R,) every rule's :data:`RuleRead`, in ``fire_order``, and ``read_table``
+    the same as an array for compiled loops, one row per rule in that order: (rule, op,
+    columns..., -1 padding), op NOT where the rule is not a single fold (no columns);
     ``weighted_single``: whether the outputs are weighted averages or sums, defuzzified by
     :func:`~fuzzyengine.inference.one_sample.python_weighted`; ``rule_terms`` (O, R) and
     ``centre_list`` (R, O) ``OutputTables.rule_term`` and the compiled centres as lists;
@@ -196,7 +199,8 @@ class OneSampleTables:
     strengths (:func:`~fuzzyengine.inference.aggregation.dense_weighted`)."""
 
     scalar_terms: tuple[tuple[ScalarTerm, ...], ...]
-    universe_list: tuple[tuple[float, float], ...]
+    universe_lows: tuple[float, ...]
+    universe_highs: tuple[float, ...]
     fast_single: bool
     python_single: bool = False
     derived_list: tuple[tuple[int, tuple[str, ...]], ...] = ()
@@ -205,6 +209,7 @@ class OneSampleTables:
     grid_bounds: tuple[int, ...] = ()
     fire_order: tuple[int, ...] = ()
     rule_reads: tuple[RuleRead, ...] = ()
+    read_table: Array = field(default_factory=lambda: np.zeros((0, 2), dtype=np.int64))
     weighted_single: bool = False
     rule_terms: tuple[tuple[int, ...], ...] = ()
     centre_list: tuple[tuple[float, ...], ...] = ()

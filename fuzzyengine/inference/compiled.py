@@ -20,17 +20,19 @@ does not cover (other defuzzifiers, norms, rules outside the cell table) takes t
 
 from __future__ import annotations
 
+import weakref
 from collections.abc import Callable
-from functools import cache
+from functools import cache, wraps
 from typing import Any
 
 import numpy as np
 
 from ..arrays import Array
-from ..compiler.tables import BehaviourTables, ConsequentTables
+from ..compiler.tables import NOT, BehaviourTables, ConsequentTables
 
 __all__ = ["BACKENDS", "BackendUnavailableError", "cell_firing", "centroid_outputs", "covers",
-           "fires_cells", "require", "single_cells", "single_centroids"]
+           "fires_cells", "per_tables", "reads_fuse", "require", "single_cells", "single_centroids",
+           "single_reads"]
 
 BACKENDS = ("numpy", "numba")
 """What runs inference: numpy (the default), or numba for the stages it covers."""
@@ -128,6 +130,45 @@ def single_cells(m: list[float], tables: BehaviourTables) -> list[float]:
     return out
 
 
+def single_reads(m: list[float], tables: BehaviourTables) -> list[float]:
+    """One sample's centroids (O,) from its membership columns ``m`` in one compiled call:
+    its rules fired by ``read_table`` as :func:`~.one_sample.python_firing` fires them, weighed
+    and folded as :func:`single_centroids` folds them; for :func:`reads_fuse` tables (a
+    simulator's or a service's step on a small rule base with ``or`` rules)."""
+    premises, consequents = tables.premises, tables.consequents
+    out: list[float] = _compiled()[4](
+        np.array(m), tables.one_sample.read_table, (premises.weights, premises.threshold),
+        consequents.rule_grid, _grid_sets(consequents), consequents.grids,
+        (IMPLICATIONS[consequents.implication], AGGREGATIONS[consequents.aggregation])).tolist()
+    return out
+
+
+def per_tables(check: Callable[[BehaviourTables], bool]) -> Callable[[BehaviourTables], bool]:
+    """``check`` computed once per compiled tables (which never change), held as long as they
+    are: a single sample asks which compiled path applies at every call."""
+    memo: weakref.WeakKeyDictionary[BehaviourTables, bool] = weakref.WeakKeyDictionary()
+
+    @wraps(check)
+    def memoized(tables: BehaviourTables) -> bool:
+        found = memo.get(tables)
+        if found is None:
+            found = memo[tables] = check(tables)
+        return found
+    return memoized
+
+
+@per_tables
+def reads_fuse(tables: BehaviourTables) -> bool:
+    """Whether :func:`single_reads` computes one sample of these tables: rules fired in plain
+    Python (``python_single``), each a single fold of columns, into centroids the loop
+    :func:`covers`."""
+    one, consequents = tables.one_sample, tables.consequents
+    return (one.python_single and not one.weighted_single
+            and all(op != NOT for _, op, _ in one.rule_reads)
+            and all(covers(out.method, consequents.implication, consequents.aggregation)
+                    for out in tables.outputs))
+
+
 def _grid_sets(consequents: ConsequentTables) -> tuple[Array, Array, Array]:
     """The grid bounds, window starts and window widths the single-sample loops fold by."""
     return consequents.grid_offsets, consequents.window_starts, consequents.window_widths
@@ -136,15 +177,18 @@ def _grid_sets(consequents: ConsequentTables) -> tuple[Array, Array, Array]:
 @cache
 def _compiled() -> tuple[Callable[..., Any], ...]:
     """The jitted loops: batch centroids, cell firing, one sample's centroids, one sample's
-    firing and centroids (compiled on first use; numba caches them on disk)."""
+    cell firing and centroids, one sample's read firing and centroids (compiled on first use;
+    numba caches them on disk)."""
     try:
         from .numba_loops import (
             cell_firing_loop,
             centroid_loop,
             single_cells_loop,
             single_centroids_loop,
+            single_reads_loop,
         )
     except ImportError as error:
         raise BackendUnavailableError("backend 'numba' needs numba: pip install "
                                       "'fuzzyengine[numba]'") from error
-    return centroid_loop, cell_firing_loop, single_centroids_loop, single_cells_loop
+    return (centroid_loop, cell_firing_loop, single_centroids_loop, single_cells_loop,
+            single_reads_loop)

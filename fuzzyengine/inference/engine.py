@@ -83,7 +83,7 @@ class Engine:
                [14.8 ]])
         """
         tables = self.behaviour(behaviour)
-        if isinstance(inputs, Mapping):
+        if type(inputs) is dict or isinstance(inputs, Mapping):
             floats = _floats(tables, inputs)
             if floats is not None:
                 return dict(zip(tables.output_names,
@@ -110,10 +110,14 @@ def _floats(tables: BehaviourTables, inputs: Mapping[str, Any]) -> list[float] |
     if len(inputs) != len(tables.input_names):
         return None
     try:
-        values = [inputs[name] for name in tables.input_names]
+        values = list(map(inputs.__getitem__, tables.input_names))
     except KeyError:
         return None
-    return values if all(type(v) is float for v in values) else None
+    return values if set(map(type, values)) == _FLOAT else None
+
+
+_FLOAT = {float}
+"""The one type :func:`_floats` takes (not a subclass, not a numpy scalar)."""
 
 
 def compile_ruleset(ruleset: Ruleset, backend: str = "numpy") -> Engine:

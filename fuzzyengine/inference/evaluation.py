@@ -21,10 +21,11 @@ from ..arrays import Array
 from ..compiler.tables import BehaviourTables
 from ..errors import InputError, NoRuleFiredError
 from .aggregation import aggregate_grid, dense_weighted, fired_entries, raw_outputs
-from .compiled import require
+from .compiled import reads_fuse, require
 from .firing import Firing, cells_apply, dense_firing, firing, memberships
 from .one_sample import (
     compiled_cell_firing,
+    compiled_reads,
     compiled_single,
     fuses,
     inside_universes,
@@ -272,6 +273,8 @@ def _fast_raw(tables: BehaviourTables, values: list[float], centres: Array | Non
         return single_values(tables, cells[0], cells[1], centres, backend)
     if not one.python_single or (centres is not None and not one.weighted_single):
         return None
+    if backend == "numba" and centres is None and reads_fuse(tables):
+        return compiled_reads(tables, values)
     fired = python_firing(tables, values)
     if fired is None:
         return None

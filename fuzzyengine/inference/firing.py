@@ -64,13 +64,12 @@ def python_memberships(tables: BehaviourTables, x: list[float]) -> list[float] |
     try:
         m = [scalar(v, params, height) for v, terms in zip(x, tables.one_sample.scalar_terms, strict=True)
              for _, scalar, params, height in terms]
-        if not all(mu >= 0.0 for mu in m):
-            return None
         derived = tables.one_sample.derived_list
         if derived:
             m += [apply_scalar_hedges(hedges, m[base]) for base, hedges in derived]
-            if not all(mu >= 0.0 for mu in m):
-                return None
+        total = sum(m)  # NaN if one is (min() may step over a NaN); in C, as min()
+        if not (min(m) >= 0.0 and total == total):
+            return None
     except (ArithmeticError, ValueError):
         return None
     m.append(1.0)

@@ -308,3 +308,29 @@ def single_cells_loop(m: Array, term_offsets: Array, cells: tuple[Array, Array, 
             if threshold <= 0 or strength >= threshold:
                 _fold_windows(acc, rule, strength, rule_grid, grid_sets, norms)
     return _grid_centroids(acc, grid_sets[0], grids)
+
+
+@numba.njit(cache=True, nogil=True)
+def single_reads_loop(m: Array, read_table: Array, strengths: tuple[Array, float],
+                      rule_grid: Array, grid_sets: tuple[Array, Array, Array], grids: Array,
+                      norms: tuple[int, int]) -> Array:  # pragma: no cover (compiled)
+    """:func:`.compiled.single_reads`' loop: one sample's rules fired from its membership
+    columns ``m`` (C,) by ``read_table`` (rows of rule, op, columns, -1 padding; every op a
+    single column (0), the least (2) or the greatest (3) of its columns), weighed as
+    :func:`~.one_sample.python_firing` weighs them (``strengths``: the weights, the
+    threshold), each folded as it fires, then each output's centroid: one call."""
+    weights, threshold = strengths
+    acc = np.zeros(rule_grid.shape[1])
+    for k in range(read_table.shape[0]):
+        rule, op = read_table[k, 0], read_table[k, 1]
+        degree = m[read_table[k, 2]]
+        for j in range(3, read_table.shape[1]):
+            column = read_table[k, j]
+            if column < 0:
+                break
+            degree = min(degree, m[column]) if op == 2 else max(degree, m[column])
+        if degree > 0.0:
+            strength = degree * weights[rule]
+            if strength > 0.0 and strength >= threshold:
+                _fold_windows(acc, rule, strength, rule_grid, grid_sets, norms)
+    return _grid_centroids(acc, grid_sets[0], grids)

@@ -11,6 +11,7 @@ results equal ``evaluate`` on one row.
 from __future__ import annotations
 
 import math
+from operator import le
 
 import numpy as np
 
@@ -20,11 +21,19 @@ from ..fuzzy.defuzzifiers import DEFUZZIFIERS
 from ..fuzzy.norms import SNORMS, TNORMS, aggregate
 from ..fuzzy.shapes.basic import linear_value
 from .aggregation import rule_rows
-from .compiled import cell_firing, covers, fires_cells, single_cells, single_centroids
+from .compiled import (
+    cell_firing,
+    covers,
+    fires_cells,
+    per_tables,
+    single_cells,
+    single_centroids,
+    single_reads,
+)
 from .firing import python_memberships
 
-__all__ = ["compiled_cell_firing", "compiled_single", "fuses", "inside_universes", "python_firing",
-           "python_weighted", "single_firing", "single_outputs", "single_values"]
+__all__ = ["compiled_cell_firing", "compiled_reads", "compiled_single", "fuses", "inside_universes",
+           "python_firing", "python_weighted", "single_firing", "single_outputs", "single_values"]
 
 
 
@@ -32,10 +41,9 @@ def inside_universes(tables: BehaviourTables, x: Array | list[float]) -> list[fl
     """The inputs as floats if all are inside their universes (else None: the batch policy
     code handles the rest)."""
     values: list[float] = x.tolist() if isinstance(x, np.ndarray) else x
-    for v, (low, high) in zip(values, tables.one_sample.universe_list, strict=True):
-        if not low <= v <= high:
-            return None
-    return values
+    one = tables.one_sample  # maps of operator.le: a NaN is inside no universe
+    inside = all(map(le, one.universe_lows, values)) and all(map(le, values, one.universe_highs))
+    return values if inside else None
 
 
 def _run(code: tuple[tuple[int, int], ...], m: list[float]) -> float:
@@ -119,6 +127,7 @@ def compiled_cell_firing(tables: BehaviourTables, x: list[float]) -> tuple[Array
     return _weighed(tables, rules, degrees)
 
 
+@per_tables
 def fuses(tables: BehaviourTables) -> bool:
     """Whether the numba backend fires and defuzzifies one sample in one compiled call
     (:func:`compiled_single`): a ``fast_single`` grid rule base of centroids under norms the
@@ -135,6 +144,13 @@ def compiled_single(tables: BehaviourTables, x: list[float]) -> list[float] | No
     memberships (:func:`fuses` tables); None where those are (the batch path takes over)."""
     m = python_memberships(tables, x)
     return None if m is None else single_cells(m, tables)
+
+
+def compiled_reads(tables: BehaviourTables, x: list[float]) -> list[float] | None:
+    """Raw outputs (O,) of one sample by :func:`~.compiled.single_reads` on the plain-Python
+    memberships (:func:`~.compiled.reads_fuse` tables); None where those are."""
+    m = python_memberships(tables, x)
+    return None if m is None else single_reads(m, tables)
 
 
 def _weighed(tables: BehaviourTables, rules: Array, degree: Array) -> tuple[Array, Array]:
