@@ -80,6 +80,14 @@ def finish(x: Array, y: Array, heights: Array) -> Array:
     return out
 
 
+def finish_propagating(y: Array, heights: Array) -> Array:
+    """:func:`finish` for a formula that is NaN wherever its input is (exp of a NaN): ``y``
+    (a fresh array) times the heights in place, skipped where every height is 1 (y · 1 = y)."""
+    if not bool((heights == 1.0).all()):
+        y *= heights
+    return y
+
+
 def pointwise(kernel: Kernel) -> Scalar:
     """The scalar twin of ``kernel``: the kernel itself on one point (for curved shapes whose
     plain-Python copy would only duplicate the formula)."""

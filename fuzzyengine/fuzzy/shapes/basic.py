@@ -18,7 +18,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from ...arrays import Array
-from .base import EVERYWHERE, Interval, Shape, columns, finish, quiet
+from .base import EVERYWHERE, Interval, Shape, columns, finish, finish_propagating, quiet
 
 
 @quiet
@@ -102,7 +102,9 @@ def _gaussian(x: Array, params: Array, heights: Array) -> Array:
     neither a tiny sigma nor a far x can give 0/0 (z overflows to inf, and exp(-inf) = 0)."""
     m, s = columns(params)
     z = (x - m) / s
-    return finish(x, np.exp(-0.5 * (z * z)), heights)
+    z *= z
+    z *= -0.5
+    return finish_propagating(np.exp(z, out=z), heights)
 
 
 def _gaussian_s(x: float, p: Sequence[float], h: float) -> float:
@@ -199,12 +201,13 @@ def _linear(inputs: Array, params: Array, heights: Array) -> Array:
 
     Summed input by input from 0, then k, element by element: the same numbers for one row as
     for a batch of any size, and as :func:`linear_value` (a matrix product's rounding depends
-    on the batch's shape)."""
-    out = np.zeros((len(inputs), len(params)))
+    on the batch's shape).  Built as (terms, N) and returned transposed: each pass then runs
+    along the rows (a column (N, 1) broadcast against a few terms runs a loop of a few)."""
+    out = np.zeros((len(params), len(inputs)))
     for j in range(params.shape[1] - 1):
-        out += inputs[:, j:j + 1] * params[:, j]
-    out += params[:, -1]
-    return out
+        out += params[:, j:j + 1] * inputs[:, j]
+    out += params[:, -1:]
+    return out.T
 
 
 def linear_value(x: Sequence[float], params: Sequence[float]) -> float:
