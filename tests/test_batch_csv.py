@@ -86,6 +86,28 @@ def test_both_parsers_read_every_spelling_alike(tmp_path: Path, monkeypatch: pyt
     assert len(first.splitlines()) == len(values) + 1
 
 
+@pytest.mark.parametrize("ending", ["\n", "\r\n"])
+def test_plain_lines_without_a_last_newline_read_as_the_csv_module_reads_them(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch, ending: str) -> None:
+    """The plain path splits a chunk's text at its newlines (and drops a carriage return
+    before one); a file whose last line has no newline gives the csv module's file."""
+    rows = [f"{k % 10}.5,{(3 * k) % 10}" for k in range(30)]
+    batch = tmp_path / "in.csv"
+    batch.write_bytes(("service,food" + ending + ending.join(rows)).encode())  # no last newline
+    monkeypatch.setattr(batch_csv, "CHUNK_ROWS", 8)
+    plain = batch_csv._plain_chunk
+    taken: list[bool] = []
+    monkeypatch.setattr(batch_csv, "_plain_chunk",
+                        lambda *args: taken.append((c := plain(*args)) is not None) or c)
+    assert infer(batch, tmp_path / "plain.csv") == 0
+    assert taken == [True] * 4  # 30 rows in chunks of 8, every one plain
+    monkeypatch.setattr(batch_csv, "_plain_chunk", lambda *args: None)
+    assert infer(batch, tmp_path / "csv.csv") == 0
+    written = (tmp_path / "plain.csv").read_text(encoding="utf-8")
+    assert written == (tmp_path / "csv.csv").read_text(encoding="utf-8")
+    assert written.splitlines()[-1].startswith("9.5,7,")  # the last row, whole
+
+
 def test_a_policy_error_in_a_later_chunk_names_its_line_and_row(
         tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]) -> None:
     batch = tmp_path / "in.csv"

@@ -143,26 +143,31 @@ def read_chunks(lines: _Lines, header: list[str], columns: list[int], file: str
         if '"' in joined or joined.count("\r") != joined.count("\r\n"):
             yield from _csv_chunks(itertools.chain(text, lines), start, header, columns, file)
             return
-        chunk = _plain_chunk(text, start, columns)
+        chunk = _plain_chunk(text, joined, start, columns)
         if chunk is None:
             yield from _csv_chunks(iter(text), start, header, columns, file)
         else:
             yield chunk
 
 
-def _plain_chunk(text: list[str], start: int, columns: list[int]) -> Chunk | None:
-    """Plain lines parsed by ``np.loadtxt``, or None where it refuses them or would read them
-    differently from the ``csv`` module (a line of only blanks)."""
+def _plain_chunk(text: list[str], joined: str, start: int, columns: list[int]) -> Chunk | None:
+    """Plain lines (``joined``: ``text`` as one string, every carriage return before a newline)
+    parsed by ``np.loadtxt``, or None where it refuses them or would read them differently
+    from the ``csv`` module (a line of only blanks)."""
     if text.count("\n") + text.count("\r\n") == 0:  # no blank line (the usual case)
         numbers = list(range(start + 1, start + 1 + len(text)))
-        lines = [line.rstrip("\r\n") for line in text]
+        lines = joined.split("\n")  # each line but perhaps the file's last ends with one
+        if len(lines) > len(text):
+            lines.pop()
+        if "\r" in joined:
+            lines = [line.removesuffix("\r") for line in lines]
     else:
         kept = [(n, line.rstrip("\r\n")) for n, line in enumerate(text, start + 1)
                 if line not in ("\n", "\r\n")]
         numbers, lines = [n for n, _ in kept], [line for _, line in kept]
     if not lines:
         return Chunk([], None, [], np.empty((0, len(columns))))
-    if not all(line.strip() for line in lines) or max(map(len, lines)) > csv.field_size_limit():
+    if not all(map(str.strip, lines)) or max(map(len, lines)) > csv.field_size_limit():
         return None  # blanks, or a field the csv module refuses as too long (a 200,000-digit number)
     try:
         inputs = np.loadtxt(lines, delimiter=",", usecols=columns, comments=None, ndmin=2,
