@@ -82,10 +82,11 @@ class TrialRecord:
     seed: int
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Context:
     """Constants of a training run: what was loaded and compiled, and the seed of the agents
-    started from it (:meth:`Session.start`)."""
+    started from it (:meth:`Session.start`).  Compared and hashed by identity: what is derived
+    from one (a checkpoint's fingerprints) may be kept per context."""
 
     document: Document
     ruleset: Ruleset

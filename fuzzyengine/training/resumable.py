@@ -30,6 +30,7 @@ import io
 import json
 import signal
 import threading
+import weakref
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -247,14 +248,23 @@ def metrics_csv(rows: Iterable[tuple[str, str, TrialRecord]]) -> str:
     return text.getvalue()
 
 
+_IDENTITIES: weakref.WeakKeyDictionary[Context, dict[str, Any]] = weakref.WeakKeyDictionary()
+"""Each live context's part of :func:`_identity`: fingerprinting its tables and world took
+0.09 s a checkpoint (a navigator's training saves 24), and a context never changes."""
+
+
 def _identity(context: Context, agents: list[int]) -> dict[str, Any]:
     """What a checkpoint must agree on with the run resuming it (the exploration schedules
     live in the spec, not the tables, so they are fingerprinted beside them)."""
-    schedules = tuple(action.schedule for action in context.spec.actions)
-    return {"ruleset": context.ruleset.name, "behaviour": context.behaviour.name,
+    fixed = _IDENTITIES.get(context)
+    if fixed is None:
+        schedules = tuple(action.schedule for action in context.spec.actions)
+        fixed = _IDENTITIES[context] = {
+            "ruleset": context.ruleset.name, "behaviour": context.behaviour.name,
             "tables_sha256": fingerprint(context.tables, context.learning, schedules),
             "world": context.world.name, "world_sha256": fingerprint(context.world),
-            "seed": context.seed, "agents": agents}
+            "seed": context.seed}
+    return {**fixed, "agents": agents}
 
 
 def save_session(path: Path, context: Context, session: Session,
