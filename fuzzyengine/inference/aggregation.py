@@ -21,7 +21,8 @@ from ..fuzzy.shapes import SHAPES, rule_set_params, rule_set_rows, support
 from .compiled import centroid_outputs, covers
 from .firing import Firing
 
-__all__ = ["aggregate_grid", "dense_weighted", "fired_entries", "raw_outputs", "rule_rows"]
+__all__ = ["aggregate_grid", "dense_weighted", "fired_entries", "move_rule_sets", "raw_outputs",
+           "rule_rows"]
 
 
 
@@ -58,11 +59,23 @@ def rule_rows(tables: BehaviourTables, o: int, rules: Array, centres: Array | No
     """Each listed rule's set on the grid of output ``o``, (len(rules), P)."""
     lo, hi = tables.consequents.grid_offsets[o], tables.consequents.grid_offsets[o + 1]
     rows = tables.consequents.rule_grid[rules, lo:hi]
-    out = tables.outputs[o]
-    own = out.rule_term[rules] == RULE_SET
-    if centres is not None and out.set_shape is not None and own.any():
-        rows[own] = rule_set_rows(out.set_shape, out.grid, centres[rules[own], o], out.half_width)
+    if centres is not None:
+        move_rule_sets(tables, o, rules, centres, rows)
     return rows
+
+
+def move_rule_sets(tables: BehaviourTables, o: int, rules: Array, centres: Array, rows: Array
+                   ) -> None:
+    """Write into ``rows`` (len(rules), P) the per-rule sets of output ``o`` at ``centres``
+    (R, O), for the listed rules that have one; the others' rows are left as they are."""
+    out = tables.outputs[o]
+    if out.set_shape is None:
+        return
+    own = out.rule_term[rules] == RULE_SET
+    if own.all():  # a learner's rule base: every rule its own set, no mask to apply
+        rows[:] = rule_set_rows(out.set_shape, out.grid, centres[rules, o], out.half_width)
+    elif own.any():
+        rows[own] = rule_set_rows(out.set_shape, out.grid, centres[rules[own], o], out.half_width)
 
 
 def fired_entries(tables: BehaviourTables, o: int, f: Firing) -> tuple[Array, Array, Array]:

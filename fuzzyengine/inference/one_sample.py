@@ -20,7 +20,7 @@ from ..compiler.tables import AND, NOT, PUSH, RULE_SET, BehaviourTables
 from ..fuzzy.defuzzifiers import DEFUZZIFIERS
 from ..fuzzy.norms import SNORMS, TNORMS, aggregate
 from ..fuzzy.shapes.basic import linear_value
-from .aggregation import rule_rows
+from .aggregation import move_rule_sets
 from .compiled import (
     cell_firing,
     covers,
@@ -179,9 +179,10 @@ def single_values(tables: BehaviourTables, rules: Array, strength: Array,
         return single_centroids((rules, strength), consequents)
     sets = consequents.rule_grid[rules]
     if centres is not None:
-        for o in range(len(tables.outputs)):
-            sets[:, consequents.grid_offsets[o]:consequents.grid_offsets[o + 1]] = \
-                rule_rows(tables, o, rules, np.asarray(centres, dtype=float))
+        moved = np.asarray(centres, dtype=float)
+        for o in range(len(tables.outputs)):  # written into its columns of ``sets`` (a view)
+            move_rule_sets(tables, o, rules, moved,
+                           sets[:, consequents.grid_offsets[o]:consequents.grid_offsets[o + 1]])
     implied = TNORMS[consequents.implication].binary(strength[:, None], sets)
     aggregated = SNORMS[consequents.aggregation].reduce(implied, axis=0) if len(rules) \
         else aggregate(consequents.aggregation, implied)

@@ -110,14 +110,16 @@ def rule_set_rows(shape: str, grid: Array, centres: Array, half_width: float) ->
     max(0, min((x - a)/(b - a), (c - x)/(c - b))): each side is at most 1 below b (above b)
     and at least 1 above it, both are exactly 1 at b and negative outside [a, c], so the
     envelope is the kernel's piecewise choice; a side of zero length (a width under the
-    centre's rounding) goes to the kernel, as do the other shapes."""
-    params = rule_set_params(shape, centres, half_width)
+    centre's rounding) goes to the kernel, as do the other shapes.  The triangle's corners are
+    :func:`rule_set_params`' numbers, made as columns (R, 1) without stacking them."""
     if shape == "triangle":
-        a, b, c = params[:, 0:1], params[:, 1:2], params[:, 2:3]
+        b = np.asarray(centres, dtype=float)[:, None]
+        a, c = b - half_width, b + half_width
         rise, fall = b - a, c - b
         if (rise > 0).all() and (fall > 0).all():
             out: Array = np.maximum(0.0, np.minimum((grid - a) / rise, (c - grid) / fall))
             return out
+    params = rule_set_params(shape, centres, half_width)
     kernel: Array = SHAPES[shape].kernel(grid[:, None], params, np.ones(len(params))).T
     return kernel
 
