@@ -215,7 +215,7 @@ def rule_reads(codes: tuple[RuleCode, ...], order: tuple[int, ...]
     for r in order:
         *pushes, (op, arg) = codes[r]
         flat = all(o == PUSH for o, _ in pushes) and op in (AND, OR) and arg == len(pushes)
-        columns = [c for _, c in pushes] if flat else [arg] if not pushes and op == PUSH else []
+        columns = [c for _, c in pushes] if flat else []
         kind = (PUSH if len(columns) == 1 else op) if columns else NOT
         reads.append((r, kind, itemgetter(*columns) if columns else None))
         rows.append([r, kind, *columns])
