@@ -505,6 +505,36 @@ def test_tsukamoto_weighs_where_each_monotonic_set_reaches_its_degree():
     assert infer_one(tables, np.array([0.25]))[0] == pytest.approx(1.9375)
 
 
+@pytest.mark.parametrize("aggregation", ["max", "unbounded_sum"])
+def test_tsukamoto_batches_from_dense_strengths_equal_the_sparse_path(aggregation: str) -> None:
+    """Tsukamoto outputs of every monotonic shape, rising and falling, take the dense path; its
+    numbers are the sparse path's (terms inverted one by one) and the single path's, bit for
+    bit, with two rules on one term (merged by the aggregation) and an ``or`` rule."""
+    import dataclasses
+
+    terms = (Term("r", "ramp", (0.0, 4.0)), Term("f", "ramp", (3.5, 0.5)),
+             Term("s", "sigmoid", (2.0, -3.0)), Term("ss", "s_shape", (0.5, 3.0)),
+             Term("zs", "z_shape", (1.0, 3.5)), Term("c", "concave", (1.0, 3.0)),
+             Term("a", "arc", (4.0, 0.0)), Term("ls", "left_shoulder", (1.0, 2.0)),
+             Term("rs", "right_shoulder", (2.0, 3.0)))
+    premises = (Atom("x1", "up"), Atom("x1", "down"), Atom("x2", "up"), Atom("x2", "down"))
+    rules = [rule(premises[k % 4], ("y", t.name)) for k, t in enumerate(terms)]
+    rules += [rule(Atom("x2", "up"), ("y", "r"), weight=0.5),
+              rule(Or((Atom("x1", "down"), Atom("x2", "up"))), ("y", "c"), weight=0.3)]
+    system = behaviour([unit("x1"), unit("x2")], [output(terms=terms, method="tsukamoto", points=None)],
+                       rules, aggregation=aggregation)
+    tables = compile_behaviour(system)
+    assert tables.one_sample.dense_weighted
+    sparse = dataclasses.replace(tables, one_sample=dataclasses.replace(tables.one_sample,
+                                                                        dense_weighted=False))
+    x = np.concatenate([np.random.default_rng(15).uniform(0, 1, (2_000, 2)), [[0, 0], [1, 1], [0, 1]]])
+    batch = evaluate(tables, x).outputs
+    assert np.isfinite(batch[:-2]).all()  # x2 = 1 fires the sigmoid fully: fuzzylite's -inf
+    np.testing.assert_array_equal(batch, evaluate(sparse, x).outputs)
+    picked = np.r_[:300, len(x) - 3:len(x)]
+    np.testing.assert_array_equal(batch[picked], np.array([infer_one(tables, x[k]) for k in picked]))
+
+
 def test_the_engine_takes_a_dict_of_arrays_and_gives_each_row_s_single_result() -> None:
     from fuzzyengine import InputError, compile_ruleset, load
 

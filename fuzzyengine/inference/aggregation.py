@@ -202,8 +202,9 @@ def dense_weighted(tables: BehaviourTables, mu: Array, x: Array) -> Array:
 
     :func:`_weighted`'s arithmetic column by column, with no scatter: each term's firings
     merge by max, or by a sum in the rules' firing order (``fire_order``, as
-    :func:`~.one_sample.python_weighted` sums them); then the fired terms' w z and w add up in
-    term order, from 0.0, as ``np.bincount`` adds the sparse entries."""
+    :func:`~.one_sample.python_weighted` sums them); a Tsukamoto term's value is where it
+    reaches its merged degree (over a contiguous column, as the sparse path's); then the fired
+    terms' w z and w add up in term order, from 0.0, as ``np.bincount`` adds the sparse entries."""
     one = tables.one_sample
     by_sum = tables.consequents.aggregation == "unbounded_sum"
     raw = np.empty((len(mu), len(tables.outputs)))
@@ -220,11 +221,13 @@ def dense_weighted(tables: BehaviourTables, mu: Array, x: Array) -> Array:
             for r in rules[1:]:
                 w = w + mu[:, r] if by_sum else np.maximum(w, mu[:, r])
             fired = w > 0
-            value = z[:, t] if z is not None else out.term_centres[t]
-            num = np.where(fired, num + w * value, num)
+            value = z[:, t] if z is not None else _term_inverse(out, t, np.ascontiguousarray(w)) \
+                if out.method == "tsukamoto" else out.term_centres[t]
+            with np.errstate(invalid="ignore"):  # 0 w times an infinite z where not fired
+                num = np.where(fired, num + w * value, num)
             den = np.where(fired, den + w, den)
         with np.errstate(divide="ignore", invalid="ignore"):
-            total = num / den if out.method == "weighted_average" else num
+            total = num if out.method == "weighted_sum" else num / den
         raw[:, o] = np.where(den != 0.0, total, np.nan)
     return raw
 
@@ -234,12 +237,17 @@ def _tsukamoto(out: OutputTables, terms: Array, degrees: Array) -> Array:
     z = np.empty(len(terms))
     for t in np.unique(terms):
         at = terms == t
-        count = int(at.sum())
-        inverse = SHAPES[out.term_shapes[t]].inverse
-        assert inverse is not None  # the compiler admits monotonic shapes only
-        own = np.asarray(out.term_params[t], dtype=float)
-        params = np.broadcast_to(own, (count, len(own)))  # the term's params on every row, as a view
-        z[at] = inverse(params, degrees[at], np.full(count, out.term_heights[t]))
+        z[at] = _term_inverse(out, int(t), degrees[at])
+    return z
+
+
+def _term_inverse(out: OutputTables, t: int, degrees: Array) -> Array:
+    """Where output ``out``'s monotonic term ``t`` reaches each of ``degrees`` (M,) (any value
+    where a degree is 0: the caller leaves those out)."""
+    inverse = SHAPES[out.term_shapes[t]].inverse
+    assert inverse is not None  # the compiler admits monotonic shapes only
+    params = np.asarray(out.term_params[t], dtype=float)[None, :]  # broadcast over the degrees
+    z: Array = inverse(params, degrees, out.term_heights[t:t + 1])
     return z
 
 
