@@ -268,20 +268,26 @@ def test_weighted_outputs_single_equal_batch_bit_for_bit():
 def test_dense_weighted_batches_equal_the_sparse_path_and_the_single_one(aggregation: str) -> None:
     """Batches of weighted outputs of named terms are defuzzified from dense strengths; the
     numbers are the sparse path's and the single path's, bit for bit, with three rules on one
-    term (their sum's order matters) and an ``or`` rule (a premise program, fired last)."""
+    term (their sum's order matters), an ``or`` rule (a premise program, fired last) and
+    hedged consequents (``not`` of an unfired rule's 0 must stay 0)."""
     import dataclasses
 
-    terms = (Term("c", "constant", (2.0,)), Term("l", "linear", (1.0,), coefficients=(("x1", 3.0),)))
+    terms = (Term("c", "constant", (2.0,)), Term("l", "linear", (1.0,), coefficients=(("x1", 3.0),)),
+             Term("k", "constant", (-1.0,)))
     rules = [rule(Atom("x1", "down"), ("z", "c")), rule(Atom("x1", "up"), ("z", "l"), weight=0.5),
              rule(Or((Atom("x1", "down"), Atom("x2", "up"))), ("z", "c"), weight=0.3),
-             rule(Atom("x2", "down"), ("z", "c"), weight=0.7)]
+             rule(Atom("x2", "down"), ("z", "c"), weight=0.7),
+             Rule(Atom("x2", "up"), (Consequent("z", "k", hedges=("not",)),)),
+             Rule(Atom("x1", "up"), (Consequent("z", "l", hedges=("very", "^1.5")),)),
+             Rule(Atom("x2", "down"), (Consequent("z", "k", hedges=("extremely", "somewhat")),))]
     system = behaviour([unit("x1"), unit("x2")], [output("z", (0.0, 10.0), terms, "weighted_average")],
                        rules, kind="takagi_sugeno", aggregation=aggregation)
     tables = compile_behaviour(system)
     assert tables.one_sample.dense_weighted
     sparse = dataclasses.replace(tables, one_sample=dataclasses.replace(tables.one_sample,
                                                                         dense_weighted=False))
-    x = np.random.default_rng(12).uniform(0, 1, (500, 2))
+    x = np.concatenate([np.random.default_rng(12).uniform(0, 1, (500, 2)),
+                        [[0, 0], [1, 1], [0, 1], [1, 0]]])  # up or down 0: rules unfired
     batch = evaluate(tables, x)
     np.testing.assert_array_equal(batch.outputs, evaluate(sparse, x).outputs)
     np.testing.assert_array_equal(batch.strengths, evaluate(sparse, x).strengths)

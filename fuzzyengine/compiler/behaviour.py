@@ -348,10 +348,9 @@ def _dense_weighted(behaviour: Behaviour, compiled: list[tuple[OutputTables, Arr
                     ) -> bool:
     """Whether batches may take :func:`~fuzzyengine.inference.aggregation.dense_weighted`:
     weighted outputs (:func:`_weighted_single`, or Tsukamoto's) whose consequents are all named
-    terms (no per-rule sets), without consequent hedges, and few rules."""
+    terms (no per-rule sets), and few rules."""
     weighted = (bool(behaviour.outputs) and behaviour.operators.aggregation in ("max", "unbounded_sum")
                 and all(v.defuzzifier.method in ("weighted_average", "weighted_sum", "tsukamoto")
                         for v in behaviour.outputs))
     return (weighted and len(behaviour.rules) <= DENSE_WEIGHTED_RULES
-            and not _consequent_hedges(behaviour)
             and not any((c[0].rule_term == RULE_SET).any() for c in compiled))

@@ -200,8 +200,8 @@ def dense_weighted(tables: BehaviourTables, mu: Array, x: Array) -> Array:
     """Raw outputs (N, O) of weighted outputs whose consequents are all named terms
     (``dense_weighted`` tables), from dense strengths ``mu`` (N, R) and the inputs ``x``.
 
-    :func:`_weighted`'s arithmetic column by column, with no scatter: each term's firings
-    merge by max, or by a sum in the rules' firing order (``fire_order``, as
+    :func:`_weighted`'s arithmetic column by column, with no scatter: each term's firings,
+    consequent hedges applied, merge by max, or by a sum in the rules' firing order (``fire_order``, as
     :func:`~.one_sample.python_weighted` sums them); a Tsukamoto term's value is where it
     reaches its merged degree (over a contiguous column, as the sparse path's); then the fired
     terms' w z and w add up in term order, from 0.0, as ``np.bincount`` adds the sparse entries."""
@@ -216,13 +216,20 @@ def dense_weighted(tables: BehaviourTables, mu: Array, x: Array) -> Array:
         for r in one.fire_order:
             if one.rule_terms[o][r] >= 0:
                 by_term.setdefault(one.rule_terms[o][r], []).append(r)
+        finite = out.method != "tsukamoto" and bool(np.isfinite(out.term_centres if z is None else z).all())
+        hedged = dict(out.rule_hedges)
         for t, rules in sorted(by_term.items()):
-            w = mu[:, rules[0]]
+            w = _hedged_column(mu, rules[0], hedged)
             for r in rules[1:]:
-                w = w + mu[:, r] if by_sum else np.maximum(w, mu[:, r])
-            fired = w > 0
+                w = w + _hedged_column(mu, r, hedged) if by_sum \
+                    else np.maximum(w, _hedged_column(mu, r, hedged))
             value = z[:, t] if z is not None else _term_inverse(out, t, np.ascontiguousarray(w)) \
                 if out.method == "tsukamoto" else out.term_centres[t]
+            if finite:  # an unfired term (w = 0) adds +-0.0 to both sums: they stay as they are
+                num += w * value
+                den += w
+                continue
+            fired = w > 0
             with np.errstate(invalid="ignore"):  # 0 w times an infinite z where not fired
                 num = np.where(fired, num + w * value, num)
             den = np.where(fired, den + w, den)
@@ -230,6 +237,17 @@ def dense_weighted(tables: BehaviourTables, mu: Array, x: Array) -> Array:
             total = num if out.method == "weighted_sum" else num / den
         raw[:, o] = np.where(den != 0.0, total, np.nan)
     return raw
+
+
+def _hedged_column(mu: Array, r: int, hedged: dict[int, tuple[str, ...]]) -> Array:
+    """Rule ``r``'s strengths (N,) from ``mu`` (N, R), its consequent's ``hedged`` applied where
+    it fired (as :func:`fired_entries` hedges the fired entries: ``not`` of 0 stays 0), on a
+    contiguous copy as theirs (a ufunc's loop may differ for strided input)."""
+    if r not in hedged:
+        return mu[:, r]
+    column = np.ascontiguousarray(mu[:, r])
+    out: Array = np.where(column > 0, apply_hedges(hedged[r], column), 0.0)
+    return out
 
 
 def _tsukamoto(out: OutputTables, terms: Array, degrees: Array) -> Array:
