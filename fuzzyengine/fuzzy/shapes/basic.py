@@ -12,6 +12,7 @@ whole input matrix (N, I) and ``params`` (k, I + 1) = coefficients then constant
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Sequence
 
@@ -21,10 +22,32 @@ from ...arrays import Array
 from .base import EVERYWHERE, Interval, Shape, columns, finish, finish_propagating, quiet
 
 
+def _ordered(params: Array, flat: tuple[int, ...] = ()) -> bool:
+    """Whether every row of ``params`` (k, arity) is finite and strictly increasing (but for
+    equal neighbours at the positions ``flat``, j meaning p[j] == p[j + 1] is allowed)."""
+    return all(math.isfinite(p[0]) and math.isfinite(p[-1])
+               and all(u < v or (j in flat and u == v) for j, (u, v) in enumerate(itertools.pairwise(p)))
+               for p in params.tolist())
+
+
+def _clipped(y: Array) -> Array:
+    """``y`` (a fresh array) clipped to [0, 1] in place; NaN stays NaN."""
+    np.minimum(y, 1.0, out=y)
+    np.maximum(y, 0.0, out=y)
+    return y
+
+
 @quiet
 def _triangle(x: Array, params: Array, heights: Array) -> Array:
-    r"""Triangle(a, b, c): 0 outside [a, c]; h at x = b; h(x-a)/(b-a) below b; h(c-x)/(c-b) above."""
+    r"""Triangle(a, b, c): 0 outside [a, c]; h at x = b; h(x-a)/(b-a) below b; h(c-x)/(c-b) above.
+
+    With a < b < c finite, the lesser side clipped at 0 is that, bit for bit: below b,
+    (x-a)/(b-a) <= 1 <= (c-x)/(c-b) (rounding is monotonic), 1 at b, negative outside, NaN for
+    NaN: four passes where the branches take eleven."""
     a, b, c = columns(params)
+    if _ordered(params):
+        y = np.minimum((x - a) / (b - a), (c - x) / (c - b))
+        return finish_propagating(np.maximum(y, 0.0, out=y), heights)
     side = np.where(x < b, (x - a) / (b - a), (c - x) / (c - b))
     y = np.where((x < a) | (x > c), 0.0, np.where(x == b, 1.0, side))
     return finish(x, y, heights)
@@ -44,8 +67,11 @@ def _triangle_s(x: float, p: Sequence[float], h: float) -> float:
 @quiet
 def _trapezoid(x: Array, params: Array, heights: Array) -> Array:
     r"""Trapezoid(a, b, c, d): 0 outside [a, d]; h on [b, c]; linear sides (a = b = -inf or
-    c = d = inf give an open shoulder)."""
+    c = d = inf give an open shoulder).  With a < b <= c < d finite, the lesser side clipped
+    to [0, 1], as :func:`_triangle`."""
     a, b, c, d = columns(params)
+    if _ordered(params, flat=(1,)):
+        return finish_propagating(_clipped(np.minimum((x - a) / (b - a), (d - x) / (d - c))), heights)
     side = np.where(x < b, (x - a) / (b - a), (d - x) / (d - c))
     y = np.where((x < a) | (x > d), 0.0, np.where((b <= x) & (x <= c), 1.0, side))
     return finish(x, y, heights)
@@ -64,8 +90,11 @@ def _trapezoid_s(x: float, p: Sequence[float], h: float) -> float:
 
 @quiet
 def _left_shoulder(x: Array, params: Array, heights: Array) -> Array:
-    r"""LeftShoulder(c, d): h for x <= c, h(d-x)/(d-c) on (c, d), 0 for x >= d."""
+    r"""LeftShoulder(c, d): h for x <= c, h(d-x)/(d-c) on (c, d), 0 for x >= d (with c < d
+    finite, the side clipped to [0, 1], as :func:`_triangle`)."""
     c, d = columns(params)
+    if _ordered(params):
+        return finish_propagating(_clipped((d - x) / (d - c)), heights)
     y = np.where(x <= c, 1.0, np.where(x >= d, 0.0, (d - x) / (d - c)))
     return finish(x, y, heights)
 
@@ -81,8 +110,11 @@ def _left_shoulder_s(x: float, p: Sequence[float], h: float) -> float:
 
 @quiet
 def _right_shoulder(x: Array, params: Array, heights: Array) -> Array:
-    r"""RightShoulder(a, b): 0 for x <= a, h(x-a)/(b-a) on (a, b), h for x >= b."""
+    r"""RightShoulder(a, b): 0 for x <= a, h(x-a)/(b-a) on (a, b), h for x >= b (with a < b
+    finite, the side clipped to [0, 1], as :func:`_triangle`)."""
     a, b = columns(params)
+    if _ordered(params):
+        return finish_propagating(_clipped((x - a) / (b - a)), heights)
     y = np.where(x <= a, 0.0, np.where(x >= b, 1.0, (x - a) / (b - a)))
     return finish(x, y, heights)
 
