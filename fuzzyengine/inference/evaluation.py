@@ -90,6 +90,10 @@ def apply_range_policy(tables: BehaviourTables, x: Array, first_row: int = 0) ->
     """Inputs (N, I) under the behaviour's ``out_of_range`` policy (InputError naming the input,
     value and universe for ``error``; clipped for ``clamp``; as given for ``evaluate``); rows
     are numbered from ``first_row`` in messages and the error's ``row``."""
+    one = tables.one_sample
+    if not len(x) or all(c.min() >= lo and c.max() <= hi  # NaN fails: each column's min and
+                         for c, lo, hi in zip(x.T, one.universe_lows, one.universe_highs, strict=True)):
+        return x  # max, a strided pass each, where (N, I) masks loop I long N times
     low, high = tables.inputs.universes[:, 0], tables.inputs.universes[:, 1]
     action = tables.inputs.range_action
     if action != "evaluate" and np.isnan(x).any():
