@@ -285,3 +285,60 @@ def test_infer_of_one_input_vector_prints_the_same_with_either_backend(capsys) -
                      "--backend", backend]) == 0
         printed.append(capsys.readouterr().out)
     assert printed[0] == printed[1] and '"tip"' in printed[0]
+
+
+@pytest.mark.parametrize(("conjunction", "aggregation", "threshold"),
+                         [("min", "max", 0.0), ("product", "unbounded_sum", 0.0),
+                          ("min", "unbounded_sum", 0.3)])
+@pytest.mark.parametrize("kind", ["takagi_sugeno", "mamdani"])
+def test_dense_weighted_batches_are_one_compiled_loop_with_the_numpy_numbers(
+        kind: str, conjunction: str, aggregation: str, threshold: float) -> None:
+    """Weighted outputs of named terms (Takagi-Sugeno values on each row, or the terms'
+    centres) from conjunctive rules: the compiled loop fires, merges and weighs them as the
+    numpy path's dense passes do, bit for bit: two outputs of different term counts, rules
+    on one term (their sum's order), weights and a threshold, a NaN row and rows where a
+    rule's degree is 0 (``evaluate`` lets inputs out of the universes)."""
+    if kind == "takagi_sugeno":
+        a = (Term("c", "constant", (2.0,)), Term("l", "linear", (1.0,), coefficients=(("x1", 3.0),)),
+             Term("m", "linear", (-0.5,), coefficients=(("x1", 1.5), ("x2", -2.0))))
+        b = (Term("k", "constant", (-1.0,)), Term("n", "linear", (0.25,), coefficients=(("x2", 2.0),)))
+    else:
+        a = (Term("c", "triangle", (0.0, 1.0, 2.0)), Term("l", "triangle", (1.0, 2.0, 3.0)),
+             Term("m", "gaussian", (3.0, 0.5)))
+        b = (Term("k", "triangle", (0.0, 0.5, 1.0)), Term("n", "triangle", (2.0, 3.0, 4.0)))
+    outputs = tuple(OutputVariable(name, (0.0, 4.0), terms, defuzzifier=Defuzzifier(method),
+                                   no_rule_fired=NoFirePolicy("default", -1.0))
+                    for name, terms, method in (("y", a, "weighted_average"), ("z", b, "weighted_sum")))
+    x1, x2 = (lambda t: Atom("x1", t)), (lambda t: Atom("x2", t))
+
+    def then(y: str, z: str) -> tuple[Consequent, ...]:
+        return Consequent("y", y), Consequent("z", z)
+    rules = (Rule(And((x1("up"), x2("up"))), then("c", "k")), Rule(x1("down"), then("l", "n"), 0.6),
+             Rule(And((x1("up"), x2("down"))), then("c", "n"), 0.8), Rule(x2("down"), then("m", "k")),
+             Rule(And((x1("down"), x2("up"))), (Consequent("y", "c"),), 0.4))
+    behaviour = Behaviour("b", (_unit("x1"), _unit("x2")), outputs, rules,
+                          Operators(conjunction=conjunction, aggregation=aggregation,
+                                    activation_threshold=threshold), RangePolicy("evaluate"), kind)
+    tables = compile_behaviour(behaviour)
+    assert compiled.dense_fuses(tables)
+    rng = np.random.default_rng(23)
+    x = np.concatenate([rng.uniform(-0.2, 1.2, (20_000, 2)), [[1.0, 1.0], [0.0, 0.0],
+                                                             [np.nan, 0.5], [1.0, 0.0]]])
+    numpy_path = Engine({"b": tables}).infer(x)
+    assert (numpy_path == -1.0).any() and np.isfinite(numpy_path[:-2]).all()
+    np.testing.assert_array_equal(Engine({"b": tables}, backend="numba").infer(x), numpy_path)
+
+
+def test_dense_weighted_rules_the_loop_does_not_cover_take_the_numpy_path() -> None:
+    """An ``or`` rule (a premise program) or a hedged consequent: the numpy path's numbers."""
+    terms = (Term("c", "constant", (2.0,)), Term("l", "linear", (1.0,), coefficients=(("x1", 3.0),)))
+    out = OutputVariable("y", (0.0, 4.0), terms, defuzzifier=Defuzzifier("weighted_average"))
+    x = np.random.default_rng(24).uniform(0, 1, (5_000, 2))
+    for rule in (Rule(Or((Atom("x1", "up"), Atom("x2", "up"))), (Consequent("y", "c"),)),
+                 Rule(Atom("x1", "up"), (Consequent("y", "c", hedges=("very",)),))):
+        rules = (rule, Rule(Atom("x1", "down"), (Consequent("y", "l"),)))
+        tables = compile_behaviour(Behaviour("b", (_unit("x1"), _unit("x2")), (out,), rules,
+                                             Operators(), RangePolicy("clamp"), "takagi_sugeno"))
+        assert tables.one_sample.dense_weighted and not compiled.dense_fuses(tables)
+        np.testing.assert_array_equal(Engine({"b": tables}, backend="numba").infer(x),
+                                      Engine({"b": tables}).infer(x))

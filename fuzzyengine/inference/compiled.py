@@ -8,6 +8,8 @@ Grid rule bases find their fired rules by enumerating each input's non-zero term
 (:func:`cell_firing`), which numpy does with arrays of every combination; the loop walks them.
 One sample's grids (:func:`single_centroids`) cost numpy about ten calls; the loop is one, and
 a grid rule base's sample is fired and defuzzified in a single call (:func:`single_cells`).
+Batches of weighted outputs from conjunctive rules are fired and weighed row by row in one loop
+(:func:`dense_weighted_outputs`), where numpy makes some thirty passes over (rows x rules).
 
 Both give the numpy path's numbers bit for bit, and the firings in its order: max folds are
 exact in any order, sums fold in the firing order as ``np.add.at`` does, the centroid's two
@@ -29,10 +31,11 @@ import numpy as np
 
 from ..arrays import Array
 from ..compiler.tables import NOT, BehaviourTables, ConsequentTables
+from ..fuzzy.shapes import SHAPES
 
 __all__ = ["BACKENDS", "BackendUnavailableError", "cell_firing", "centroid_outputs", "covers",
-           "fires_cells", "per_tables", "reads_fuse", "require", "single_cells", "single_centroids",
-           "single_reads"]
+           "dense_fuses", "dense_weighted_outputs", "fires_cells", "per_tables", "reads_fuse",
+           "require", "single_cells", "single_centroids", "single_reads"]
 
 BACKENDS = ("numpy", "numba")
 """What runs inference: numpy (the default), or numba for the stages it covers."""
@@ -143,6 +146,32 @@ def single_reads(m: list[float], tables: BehaviourTables) -> list[float]:
     return out
 
 
+def dense_weighted_outputs(tables: BehaviourTables, m: Array, x: Array) -> Array:
+    """Raw outputs (N, O) of :func:`dense_fuses` tables from the memberships ``m`` (N, C) and
+    the inputs ``x`` (N, I), in one compiled loop over the rows: what
+    :func:`~.firing.dense_firing` and :func:`~.aggregation.dense_weighted` compute in some
+    thirty passes over (N, rules) and (N, terms) arrays, the same numbers."""
+    premises, outputs = tables.premises, tables.outputs
+    if tables.kind == "takagi_sugeno":  # each term's value on each row, as the numpy path's:
+        per_output = [SHAPES["linear"].kernel(x, out.term_values, out.term_heights).T
+                      for out in outputs]  # (T, N), as the kernel builds it
+    else:
+        per_output = [out.term_centres[:, None] for out in outputs]
+    if len(per_output) == 1:
+        values = np.ascontiguousarray(per_output[0])[None]  # a view, not a copy
+    else:
+        values = np.zeros((len(outputs), max(len(v) for v in per_output), per_output[0].shape[1]))
+        for o, v in enumerate(per_output):
+            values[o, :len(v)] = v
+    out: Array = _compiled()[5](
+        m, premises.premise, (premises.weights, premises.threshold,
+                              CONJUNCTIONS[premises.conjunction]),
+        np.array(tables.one_sample.rule_terms, dtype=np.int64).reshape(len(outputs), -1), values,
+        (tables.consequents.aggregation == "unbounded_sum",
+         np.array([o.method == "weighted_average" for o in outputs])))
+    return out
+
+
 def per_tables(check: Callable[[BehaviourTables], bool]) -> Callable[[BehaviourTables], bool]:
     """``check`` computed once per compiled tables (which never change), held as long as they
     are: a single sample asks which compiled path applies at every call."""
@@ -155,6 +184,16 @@ def per_tables(check: Callable[[BehaviourTables], bool]) -> Callable[[BehaviourT
             found = memo[tables] = check(tables)
         return found
     return memoized
+
+
+@per_tables
+def dense_fuses(tables: BehaviourTables) -> bool:
+    """Whether :func:`dense_weighted_outputs` computes these ``dense_weighted`` tables'
+    batches: every rule conjunctive, by min or product, weighted averages or sums (not
+    Tsukamoto's) without consequent hedges."""
+    return (tables.one_sample.dense_weighted and bool(tables.premises.conjunctive.all())
+            and tables.premises.conjunction in CONJUNCTIONS
+            and all(out.method != "tsukamoto" and not out.rule_hedges for out in tables.outputs))
 
 
 @per_tables
@@ -177,12 +216,14 @@ def _grid_sets(consequents: ConsequentTables) -> tuple[Array, Array, Array]:
 @cache
 def _compiled() -> tuple[Callable[..., Any], ...]:
     """The jitted loops: batch centroids, cell firing, one sample's centroids, one sample's
-    cell firing and centroids, one sample's read firing and centroids (compiled on first use;
+    cell firing and centroids, one sample's read firing and centroids, dense weighted batches
+    (compiled on first use;
     numba caches them on disk)."""
     try:
         from .numba_loops import (
             cell_firing_loop,
             centroid_loop,
+            dense_weighted_loop,
             single_cells_loop,
             single_centroids_loop,
             single_reads_loop,
@@ -191,4 +232,4 @@ def _compiled() -> tuple[Callable[..., Any], ...]:
         raise BackendUnavailableError("backend 'numba' needs numba: pip install "
                                       "'fuzzyengine[numba]'") from error
     return (centroid_loop, cell_firing_loop, single_centroids_loop, single_cells_loop,
-            single_reads_loop)
+            single_reads_loop, dense_weighted_loop)

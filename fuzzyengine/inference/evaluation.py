@@ -21,7 +21,7 @@ from ..arrays import Array
 from ..compiler.tables import BehaviourTables
 from ..errors import InputError, NoRuleFiredError
 from .aggregation import aggregate_grid, dense_weighted, fired_entries, raw_outputs
-from .compiled import reads_fuse, require
+from .compiled import dense_fuses, dense_weighted_outputs, reads_fuse, require
 from .firing import Firing, cells_apply, dense_firing, firing, memberships
 from .one_sample import (
     compiled_cell_firing,
@@ -174,7 +174,9 @@ def _evaluate_raw(tables: BehaviourTables, x: Array, centres: Array | None, back
                   keep_firing: bool = True) -> tuple[Array, Firing | None]:
     """Raw outputs of one chunk, and its firing where ``keep_firing`` (or it is made anyway)."""
     f: Firing | None
-    if tables.one_sample.dense_weighted:  # few rules, weighted outputs: no scatter
+    if backend == "numba" and not keep_firing and dense_fuses(tables):
+        f, raw = None, dense_weighted_outputs(tables, memberships(tables, x), x)
+    elif tables.one_sample.dense_weighted:  # few rules, weighted outputs: no scatter
         mu = dense_firing(tables, x)
         f = None
         if keep_firing:

@@ -7,8 +7,8 @@ import numpy as np
 
 from ..arrays import Array
 
-__all__ = ["cell_firing_loop", "centroid_loop", "pairwise_sum", "single_cells_loop",
-           "single_centroids_loop"]
+__all__ = ["cell_firing_loop", "centroid_loop", "dense_weighted_loop", "pairwise_sum",
+           "single_cells_loop", "single_centroids_loop", "single_reads_loop"]
 
 
 BLOCK = 128
@@ -334,3 +334,74 @@ def single_reads_loop(m: Array, read_table: Array, strengths: tuple[Array, float
             if strength > 0.0 and strength >= threshold:
                 _fold_windows(acc, rule, strength, rule_grid, grid_sets, norms)
     return _grid_centroids(acc, grid_sets[0], grids)
+
+
+@numba.njit(cache=True, nogil=True)
+def _row_strengths(m: Array, i: int, premise: Array, strengths: tuple[Array, float, int],
+                   mu: Array) -> None:  # pragma: no cover (compiled)
+    """Row ``i``'s rule strengths into ``mu`` (R,): each conjunctive rule's degree folded over
+    its ``premise`` columns (R, W) as numpy's min or product reduction folds them, left to
+    right (a NaN kept, as numpy's min keeps it), weighed (``strengths``: the weights, the
+    threshold, the conjunction) and kept where positive and at least the threshold."""
+    weights, threshold, conjunction = strengths
+    for r in range(premise.shape[0]):
+        d = m[i, premise[r, 0]]
+        for j in range(1, premise.shape[1]):
+            v = m[i, premise[r, j]]
+            if conjunction == 1:
+                d *= v
+            elif v < d or v != v:
+                d = v
+        s = d * weights[r]
+        mu[r] = 0.0
+        if d > 0.0 and s > 0.0 and s >= threshold:
+            mu[r] = s
+
+
+@numba.njit(cache=True, nogil=True)
+def _weighed_terms(mu: Array, terms: Array, values: Array, by_sum: bool, w: Array
+                   ) -> tuple[float, float]:  # pragma: no cover (compiled)
+    """One output's sums (sum w z, sum w) on one row: the strengths ``mu`` merged per term
+    (``terms`` (R,), -1 where a rule does not set it) in rule order by max or by a sum, then
+    the fired terms' values ``values`` (T,) weighed in term order from 0.0."""
+    w[:] = 0.0
+    for r in range(len(mu)):
+        t = terms[r]
+        if t >= 0:  # as numpy's w + mu, max(w, mu): mu is never NaN here
+            if by_sum:
+                w[t] += mu[r]
+            elif mu[r] > w[t]:
+                w[t] = mu[r]
+    num, den = 0.0, 0.0
+    for t in range(len(w)):
+        if w[t] > 0.0:
+            num += w[t] * values[t]
+            den += w[t]
+    return num, den
+
+
+@numba.njit(cache=True, nogil=True)
+def dense_weighted_loop(m: Array, premise: Array, strengths: tuple[Array, float, int],
+                        rule_terms: Array, values: Array, merge: tuple[bool, Array]
+                        ) -> Array:  # pragma: no cover (compiled)
+    """:func:`.compiled.dense_weighted_outputs`' loop: per row of memberships ``m`` (N, C),
+    the rules' strengths (:func:`_row_strengths`), then each output's weighted average or sum
+    of its terms (:func:`_weighed_terms`; ``rule_terms`` (O, R), ``values`` (O, T, N or 1),
+    ``merge``: whether the aggregation sums, and per output whether it averages), as
+    :func:`~.aggregation.dense_weighted` adds its columns: raw outputs (N, O), NaN where no
+    rule fired."""
+    by_sum, averages = merge
+    out = np.empty((m.shape[0], rule_terms.shape[0]))
+    mu, w = np.empty(premise.shape[0]), np.empty(values.shape[1])
+    for i in range(m.shape[0]):
+        _row_strengths(m, i, premise, strengths, mu)
+        row = i if values.shape[2] > 1 else 0
+        for o in range(rule_terms.shape[0]):
+            num, den = _weighed_terms(mu, rule_terms[o], values[o, :, row], by_sum, w)
+            if den == 0.0:  # statements, not a conditional expression: twice as fast here
+                out[i, o] = np.nan
+            elif averages[o]:
+                out[i, o] = num / den
+            else:
+                out[i, o] = num
+    return out
