@@ -201,10 +201,11 @@ def dense_weighted(tables: BehaviourTables, mu: Array, x: Array) -> Array:
     (``dense_weighted`` tables), from dense strengths ``mu`` (N, R) and the inputs ``x``.
 
     :func:`_weighted`'s arithmetic column by column, with no scatter: each term's firings,
-    consequent hedges applied, merge by max, or by a sum in the rules' firing order (``fire_order``, as
-    :func:`~.one_sample.python_weighted` sums them); a Tsukamoto term's value is where it
-    reaches its merged degree (over a contiguous column, as the sparse path's); then the fired
-    terms' w z and w add up in term order, from 0.0, as ``np.bincount`` adds the sparse entries."""
+    consequent hedges applied, merge by max, or by a sum in the rules' firing order
+    (``fire_order``, as :func:`~.one_sample.python_weighted` sums them); a Tsukamoto term's
+    value is where it reaches its merged degree (over a contiguous column, as the sparse
+    path's); then the fired terms' w z and w add up in term order, from 0.0, as
+    ``np.bincount`` adds the sparse entries."""
     one = tables.one_sample
     by_sum = tables.consequents.aggregation == "unbounded_sum"
     raw = np.empty((len(mu), len(tables.outputs)))
@@ -216,7 +217,8 @@ def dense_weighted(tables: BehaviourTables, mu: Array, x: Array) -> Array:
         for r in one.fire_order:
             if one.rule_terms[o][r] >= 0:
                 by_term.setdefault(one.rule_terms[o][r], []).append(r)
-        finite = out.method != "tsukamoto" and bool(np.isfinite(out.term_centres if z is None else z).all())
+        finite = out.method != "tsukamoto" and bool(np.isfinite(out.term_centres if z is None
+                                                                else z).all())
         hedged = dict(out.rule_hedges)
         for t, rules in sorted(by_term.items()):
             w = _hedged_column(mu, rules[0], hedged)
