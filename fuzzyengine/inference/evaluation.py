@@ -90,10 +90,8 @@ def apply_range_policy(tables: BehaviourTables, x: Array, first_row: int = 0) ->
     """Inputs (N, I) under the behaviour's ``out_of_range`` policy (InputError naming the input,
     value and universe for ``error``; clipped for ``clamp``; as given for ``evaluate``); rows
     are numbered from ``first_row`` in messages and the error's ``row``."""
-    one = tables.one_sample
-    if not len(x) or all(c.min() >= lo and c.max() <= hi  # NaN fails: each column's min and
-                         for c, lo, hi in zip(x.T, one.universe_lows, one.universe_highs, strict=True)):
-        return x  # max, a strided pass each, where (N, I) masks loop I long N times
+    if _inside(tables, x):
+        return x
     low, high = tables.inputs.universes[:, 0], tables.inputs.universes[:, 1]
     action = tables.inputs.range_action
     if action != "evaluate" and np.isnan(x).any():
@@ -114,6 +112,22 @@ def apply_range_policy(tables: BehaviourTables, x: Array, first_row: int = 0) ->
         warnings.warn(f"behaviour '{tables.name}': {where} ({int(outside.sum())} value(s) out of "
                       f"range; out_of_range: {action})", stacklevel=3)
     return np.clip(x, low, high) if action == "clamp" else x
+
+
+FEW_ROWS = 16
+"""Up to this many rows (a learner's agents), :func:`_inside` compares Python floats: numpy's
+call per column would cost more than the comparisons."""
+
+
+def _inside(tables: BehaviourTables, x: Array) -> bool:
+    """Whether every input of ``x`` (N, I) is inside its universe (a NaN is not): by each
+    column's min and max, one strided pass each, where masks of (N, I) against (I,) bounds
+    loop I long, N times; for a few rows, in Python."""
+    lows, highs = tables.one_sample.universe_lows, tables.one_sample.universe_highs
+    if len(x) <= FEW_ROWS:
+        return all(lo <= v <= hi for row in x.tolist()
+                   for v, lo, hi in zip(row, lows, highs, strict=True))
+    return all(c.min() >= lo and c.max() <= hi for c, lo, hi in zip(x.T, lows, highs, strict=True))
 
 
 def _describe(tables: BehaviourTables, x: Array) -> str:
