@@ -583,3 +583,19 @@ def test_dense_firing_and_infer_fired_equal_the_sparse_path(ruleset: str, name: 
     for k in range(len(x)):
         np.testing.assert_array_equal(infer_fired(tables, x[k], mu[k], centres),
                                       infer_one(tables, x[k], centres))
+
+
+def test_an_empty_batch_gives_no_rows_on_every_path() -> None:
+    """(0, I) inputs give (0, O) outputs and no firings: dense weighted outputs (plain-Python
+    memberships are taken for a few rows, never for none), Tsukamoto's, grids, and the dict of
+    empty arrays."""
+    ts = takagi_sugeno("weighted_average")
+    tsukamoto = behaviour([unit("x")], [output(terms=(Term("a", "ramp", (0.0, 1.0)),),
+                                               method="tsukamoto", points=None)],
+                          [rule(Atom("x", "up"), ("y", "a"))])
+    for system in (ts, tsukamoto, weighted_mix("max")):
+        tables = compile_behaviour(system)
+        empty = np.zeros((0, len(tables.input_names)))
+        assert infer_batch(tables, empty).shape == (0, len(tables.outputs))
+        got = evaluate(tables, empty)
+        assert got.outputs.shape == (0, len(tables.outputs)) and got.strengths.shape[0] == 0

@@ -213,7 +213,7 @@ plain Python, where numpy's per-call cost is most of the time (5 inputs: 8 us ag
 def _few_memberships(tables: BehaviourTables, x: Array) -> Array:
     """:func:`memberships` of ``x``, by :func:`python_memberships` for a few rows when every
     scalar twin is exact (the same numbers), else by the kernels."""
-    if len(x) <= SCALAR_ROWS and tables.one_sample.exact_scalars:
+    if 0 < len(x) <= SCALAR_ROWS and tables.one_sample.exact_scalars:  # (no rows: (0, C))
         rows = [python_memberships(tables, row) for row in x.tolist()]
         if all(row is not None for row in rows):
             return np.array(rows)
