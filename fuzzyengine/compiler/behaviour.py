@@ -335,9 +335,14 @@ def _weighted_single(behaviour: Behaviour) -> bool:
     """Whether every output is a weighted average or sum (not Tsukamoto) whose firings of a
     term merge by max or by sum: what :func:`~fuzzyengine.inference.one_sample.python_weighted`
     computes with the batch path's arithmetic, in the batch path's order."""
+    return _weighted_by(behaviour, ("weighted_average", "weighted_sum"))
+
+
+def _weighted_by(behaviour: Behaviour, methods: tuple[str, ...]) -> bool:
+    """Whether every output is defuzzified by one of ``methods`` and the firings of a term
+    merge by max or by sum."""
     return (bool(behaviour.outputs) and behaviour.operators.aggregation in ("max", "unbounded_sum")
-            and all(v.defuzzifier.method in ("weighted_average", "weighted_sum")
-                    for v in behaviour.outputs))
+            and all(v.defuzzifier.method in methods for v in behaviour.outputs))
 
 
 DENSE_WEIGHTED_RULES = 256
@@ -349,8 +354,6 @@ def _dense_weighted(behaviour: Behaviour, compiled: list[tuple[OutputTables, Arr
     """Whether batches may take :func:`~fuzzyengine.inference.aggregation.dense_weighted`:
     weighted outputs (:func:`_weighted_single`, or Tsukamoto's) whose consequents are all named
     terms (no per-rule sets), and few rules."""
-    weighted = (bool(behaviour.outputs) and behaviour.operators.aggregation in ("max", "unbounded_sum")
-                and all(v.defuzzifier.method in ("weighted_average", "weighted_sum", "tsukamoto")
-                        for v in behaviour.outputs))
-    return (weighted and len(behaviour.rules) <= DENSE_WEIGHTED_RULES
+    return (_weighted_by(behaviour, ("weighted_average", "weighted_sum", "tsukamoto"))
+            and len(behaviour.rules) <= DENSE_WEIGHTED_RULES
             and not any((c[0].rule_term == RULE_SET).any() for c in compiled))
