@@ -138,12 +138,13 @@ def test_scalar_twin_equals_kernel_everywhere(shape):
 
 
 @pytest.mark.parametrize(("shape", "arity", "flat"), [("triangle", 3, ()), ("trapezoid", 4, (1,)),
-                                                      ("left_shoulder", 2, ()), ("right_shoulder", 2, ())])
+                                                      ("left_shoulder", 2, ()), ("right_shoulder", 2, ()),
+                                                      ("ramp", 2, ())])
 def test_piecewise_linear_kernels_equal_their_scalar_twins_bit_for_bit(shape, arity, flat):
     """The kernels clip the lesser side where the points are ordered and take the branches
     where they are not (equal points: vertical sides); both give the scalar twins' branches'
-    numbers exactly (single == batch rests on it), at and beside every point, at the
-    infinities, for NaN, with and without a height."""
+    numbers exactly (single == batch rests on it), zeros' signs included, at and beside every
+    point, at the infinities, for NaN, with and without a height; ramps rising and falling."""
     rng = np.random.default_rng(21)
     kernel, scalar = SHAPES[shape].kernel, SHAPES[shape].scalar
     for trial in range(60):
@@ -151,12 +152,16 @@ def test_piecewise_linear_kernels_equal_their_scalar_twins_bit_for_bit(shape, ar
                          rng.integers(-2, 3, arity).astype(float))
         if trial % 4 == 0 and 1 in flat:
             params[2] = params[1]  # a flat top: the ordered form still holds
+        if shape == "ramp" and trial % 3:
+            params = params[::-1].copy()  # falling
         near = np.concatenate([params, np.nextafter(params, np.inf), np.nextafter(params, -np.inf)])
         xs = np.concatenate([rng.uniform(-4, 4, 200), near, [np.inf, -np.inf, np.nan]])
         for height in (1.0, 0.7):
             got = kernel(xs[:, None], params[None, :], np.array([height]))[:, 0]
             want = np.array([scalar(float(x), tuple(params), height) for x in xs])
             np.testing.assert_array_equal(got, want, err_msg=f"{shape}{tuple(params)}")
+            number = ~np.isnan(want)  # -0.0 == 0.0: the signs are compared apart
+            np.testing.assert_array_equal(np.signbit(got[number]), np.signbit(want[number]))
 
 
 @pytest.mark.parametrize("shape", MEMBERSHIP_SHAPES, ids=lambda s: s.name)

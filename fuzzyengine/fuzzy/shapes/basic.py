@@ -184,8 +184,16 @@ def _sigmoid_s(x: float, p: Sequence[float], h: float) -> float:
 
 @quiet
 def _ramp(x: Array, params: Array, heights: Array) -> Array:
-    r"""Ramp(s, e): 0 before s, h from e on, h(x-s)/(e-s) between; mirrored when s > e."""
+    r"""Ramp(s, e): 0 before s, h from e on, h(x-s)/(e-s) between; mirrored when s > e.
+
+    With s != e finite, (x-s)/(e-s) clipped to [0, 1] is that, as :func:`_triangle`, either
+    way (falling, both terms negative); + 0.0 makes a falling ramp's -0.0 at x = s the
+    branches' 0.0 where numpy's maximum keeps the first of two zeros (it is the platform's)."""
     s, e = columns(params)
+    if all(math.isfinite(a) and math.isfinite(b) and a != b for a, b in params.tolist()):
+        y = _clipped((x - s) / (e - s))
+        y += 0.0
+        return finish_propagating(y, heights)
     up = s < e
     between = (x - s) / (e - s)
     reached = np.where(up, x >= e, x <= e)
