@@ -164,6 +164,27 @@ def test_piecewise_linear_kernels_equal_their_scalar_twins_bit_for_bit(shape, ar
             np.testing.assert_array_equal(np.signbit(got[number]), np.signbit(want[number]))
 
 
+def test_bell_and_sigmoid_in_place_give_their_formulas_bit_for_bit():
+    """The kernels compute in place (and let a NaN input propagate where no slope is 0); the
+    numbers are their formulas' written out in full, slopes of 0 included (h/2 and 1/2)."""
+    rng = np.random.default_rng(22)
+    xs = np.concatenate([rng.uniform(-6, 6, 500), [0.0, 1.0, -np.inf, np.inf, np.nan]])[:, None]
+    for trial in range(20):
+        c, w, s = rng.uniform(-3, 3), rng.uniform(0.2, 3), rng.choice([0.0, 0.5, 2.0, -1.0, 3.7])
+        heights = np.array([1.0 if trial % 2 else 0.6, 0.9])
+        bell = np.array([[c, w, s], [c + 1, w, 2.0]])
+        with np.errstate(all="ignore"):
+            want = 1.0 / (1.0 + np.power(np.abs((xs - bell[:, 0]) / bell[:, 1]), 2.0 * bell[:, 2]))
+            want = np.where(np.isnan(xs), np.nan, want * heights)
+        np.testing.assert_array_equal(SHAPES["bell"].kernel(xs, bell, heights), want)
+        sigmoid = np.array([[c, s], [c - 1, -4.0]])
+        with np.errstate(all="ignore"):
+            want = 1.0 / (1.0 + np.exp(np.where(sigmoid[:, 1] == 0.0, 0.0,
+                                                -sigmoid[:, 1] * (xs - sigmoid[:, 0]))))
+            want = np.where(np.isnan(xs), np.nan, want * heights)
+        np.testing.assert_array_equal(SHAPES["sigmoid"].kernel(xs, sigmoid, heights), want)
+
+
 @pytest.mark.parametrize("shape", MEMBERSHIP_SHAPES, ids=lambda s: s.name)
 def test_nan_in_gives_nan_out(shape):
     params = np.zeros((1, len(shape.params))) + np.arange(len(shape.params)) + 1.0

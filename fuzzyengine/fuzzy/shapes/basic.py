@@ -147,10 +147,14 @@ def _gaussian_s(x: float, p: Sequence[float], h: float) -> float:
 
 @quiet
 def _bell(x: Array, params: Array, heights: Array) -> Array:
-    r"""Bell(c, w, s) = h / (1 + |(x-c)/w|^(2s))."""
+    r"""Bell(c, w, s) = h / (1 + |(x-c)/w|^(2s)), in place; a NaN input gives NaN unless
+    s = 0 (NaN^0 = 1: then :func:`finish` masks it)."""
     c, w, s = columns(params)
-    y = 1.0 / (1.0 + np.power(np.abs((x - c) / w), 2.0 * s))  # 0^(negative) = inf: 0
-    return finish(x, y, heights)
+    y = (x - c) / w
+    np.power(np.abs(y, out=y), 2.0 * s, out=y)  # 0^(negative) = inf: 0
+    y += 1.0
+    np.divide(1.0, y, out=y)
+    return finish_propagating(y, heights) if bool((s != 0.0).all()) else finish(x, y, heights)
 
 
 def _bell_s(x: float, p: Sequence[float], h: float) -> float:
@@ -168,10 +172,16 @@ def _bell_s(x: float, p: Sequence[float], h: float) -> float:
 
 @quiet
 def _sigmoid(x: Array, params: Array, heights: Array) -> Array:
-    r"""Sigmoid(i, s) = h / (1 + exp(-s (x - i))); slope 0 is h/2 everywhere, infinite x too."""
+    r"""Sigmoid(i, s) = h / (1 + exp(-s (x - i))); slope 0 is h/2 everywhere, infinite x too.
+    In place where no slope is 0 (a NaN input then gives NaN by itself)."""
     i, s = columns(params)
-    y = 1.0 / (1.0 + np.exp(np.where(s == 0.0, 0.0, -s * (x - i))))
-    return finish(x, y, heights)
+    if not bool((s != 0.0).all()):
+        return finish(x, 1.0 / (1.0 + np.exp(np.where(s == 0.0, 0.0, -s * (x - i)))), heights)
+    y = x - i
+    y *= -s
+    np.exp(y, out=y)
+    y += 1.0
+    return finish_propagating(np.divide(1.0, y, out=y), heights)
 
 
 def _sigmoid_s(x: float, p: Sequence[float], h: float) -> float:
