@@ -236,8 +236,8 @@ def dense_firing(tables: BehaviourTables, x: Array) -> Array:
         degrees[:, dense] = _dense_degrees(tables, m, dense)
         degrees[:, premises.program_rules] = _program_degrees(tables, m)
     if premises.unit_weights and premises.threshold <= 0:  # d·1 = d, and d > 0 ⇒ d ≥ threshold
-        degrees[~(degrees > 0)] = 0.0
-        return degrees
+        kept: Array = np.where(degrees > 0, degrees, 0.0)  # (a select: masked writes cost more)
+        return kept
     weighted = degrees * premises.weights
-    weighted[~((degrees > 0) & (weighted > 0) & (weighted >= premises.threshold))] = 0.0
-    return weighted
+    kept = np.where((degrees > 0) & (weighted > 0) & (weighted >= premises.threshold), weighted, 0.0)
+    return kept
