@@ -231,10 +231,10 @@ def dense_weighted(tables: BehaviourTables, mu: Array, x: Array) -> Array:
                 num += w * value
                 den += w
                 continue
-            fired = w > 0
+            fired = w > 0  # the sums grow in place where a term fired
             with np.errstate(invalid="ignore"):  # 0 w times an infinite z where not fired
-                num = np.where(fired, num + w * value, num)
-            den = np.where(fired, den + w, den)
+                np.add(num, w * value, out=num, where=fired)
+            np.add(den, w, out=den, where=fired)
         with np.errstate(divide="ignore", invalid="ignore"):
             total = num if out.method == "weighted_sum" else num / den
         raw[:, o] = np.where(den != 0.0, total, np.nan)
