@@ -166,7 +166,7 @@ def dense_weighted_outputs(tables: BehaviourTables, m: Array, x: Array) -> Array
     out: Array = _compiled()[5](
         m, premises.premise, (premises.weights, premises.threshold,
                               CONJUNCTIONS[premises.conjunction]),
-        np.array(tables.one_sample.rule_terms, dtype=np.int64).reshape(len(outputs), -1), values,
+        np.stack([o.rule_term for o in outputs]), values,
         (tables.consequents.aggregation == "unbounded_sum",
          np.array([o.method == "weighted_average" for o in outputs])))
     return out
@@ -217,8 +217,7 @@ def _grid_sets(consequents: ConsequentTables) -> tuple[Array, Array, Array]:
 def _compiled() -> tuple[Callable[..., Any], ...]:
     """The jitted loops: batch centroids, cell firing, one sample's centroids, one sample's
     cell firing and centroids, one sample's read firing and centroids, dense weighted batches
-    (compiled on first use;
-    numba caches them on disk)."""
+    (compiled on first use; numba caches them on disk)."""
     try:
         from .numba_loops import (
             cell_firing_loop,
