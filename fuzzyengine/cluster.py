@@ -13,7 +13,6 @@ from __future__ import annotations
 import os
 from collections import deque
 from collections.abc import Callable, Iterable, Iterator, Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from contextlib import contextmanager
 from typing import Any, TypeVar
 
@@ -102,6 +101,8 @@ def gathered(work: Callable[[Job], Any], jobs: Sequence[Job], processes: int,
             in_order.append(work(job))
             finished()
         return in_order
+    from concurrent.futures import ProcessPoolExecutor, as_completed  # (multiprocessing: 20 ms)
+
     with ProcessPoolExecutor(min(processes, len(jobs))) as pool:
         pending = {pool.submit(work, job): k for k, job in enumerate(jobs)}
         results = {}
