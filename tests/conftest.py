@@ -16,6 +16,10 @@ extra leaves pyfuzzylite out, so the suite runs on the numpy a plain install get
 the conformance tests are skipped, with the reason below.  .ci/run runs them in a second
 virtualenv (``pip install -e '.[test,conformance]'``, then ``pytest -m conformance``), where
 pyfuzzylite must import: they are never skipped for its absence there.
+
+The suite keeps lark's tables and compiled rulesets in a cache folder of its own (made when
+the run starts, removed when it ends), not in the user's: the commands it runs, in this
+process and in the ones it starts, would fill that with rulesets of temporary folders.
 """
 
 from __future__ import annotations
@@ -23,6 +27,9 @@ from __future__ import annotations
 import cProfile
 import functools
 import importlib.util
+import os
+import shutil
+import tempfile
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -31,6 +38,8 @@ from typing import Any, TypeVar
 
 import pytest
 from hypothesis import HealthCheck, settings
+
+from fuzzyengine.config.resources import CACHE_ENV
 
 T = TypeVar("T")
 TOOLS = Path(__file__).resolve().parent.parent / "tools"
@@ -88,6 +97,23 @@ def count_calls_fixture() -> Callable[[Callable[[], Any]], tuple[Any, Work]]:
 
 CONFORMANCE_REASON = ("pyfuzzylite pins numpy<2: pip install -e '.[conformance]' in a second "
                       "venv, then pytest -m conformance")
+
+
+_made_cache: list[str] = []
+
+
+def pytest_configure(config: pytest.Config) -> None:
+    """The suite's own cache folder, unless one is given (pytest-xdist's workers inherit the
+    controller's)."""
+    if CACHE_ENV not in os.environ:
+        _made_cache.append(tempfile.mkdtemp(prefix="fuzzyengine-test-cache-"))
+        os.environ[CACHE_ENV] = _made_cache[-1]
+
+
+def pytest_unconfigure(config: pytest.Config) -> None:
+    for folder in _made_cache:
+        shutil.rmtree(folder, ignore_errors=True)
+        os.environ.pop(CACHE_ENV, None)
 
 
 def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:

@@ -63,10 +63,9 @@ def _common_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def _behaviour_tables(args: argparse.Namespace) -> BehaviourTables:
-    from ..config.validation import load
-    from ..inference.engine import compile_ruleset
+    from ..inference.table_cache import load_engine
 
-    return compile_ruleset(load(ruleset_file(args.ruleset))).behaviour(args.behaviour)
+    return load_engine(ruleset_file(args.ruleset)).behaviour(args.behaviour)
 
 
 def _input_vector(tables: BehaviourTables, args: argparse.Namespace) -> Array:

@@ -41,8 +41,9 @@ def grammar_path(name: str) -> Path:
 
 
 CACHE_ENV = "FUZZYENGINE_CACHE_DIR"
-"""Where lark's parser tables are cached, if set (else ``$XDG_CACHE_HOME/fuzzyengine`` or
-``~/.cache/fuzzyengine``); an empty value turns the cache off."""
+"""Where lark's parser tables and compiled rulesets (:mod:`fuzzyengine.inference.table_cache`)
+are cached, if set (else ``$XDG_CACHE_HOME/fuzzyengine`` or ``~/.cache/fuzzyengine``); an empty
+value turns the cache off."""
 
 
 def cache_dir() -> Path | None:
@@ -59,12 +60,12 @@ def cache_dir() -> Path | None:
         if folder is None:
             return None
         folder.mkdir(mode=0o700, parents=True, exist_ok=True)
-        return folder if _private(folder) else None
+        return folder if owned_privately(folder) else None
     except (OSError, RuntimeError, KeyError):  # no home, a file in the way, no permission
         return None
 
 
-def _private(path: Path) -> bool:
+def owned_privately(path: Path) -> bool:
     """Whether only the current user can have written ``path`` (always true off POSIX)."""
     if not hasattr(os, "getuid"):
         return True
@@ -99,7 +100,7 @@ def build_lalr_parser(name: str, lexer: str, folder: Path | None, **options: boo
     if folder is None or target is None:
         return Lark.open(str(path), **settings)
     try:
-        usable = _private(target) if target.exists() else os.access(folder, os.W_OK)
+        usable = owned_privately(target) if target.exists() else os.access(folder, os.W_OK)
     except OSError:  # the file vanished or cannot be examined
         usable = False
     if not usable:

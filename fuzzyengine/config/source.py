@@ -16,6 +16,7 @@ keeps the location of the file it came from.
 
 from __future__ import annotations
 
+import hashlib
 import os
 import re
 import stat
@@ -25,7 +26,7 @@ from contextlib import contextmanager
 from contextvars import ContextVar
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, TypeVar
+from typing import Any, NamedTuple, TypeVar
 
 import yaml
 
@@ -273,6 +274,47 @@ class _Builder:
         return result
 
 
+class FileRead(NamedTuple):
+    """A file :func:`read_text` read: its absolute path as reached (symlinks kept), the file
+    that path resolved to, and the SHA-256 of its bytes."""
+
+    path: str
+    target: str
+    digest: str
+
+    @classmethod
+    def of(cls, path: Path, data: bytes) -> FileRead:
+        """The read of ``data`` from ``path``."""
+        return cls(os.path.abspath(path), os.path.realpath(path), hashlib.sha256(data).hexdigest())
+
+    def unchanged(self) -> bool:
+        """Whether reading the path again would read the same bytes from the same file."""
+        try:
+            data = Path(self.path).read_bytes()
+        except OSError:
+            return False
+        return FileRead.of(Path(self.path), data) == self
+
+
+_READS: ContextVar[list[FileRead] | None] = ContextVar("fuzzyengine_reads", default=None)
+
+
+@contextmanager
+def recorded_reads() -> Iterator[list[FileRead]]:
+    """Within it, a :func:`session` of its own (so no file is taken from an outer one unread)
+    in which every file :func:`read_text` reads is listed: what a load was made of, for a
+    cache of its result to check.  Not under :func:`overlaid`: an overlay is not a file."""
+    if _OVERLAYS.get():
+        raise RuntimeError("recorded_reads() under overlaid(): the overlay is not a file")
+    reads: list[FileRead] = []
+    listing, fresh = _READS.set(reads), _SESSION.set({})
+    try:
+        yield reads
+    finally:
+        _SESSION.reset(fresh)
+        _READS.reset(listing)
+
+
 def read_text(path: str | Path) -> str:
     """Read a config file as UTF-8, refusing oversized, unreadable or special files (devices,
     pipes: they could block or never end) with our error."""
@@ -296,6 +338,9 @@ def read_text(path: str | Path) -> str:
     except OSError as exc:
         raise ConfigError([Diagnostic(where, "E001",
                                       f"cannot read file: {exc.strerror}")]) from None
+    reads = _READS.get()
+    if reads is not None:
+        reads.append(FileRead.of(path, data))
     try:
         text = data.decode("utf-8")
     except UnicodeDecodeError as exc:
