@@ -166,3 +166,21 @@ def test_a_parquet_batch_gives_the_csv_batchs_numbers_in_any_chunking(
     (tmp_path / "fake.parquet").write_text("service,food\n1,2\n", encoding="utf-8")
     assert infer(tmp_path / "fake.parquet", tmp_path / "t.pq") == 1
     assert "fake.parquet: not a Parquet file" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("outputs", [np.array([[0.1, -2.5e-300], [np.nan, 3.0]]),
+                                     np.array([[1.0 / 3.0]] * 2), np.empty((2, 0))])
+def test_plain_lines_get_each_rows_outputs_as_their_reprs(outputs: np.ndarray) -> None:
+    chunk = batch_csv.Chunk(["1,2", "3,4"], None, [2, 3], np.zeros((2, 2)))
+    sink = io.StringIO()
+    batch_csv.write_chunk(sink, chunk, outputs)
+    expected = "".join(",".join([line, *map(repr, row)]) + "\n"
+                       for line, row in zip(chunk.lines, outputs.tolist(), strict=True))
+    assert sink.getvalue() == expected
+
+
+def test_outputs_for_fewer_or_more_rows_than_lines_are_refused() -> None:
+    chunk = batch_csv.Chunk(["1,2", "3,4", "5,6"], None, [2, 3, 4], np.zeros((3, 2)))
+    for rows in (2, 4):
+        with pytest.raises(ValueError, match="extended slice"):
+            batch_csv.write_chunk(io.StringIO(), chunk, np.zeros((rows, 1)))

@@ -219,14 +219,18 @@ def _parsed(rows: list[list[str]], numbers: list[int], header: list[str], column
 
 def write_chunk(sink: TextIO, chunk: Chunk, outputs: Array) -> None:
     """The chunk's rows with the outputs appended (``repr`` of each float: exact).  Plain lines
-    are written by one ``str.format`` per line over the flat list of reprs: the reprs are
-    then nearly all the cost."""
+    are written as one join of the lines, commas, reprs and newlines, laid out by slice
+    assignments (a slice of the wrong length raises: no row is dropped silently); the reprs
+    are then most of the cost (a ``str.format`` per line cost a third more in all)."""
     if chunk.lines is not None:
-        assert len(chunk.lines) == len(outputs)  # map() would stop at the shorter silently
-        reprs = list(map(repr, outputs.ravel().tolist()))
-        width = outputs.shape[1]
-        line = ("{}" + ",{}" * width + "\n").format
-        sink.write("".join(map(line, chunk.lines, *(reprs[k::width] for k in range(width)))))
+        rows, width = outputs.shape
+        step = 2 * width + 2  # per row: its line, then a comma and a value per output, "\n"
+        parts = [","] * (rows * step)
+        parts[0::step] = chunk.lines
+        for k, column in enumerate(outputs.T.tolist()):
+            parts[2 + 2 * k::step] = map(repr, column)
+        parts[step - 1::step] = ["\n"] * rows
+        sink.write("".join(parts))
         return
     assert chunk.rows is not None
     writer = csv.writer(sink, lineterminator="\n")
