@@ -16,7 +16,6 @@ keeps the location of the file it came from.
 
 from __future__ import annotations
 
-import hashlib
 import os
 import re
 import stat
@@ -26,12 +25,13 @@ from contextlib import contextmanager
 from contextvars import ContextVar
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, NamedTuple, TypeVar
+from typing import Any, TypeVar
 
 import yaml
 
 from ..errors import ConfigError, Diagnostic, Location
 from ..limits import MAX_DEPTH, MAX_FILE_BYTES, MAX_NODES
+from .file_reads import READS, FileRead
 
 JsonPath = tuple[str | int, ...]
 T = TypeVar("T")
@@ -274,31 +274,6 @@ class _Builder:
         return result
 
 
-class FileRead(NamedTuple):
-    """A file :func:`read_text` read: its absolute path as reached (symlinks kept), the file
-    that path resolved to, and the SHA-256 of its bytes."""
-
-    path: str
-    target: str
-    digest: str
-
-    @classmethod
-    def of(cls, path: Path, data: bytes) -> FileRead:
-        """The read of ``data`` from ``path``."""
-        return cls(os.path.abspath(path), os.path.realpath(path), hashlib.sha256(data).hexdigest())
-
-    def unchanged(self) -> bool:
-        """Whether reading the path again would read the same bytes from the same file."""
-        try:
-            data = Path(self.path).read_bytes()
-        except OSError:
-            return False
-        return FileRead.of(Path(self.path), data) == self
-
-
-_READS: ContextVar[list[FileRead] | None] = ContextVar("fuzzyengine_reads", default=None)
-
-
 @contextmanager
 def recorded_reads() -> Iterator[list[FileRead]]:
     """Within it, a :func:`session` of its own (so no file is taken from an outer one unread)
@@ -307,12 +282,12 @@ def recorded_reads() -> Iterator[list[FileRead]]:
     if _OVERLAYS.get():
         raise RuntimeError("recorded_reads() under overlaid(): the overlay is not a file")
     reads: list[FileRead] = []
-    listing, fresh = _READS.set(reads), _SESSION.set({})
+    listing, fresh = READS.set(reads), _SESSION.set({})
     try:
         yield reads
     finally:
         _SESSION.reset(fresh)
-        _READS.reset(listing)
+        READS.reset(listing)
 
 
 def read_text(path: str | Path) -> str:
@@ -338,7 +313,7 @@ def read_text(path: str | Path) -> str:
     except OSError as exc:
         raise ConfigError([Diagnostic(where, "E001",
                                       f"cannot read file: {exc.strerror}")]) from None
-    reads = _READS.get()
+    reads = READS.get()
     if reads is not None:
         reads.append(FileRead.of(path, data))
     try:

@@ -4,7 +4,7 @@ skip loading, validating and compiling it (most of a command's start: its import
 An entry lives in the user's cache folder (:func:`~fuzzyengine.config.resources.cache_dir`; an
 empty ``FUZZYENGINE_CACHE_DIR`` turns it off), named by the ruleset's absolute path and a digest
 of the package's own files (code, schemas, grammars) and of Python's and numpy's versions.  It
-holds the tables and every file the load read (:class:`~fuzzyengine.config.source.FileRead`),
+holds the tables and every file the load read (:class:`~fuzzyengine.config.file_reads.FileRead`),
 and is used only when each of those still reads the same bytes from the same file: an edit, a
 re-pointed symlink or another version compiles afresh, so the tables are always those that
 compiling would give now, bit for bit.  A torn, foreign or unreadable entry is not used, and
@@ -28,8 +28,9 @@ import numpy as np
 
 from ..compiler.table_codec import UnreadableTablesError, from_bytes, to_bytes
 from ..compiler.tables import BehaviourTables
+from ..config.file_reads import FileRead
 from ..config.resources import cache_dir, grammar_path, owned_privately, schema_dir
-from ..config.source import FileRead, recorded_reads
+from ..config.source import recorded_reads
 from .engine import Engine, compile_ruleset
 
 __all__ = ["MAX_ENTRIES", "load_engine"]
