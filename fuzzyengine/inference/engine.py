@@ -10,18 +10,19 @@ from __future__ import annotations
 from collections.abc import Mapping
 from dataclasses import dataclass
 from types import MappingProxyType
-from typing import Any, overload
+from typing import TYPE_CHECKING, Any, overload
 
 import numpy as np
 import numpy.typing as npt
 
 from ..arrays import Array
-from ..compiler.behaviour import compile_behaviour
 from ..compiler.tables import BehaviourTables
 from ..errors import InputError
-from ..model.declarations import Ruleset
 from . import evaluation as inference
 from .compiled import require
+
+if TYPE_CHECKING:  # (the model loads only to compile: cached tables need none of it)
+    from ..model.declarations import Ruleset
 
 __all__ = ["Engine", "compile_ruleset"]
 
@@ -123,5 +124,7 @@ _FLOAT = {float}
 def compile_ruleset(ruleset: Ruleset, backend: str = "numpy") -> Engine:
     """An :class:`Engine` with the compiled tables of every behaviour of ``ruleset``, batches
     run by ``backend`` (:class:`Engine`)."""
+    from ..compiler.behaviour import compile_behaviour  # the model's too: not for cached tables
+
     return Engine(MappingProxyType({b.name: compile_behaviour(b) for b in ruleset.behaviours}),
                   backend)

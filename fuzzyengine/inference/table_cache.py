@@ -30,7 +30,6 @@ from ..compiler.table_codec import UnreadableTablesError, from_bytes, to_bytes
 from ..compiler.tables import BehaviourTables
 from ..config.file_reads import FileRead
 from ..config.resources import cache_dir, grammar_path, owned_privately, schema_dir
-from ..config.source import recorded_reads
 from .engine import Engine, compile_ruleset
 
 __all__ = ["MAX_ENTRIES", "load_engine"]
@@ -55,7 +54,8 @@ def load_engine(path: str | Path, backend: str = "numpy") -> Engine:
     tables = None if entry is None else _read(entry, path)
     if tables is not None:
         return Engine(MappingProxyType(tables), backend)
-    from ..config.validation import load  # jsonschema and lark: only when compiling
+    from ..config.source import recorded_reads  # yaml, jsonschema, lark: only to compile
+    from ..config.validation import load
 
     with recorded_reads() as reads:
         engine = compile_ruleset(load(path), backend)
