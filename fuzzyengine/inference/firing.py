@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cache
 
 import numpy as np
 
@@ -142,6 +143,15 @@ def _active_terms(block: Array) -> tuple[Array, Array] | None:
                            np.take_along_axis(block, order, axis=1), 0.0)
 
 
+@cache
+def _combinations(counts: tuple[int, ...]) -> Array:
+    """(inputs, C): for each of the C combinations of one active term per input, in C order
+    (the last input's term varying fastest), which of its active terms each input gives."""
+    picks: Array = np.indices(counts).reshape(len(counts), -1)
+    picks.flags.writeable = False  # shared by every call with these counts
+    return picks
+
+
 def _cell_firing(tables: BehaviourTables, m: Array) -> tuple[Array, Array, Array]:
     """(rows, rules, degrees) of the cell-table rules: the combinations of each input's
     non-zero terms, looked up among the rules' keys (nothing else is touched)."""
@@ -149,16 +159,14 @@ def _cell_firing(tables: BehaviourTables, m: Array) -> tuple[Array, Array, Array
              for i in range(len(tables.cells.strides))]
     if any(f is None for f in found):
         return np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros(0)
-    n_in = len(found)
-    cells: Array = np.zeros((len(m),) + (1,) * n_in, np.int64)
-    degree: Array | None = None
+    active = [f for f in found if f]
+    pick = _combinations(tuple(order.shape[1] for order, _ in active))
     conj = TNORMS[tables.premises.conjunction].binary
-    for i, (order, values) in enumerate(f for f in found if f):
-        shape = (len(m),) + (1,) * i + (order.shape[1],) + (1,) * (n_in - 1 - i)
-        cells = cells + (order * tables.cells.strides[i]).reshape(shape)
-        degree = values.reshape(shape) if degree is None else conj(degree, values.reshape(shape))
-    assert degree is not None
-    cells, degree = cells.reshape(len(m), -1), degree.reshape(len(m), -1)
+    cells: Array = (active[0][0] * tables.cells.strides[0])[:, pick[0]]
+    degree: Array = active[0][1][:, pick[0]]
+    for i, (order, values) in enumerate(active[1:], 1):
+        cells += (order * tables.cells.strides[i])[:, pick[i]]
+        degree = conj(degree, values[:, pick[i]])
     if len(tables.cells.lookup):
         rule = tables.cells.lookup[cells]
         hit = (rule >= 0) & (degree > 0)
