@@ -34,11 +34,14 @@ def _own_sets(tables: BehaviourTables, o: int, rules: Array, centres: Array) -> 
 def _windows(tables: BehaviourTables, o: int, rules: Array, centres: Array | None
              ) -> tuple[Array, Array]:
     """Start (F,) and values (F, W) of each firing rule's set on the grid of output ``o``
-    (recomputed for per-rule sets when the caller gives its own ``centres``)."""
+    (recomputed for per-rule sets when the caller gives its own ``centres``); fresh arrays,
+    which the caller may write into."""
     out = tables.outputs[o]
     starts, window = out.window_start[rules], out.window[rules]
+    if centres is None or out.set_shape is None:
+        return starts, window
     own = out.rule_term[rules] == RULE_SET
-    if centres is None or out.set_shape is None or not own.any():
+    if not own.any():
         return starts, window
     params = _own_sets(tables, o, rules[own], centres)
     grid, width = out.grid, window.shape[1]
@@ -154,7 +157,11 @@ def aggregate_grid(tables: BehaviourTables, o: int, f: Firing, centres: Array | 
         acc = np.zeros(f.n_rows * width)
         flat = (rows * width + starts)[:, None] + np.arange(window.shape[1])
         at = np.maximum.at if tables.consequents.aggregation == "max" else np.add.at
-        at(acc, flat.ravel(), implication(degrees[:, None], window).ravel())
+        if isinstance(implication, np.ufunc):  # into the windows (a fresh gather): no new array
+            implied = implication(degrees[:, None], window, out=window)
+        else:
+            implied = implication(degrees[:, None], window)
+        at(acc, flat.ravel(), implied.ravel())
         return acc.reshape(f.n_rows, width)[:, :len(grid)]
     snorm = SNORMS[tables.consequents.aggregation].binary
     acc = np.zeros((f.n_rows, len(grid)))
