@@ -9,6 +9,7 @@ import hashlib
 import os
 import pickle
 import shutil
+import tracemalloc
 from collections.abc import Iterator
 from pathlib import Path
 from types import MappingProxyType
@@ -307,3 +308,26 @@ def test_bytes_it_did_not_write_are_refused_with_its_error(ruleset: Path) -> Non
     listed = dataclasses.replace(tables["steer"], input_names=["x"])  # a list: not a table value
     with pytest.raises(UnreadableTablesError, match="cannot write a list"):
         to_bytes({"steer": listed})
+
+
+def test_an_entry_larger_than_any_entry_may_be_is_neither_read_whole_nor_used(
+        cache: Path, ruleset: Path, compiles: list[str]) -> None:
+    entry = table_cache._entry(ruleset)
+    assert entry is not None
+    with entry.open("wb") as handle:  # 1 GiB, sparse: no disk used
+        handle.truncate(1 << 30)
+    tracemalloc.start()
+    try:
+        table_cache.load_engine(ruleset)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert len(compiles) == 1  # not used: compiled
+    assert peak < table_cache.MAX_ENTRY_BYTES + (16 << 20)  # read no further than an entry may go
+
+
+def test_a_document_nested_past_the_recursion_limit_is_refused_with_its_error() -> None:
+    document = b'{"tables": [["x", ' + b"[" * 100_000 + b"]" * 100_000 + b"]], \"extra\": null}"
+    data = len(document).to_bytes(8, "little") + document
+    with pytest.raises(UnreadableTablesError):
+        from_bytes(data)

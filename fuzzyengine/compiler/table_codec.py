@@ -103,7 +103,7 @@ def from_bytes(data: bytes | memoryview) -> tuple[dict[str, BehaviourTables], An
         if not all(type(t) is BehaviourTables for t in tables.values()):
             raise TypeError("not behaviour tables")
         return tables, document["extra"]
-    except (ValueError, KeyError, TypeError, IndexError, AttributeError) as exc:
+    except (ValueError, KeyError, TypeError, IndexError, AttributeError, RecursionError) as exc:
         raise UnreadableTablesError(f"not compiled tables ({exc})") from None
 
 

@@ -94,13 +94,16 @@ def _package_digest() -> bytes:
 def _read(entry: Path, path: str | Path) -> dict[str, BehaviourTables] | None:
     """The tables in ``entry`` when it is whole, made of the ruleset at ``path`` first, and
     every file it was made of unchanged; else None."""
+    start = len(FORMAT) + hashlib.sha256().digest_size
     try:
         if not owned_privately(entry):  # its tables would be used as they are: the user's only
             return None
-        data = entry.read_bytes()
+        with entry.open("rb") as handle:  # no more than an entry may hold (a stray huge file)
+            data = handle.read(start + MAX_ENTRY_BYTES + 1)
     except OSError:  # none yet, or unreadable
         return None
-    start = len(FORMAT) + hashlib.sha256().digest_size
+    if len(data) > start + MAX_ENTRY_BYTES:
+        return None
     payload = memoryview(data)[start:]
     if data[:len(FORMAT)] != FORMAT or hashlib.sha256(payload).digest() != data[len(FORMAT):start]:
         return None  # torn or foreign
