@@ -331,3 +331,30 @@ def test_a_document_nested_past_the_recursion_limit_is_refused_with_its_error() 
     data = len(document).to_bytes(8, "little") + document
     with pytest.raises(UnreadableTablesError):
         from_bytes(data)
+
+
+def test_the_entry_name_follows_each_file_of_the_package(tmp_path: Path,
+                                                         monkeypatch: pytest.MonkeyPatch) -> None:
+    """Any file of the package (here a schema, in a folder standing for schema_dir) that gets
+    another size or modification time names other entries: the tables of an older version
+    are never read by a newer one."""
+    schemas = tmp_path / "schemas"
+    schemas.mkdir()
+    schema = schemas / "ruleset.schema.json"
+    schema.write_text("{}", encoding="utf-8")
+    monkeypatch.setattr(table_cache, "schema_dir", lambda: schemas)
+
+    def digest() -> bytes:
+        table_cache._package_digest.cache_clear()
+        return table_cache._package_digest()
+
+    try:
+        first = digest()
+        assert digest() == first
+        os.utime(schema, ns=(10**9, 10**9))
+        touched = digest()
+        schema.write_text("{} ", encoding="utf-8")
+        os.utime(schema, ns=(10**9, 10**9))  # the same time, another size
+        assert len({first, touched, digest()}) == 3
+    finally:
+        table_cache._package_digest.cache_clear()

@@ -3,7 +3,8 @@ skip loading, validating and compiling it (most of a command's start: its import
 
 An entry lives in the user's cache folder (:func:`~fuzzyengine.config.resources.cache_dir`; an
 empty ``FUZZYENGINE_CACHE_DIR`` turns it off), named by the ruleset's absolute path and a digest
-of the package's own files (code, schemas, grammars) and of Python's and numpy's versions.  It
+of the package's own files (code, schemas, grammars: by size and modification time) and of
+Python's and numpy's versions.  It
 holds the tables and every file the load read (:class:`~fuzzyengine.config.file_reads.FileRead`),
 and is used only when each of those still reads the same bytes from the same file: an edit, a
 re-pointed symlink or another version compiles afresh, so the tables are always those that
@@ -29,7 +30,7 @@ import numpy as np
 from ..compiler.table_codec import UnreadableTablesError, from_bytes, to_bytes
 from ..compiler.tables import BehaviourTables
 from ..config.file_reads import FileRead
-from ..config.resources import cache_dir, grammar_path, owned_privately, schema_dir
+from ..config.resources import cache_dir, owned_privately, schema_dir
 from .engine import Engine, compile_ruleset
 
 __all__ = ["MAX_ENTRIES", "load_engine"]
@@ -79,15 +80,19 @@ def _entry(path: str | Path) -> Path | None:
 
 @cache
 def _package_digest() -> bytes:
-    """A digest of what compiling depends on besides the ruleset's files: the package's
-    source, schemas and grammars (read once per process, a few ms), Python and numpy."""
+    """A digest of what compiling depends on besides the ruleset's files: Python's and
+    numpy's versions and the package's source, schemas and grammars, each file by its path,
+    size and modification time (as Python checks its bytecode: a stat each, 3 ms in all,
+    where reading them took 10 to 30)."""
     digest = hashlib.sha256(f"{sys.version}\0{np.__version__}".encode())
-    package = Path(__file__).resolve().parents[1]
-    files = [*package.rglob("*.py"), *grammar_path("rules").parent.glob("*.lark"),
-             *schema_dir().glob("*.json")]
-    for file in sorted(files):
-        digest.update(f"\0{file}\0".encode("utf-8", "surrogateescape"))
-        digest.update(file.read_bytes())
+    folders = {Path(__file__).resolve().parents[1], schema_dir()}  # (the grammars: in the first)
+    files = sorted(os.path.join(folder, name) for top in folders
+                   for folder, _, names in os.walk(top)
+                   for name in names if name.endswith((".py", ".lark", ".json")))
+    for file in files:
+        status = os.stat(file)
+        digest.update(f"\0{file}\0{status.st_size}\0{status.st_mtime_ns}".encode(
+            "utf-8", "surrogateescape"))
     return digest.digest()
 
 
