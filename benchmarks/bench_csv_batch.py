@@ -1,25 +1,28 @@
 """CSV batches end to end (issue 14, item 3): ``fuzzyengine infer --batch`` as a whole process
 beside pyfuzzylite scoring the same rows in-process.
 
-    python benchmarks/bench_csv_batch.py [--rows 100000 1000000] [--runs K] [--json PATH]
+    python benchmarks/bench_csv_batch.py [--rows 100000 1000000] [--runs K] [--backends B...]
+                                         [--json PATH]
 
 Run in a virtualenv with pyfuzzylite 8 (it pins numpy < 2), e.g. ``python -m venv v && v/bin/pip
 install -e '.[conformance,parquet]'``; without it only our side is timed.  Not part of the test
 suite (tests/test_batch*.py check what the files hold).  The batch is the navigator's avoidance
 behaviour (243 rules) on inputs uniform on [0.2, 1.8], written once per size as CSV (and, with
 pyarrow, Parquet) in a temporary folder.  Ours: the median wall time of ``python -m
-fuzzyengine.cli infer rulesets/navigator/avoidance.yaml --batch IN -o OUT`` in a fresh
-process, start-up, reading and writing included.  Theirs: the median time of pyfuzzylite's
-``engine.input_values = x; engine.process()`` on the same rows already in memory (the FLL
-export of the behaviour, read by its FllImporter), nothing read or written, up to
-``--peer-rows`` rows.  Targets: 20x
-pyfuzzylite at 100,000 rows, >= 150,000 rows/s at 10^6.
+fuzzyengine.cli infer rulesets/navigator/avoidance.yaml --batch IN -o OUT --backend B`` in a
+fresh process, start-up, reading and writing included, with each backend (numpy, and numba
+where it imports: its compiled loops' start, numba's import and cache, counted).  Theirs: the
+median time of pyfuzzylite's ``engine.input_values = x; engine.process()`` on the same rows
+already in memory (the FLL export of the behaviour, read by its FllImporter), nothing read or
+written, up to ``--peer-rows`` rows.  Targets: 20x pyfuzzylite at 100,000 rows, >= 150,000
+rows/s at 10^6.
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib.util
+import itertools
 import os
 import statistics
 import subprocess
@@ -56,16 +59,16 @@ def write_inputs(folder: Path, rows: int) -> dict[str, Path]:
     return files
 
 
-def ours(source: Path, folder: Path, runs: int) -> float:
+def ours(source: Path, folder: Path, runs: int, backend: str) -> float:
     """Median wall seconds of the whole ``infer --batch`` process on ``source``, with bytecode
     as an installed package has it (:data:`systems.PROCESS_ENV`)."""
     target = folder / f"out{source.suffix}"
     seconds = []
-    for _ in range(runs + 1):  # the first run writes the bytecode and lark's cache: not counted
+    for _ in range(runs + 1):  # the first run writes the bytecode and the caches: not counted
         started = time.perf_counter()
         subprocess.run([sys.executable, "-m", "fuzzyengine.cli", "infer", str(RULESET),
-                        "--batch", str(source), "-o", str(target)], check=True, cwd=ROOT,
-                       env=systems.PROCESS_ENV)
+                        "--batch", str(source), "-o", str(target), "--backend", backend],
+                       check=True, cwd=ROOT, env=systems.PROCESS_ENV)
         seconds.append(time.perf_counter() - started)
     return statistics.median(seconds[1:])
 
@@ -93,31 +96,34 @@ def main() -> int:
     parser.add_argument("--runs", type=int, default=3, help="timed runs per configuration")
     parser.add_argument("--peer-rows", type=int, default=100_000,
                         help="time pyfuzzylite up to this many rows (10^6 take it minutes)")
+    parser.add_argument("--backends", nargs="+", choices=["numpy", "numba"],
+                        default=["numpy"] + (["numba"] if importlib.util.find_spec("numba")
+                                             else []))
     parser.add_argument("--json", type=Path, help="also write the figures here")
     args = parser.parse_args()
     load_average = os.getloadavg()[0]
     print(f"load average {load_average:.2f} on {os.cpu_count()} CPUs; {RULESET.name}, "
           f"medians of {args.runs} runs")
-    print(f"{'rows':>10} {'file':>8} {'ours s':>8} {'ours rows/s':>12} {'pyfuzzylite s':>14} "
-          f"{'ratio':>7}")
+    print(f"{'rows':>10} {'file':>8} {'backend':>8} {'ours s':>8} {'ours rows/s':>12} "
+          f"{'pyfuzzylite s':>14} {'ratio':>7}")
     results = []
     with tempfile.TemporaryDirectory() as scratch:
         for rows in args.rows:
             files = write_inputs(Path(scratch), rows)
             reference = theirs(rows, args.runs) if rows <= args.peer_rows else None
-            for kind, source in files.items():
-                seconds = ours(source, Path(scratch), args.runs)
+            for (kind, source), backend in itertools.product(files.items(), args.backends):
+                seconds = ours(source, Path(scratch), args.runs, backend)
                 ratio = "" if reference is None else f"{reference / seconds:7.1f}"
                 shown = "" if reference is None else f"{reference:14.2f}"
-                print(f"{rows:>10,} {kind:>8} {seconds:8.2f} {rows / seconds:12,.0f} "
-                      f"{shown:>14} {ratio:>7}", flush=True)
-                results.append({"rows": rows, "file": kind, "seconds": seconds,
-                                "rows_per_second": rows / seconds,
+                print(f"{rows:>10,} {kind:>8} {backend:>8} {seconds:8.2f} "
+                      f"{rows / seconds:12,.0f} {shown:>14} {ratio:>7}", flush=True)
+                results.append({"rows": rows, "file": kind, "backend": backend,
+                                "seconds": seconds, "rows_per_second": rows / seconds,
                                 "pyfuzzylite_seconds": reference})
     if args.json:
         systems.write_json(args.json, {
             "command": "python benchmarks/bench_csv_batch.py --rows "
-                       + " ".join(map(str, args.rows)),
+                       + " ".join(map(str, args.rows)) + " --backends " + " ".join(args.backends),
             "load_average": load_average, "runs": args.runs, "results": results})
     return 0
 
