@@ -84,16 +84,21 @@ def test_a_parquet_file_scored_on_the_cluster_is_the_file_scored_here(tmp_path: 
     assert here.num_rows == ROWS and there.equals(here)
 
 
-@pytest.mark.parametrize(("chunk", "line", "words"), [
-    (1, "nan,5\n", "NaN"),  # the tipper's policy refuses it: a worker's error, with its row
-    (2, "3\n", "expected 2 numeric columns")])  # the reader's, while chunks are in flight
+@pytest.mark.parametrize(("chunk", "line", "words", "then_unreadable"), [
+    (1, "nan,5\n", "NaN", False),  # the tipper's policy refuses it: a worker's error, its row
+    (2, "3\n", "expected 2 numeric columns", False),  # the reader's, while chunks are in flight
+    (1, "nan,5\n", "NaN", True)])  # and a row the reader refuses in the next chunk too
 def test_a_bad_row_in_a_later_chunk_is_named_by_its_line_and_nothing_is_written(
         tmp_path: Path, batch: Path, scheduler: str, capsys: pytest.CaptureFixture[str],
-        chunk: int, line: str, words: str) -> None:
-    """A bad row 5 rows into a later chunk: the message names its line, as scoring here does."""
+        chunk: int, line: str, words: str, then_unreadable: bool) -> None:
+    """A bad row 5 rows into a later chunk: the message names its line, as scoring here does;
+    so it does when the next chunk cannot be read, though the cluster reads that chunk while
+    the bad one is scored."""
     lines = batch.read_text(encoding="utf-8").splitlines(keepends=True)
     bad = 1 + chunk * CHUNK_ROWS + 5  # index in lines: the header is line 1
     lines[bad] = line
+    if then_unreadable:
+        lines[bad + CHUNK_ROWS] = "3\n"
     source = tmp_path / "bad.csv"
     source.write_text("".join(lines), encoding="utf-8")
     messages = []

@@ -5,7 +5,9 @@ The CSV and Parquet readers hand over chunks of rows; each chunk is evaluated by
 task on the cluster (:func:`~fuzzyengine.cluster.ordered_results`: the compiled tables sent
 to each worker once, a bounded number of chunks in flight), so the outputs are the same
 either way, bit for bit.  A policy error in a chunk (a row out of range, no rule fired) is
-raised for the chunk at fault, for the reader to name its line.
+raised for the chunk at fault, for the reader to name its line; a chunk the reader cannot
+read is reported after the chunks read before it (on the cluster, later chunks are read
+while earlier ones are scored: their errors come first, as here).
 """
 
 from __future__ import annotations
@@ -26,11 +28,6 @@ IN_FLIGHT_PER_WORKER = 2
 """Chunks out on the cluster per worker: one computing, one on its way, none piling up."""
 
 
-class _ReaderError(Exception):
-    """The chunks' reader raised (its ``__cause__``): passed on as it is, never taken for the
-    policy error of a chunk in flight."""
-
-
 def _score(shared: tuple[BehaviourTables, str], item: tuple[int, Array]) -> Array:
     """A worker's task: the outputs of one chunk (its first row's number, its inputs)."""
     from ..inference.evaluation import infer_batch
@@ -44,9 +41,11 @@ def scored(tables: BehaviourTables, chunks: Iterable[Chunk], inputs_of: Callable
            how: tuple[str, Any | None],
            located: Callable[[Chunk, int, PolicyError], Exception]) -> Iterator[tuple[Chunk, Array]]:
     """Each chunk with its outputs, in order; ``how``: the backend and a ``distributed.Client``
-    (None: here).  A policy error is raised as ``located(chunk, first_row, error)``."""
+    (None: here).  A policy error is raised as ``located(chunk, first_row, error)``; the
+    reader's error (a malformed line, an unreadable row group) after the chunks before it."""
     backend, client = how
     held: deque[tuple[int, Chunk]] = deque()
+    unread: list[Exception] = []
 
     def items() -> Iterator[tuple[int, Array]]:
         first_row = 0
@@ -57,8 +56,9 @@ def scored(tables: BehaviourTables, chunks: Iterable[Chunk], inputs_of: Callable
                 if chunk is None:
                     return
                 inputs = inputs_of(chunk)
-            except Exception as exc:  # a malformed line, an unreadable row group...
-                raise _ReaderError() from exc
+            except Exception as exc:  # kept for after the chunks already out
+                unread.append(exc)
+                return
             held.append((first_row, chunk))
             yield first_row, inputs
             first_row += len(inputs)
@@ -75,11 +75,10 @@ def scored(tables: BehaviourTables, chunks: Iterable[Chunk], inputs_of: Callable
         try:
             outputs = next(results)
         except StopIteration:
-            return
-        except _ReaderError as failed:
-            assert failed.__cause__ is not None
-            raise failed.__cause__ from None
+            break
         except (InputError, NoRuleFiredError) as exc:
             first_row, chunk = held[0]
             raise located(chunk, first_row, exc) from None
         yield held.popleft()[1], outputs
+    if unread:
+        raise unread[0]
