@@ -9,6 +9,7 @@ import hashlib
 import os
 import pickle
 import shutil
+import threading
 import tracemalloc
 from collections.abc import Iterator
 from pathlib import Path
@@ -20,6 +21,7 @@ import pytest
 
 from fuzzyengine.cli import main
 from fuzzyengine.compiler.table_codec import UnreadableTablesError, from_bytes, to_bytes
+from fuzzyengine.config import file_reads
 from fuzzyengine.config.resources import CACHE_ENV
 from fuzzyengine.config.source import recorded_reads
 from fuzzyengine.config.validation import load
@@ -358,3 +360,38 @@ def test_the_entry_name_follows_each_file_of_the_package(tmp_path: Path,
         assert len({first, touched, digest()}) == 3
     finally:
         table_cache._package_digest.cache_clear()
+
+
+@pytest.mark.skipif(not hasattr(os, "mkfifo"), reason="named pipes")
+def test_a_pipe_or_a_huge_file_in_a_files_place_is_neither_opened_nor_read(
+        cache: Path, ruleset: Path, compiles: list[str], monkeypatch: pytest.MonkeyPatch) -> None:
+    """Checking an entry reads each file again: a pipe put in a rules file's place would block
+    that read for ever, a huge file be read whole.  Neither is read: the entry is stale, and
+    the load reports the pipe as it always does."""
+    table_cache.load_engine(ruleset)
+    rules = ruleset.parent / "steer.rules"
+    rules.unlink()
+    os.mkfifo(rules)
+    unblocked = threading.Event()
+
+    def unblock() -> None:  # a guard, should the pipe be opened: a writer ends the read
+        unblocked.set()
+        with open(rules, "wb"):
+            pass
+
+    guard = threading.Timer(60.0, unblock)  # the check takes milliseconds
+    guard.start()
+    try:
+        with pytest.raises(ConfigError, match="not a regular file"):
+            table_cache.load_engine(ruleset)
+    finally:
+        guard.cancel()
+    assert not unblocked.is_set()
+    rules.unlink()
+    rules.write_text(RULES, encoding="utf-8")
+    table_cache.load_engine(ruleset)
+    table_cache.load_engine(ruleset)
+    compiled = len(compiles)  # the second was a hit
+    monkeypatch.setattr(file_reads, "MAX_FILE_BYTES", len(RULES) - 1)  # the rules now "huge"
+    table_cache.load_engine(ruleset)
+    assert len(compiles) == compiled + 1  # not taken from the entry: compiled afresh

@@ -32,6 +32,7 @@ __all__ = ["UnreadableTablesError", "from_bytes", "to_bytes"]
 _CLASSES = {name: cls for name, cls in vars(_tables).items()
             if isinstance(cls, type) and dataclasses.is_dataclass(cls)
             and cls.__module__ == _tables.__name__}
+_NAMES = {cls: name for name, cls in _CLASSES.items()}
 _DTYPES = {np.dtype(t).str: np.dtype(t) for t in (np.float64, np.int64, np.bool_)}
 _SCALARS = {id(shape.scalar): name for name, shape in SHAPES.items() if shape.scalar is not None}
 _HEAD = 8
@@ -61,9 +62,9 @@ def to_bytes(tables: Mapping[str, BehaviourTables], extra: Any = None) -> bytes:
             arrays.append(data + bytes(-len(data) % _ALIGN))
             start, offset = offset, offset + len(arrays[-1])
             return {"a": [value.dtype.str, list(value.shape), start]}
-        if type(value).__name__ in _CLASSES and type(value) is _CLASSES[type(value).__name__]:
-            return {"d": [type(value).__name__, [encoded(getattr(value, f.name))
-                                                 for f in dataclasses.fields(value)]]}
+        if type(value) in _NAMES:
+            return {"d": [_NAMES[type(value)], [encoded(getattr(value, f.name))
+                                                for f in dataclasses.fields(value)]]}
         if id(value) in _SCALARS:
             return {"s": _SCALARS[id(value)]}
         if type(value) is operator.itemgetter:

@@ -6,9 +6,12 @@ from __future__ import annotations
 
 import hashlib
 import os
+import stat
 from contextvars import ContextVar
 from pathlib import Path
 from typing import NamedTuple
+
+from ..limits import MAX_FILE_BYTES
 
 
 class FileRead(NamedTuple):
@@ -25,8 +28,13 @@ class FileRead(NamedTuple):
         return cls(os.path.abspath(path), os.path.realpath(path), hashlib.sha256(data).hexdigest())
 
     def unchanged(self) -> bool:
-        """Whether reading the path again would read the same bytes from the same file."""
+        """Whether reading the path again would read the same bytes from the same file; not
+        when it is no longer a plain file of at most MAX_FILE_BYTES (a pipe put in its place
+        is not opened, a huge file not read: the load then reports them)."""
         try:
+            status = os.stat(self.path)
+            if not stat.S_ISREG(status.st_mode) or status.st_size > MAX_FILE_BYTES:
+                return False
             data = Path(self.path).read_bytes()
         except OSError:
             return False

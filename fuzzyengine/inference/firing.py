@@ -159,7 +159,7 @@ def _cell_firing(tables: BehaviourTables, m: Array) -> tuple[Array, Array, Array
              for i in range(len(tables.cells.strides))]
     if any(f is None for f in found):
         return np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros(0)
-    active = [f for f in found if f]
+    active = [f for f in found if f is not None]  # (all are: the type says so)
     pick = _combinations(tuple(order.shape[1] for order, _ in active))
     conj = TNORMS[tables.premises.conjunction].binary
     cells: Array = (active[0][0] * tables.cells.strides[0])[:, pick[0]]
