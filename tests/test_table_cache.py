@@ -98,14 +98,14 @@ def entries(folder: Path) -> list[Path]:
     return sorted(folder.glob(f"*{table_cache.SUFFIX}"))
 
 
-def arrays(value: object, path: str = "") -> Iterator[tuple[str, Any]]:
+def leaves(value: object, path: str = "") -> Iterator[tuple[str, Any]]:
     """Every leaf of compiled tables with its path: arrays and plain values."""
     if dataclasses.is_dataclass(value) and not isinstance(value, type):
         for field in dataclasses.fields(value):
-            yield from arrays(getattr(value, field.name), f"{path}.{field.name}")
+            yield from leaves(getattr(value, field.name), f"{path}.{field.name}")
     elif isinstance(value, tuple | list):
         for k, item in enumerate(value):
-            yield from arrays(item, f"{path}[{k}]")
+            yield from leaves(item, f"{path}[{k}]")
     else:
         yield path, value
 
@@ -115,7 +115,7 @@ def assert_same_tables(cached: Engine, fresh: Engine) -> None:
     alike (NaN is not equal to itself, and an itemgetter has no equality)."""
     assert list(cached.tables) == list(fresh.tables)
     for name in fresh.tables:
-        ours, theirs = dict(arrays(cached.tables[name])), dict(arrays(fresh.tables[name]))
+        ours, theirs = dict(leaves(cached.tables[name])), dict(leaves(fresh.tables[name]))
         assert ours.keys() == theirs.keys()
         for path, value in theirs.items():
             if isinstance(value, np.ndarray):
@@ -139,7 +139,7 @@ def test_a_hit_gives_the_compiled_tables_bit_for_bit(cache: Path, compiles: list
     assert_same_tables(again, fresh)
     # every array read-only, as compiling leaves them (an unpickled array is writable)
     assert all(not value.flags.writeable for tables in again.tables.values()
-               for _, value in arrays(tables) if isinstance(value, np.ndarray))
+               for _, value in leaves(tables) if isinstance(value, np.ndarray))
     behaviour = next(iter(fresh.tables))
     x = np.random.default_rng(3).uniform(0, 2, (500, len(fresh.behaviour(behaviour).input_names)))
     assert again.infer(x, behaviour).tobytes() == fresh.infer(x, behaviour).tobytes()
@@ -235,7 +235,7 @@ def test_a_folder_that_cannot_take_the_entry_leaves_the_command_as_it_was(
     assert [p.name for p in cache.iterdir()] == [entry.name]
 
 
-def test_no_cache_folder_no_cache(tmp_path: Path, ruleset: Path, compiles: list[str],
+def test_no_cache_folder_no_cache(ruleset: Path, compiles: list[str],
                                   monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setenv(CACHE_ENV, "")
     for _ in range(2):
