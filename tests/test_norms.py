@@ -69,6 +69,18 @@ def test_one_is_the_tnorm_identity_and_zero_absorbs(name):
     np.testing.assert_array_equal(TNORMS[name].binary(np.zeros_like(x), x), 0.0)
 
 
+@pytest.mark.parametrize("name", list(TNORMS))
+def test_a_tnorm_with_zero_or_nan_is_never_positive(name):
+    """Cell firing drops a combination once its degree is not > 0 (firing._cell_firing):
+    sound only if T(0, b) and T(NaN, b), either way round, never exceed 0 for b in [0, 1]."""
+    b = np.concatenate([np.linspace(0, 1, 11), EDGES])
+    for a in (0.0, np.nan):
+        with np.errstate(invalid="ignore"):
+            t = np.concatenate([TNORMS[name].binary(np.full_like(b, a), b),
+                                TNORMS[name].binary(b, np.full_like(b, a))])
+        assert not (t > 0).any(), (a, t)
+
+
 @pytest.mark.parametrize("name", list(SNORMS))
 def test_zero_is_the_snorm_identity(name):
     x = np.linspace(0, 1, 11)

@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from functools import cache
 
 import numpy as np
 
@@ -123,57 +122,37 @@ def _use_cells(tables: BehaviourTables, rows: int) -> bool:
     return rows * tables.n_rules > DENSE_ITEMS and cells_apply(tables)
 
 
-def _active_terms(block: Array) -> tuple[Array, Array] | None:
-    """Per row, the indices (N, k) and memberships (N, k) of the k non-zero terms of one input
-    (k = the most in any row; rows with fewer are padded with membership 0)."""
-    active = block > 0
-    k = int(active.sum(axis=1).max(initial=0))
-    if k == 0:
-        return None
-    if k <= 2:
-        first = active.argmax(axis=1)
-        last = block.shape[1] - 1 - active[:, ::-1].argmax(axis=1)
-        order = np.stack([first, last], axis=1)[:, :k]
-        taken = np.take_along_axis(block, order, axis=1)
-        if k == 2:
-            taken[first == last, 1] = 0.0
-        return order, taken
-    order = np.argsort(~active, axis=1, kind="stable")[:, :k]
-    return order, np.where(np.take_along_axis(active, order, axis=1),
-                           np.take_along_axis(block, order, axis=1), 0.0)
-
-
-@cache
-def _combinations(counts: tuple[int, ...]) -> Array:
-    """(inputs, C): for each of the C combinations of one active term per input, in C order
-    (the last input's term varying fastest), which of its active terms each input gives."""
-    picks: Array = np.indices(counts).reshape(len(counts), -1)
-    picks.flags.writeable = False  # shared by every call with these counts
-    return picks
-
-
 def _cell_firing(tables: BehaviourTables, m: Array) -> tuple[Array, Array, Array]:
     """(rows, rules, degrees) of the cell-table rules: the combinations of each input's
-    non-zero terms, looked up among the rules' keys (nothing else is touched)."""
-    found = [_active_terms(m[:, tables.inputs.term_offsets[i]:tables.inputs.term_offsets[i + 1]])
-             for i in range(len(tables.cells.strides))]
-    if any(f is None for f in found):
-        return np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros(0)
-    active = [f for f in found if f is not None]  # (all are: the type says so)
-    pick = _combinations(tuple(order.shape[1] for order, _ in active))
+    non-zero terms, looked up among the rules' keys (nothing else is touched).
+
+    The combinations grow one input at a time from those whose degree so far is non-zero: a
+    t-norm of 0 (or NaN) and a membership in [0, 1] is never > 0, so a combination dropped
+    early would not have fired (tests/test_norms.py checks this of every t-norm).  Each row's
+    combinations come in C order (the last input's term varying fastest), rows ascending, and
+    each degree folds the inputs in order: the same firings, in the same order, as the whole
+    product of active terms would give."""
+    offsets, strides = tables.inputs.term_offsets, tables.cells.strides
     conj = TNORMS[tables.premises.conjunction].binary
-    cells: Array = (active[0][0] * tables.cells.strides[0])[:, pick[0]]
-    degree: Array = active[0][1][:, pick[0]]
-    for i, (order, values) in enumerate(active[1:], 1):
-        cells += (order * tables.cells.strides[i])[:, pick[i]]
-        degree = conj(degree, values[:, pick[i]])
+    blocks = [np.ascontiguousarray(m[:, offsets[i]:offsets[i + 1]]) for i in range(len(strides))]
+    rows, term = np.nonzero(blocks[0] > 0)
+    cells: Array = term * strides[0]
+    degree: Array = blocks[0][rows, term]
+    for block, stride in zip(blocks[1:], strides[1:], strict=True):
+        grown = conj(degree[:, None], block[rows])  # (combinations so far, the input's terms)
+        kept = np.flatnonzero(grown > 0)
+        parent, term = np.divmod(kept, block.shape[1])
+        cells = cells[parent] + term * stride
+        rows, degree = rows[parent], grown.ravel()[kept]
     if len(tables.cells.lookup):
         rule = tables.cells.lookup[cells]
-        hit = (rule >= 0) & (degree > 0)
-        return np.nonzero(hit)[0], rule[hit], degree[hit]
+        hit = rule >= 0
+        if hit.all():  # a whole grid of rules: no copies
+            return rows, rule, degree
+        return rows[hit], rule[hit], degree[hit]
     pos = np.minimum(np.searchsorted(tables.cells.keys, cells), len(tables.cells.keys) - 1)
-    hit = (tables.cells.keys[pos] == cells) & (degree > 0)
-    return np.nonzero(hit)[0], tables.cells.rules[pos[hit]], degree[hit]
+    hit = tables.cells.keys[pos] == cells
+    return rows[hit], tables.cells.rules[pos[hit]], degree[hit]
 
 
 def firing(tables: BehaviourTables, x: Array, backend: str = "numpy") -> Firing:
