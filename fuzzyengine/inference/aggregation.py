@@ -31,18 +31,23 @@ def _own_sets(tables: BehaviourTables, o: int, rules: Array, centres: Array) -> 
     return rule_set_params(str(out.set_shape), centres[rules, o], out.half_width)
 
 
+def _used_width(window: Array) -> int:
+    """How many of the window's columns hold a non-zero value in some row: the compiled width
+    leaves room for a per-rule set moved anywhere, and T(degree, 0) = 0 adds nothing."""
+    used = np.flatnonzero(window.any(axis=0))
+    return int(used[-1]) + 1 if len(used) else 0
+
+
 def _windows(tables: BehaviourTables, o: int, rules: Array, centres: Array | None
              ) -> tuple[Array, Array]:
     """Start (F,) and values (F, W) of each firing rule's set on the grid of output ``o``
-    (recomputed for per-rule sets when the caller gives its own ``centres``); fresh arrays,
-    which the caller may write into."""
+    (recomputed for per-rule sets when the caller gives its own ``centres``; the compiled
+    ones without their columns of zeros); fresh arrays, which the caller may write into."""
     out = tables.outputs[o]
-    starts, window = out.window_start[rules], out.window[rules]
-    if centres is None or out.set_shape is None:
-        return starts, window
     own = out.rule_term[rules] == RULE_SET
-    if not own.any():
-        return starts, window
+    if centres is None or out.set_shape is None or not own.any():
+        return out.window_start[rules], out.window[rules, :_used_width(out.window)]
+    starts, window = out.window_start[rules], out.window[rules]
     params = _own_sets(tables, o, rules[own], centres)
     grid, width = out.grid, window.shape[1]
     dx = grid[1] - grid[0] if len(grid) > 1 else 1.0
@@ -53,8 +58,7 @@ def _windows(tables: BehaviourTables, o: int, rules: Array, centres: Array | Non
     xs = np.append(grid, np.full(width, grid[-1]))[index]
     values = SHAPES[out.set_shape].kernel(xs.T, params, np.ones(len(params))).T
     values[index >= len(grid)] = 0.0
-    starts, window = starts.copy(), window.copy()
-    starts[own], window[own] = first, values
+    starts[own], window[own] = first, values  # (gathered: copies of the tables' rows)
     return starts, window
 
 
