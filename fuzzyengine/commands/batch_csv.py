@@ -51,12 +51,14 @@ BLOCK_CHARS = 1 << 22
 
 
 class _Lines:
-    """The file's lines split at each newline, with their endings (a lone carriage return is
-    split by the ``csv`` path), read in blocks, each at most MAX_BATCH_LINE_CHARS long;
-    ``number`` counts the lines handed out."""
+    """The file's lines without their newlines, read in blocks, each at most
+    MAX_BATCH_LINE_CHARS long; ``number`` counts the lines handed out, and ``unended`` holds
+    the numbers of those no newline ended (the file's last, or the pieces of a line split at
+    lone carriage returns), which the ``csv`` path reads as they were."""
 
     def __init__(self, source: TextIO, file: str) -> None:
         self.source, self.file, self.number = source, file, 0
+        self.unended: set[int] = set()
         self._buffer: list[str] = []
         self._at = 0
         self._carry = ""
@@ -70,6 +72,8 @@ class _Lines:
             block = self.source.read(BLOCK_CHARS)
             if not block:
                 self._ended = True
+                if self._carry:  # the file's last line, handed out next
+                    self.unended.add(self.number + 1)
                 self._buffer, self._at, self._carry = [self._carry] if self._carry else [], 0, ""
                 continue
             pieces = (self._carry + block).split("\n")
@@ -80,12 +84,15 @@ class _Lines:
                              len(pieces))
                 raise InputError(f"{self.file}:{self.number + first + 1}: line longer than "
                                  f"{MAX_BATCH_LINE_CHARS:,} characters")
-            self._buffer, self._at = [p + "\n" for p in pieces], 0
+            self._buffer, self._at = pieces, 0
         return True
 
-    def put_back(self, lines: list[str]) -> None:
-        """Hand ``lines`` out next, as new lines (what was one line split at carriage returns)."""
+    def put_back(self, lines: list[str], unended: list[bool]) -> None:
+        """Hand ``lines`` out next, as new lines (what was one line split at carriage
+        returns), ``unended`` saying which no newline ended."""
         self._fill()
+        self.unended = {n + len(lines) if n > self.number else n for n in self.unended}
+        self.unended.update(self.number + 1 + k for k, alone in enumerate(unended) if alone)
         self._buffer[self._at:self._at] = lines
 
     def take(self, n: int) -> list[str]:
@@ -117,9 +124,14 @@ def read_header(source: TextIO, input_names: tuple[str, ...], file: str
     first = next(lines, None)
     if first is None:
         raise InputError(f"{file} is empty (expected a header row)")
+    if lines.number not in lines.unended:
+        first += "\n"
     if "\r" in first[:-1]:  # lines ended by carriage returns alone
         first, *rest = _LONE_CR.split(first)
-        lines.put_back(rest)
+        if rest:  # pieces ending in a carriage return, the last as the line ended
+            last_ended = rest[-1].endswith("\n")
+            rest[-1] = rest[-1].removesuffix("\n")
+            lines.put_back(rest, [True] * (len(rest) - 1) + [not last_ended])
     try:
         header = [h.strip() for h in next(csv.reader([first]), [])]
     except csv.Error as exc:
@@ -131,6 +143,18 @@ def read_header(source: TextIO, input_names: tuple[str, ...], file: str
     return header, [header.index(n) for n in input_names], lines
 
 
+def _lone_return(text: list[str], joined: str, start: int, unended: set[int]) -> bool:
+    """Whether a carriage return in the lines ``text`` (after line ``start``; ``joined``: them
+    joined by newlines) ends a line by itself, as the ``csv`` module reads it: one inside a
+    line, or at the end of a line no newline ended."""
+    if "\r" not in joined:
+        return False
+    if joined.count("\r") - joined.count("\r\n") - joined.endswith("\r"):
+        return True
+    return any(text[n - start - 1].endswith("\r") for n in unended
+               if start < n <= start + len(text))
+
+
 def read_chunks(lines: _Lines, header: list[str], columns: list[int], file: str
                 ) -> Iterator[Chunk]:
     """The batch's rows after the header, :data:`CHUNK_ROWS` at a time (blank lines skipped)."""
@@ -139,31 +163,28 @@ def read_chunks(lines: _Lines, header: list[str], columns: list[int], file: str
         text = lines.take(CHUNK_ROWS)
         if not text:
             return
-        joined = "".join(text)
-        if '"' in joined or joined.count("\r") != joined.count("\r\n"):
-            yield from _csv_chunks(itertools.chain(text, lines), start, header, columns, file)
+        joined = "\n".join(text)
+        if '"' in joined or _lone_return(text, joined, start, lines.unended):
+            yield from _csv_chunks(itertools.chain(text, lines), start, lines.unended, header,
+                                   columns, file)
             return
         chunk = _plain_chunk(text, joined, start, columns)
         if chunk is None:
-            yield from _csv_chunks(iter(text), start, header, columns, file)
+            yield from _csv_chunks(iter(text), start, lines.unended, header, columns, file)
         else:
             yield chunk
 
 
 def _plain_chunk(text: list[str], joined: str, start: int, columns: list[int]) -> Chunk | None:
-    """Plain lines (``joined``: ``text`` as one string, every carriage return before a newline)
-    parsed by ``np.loadtxt``, or None where it refuses them or would read them differently
-    from the ``csv`` module (a line of only blanks)."""
-    if text.count("\n") + text.count("\r\n") == 0:  # no blank line (the usual case)
+    """Plain lines (``joined``: ``text`` joined by newlines; a carriage return only before a
+    newline) parsed by ``np.loadtxt``, or None where it refuses them or would read them
+    differently from the ``csv`` module (a line of only blanks)."""
+    if text.count("") + text.count("\r") == 0:  # no blank line (the usual case)
         numbers = list(range(start + 1, start + 1 + len(text)))
-        lines = joined.split("\n")  # each line but perhaps the file's last ends with one
-        if len(lines) > len(text):
-            lines.pop()
-        if "\r" in joined:
-            lines = [line.removesuffix("\r") for line in lines]
+        lines = [line.removesuffix("\r") for line in text] if "\r" in joined else text
     else:
-        kept = [(n, line.rstrip("\r\n")) for n, line in enumerate(text, start + 1)
-                if line not in ("\n", "\r\n")]
+        kept = [(n, line.removesuffix("\r")) for n, line in enumerate(text, start + 1)
+                if line not in ("", "\r")]
         numbers, lines = [n for n, _ in kept], [line for _, line in kept]
     if not lines:
         return Chunk([], None, [], np.empty((0, len(columns))))
@@ -179,12 +200,15 @@ def _plain_chunk(text: list[str], joined: str, start: int, columns: list[int]) -
     return Chunk(lines, None, numbers, inputs)
 
 
-def _csv_chunks(text: Iterator[str], start: int, header: list[str], columns: list[int],
-                file: str) -> Iterator[Chunk]:
-    """The lines of ``text`` (after line ``start``) through the ``csv`` module, which splits
-    lines at lone carriage returns too and lets quoted fields span lines."""
+def _csv_chunks(text: Iterator[str], start: int, unended: set[int], header: list[str],
+                columns: list[int], file: str) -> Iterator[Chunk]:
+    """The lines of ``text`` (after line ``start``; newlines ended all but ``unended``) through
+    the ``csv`` module, which splits lines at lone carriage returns too and lets quoted fields
+    span lines."""
     def source() -> Iterator[str]:
-        for line in text:
+        for number, line in enumerate(text, start + 1):
+            if number not in unended:
+                line += "\n"
             yield from _LONE_CR.split(line) if "\r" in line[:-1] else (line,)
     reader = csv.reader(source())
     rows: list[list[str]] = []
