@@ -157,6 +157,13 @@ def _windows(rows: Array, variable: OutputVariable, grid: Array) -> tuple[Array,
     return first, np.take_along_axis(extended, index, axis=1)
 
 
+def _used_width(window: Array) -> int:
+    """How many of the window's columns hold a non-zero value in some row (the others, kept
+    for moved sets, add nothing: T(degree, 0) = 0)."""
+    used = np.flatnonzero(window.any(axis=0))
+    return int(used[-1]) + 1 if len(used) else 0
+
+
 def _compile_output(behaviour: Behaviour, o: int, input_names: tuple[str, ...]
                     ) -> tuple[OutputTables, Array, Array]:
     variable = behaviour.outputs[o]
@@ -193,7 +200,7 @@ def _compile_output(behaviour: Behaviour, o: int, input_names: tuple[str, ...]
         set_shape=variable.rule_sets.shape if variable.rule_sets else None,
         half_width=float(variable.rule_sets.half_width) if variable.rule_sets else 0.0,
         window_start=frozen_array(start, np.int64), window=frozen_array(window),
-        no_fire_action=policy.action,
+        window_used=_used_width(window), no_fire_action=policy.action,
         no_fire_value=float(policy.value) if policy.value is not None else math.nan,
         no_fire_warn=policy.warn)
     return table, centres, rows

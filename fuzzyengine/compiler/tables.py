@@ -63,7 +63,8 @@ class OutputTables:
     about this output.  ``rule_hedges`` ((rule, hedges), ...) hedges on consequents (applied to
     the rule's degree, as fuzzylite).  ``window_start`` (R,) and ``window`` (R, W): each rule's
     set on the grid restricted to W points from its start (its support), for the compiled
-    centres; zero rows for rules not setting this output.
+    centres; zero rows for rules not setting this output.  ``window_used``: how many of the W
+    columns some compiled set reaches (W leaves room for a per-rule set moved anywhere).
     """
 
     name: str
@@ -82,6 +83,7 @@ class OutputTables:
     half_width: float
     window_start: Array
     window: Array
+    window_used: int = field(compare=False)  # derived from ``window``: not in fingerprints
     no_fire_action: str
     no_fire_value: float
     no_fire_warn: bool

@@ -31,11 +31,9 @@ def _own_sets(tables: BehaviourTables, o: int, rules: Array, centres: Array) -> 
     return rule_set_params(str(out.set_shape), centres[rules, o], out.half_width)
 
 
-def _used_width(window: Array) -> int:
-    """How many of the window's columns hold a non-zero value in some row: the compiled width
-    leaves room for a per-rule set moved anywhere, and T(degree, 0) = 0 adds nothing."""
-    used = np.flatnonzero(window.any(axis=0))
-    return int(used[-1]) + 1 if len(used) else 0
+def _compiled_windows(out: OutputTables, rules: Array) -> tuple[Array, Array]:
+    """The listed rules' compiled windows, the columns no compiled set reaches left out."""
+    return out.window_start[rules], out.window[:, :out.window_used].take(rules, axis=0)
 
 
 def _windows(tables: BehaviourTables, o: int, rules: Array, centres: Array | None
@@ -45,10 +43,11 @@ def _windows(tables: BehaviourTables, o: int, rules: Array, centres: Array | Non
     ones without their columns of zeros); fresh arrays, which the caller may write into.
     (Rows are gathered by ``take``: 3x faster than indexing with an array.)"""
     out = tables.outputs[o]
+    if centres is None or out.set_shape is None:
+        return _compiled_windows(out, rules)
     own = out.rule_term[rules] == RULE_SET
-    if centres is None or out.set_shape is None or not own.any():
-        used = out.window[:, :_used_width(out.window)]
-        return out.window_start[rules], used.take(rules, axis=0)
+    if not own.any():
+        return _compiled_windows(out, rules)
     starts, window = out.window_start[rules], out.window.take(rules, axis=0)
     params = _own_sets(tables, o, rules[own], centres)
     grid, width = out.grid, window.shape[1]
