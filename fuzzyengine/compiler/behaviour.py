@@ -139,14 +139,15 @@ def _set_grid(variable: OutputVariable, grid: Array, rule_term: Array,
     return rows
 
 
-def _windows(rows: Array, variable: OutputVariable, grid: Array) -> tuple[Array, Array]:
-    """Start (R,) and values (R, W) of each rule's support on the grid; W also covers any
-    placement of a per-rule set (so learned centres may move)."""
+def _windows(rows: Array, variable: OutputVariable, grid: Array) -> tuple[Array, Array, int]:
+    """Start (R,) and values (R, W) of each rule's support on the grid, and how many of the W
+    columns those supports reach; W also covers any placement of a per-rule set (so learned
+    centres may move)."""
     nonzero = rows > 0
     any_nz = nonzero.any(axis=1)
     first = np.where(any_nz, nonzero.argmax(axis=1), 0)
     last = np.where(any_nz, len(grid) - 1 - nonzero[:, ::-1].argmax(axis=1), 0)
-    width = int((last - first + 1).max(initial=1))
+    width = used = int((last - first + 1).max(initial=1))
     sets = variable.rule_sets
     if sets is not None and len(grid) > 1:
         dx = grid[1] - grid[0]
@@ -154,14 +155,7 @@ def _windows(rows: Array, variable: OutputVariable, grid: Array) -> tuple[Array,
         width = max(width, min(span, len(grid)))
     extended = np.concatenate([rows, np.zeros((len(rows), width))], axis=1)
     index = first[:, None] + np.arange(width)
-    return first, np.take_along_axis(extended, index, axis=1)
-
-
-def _used_width(window: Array) -> int:
-    """How many of the window's columns hold a non-zero value in some row (the others, kept
-    for moved sets, add nothing: T(degree, 0) = 0)."""
-    used = np.flatnonzero(window.any(axis=0))
-    return int(used[-1]) + 1 if len(used) else 0
+    return first, np.take_along_axis(extended, index, axis=1), used
 
 
 def _compile_output(behaviour: Behaviour, o: int, input_names: tuple[str, ...]
@@ -183,8 +177,8 @@ def _compile_output(behaviour: Behaviour, o: int, input_names: tuple[str, ...]
     rule_term, centres, hedges = _rule_terms(behaviour, o)
     rows = _set_grid(variable, grid, rule_term, centres) if kind == "grid" else \
         np.zeros((len(rule_term), 0))
-    start, window = _windows(rows, variable, grid) if kind == "grid" else \
-        (np.zeros(len(rule_term), np.int64), np.zeros((len(rule_term), 0)))
+    start, window, used = _windows(rows, variable, grid) if kind == "grid" else \
+        (np.zeros(len(rule_term), np.int64), np.zeros((len(rule_term), 0)), 0)
     centre_of = [SHAPES[t.shape].centre for t in variable.terms]
     policy = variable.no_rule_fired
     table = OutputTables(
@@ -200,7 +194,7 @@ def _compile_output(behaviour: Behaviour, o: int, input_names: tuple[str, ...]
         set_shape=variable.rule_sets.shape if variable.rule_sets else None,
         half_width=float(variable.rule_sets.half_width) if variable.rule_sets else 0.0,
         window_start=frozen_array(start, np.int64), window=frozen_array(window),
-        window_used=_used_width(window), no_fire_action=policy.action,
+        window_used=used, no_fire_action=policy.action,
         no_fire_value=float(policy.value) if policy.value is not None else math.nan,
         no_fire_warn=policy.warn)
     return table, centres, rows
