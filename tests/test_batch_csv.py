@@ -1,6 +1,7 @@
 """``infer --batch`` streams CSV (and Parquet) in chunks: whatever the chunk and block sizes, and
-whichever parser reads a chunk (``np.loadtxt`` for plain lines, the ``csv`` module otherwise), the
-output file is the same, its numbers are the in-process API's, and errors name the line."""
+whichever parser reads a chunk (pyarrow or ``np.loadtxt`` for plain lines, the ``csv`` module
+otherwise) and whoever prints the outputs (pyarrow or ``repr``), the output file is the same, its
+numbers are the in-process API's, and errors name the line."""
 
 from __future__ import annotations
 
@@ -12,7 +13,7 @@ import numpy as np
 import pytest
 
 from fuzzyengine.cli import main
-from fuzzyengine.commands import batch_csv
+from fuzzyengine.commands import batch_csv, csv_numbers
 from fuzzyengine.config.validation import load
 from fuzzyengine.inference.engine import compile_ruleset
 
@@ -37,10 +38,26 @@ def batch_text() -> str:
         "\n".join(lines[60:]) + "\n"
 
 
+@pytest.fixture(params=["pyarrow", "python"])
+def numbers_by(request: pytest.FixtureRequest, monkeypatch: pytest.MonkeyPatch) -> None:
+    """A test run twice: its batches' numbers read and printed by pyarrow (every chunk, however
+    few its rows), then by Python alone (numpy's loadtxt, ``repr``)."""
+    if request.param == "pyarrow":
+        pytest.importorskip("pyarrow", reason="pyarrow's numbers need the parquet extra")
+        assert csv_numbers._arrow() is not None  # the installed pyarrow agrees on the probes
+        monkeypatch.setattr(csv_numbers, "MIN_ROWS", 0)
+    else:
+        monkeypatch.setattr(csv_numbers, "_arrow", lambda: None)
+
+
+uses_both = pytest.mark.usefixtures("numbers_by")
+
+
 def infer(batch: Path, out: Path) -> int:
     return main(["infer", TIPPER, "--batch", str(batch), "-o", str(out)])
 
 
+@uses_both
 @pytest.mark.parametrize(("rows", "block"), [(7, 64), (1, 10), (3, 1 << 22)])
 def test_any_chunking_writes_the_same_file_with_the_apis_numbers(
         tmp_path: Path, monkeypatch: pytest.MonkeyPatch, rows: int, block: int) -> None:
@@ -60,6 +77,7 @@ def test_any_chunking_writes_the_same_file_with_the_apis_numbers(
         assert float(tip) == engine.infer({"service": float(service), "food": float(food)})["tip"]
 
 
+@uses_both
 @pytest.mark.parametrize("spellings", ["odd", "decimals"])
 def test_both_parsers_read_every_spelling_alike(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
                                                 spellings: str) -> None:
@@ -86,6 +104,7 @@ def test_both_parsers_read_every_spelling_alike(tmp_path: Path, monkeypatch: pyt
     assert len(first.splitlines()) == len(values) + 1
 
 
+@uses_both
 @pytest.mark.parametrize("ending", ["\n", "\r\n"])
 def test_plain_lines_without_a_last_newline_read_as_the_csv_module_reads_them(
         tmp_path: Path, monkeypatch: pytest.MonkeyPatch, ending: str) -> None:
@@ -108,6 +127,7 @@ def test_plain_lines_without_a_last_newline_read_as_the_csv_module_reads_them(
     assert written.splitlines()[-1].startswith("9.5,7,")  # the last row, whole
 
 
+@uses_both
 def test_a_policy_error_in_a_later_chunk_names_its_line_and_row(
         tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]) -> None:
     batch = tmp_path / "in.csv"
@@ -168,6 +188,7 @@ def test_a_parquet_batch_gives_the_csv_batchs_numbers_in_any_chunking(
     assert "fake.parquet: not a Parquet file" in capsys.readouterr().err
 
 
+@uses_both
 @pytest.mark.parametrize("outputs", [np.array([[0.1, -2.5e-300], [np.nan, 3.0]]),
                                      np.array([[1.0 / 3.0]] * 2), np.empty((2, 0))])
 def test_plain_lines_get_each_rows_outputs_as_their_reprs(outputs: np.ndarray) -> None:

@@ -3,11 +3,11 @@
 A batch is read a chunk of :data:`CHUNK_ROWS` lines at a time, evaluated, and written before
 the next is read, so memory stays bounded whatever the file's size (lines are bounded by
 :data:`~fuzzyengine.limits.MAX_BATCH_LINE_CHARS`).  A chunk of plain lines (no quotes, no
-carriage return inside a line) is parsed by ``np.loadtxt``'s C reader and written back as its
-own text; any other chunk, or one ``np.loadtxt`` refuses, goes through the ``csv`` module row
-by row, which names the line of a bad row.  Both give the same numbers (both parse with
-Python's correctly rounded ``float``) and the same output text (the ``csv`` module writes a
-plain row back as it was).
+carriage return inside a line) is parsed by pyarrow where it is installed
+(:mod:`.csv_numbers`) or ``np.loadtxt``'s C reader, and written back as its own text; any other
+chunk, or one both refuse, goes through the ``csv`` module row by row, which names the line of a
+bad row.  All give the same numbers (``float``'s, correctly rounded) and the same output text
+(the ``csv`` module writes a plain row back as it was; outputs are written as their ``repr``).
 """
 
 from __future__ import annotations
@@ -24,6 +24,7 @@ import numpy as np
 from ..arrays import Array
 from ..errors import InputError
 from ..limits import MAX_BATCH_LINE_CHARS
+from . import csv_numbers
 
 __all__ = ["CHUNK_ROWS", "Chunk", "read_chunks", "read_header", "write_chunk"]
 
@@ -168,17 +169,19 @@ def read_chunks(lines: _Lines, header: list[str], columns: list[int], file: str
             yield from _csv_chunks(itertools.chain(text, lines), start, lines.unended, header,
                                    columns, file)
             return
-        chunk = _plain_chunk(text, joined, start, columns)
+        chunk = _plain_chunk(text, joined, start, len(header), columns)
         if chunk is None:
             yield from _csv_chunks(iter(text), start, lines.unended, header, columns, file)
         else:
             yield chunk
 
 
-def _plain_chunk(text: list[str], joined: str, start: int, columns: list[int]) -> Chunk | None:
+def _plain_chunk(text: list[str], joined: str, start: int, fields: int, columns: list[int]
+                 ) -> Chunk | None:
     """Plain lines (``joined``: ``text`` joined by newlines; a carriage return only before a
-    newline) parsed by ``np.loadtxt``, or None where it refuses them or would read them
-    differently from the ``csv`` module (a line of only blanks)."""
+    newline; ``fields``: the header's) parsed by pyarrow (:mod:`.csv_numbers`) or else
+    ``np.loadtxt``, or None where both refuse them or would read them differently from the
+    ``csv`` module (a line of only blanks)."""
     if text.count("") + text.count("\r") == 0:  # no blank line (the usual case)
         numbers = list(range(start + 1, start + 1 + len(text)))
         lines = [line.removesuffix("\r") for line in text] if "\r" in joined else text
@@ -190,11 +193,14 @@ def _plain_chunk(text: list[str], joined: str, start: int, columns: list[int]) -
         return Chunk([], None, [], np.empty((0, len(columns))))
     if not all(map(str.strip, lines)) or max(map(len, lines)) > csv.field_size_limit():
         return None  # blanks, or a field the csv module refuses as too long (a 200,000-digit number)
-    try:
-        inputs = np.loadtxt(lines, delimiter=",", usecols=columns, comments=None, ndmin=2,
-                            dtype=float)
-    except ValueError:
-        return None
+    inputs = csv_numbers.parsed(joined if lines is text else "\n".join(lines), fields, columns,
+                                len(lines))
+    if inputs is None:
+        try:
+            inputs = np.loadtxt(lines, delimiter=",", usecols=columns, comments=None, ndmin=2,
+                                dtype=float)
+        except ValueError:
+            return None
     if inputs.shape != (len(lines), len(columns)):
         return None
     return Chunk(lines, None, numbers, inputs)
@@ -251,8 +257,8 @@ def write_chunk(sink: TextIO, chunk: Chunk, outputs: Array) -> None:
         step = 2 * width + 2  # per row: its line, then a comma and a value per output, "\n"
         parts = [","] * (rows * step)
         parts[0::step] = chunk.lines
-        for k, column in enumerate(outputs.T.tolist()):
-            parts[2 + 2 * k::step] = map(repr, column)
+        for k, column in enumerate(outputs.T):
+            parts[2 + 2 * k::step] = csv_numbers.reprs(column)
         parts[step - 1::step] = ["\n"] * rows
         sink.write("".join(parts))
         return
