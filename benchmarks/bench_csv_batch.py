@@ -11,7 +11,9 @@ behaviour (243 rules) on inputs uniform on [0.2, 1.8], written once per size as 
 pyarrow, Parquet) in a temporary folder.  Ours: the median wall time of ``python -m
 fuzzyengine.cli infer rulesets/navigator/avoidance.yaml --batch IN -o OUT --backend B`` in a
 fresh process, start-up, reading and writing included, with each backend (numpy, and numba
-where it imports: its compiled loops' start, numba's import and cache, counted).  Theirs: the
+where it imports: its compiled loops' start, numba's import and cache, counted) and, for CSV,
+with the numbers read and printed by pyarrow (where it is installed: the ``parquet`` extra) and
+by Python alone, as without it.  Theirs: the
 median time of pyfuzzylite's ``engine.input_values = x; engine.process()`` on the same rows
 already in memory (the FLL export of the behaviour, read by its FllImporter), nothing read or
 written, up to ``--peer-rows`` rows.  Targets: 20x pyfuzzylite at 100,000 rows, >= 150,000
@@ -59,14 +61,30 @@ def write_inputs(folder: Path, rows: int) -> dict[str, Path]:
     return files
 
 
-def ours(source: Path, folder: Path, runs: int, backend: str) -> float:
+PYTHON_NUMBERS = ("import sys; from fuzzyengine.commands import csv_numbers; "
+                  "csv_numbers._arrow = lambda: None; from fuzzyengine.cli import main; "
+                  "sys.exit(main(sys.argv[1:]))")
+"""The command line's entry point with a CSV's numbers read and printed by Python alone, as
+without pyarrow (the output is the same file)."""
+
+
+def arrow_numbers() -> bool:
+    """Whether this interpreter reads and prints a CSV batch's numbers with pyarrow."""
+    from fuzzyengine.commands import csv_numbers
+
+    return csv_numbers._arrow() is not None
+
+
+def ours(source: Path, folder: Path, runs: int, backend: str, numbers: str) -> float:
     """Median wall seconds of the whole ``infer --batch`` process on ``source``, with bytecode
-    as an installed package has it (:data:`systems.PROCESS_ENV`)."""
+    as an installed package has it (:data:`systems.PROCESS_ENV`); ``numbers``: ``pyarrow`` (as
+    installed) or ``python`` (:data:`PYTHON_NUMBERS`)."""
     target = folder / f"out{source.suffix}"
+    entry = ["-m", "fuzzyengine.cli"] if numbers == "pyarrow" else ["-c", PYTHON_NUMBERS]
     seconds = []
     for _ in range(runs + 1):  # the first run writes the bytecode and the caches: not counted
         started = time.perf_counter()
-        subprocess.run([sys.executable, "-m", "fuzzyengine.cli", "infer", str(RULESET),
+        subprocess.run([sys.executable, *entry, "infer", str(RULESET),
                         "--batch", str(source), "-o", str(target), "--backend", backend],
                        check=True, cwd=ROOT, env=systems.PROCESS_ENV)
         seconds.append(time.perf_counter() - started)
@@ -104,20 +122,24 @@ def main() -> int:
     load_average = os.getloadavg()[0]
     print(f"load average {load_average:.2f} on {os.cpu_count()} CPUs; {RULESET.name}, "
           f"medians of {args.runs} runs")
-    print(f"{'rows':>10} {'file':>8} {'backend':>8} {'ours s':>8} {'ours rows/s':>12} "
-          f"{'pyfuzzylite s':>14} {'ratio':>7}")
+    print(f"{'rows':>10} {'file':>8} {'numbers':>8} {'backend':>8} {'ours s':>8} "
+          f"{'ours rows/s':>12} {'pyfuzzylite s':>14} {'ratio':>7}")
     results = []
+    numbers = ["pyarrow", "python"] if arrow_numbers() else ["python"]
     with tempfile.TemporaryDirectory() as scratch:
         for rows in args.rows:
             files = write_inputs(Path(scratch), rows)
             reference = theirs(rows, args.runs) if rows <= args.peer_rows else None
-            for (kind, source), backend in itertools.product(files.items(), args.backends):
-                seconds = ours(source, Path(scratch), args.runs, backend)
+            runs = [(kind, source, by, backend)
+                    for (kind, source), backend in itertools.product(files.items(), args.backends)
+                    for by in (numbers if kind == "csv" else ["pyarrow"])]
+            for kind, source, by, backend in runs:
+                seconds = ours(source, Path(scratch), args.runs, backend, by)
                 ratio = "" if reference is None else f"{reference / seconds:7.1f}"
                 shown = "" if reference is None else f"{reference:14.2f}"
-                print(f"{rows:>10,} {kind:>8} {backend:>8} {seconds:8.2f} "
+                print(f"{rows:>10,} {kind:>8} {by:>8} {backend:>8} {seconds:8.2f} "
                       f"{rows / seconds:12,.0f} {shown:>14} {ratio:>7}", flush=True)
-                results.append({"rows": rows, "file": kind, "backend": backend,
+                results.append({"rows": rows, "file": kind, "numbers": by, "backend": backend,
                                 "seconds": seconds, "rows_per_second": rows / seconds,
                                 "pyfuzzylite_seconds": reference})
     if args.json:

@@ -58,7 +58,8 @@ def environment() -> dict[str, Any]:
                   Path("/proc/cpuinfo").read_text().splitlines() if line.startswith("model name")),
                  platform.processor()) if Path("/proc/cpuinfo").exists() else platform.processor()
     versions = {}
-    for package in ("fuzzyengine", "numpy", "pyfuzzylite", "simpful", "scikit-fuzzy"):
+    for package in ("fuzzyengine", "numpy", "pyfuzzylite", "simpful", "scikit-fuzzy", "pyarrow",
+                    "numba"):
         try:
             versions[package] = metadata.version(package)
         except metadata.PackageNotFoundError:

@@ -125,12 +125,14 @@ def test_the_startup_figures_cover_the_three_commands_and_their_targets() -> Non
 
 def test_the_csv_figures_cover_the_issues_two_sizes_with_pyfuzzylite_at_the_smaller() -> None:
     """Issue 14 item 3's sizes: 100,000 rows beside pyfuzzylite, 10^6 rows alone, each with
-    both backends (item 7: the benchmark shows both); each rate is its rows over its seconds."""
+    both backends (item 7: the benchmark shows both) and the numbers read and printed by
+    pyarrow and by Python alone; each rate is its rows over its seconds."""
     data = json.loads((DATA / "csv_batch.json").read_text(encoding="utf-8"))
-    by_rows = {(r["rows"], r["file"], r["backend"]): r for r in data["results"]}
-    assert {(rows, "csv", backend) for rows in (100_000, 1_000_000)
-            for backend in ("numpy", "numba")} <= set(by_rows)
-    assert all(by_rows[100_000, "csv", b]["pyfuzzylite_seconds"] > 0 for b in ("numpy", "numba"))
+    by_rows = {(r["rows"], r["file"], r["numbers"], r["backend"]): r for r in data["results"]}
+    runs = {(rows, "csv", by, backend) for rows in (100_000, 1_000_000)
+            for by in ("pyarrow", "python") for backend in ("numpy", "numba")}
+    assert runs <= set(by_rows)
+    assert all(by_rows[r]["pyfuzzylite_seconds"] > 0 for r in runs if r[0] == 100_000)
     assert all(r["rows_per_second"] == pytest.approx(r["rows"] / r["seconds"])
                for r in data["results"])
     assert data["environment"]["pyfuzzylite"]

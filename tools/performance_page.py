@@ -212,17 +212,19 @@ def export_c(data: dict[str, Any]) -> str:
 
 
 def csv_batch(data: dict[str, Any]) -> str:
-    """One row per size, file kind and backend: the whole process's seconds and rows per
-    second, and pyfuzzylite's in-process seconds on the same rows with its time over ours."""
-    lines = ["| rows | file | backend | fuzzyengine infer --batch, s | rows/s | "
-             "pyfuzzylite in-process, s | × pyfuzzylite |", "|---|---|---|---|---|---|---|"]
+    """One row per size, file kind, reader of the numbers and backend: the whole process's
+    seconds and rows per second, and pyfuzzylite's in-process seconds on the same rows with its
+    time over ours."""
+    lines = ["| rows | file | numbers by | backend | fuzzyengine infer --batch, s | rows/s | "
+             "pyfuzzylite in-process, s | × pyfuzzylite |", "|---|---|---|---|---|---|---|---|"]
     for r in data["results"]:
         theirs = r["pyfuzzylite_seconds"]
-        lines.append(f"| {r['rows']:,} | {r['file']} | {r['backend']} | {r['seconds']:.2f} | "
+        lines.append(f"| {r['rows']:,} | {r['file']} | {r['numbers']} | {r['backend']} | "
+                     f"{r['seconds']:.2f} | "
                      f"{r['rows_per_second']:,.0f} | "
                      + (f"{theirs:.2f} | {theirs / r['seconds']:.1f} |" if theirs else "| |"))
     return (f"Medians of {data['runs']} runs; load average {data['load_average']:.1f}.\n\n"
-            + "\n".join(lines) + "\n\n" + measured_on(data))
+            + "\n".join(lines) + "\n\n" + measured_on(data, ("pyfuzzylite", "pyarrow", "numba")))
 
 
 TABLES = {"small_systems": small_systems, "learning_loop": learning_loop, "inference": inference,
