@@ -203,5 +203,5 @@ def test_plain_lines_get_each_rows_outputs_as_their_reprs(outputs: np.ndarray) -
 def test_outputs_for_fewer_or_more_rows_than_lines_are_refused() -> None:
     chunk = batch_csv.Chunk(["1,2", "3,4", "5,6"], None, [2, 3, 4], np.zeros((3, 2)))
     for rows in (2, 4):
-        with pytest.raises(ValueError, match="extended slice"):
+        with pytest.raises(ValueError, match=f"{rows} rows of outputs for 3 lines"):
             batch_csv.write_chunk(io.StringIO(), chunk, np.zeros((rows, 1)))

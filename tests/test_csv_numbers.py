@@ -73,20 +73,32 @@ def _magnitudes(rng: np.random.Generator) -> Iterator[np.ndarray]:
 
 def test_every_float_is_printed_as_its_repr(arrow: object) -> None:
     for values in _magnitudes(np.random.default_rng(22)):
-        assert csv_numbers._texts(arrow, values) == list(map(repr, values.tolist()))
+        lines = [f"n{k}" for k in range(len(values))]
+        outputs = np.column_stack([values, values[::-1]])
+        assert csv_numbers._rows_text(arrow, lines, outputs) == "".join(
+            f"{line},{a!r},{b!r}\n" for line, (a, b) in zip(lines, outputs.tolist(), strict=True))
+
+
+def test_lines_of_any_text_and_no_outputs_are_joined_as_they_are(arrow: object) -> None:
+    lines = ["1,été,\u00a0x", "", "2,\U0001f600,y"]
+    assert csv_numbers._rows_text(arrow, lines, np.empty((3, 0))) == "".join(
+        line + "\n" for line in lines)
+    assert csv_numbers._rows_text(arrow, [], np.empty((0, 2))) == ""
 
 
 def test_a_pyarrow_that_reads_or_prints_otherwise_is_not_used(monkeypatch: pytest.MonkeyPatch
                                                               ) -> None:
+    many = csv_numbers.MIN_ROWS
     try:
         for name, wrong in (("_read", lambda *args: None),
-                            ("_texts", lambda pa, v: [f"{x:.17g}" for x in v.tolist()])):
+                            ("_repr_texts", lambda pa, v: pa.array([f"{x:.17g}" for x in v],
+                                                                   pa.large_string()))):
             with monkeypatch.context() as patch:
                 patch.setattr(csv_numbers, name, wrong)
                 csv_numbers._arrow.cache_clear()
                 assert csv_numbers._arrow() is None, name
-                assert csv_numbers.reprs(np.full(csv_numbers.MIN_ROWS, 1.0)) == \
-                    ["1.0"] * csv_numbers.MIN_ROWS
+                assert csv_numbers.parsed("1\n" * many, 1, [0], many) is None
+                assert csv_numbers.rows_text(["a"] * many, np.ones((many, 1))) is None
     finally:
         csv_numbers._arrow.cache_clear()
     assert csv_numbers._arrow() is not None

@@ -249,18 +249,23 @@ def _parsed(rows: list[list[str]], numbers: list[int], header: list[str], column
 
 def write_chunk(sink: TextIO, chunk: Chunk, outputs: Array) -> None:
     """The chunk's rows with the outputs appended (``repr`` of each float: exact).  Plain lines
-    are written as one join of the lines, commas, reprs and newlines, laid out by slice
-    assignments (a slice of the wrong length raises: no row is dropped silently); the reprs
-    are then most of the cost (a ``str.format`` per line cost a third more in all)."""
+    are written as one text, joined by pyarrow (:func:`.csv_numbers.rows_text`) or else as one
+    join of the lines, commas, reprs and newlines laid out by slice assignments; the reprs are
+    then most of the cost (a ``str.format`` per line cost a third more in all)."""
     if chunk.lines is not None:
         rows, width = outputs.shape
-        step = 2 * width + 2  # per row: its line, then a comma and a value per output, "\n"
-        parts = [","] * (rows * step)
-        parts[0::step] = chunk.lines
-        for k, column in enumerate(outputs.T):
-            parts[2 + 2 * k::step] = csv_numbers.reprs(column)
-        parts[step - 1::step] = ["\n"] * rows
-        sink.write("".join(parts))
+        if rows != len(chunk.lines):
+            raise ValueError(f"{rows} rows of outputs for {len(chunk.lines)} lines")
+        text = csv_numbers.rows_text(chunk.lines, outputs)
+        if text is None:
+            step = 2 * width + 2  # per row: its line, then a comma and a value per output, "\n"
+            parts = [","] * (rows * step)
+            parts[0::step] = chunk.lines
+            for k, column in enumerate(outputs.T.tolist()):
+                parts[2 + 2 * k::step] = map(repr, column)
+            parts[step - 1::step] = ["\n"] * rows
+            text = "".join(parts)
+        sink.write(text)
         return
     assert chunk.rows is not None
     writer = csv.writer(sink, lineterminator="\n")

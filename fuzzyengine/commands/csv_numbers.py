@@ -3,15 +3,17 @@ extra): the same floats as Python's ``float`` and the same text as ``repr``, sev
 
 Python parses and prints a 17-digit float in about 0.3 and 0.7 us (David Gay's correctly rounded
 algorithms); for a batch of five inputs and two outputs that is most of the time.  pyarrow parses
-with fast_float (correctly rounded too) on its thread pool and prints the shortest digits that
-round-trip, as ``repr`` does.  Where the two could differ, Python decides:
+with fast_float (correctly rounded too) on its thread pool, prints the shortest digits that
+round-trip, as ``repr`` does, and joins a chunk's lines and outputs into its text without a
+Python object per value.  Where the two could differ, Python decides:
 
 * reading: a chunk pyarrow refuses, or in which it reads a NaN (it takes ``nan(1)``, which
   ``float`` refuses), is left to the caller's own parser;
 * writing: pyarrow lays out the digits as ``repr`` does for non-integers with
-  1e-4 <= |x| < 1e10, and in exponent form for 0 < |x| < 1e-9 and finite |x| >= 1e16 (but it
-  writes ``1`` for ``1.0``, ``0.00001`` for ``1e-05``, ``1.5e-7`` for ``1.5e-07``, ``1.5e+10``
-  for ``15000000000.5``); every other value is printed by ``repr``.
+  1e-4 <= |x| < 1e10, and in exponent form for 0 < |x| < 1e-9 and finite |x| >= 1e16; a whole
+  number under 1e10 gets the ``.0`` it leaves out (``1`` for ``1.0``, ``-0`` for ``-0.0``); any
+  other value (pyarrow writes ``0.00001`` for ``1e-05``, ``1.5e-7`` for ``1.5e-07``, ``1.5e+10``
+  for ``15000000000.5``) is printed by ``repr``.
 
 Both are checked against Python's own on probe values on first use, so a pyarrow that parses or
 prints differently is not used; without pyarrow, or for a chunk under :data:`MIN_ROWS` rows
@@ -27,7 +29,7 @@ import numpy as np
 
 from ..arrays import Array
 
-__all__ = ["MIN_ROWS", "parsed", "reprs"]
+__all__ = ["MIN_ROWS", "parsed", "rows_text"]
 
 MIN_ROWS = 4096
 """Fewer rows than this are read and written by Python: pyarrow would not pay for its import."""
@@ -36,9 +38,9 @@ _PROBE_TEXT = ("0.1", "-2.5e-300", "1e-320", "4.9e-324", "2.4703282292062328e-32
                "1.7976931348623157e308", "9007199254740993", "0.30000000000000004",
                "123456789012345678901234567890e-20", "7.", ".5", "+1.5E+3", "-0")
 _PROBE_VALUES = (0.1, 1 / 3, -2 / 3 * 1e9, 1e-4, 1.0000000000000002e-4, 9999999999.5,
-                  -1.5084248213e-18, 9.99e-10, 1.2345678901234567e16,
-                 123.456, 5e-324, 1e300, -0.0, 1.0, 100.0, 1e15, 1e16, 1e-5, 1.5e-7,
-                 float("inf"), float("-inf"), float("nan"), 0.30000000000000004)
+                 -1.5084248213e-18, 9.99e-10, 1.2345678901234567e16, 123.456, 5e-324, 1e300,
+                 -0.0, 1.0, 100.0, 1e15, 1e16, 1e-5, 1.5e-7, float("inf"), float("nan"),
+                 0.30000000000000004)
 
 
 @functools.cache
@@ -46,16 +48,20 @@ def _arrow() -> Any | None:
     """pyarrow, if installed and in agreement with ``float`` and ``repr`` on the probes."""
     try:
         import pyarrow  # type: ignore[import-untyped,import-not-found,unused-ignore]
+        import pyarrow.compute  # type: ignore[import-untyped,import-not-found,unused-ignore]
         import pyarrow.csv  # type: ignore[import-untyped,import-not-found,unused-ignore]
     except ImportError:
         return None
     expected = np.array([float(t) for t in _PROBE_TEXT])
-    read = _read(pyarrow, "\n".join(_PROBE_TEXT), 1, [0], len(_PROBE_TEXT))
-    if read is None or read[:, 0].tobytes() != expected.tobytes():
+    values = np.array([_PROBE_VALUES, [-v for v in _PROBE_VALUES]]).T
+    printed = "".join(f"{k},{a!r},{b!r}\n" for k, (a, b) in enumerate(values.tolist()))
+    try:  # (an older pyarrow may lack a kernel)
+        read = _read(pyarrow, "\n".join(_PROBE_TEXT), 1, [0], len(_PROBE_TEXT))
+        agrees = read is not None and read[:, 0].tobytes() == expected.tobytes() and \
+            _rows_text(pyarrow, [str(k) for k in range(len(values))], values) == printed
+    except pyarrow.ArrowException:
         return None
-    if _texts(pyarrow, np.array(_PROBE_VALUES)) != list(map(repr, _PROBE_VALUES)):
-        return None
-    return pyarrow
+    return pyarrow if agrees else None
 
 
 def _read(pa: Any, text: str, fields: int, columns: list[int], rows: int) -> Array | None:
@@ -80,17 +86,40 @@ def _read(pa: Any, text: str, fields: int, columns: list[int], rows: int) -> Arr
     return None if np.isnan(values).any() else values
 
 
-def _texts(pa: Any, values: Array) -> list[str]:
-    """``repr`` of each float of the 1-D ``values``: pyarrow's text where its layout is
-    ``repr``'s, ``repr`` elsewhere."""
-    texts: list[str] = pa.array(values, type=pa.float64()).cast(pa.string()).to_pylist()
+def _repr_texts(pa: Any, values: Array) -> Any:
+    """``repr`` of each float of the 1-D ``values`` as a pyarrow string array: pyarrow's text
+    where its layout is ``repr``'s, ``repr`` elsewhere."""
+    text = pa.large_string()
+    texts = pa.array(values, type=pa.float64()).cast(text)
     with np.errstate(invalid="ignore"):
         size = np.abs(values)
-        laid_out_alike = ((size >= 1e-4) & (size < 1e10) & (values != np.trunc(values))
+        whole = (values == np.trunc(values)) & (size < 1e10)  # "1" and "-0" for 1.0 and -0.0
+        laid_out_alike = ((size >= 1e-4) & (size < 1e10) & ~whole
                           | (size > 0.0) & (size < 1e-9) | (size >= 1e16) & (size < np.inf))
-    for k in np.flatnonzero(~laid_out_alike).tolist():
-        texts[k] = repr(float(values[k]))
-    return texts
+    if whole.any():
+        texts = pa.compute.if_else(whole, pa.compute.binary_join_element_wise(
+            texts, pa.scalar(".0", type=text), pa.scalar("", type=text)), texts)
+    odd = ~(laid_out_alike | whole)
+    if not odd.any():
+        return texts
+    return pa.compute.replace_with_mask(
+        texts, odd, pa.array([repr(v) for v in values[odd].tolist()], type=text))
+
+
+def _rows_text(pa: Any, lines: list[str], outputs: Array) -> str:
+    """Each of ``lines`` followed by the ``repr`` of each value of its row of ``outputs``
+    (N, O), comma separated, and a newline: joined by pyarrow, whose data buffer is then the
+    text (large strings: a chunk's text may pass 2 GiB)."""
+    if not lines:
+        return ""
+    text = pa.large_string()
+    rows = pa.compute.binary_join_element_wise(
+        pa.array(lines, type=text), *(_repr_texts(pa, v) for v in outputs.T),
+        pa.scalar(",", type=text))
+    rows = pa.compute.binary_join_element_wise(rows, pa.scalar("", type=text),
+                                               pa.scalar("\n", type=text))
+    offsets = np.frombuffer(rows.buffers()[1], dtype=np.int64)[rows.offset:][:len(rows) + 1]
+    return str(memoryview(rows.buffers()[2])[offsets[0]:offsets[-1]], "utf-8")
 
 
 def parsed(text: str, fields: int, columns: list[int], rows: int) -> Array | None:
@@ -100,7 +129,8 @@ def parsed(text: str, fields: int, columns: list[int], rows: int) -> Array | Non
     return None if pa is None else _read(pa, text, fields, columns, rows)
 
 
-def reprs(values: Array) -> list[str]:
-    """``repr`` of each float of the 1-D ``values``."""
-    pa = _arrow() if len(values) >= MIN_ROWS else None
-    return list(map(repr, values.tolist())) if pa is None else _texts(pa, values)
+def rows_text(lines: list[str], outputs: Array) -> str | None:
+    """Each of ``lines`` with its row of ``outputs`` (N, O) appended, as ``repr``, comma
+    separated, each row ending in a newline, by pyarrow; None where it is not used."""
+    pa = _arrow() if len(lines) >= MIN_ROWS else None
+    return None if pa is None else _rows_text(pa, lines, outputs)
