@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from test_cluster_helpers import loopback_cluster
 
 from fuzzyengine.cli import main
 from fuzzyengine.cluster import SCHEDULER_VARIABLE, ordered_results
@@ -27,10 +28,9 @@ ROWS = 2 * CHUNK_ROWS + 1000
 
 
 @pytest.fixture(scope="module")
-def scheduler() -> str:
+def scheduler(tmp_path_factory: pytest.TempPathFactory) -> str:
     """The address of a LocalCluster of two single-threaded worker processes."""
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                  host="127.0.0.1", dashboard_address="127.0.0.1:0") as cluster:
+    with loopback_cluster(tmp_path_factory.mktemp("cluster")) as cluster:
         yield cluster.scheduler_address
 
 

@@ -1,4 +1,5 @@
-"""A fault for tests on a real Dask LocalCluster: SIGKILL a worker process while it runs a task."""
+"""Tests on a real Dask LocalCluster: the cluster, and a fault (SIGKILL a worker process while it
+runs a task)."""
 
 from __future__ import annotations
 
@@ -8,7 +9,19 @@ import threading
 import time
 from collections.abc import Iterator
 from contextlib import contextmanager
+from pathlib import Path
 from typing import Any
+
+
+def loopback_cluster(scratch: Path) -> Any:
+    """A LocalCluster of two single-threaded worker processes on the loopback address, their
+    temporary files (Dask's and the tasks') under ``scratch``: a worker killed mid-task leaves
+    its task's scratch folder there, not in the system's temporary folder."""
+    import distributed
+
+    return distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                    host="127.0.0.1", dashboard_address="127.0.0.1:0",
+                                    local_directory=str(scratch), env={"TMPDIR": str(scratch)})
 
 
 @contextmanager

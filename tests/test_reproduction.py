@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-from test_cluster_helpers import killing_a_busy_worker
+from test_cluster_helpers import killing_a_busy_worker, loopback_cluster
 
 from fuzzyengine.cli import main
 from fuzzyengine.config.validation import validate
@@ -194,8 +194,7 @@ def test_a_worker_killed_mid_run_loses_nothing(runs: dict[str, Path], tmp_path: 
     """SIGKILL a worker process of a LocalCluster while it runs a job: Dask reruns its tasks
     elsewhere (the nanny restarts the worker), and the results are the uninterrupted run's."""
     distributed = pytest.importorskip("distributed", reason="the cluster is Dask's")
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                  host="127.0.0.1", dashboard_address="127.0.0.1:0") as cluster, \
+    with loopback_cluster(tmp_path / "cluster") as cluster, \
             distributed.Client(cluster) as client, killing_a_busy_worker(client) as killed:
         reproduce(runs["one"].parent / "tiny.yaml", tmp_path / "killed", jobs=1, client=client)
     assert killed

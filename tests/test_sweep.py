@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 import pytest
-from test_cluster_helpers import killing_a_busy_worker
+from test_cluster_helpers import killing_a_busy_worker, loopback_cluster
 
 from fuzzyengine.cli import main
 from fuzzyengine.config.source import load_document, overlaid, parse_yaml, subdocument
@@ -221,8 +221,7 @@ def test_a_worker_killed_mid_sweep_loses_nothing_and_repeats_nothing(
     again elsewhere, and every task's result is there once, equal to the uninterrupted run's."""
     distributed = pytest.importorskip("distributed", reason="the cluster is Dask's")
     out = tmp_path / "killed"
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                  host="127.0.0.1", dashboard_address="127.0.0.1:0") as cluster, \
+    with loopback_cluster(tmp_path / "cluster") as cluster, \
             distributed.Client(cluster) as client, killing_a_busy_worker(client) as killed:
         done = sweep(swept["spec"], out, client=client)
     assert killed and done.failed == ()
