@@ -46,20 +46,22 @@ _PROBE_VALUES = (0.1, 1 / 3, -2 / 3 * 1e9, 1e-4, 1.0000000000000002e-4, 99999999
 @functools.cache
 def _arrow() -> Any | None:
     """pyarrow, if installed and in agreement with ``float`` and ``repr`` on the probes."""
+    # The kernels are called through pyarrow._compute, which pyarrow.compute wraps: its import
+    # costs 5 ms to pyarrow.compute's 30-40 (a Python wrapper built per function).
     try:
         import pyarrow  # type: ignore[import-untyped,import-not-found,unused-ignore]
-        import pyarrow.compute  # type: ignore[import-untyped,import-not-found,unused-ignore]
+        import pyarrow._compute  # type: ignore[import-untyped,import-not-found,unused-ignore]
         import pyarrow.csv  # type: ignore[import-untyped,import-not-found,unused-ignore]
     except ImportError:
         return None
     expected = np.array([float(t) for t in _PROBE_TEXT])
     values = np.array([_PROBE_VALUES, [-v for v in _PROBE_VALUES]]).T
     printed = "".join(f"{k},{a!r},{b!r}\n" for k, (a, b) in enumerate(values.tolist()))
-    try:  # (an older pyarrow may lack a kernel)
+    try:
         read = _read(pyarrow, "\n".join(_PROBE_TEXT), 1, [0], len(_PROBE_TEXT))
         agrees = read is not None and read[:, 0].tobytes() == expected.tobytes() and \
             _rows_text(pyarrow, [str(k) for k in range(len(values))], values) == printed
-    except pyarrow.ArrowException:
+    except (pyarrow.ArrowException, AttributeError):  # a kernel or name it lacks
         return None
     return pyarrow if agrees else None
 
@@ -89,21 +91,22 @@ def _read(pa: Any, text: str, fields: int, columns: list[int], rows: int) -> Arr
 def _repr_texts(pa: Any, values: Array) -> Any:
     """``repr`` of each float of the 1-D ``values`` as a pyarrow string array: pyarrow's text
     where its layout is ``repr``'s, ``repr`` elsewhere."""
-    text = pa.large_string()
-    texts = pa.array(values, type=pa.float64()).cast(text)
+    call, text = pa._compute.call_function, pa.large_string()
+    texts = call("cast", [pa.array(values, type=pa.float64())], pa._compute.CastOptions(text))
     with np.errstate(invalid="ignore"):
         size = np.abs(values)
         whole = (values == np.trunc(values)) & (size < 1e10)  # "1" and "-0" for 1.0 and -0.0
         laid_out_alike = ((size >= 1e-4) & (size < 1e10) & ~whole
                           | (size > 0.0) & (size < 1e-9) | (size >= 1e16) & (size < np.inf))
     if whole.any():
-        texts = pa.compute.if_else(whole, pa.compute.binary_join_element_wise(
-            texts, pa.scalar(".0", type=text), pa.scalar("", type=text)), texts)
+        dotted = call("binary_join_element_wise",
+                      [texts, pa.scalar(".0", type=text), pa.scalar("", type=text)])
+        texts = call("if_else", [pa.array(whole), dotted, texts])
     odd = ~(laid_out_alike | whole)
     if not odd.any():
         return texts
-    return pa.compute.replace_with_mask(
-        texts, odd, pa.array([repr(v) for v in values[odd].tolist()], type=text))
+    return call("replace_with_mask", [texts, pa.array(odd), pa.array(
+        [repr(v) for v in values[odd].tolist()], type=text)])
 
 
 def _rows_text(pa: Any, lines: list[str], outputs: Array) -> str:
@@ -112,12 +115,12 @@ def _rows_text(pa: Any, lines: list[str], outputs: Array) -> str:
     text (large strings: a chunk's text may pass 2 GiB)."""
     if not lines:
         return ""
-    text = pa.large_string()
-    rows = pa.compute.binary_join_element_wise(
-        pa.array(lines, type=text), *(_repr_texts(pa, v) for v in outputs.T),
-        pa.scalar(",", type=text))
-    rows = pa.compute.binary_join_element_wise(rows, pa.scalar("", type=text),
-                                               pa.scalar("\n", type=text))
+    call, text = pa._compute.call_function, pa.large_string()
+    rows = call("binary_join_element_wise", [pa.array(lines, type=text),
+                                             *(_repr_texts(pa, v) for v in outputs.T),
+                                             pa.scalar(",", type=text)])
+    rows = call("binary_join_element_wise",
+                [rows, pa.scalar("", type=text), pa.scalar("\n", type=text)])
     offsets = np.frombuffer(rows.buffers()[1], dtype=np.int64)[rows.offset:][:len(rows) + 1]
     return str(memoryview(rows.buffers()[2])[offsets[0]:offsets[-1]], "utf-8")
 
