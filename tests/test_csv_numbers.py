@@ -102,3 +102,14 @@ def test_a_pyarrow_that_reads_or_prints_otherwise_is_not_used(monkeypatch: pytes
     finally:
         csv_numbers._arrow.cache_clear()
     assert csv_numbers._arrow() is not None
+
+
+def test_a_pyarrow_failing_on_a_chunk_leaves_it_to_python(arrow: object,
+                                                          monkeypatch: pytest.MonkeyPatch) -> None:
+    def fails(*args: object) -> str:
+        raise pa.ArrowInvalid("out of memory in a kernel")
+
+    monkeypatch.setattr(csv_numbers, "_rows_text", fails)
+    many = csv_numbers.MIN_ROWS
+    assert csv_numbers.rows_text(["a"] * many, np.ones((many, 1))) is None
+    assert csv_numbers.parsed("1,x\n" * many, 1, [0], many) is None  # two fields, not one

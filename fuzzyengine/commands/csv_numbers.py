@@ -79,7 +79,7 @@ def _read(pa: Any, text: str, fields: int, columns: list[int], rows: int) -> Arr
                 include_columns=[names[c] for c in columns],
                 column_types={names[c]: pa.float64() for c in columns}, null_values=[],
                 strings_can_be_null=False, quoted_strings_can_be_null=False))
-    except (pa.ArrowInvalid, pa.ArrowTypeError):
+    except pa.ArrowException:  # a field it does not take, a row of another width...
         return None
     if table.num_rows != rows:
         return None
@@ -136,4 +136,9 @@ def rows_text(lines: list[str], outputs: Array) -> str | None:
     """Each of ``lines`` with its row of ``outputs`` (N, O) appended, as ``repr``, comma
     separated, each row ending in a newline, by pyarrow; None where it is not used."""
     pa = _arrow() if len(lines) >= MIN_ROWS else None
-    return None if pa is None else _rows_text(pa, lines, outputs)
+    if pa is None:
+        return None
+    try:
+        return _rows_text(pa, lines, outputs)
+    except pa.ArrowException:  # (none seen: the probes passed) Python prints them instead
+        return None
