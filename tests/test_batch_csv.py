@@ -43,7 +43,10 @@ def numbers_by(request: pytest.FixtureRequest, monkeypatch: pytest.MonkeyPatch) 
     """A test run twice: its batches' numbers read and printed by pyarrow (every chunk, however
     few its rows), then by Python alone (numpy's loadtxt, ``repr``)."""
     if request.param == "pyarrow":
-        pytest.importorskip("pyarrow", reason="pyarrow's numbers need the parquet extra")
+        try:
+            import pyarrow  # noqa: F401
+        except ImportError:  # not installed, or built for another numpy
+            pytest.skip("pyarrow's numbers need the parquet extra")
         assert csv_numbers._arrow() is not None  # the installed pyarrow agrees on the probes
         monkeypatch.setattr(csv_numbers, "MIN_ROWS", 0)
     else:

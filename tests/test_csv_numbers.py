@@ -11,7 +11,10 @@ import pytest
 
 from fuzzyengine.commands import csv_numbers
 
-pa = pytest.importorskip("pyarrow", reason="pyarrow's numbers need the parquet extra")
+try:
+    import pyarrow as pa
+except ImportError:  # not installed, or built for another numpy (pyarrow >= 22 needs numpy 2)
+    pytest.skip("pyarrow's numbers need the parquet extra", allow_module_level=True)
 
 
 @pytest.fixture
