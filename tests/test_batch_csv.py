@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import csv
 import io
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -189,6 +190,29 @@ def test_a_parquet_batch_gives_the_csv_batchs_numbers_in_any_chunking(
     (tmp_path / "fake.parquet").write_text("service,food\n1,2\n", encoding="utf-8")
     assert infer(tmp_path / "fake.parquet", tmp_path / "t.pq") == 1
     assert "fake.parquet: not a Parquet file" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(("pyarrow", "expected"), [
+    (None, "Parquet batches need pyarrow: pip install 'fuzzyengine[parquet]'"),
+    ("raise ImportError('pyarrow requires NumPy 2.0 or newer, found 1.26.4')",
+     "pyarrow, which is installed but does not import: pyarrow requires NumPy 2.0 or newer")])
+def test_a_parquet_batch_without_a_pyarrow_that_imports_is_a_usage_error(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str],
+        pyarrow: str | None, expected: str) -> None:
+    """Not installed (None), or installed but refusing to import (a pyarrow built for numpy 2
+    under numpy 1): exit code 2 and a message that says which."""
+    for name in [m for m in sys.modules if m == "pyarrow" or m.startswith("pyarrow.")]:
+        monkeypatch.delitem(sys.modules, name)
+    if pyarrow is None:
+        monkeypatch.setitem(sys.modules, "pyarrow", None)  # import pyarrow: ModuleNotFoundError
+    else:
+        (tmp_path / "site" / "pyarrow").mkdir(parents=True)
+        (tmp_path / "site" / "pyarrow" / "__init__.py").write_text(pyarrow, encoding="utf-8")
+        monkeypatch.syspath_prepend(str(tmp_path / "site"))
+    (tmp_path / "in.parquet").write_bytes(b"PAR1")
+    assert infer(tmp_path / "in.parquet", tmp_path / "out.parquet") == 2
+    assert expected in capsys.readouterr().err
+    assert not (tmp_path / "out.parquet").exists()
 
 
 @uses_both

@@ -29,11 +29,16 @@ PARQUET_SUFFIXES = (".parquet", ".pq")
 
 
 def _pyarrow() -> tuple[Any, Any]:
+    """The pyarrow module and its Parquet module; a usage error says how to install it, or, if
+    installed but unimportable (a pyarrow built for numpy 2 under numpy 1), why it fails."""
     try:
         import pyarrow  # type: ignore[import-untyped,import-not-found,unused-ignore]
         import pyarrow.parquet  # type: ignore[import-untyped,import-not-found,unused-ignore]
-    except ImportError:
+    except ModuleNotFoundError:
         raise UsageError("Parquet batches need pyarrow: pip install 'fuzzyengine[parquet]'") from None
+    except ImportError as exc:
+        raise UsageError(f"Parquet batches need pyarrow, which is installed but does not import: "
+                         f"{exc}") from None
     return pyarrow, pyarrow.parquet
 
 
